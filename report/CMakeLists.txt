@@ -1,0 +1,1 @@
+# debrislab_report: metrics, claims check, HTML and PDF report.

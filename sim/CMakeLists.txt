@@ -1,0 +1,11 @@
+# debrislab_sim: the DEM core. Depends on Eigen, OpenMP and HDF5; toml++ (header-only) is private to the
+# scene reader. No rendering or report code here.
+add_library(debrislab_sim
+  src/run_file.cpp
+  src/xdmf.cpp
+)
+target_include_directories(debrislab_sim PUBLIC include PRIVATE src)
+target_link_libraries(debrislab_sim
+  PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX debrislab_options
+  PRIVATE hdf5::hdf5 fmt::fmt tomlplusplus::tomlplusplus)
+target_compile_definitions(debrislab_sim PRIVATE DEBRISLAB_GIT_REVISION="${DEBRISLAB_GIT_REVISION}")

@@ -1,0 +1,22 @@
+# Debian 12 ships Catch2 v2 (single header): one shared main, each TEST_CASE registered with ctest.
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(debrislab_catch_main STATIC catch_main.cpp)
+target_link_libraries(debrislab_catch_main PUBLIC Catch2::Catch2)
+
+# debrislab_add_test(NAME <name> LABEL <label> SOURCES <files...> LIBS <targets...>)
+# One Catch2 executable per folder part; each TEST_CASE becomes a ctest test carrying the folder's label.
+function(debrislab_add_test)
+  cmake_parse_arguments(T "" "NAME;LABEL" "SOURCES;LIBS" ${ARGN})
+  add_executable(${T_NAME} ${T_SOURCES})
+  target_link_libraries(${T_NAME} PRIVATE debrislab_catch_main debrislab_options ${T_LIBS})
+  target_compile_definitions(${T_NAME} PRIVATE
+    DEBRISLAB_SOURCE_DIR="${DEBRISLAB_SOURCE_DIR}" DEBRISLAB_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  catch_discover_tests(${T_NAME} PROPERTIES LABELS ${T_LABEL})
+endfunction()
+
+add_subdirectory(sim)
+add_subdirectory(render)
+add_subdirectory(report)
+add_subdirectory(app)
