@@ -1,0 +1,104 @@
+// A DEM scene: everything a run needs, in SI units. Built from a scene file (scene_file.hpp) or by a
+// scene builder (the lab flume), consumed by the engine. Plain data; no behaviour beyond lookups.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace debrislab::sim {
+
+using Vec3 = Eigen::Vector3d;
+
+/// PFC's dp_mode for the linear model's dashpots (PFC 5.0 manual, "Linear Model", dashpot modes).
+enum class DashpotMode : int {
+  full = 0,                        ///< normal and shear dashpots always on, tension allowed
+  no_tension = 1,                  ///< total normal force clipped at zero
+  no_shear_dashpot_sliding = 2,    ///< shear dashpot off while the contact slides
+  no_tension_no_sliding_dashpot = 3,  ///< 1 and 2 together (the default: see DESIGN.md)
+};
+
+/// Contact parameters of one pair of groups (ball-ball or ball-facet). Defaults: the paper's Table 2.
+struct ContactParams {
+  double modulus = 1.0e7;          ///< Ec [Pa], deformability method: kn = pi rmin^2 Ec / L
+  double stiffness_ratio = 1.0;    ///< kappa = kn / ks
+  double normal_damping = 0.4;     ///< bn, critical damping ratio of the normal dashpot
+  double shear_damping = 0.2;      ///< bs, critical damping ratio of the shear dashpot
+  double friction = 0.4;           ///< mu, Coulomb sliding friction
+  double rolling_friction = 0.0;   ///< mur, rolling-resistance coefficient
+  DashpotMode dashpot_mode = DashpotMode::no_tension_no_sliding_dashpot;
+};
+
+/// A sphere's initial state.
+struct ParticleSpec {
+  Vec3 position = Vec3::Zero();
+  Vec3 velocity = Vec3::Zero();
+  Vec3 angular_velocity = Vec3::Zero();
+  double radius = 0.0;
+  double density = 2650.0;
+  int group = 0;        ///< index into Scene::particle_groups
+  int size_class = -1;  ///< gradation size class, -1 where the scene has none
+};
+
+/// One triangle of a wall.
+struct Triangle {
+  Vec3 a, b, c;
+};
+
+/// A wall: one surface made of triangles, all in one facet group. Facets of one wall (and of touching
+/// walls) give a sphere one consistent contact across shared edges and vertices.
+struct WallSpec {
+  std::string name;
+  int facet_group = 0;  ///< index into Scene::facet_groups
+  std::vector<Triangle> triangles;
+  double removal_time = std::numeric_limits<double>::infinity();  ///< the wall is gone from this time on
+};
+
+/// Contact parameters for a pair of named groups. `second_is_facet_group` selects ball-facet.
+struct ContactRule {
+  int first_group = 0;   ///< particle group
+  int second_group = 0;  ///< particle group (ball-ball) or facet group (ball-facet)
+  bool second_is_facet_group = false;
+  ContactParams params;
+};
+
+/// Axis-aligned box outside which a particle counts as lost (a blow-up).
+struct Domain {
+  Vec3 lower = Vec3::Constant(-1.0e3);
+  Vec3 upper = Vec3::Constant(1.0e3);
+};
+
+/// The high-speed camera window: frames at `rate` per second between `start` and `end`.
+struct HighSpeedWindow {
+  double start = 0.0;
+  double end = 0.0;
+  double rate = 179.0;
+};
+
+struct Scene {
+  std::string source_path;  ///< the scene file, for messages and provenance
+  std::string source_text;  ///< its full text, stored in the run file
+
+  std::vector<std::string> particle_groups;
+  std::vector<std::string> facet_groups;
+  std::vector<ParticleSpec> particles;
+  std::vector<WallSpec> walls;
+  std::vector<ContactRule> contacts;  ///< a pair without a rule is an input error when it can touch
+
+  Vec3 gravity = Vec3(0.0, 0.0, -9.81);
+  double time_step = 0.0;        ///< [s]; 0 means: safety_factor times the critical step
+  double safety_factor = 0.5;    ///< largest allowed time_step / critical step
+  double duration = 0.0;         ///< [s] simulated time
+  double output_interval = 0.0;  ///< [s] between regular frames; 0: only the first and last frame
+  std::optional<HighSpeedWindow> high_speed;
+  double local_damping = 0.0;    ///< PFC local damping coefficient alpha (0: off)
+  double neighbor_skin = 0.0;    ///< [m] skin added to contact range; 0: automatic (0.5 * smallest radius)
+  std::uint64_t seed = 0;
+  Domain domain;
+};
+
+}  // namespace debrislab::sim
