@@ -3,6 +3,7 @@
 add_library(debrislab_sim
   src/run_file.cpp
   src/xdmf.cpp
+  src/neighbor_grid.cpp
 )
 target_include_directories(debrislab_sim PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_sim

@@ -1,0 +1,547 @@
+#include "neighbor_grid.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include "debrislab/sim/error.hpp"
+
+namespace debrislab::sim {
+namespace {
+
+// Levels beyond this would mean a size ratio above 2^15: no granular scene comes near it.
+constexpr int max_levels = 16;
+// Cell coordinates are 32-bit; a box search may step one cell below zero or past the top.
+constexpr double max_cells_per_axis = 2.0e9;
+// The search box is widened by this relative amount so that rounding in the box never drops a pair the
+// distance test keeps.
+constexpr double box_widening = 1.0e-9;
+
+/// Contiguous block `thread` of `count` items split over `threads` (the same split as a static schedule,
+/// spelt out because the result relies on it).
+std::pair<std::size_t, std::size_t> thread_block(std::size_t count, int thread, int threads) {
+  const auto t = static_cast<std::size_t>(thread);
+  const auto n = static_cast<std::size_t>(threads);
+  return {count * t / n, count * (t + 1) / n};
+}
+
+std::int64_t pack_pair(std::int32_t a, std::int32_t b) {
+  return (static_cast<std::int64_t>(a) << 32) | static_cast<std::uint32_t>(b);
+}
+std::int32_t pair_first(std::int64_t p) {
+  return static_cast<std::int32_t>(p >> 32);
+}
+std::int32_t pair_second(std::int64_t p) {
+  return static_cast<std::int32_t>(p & 0xffffffff);
+}
+
+/// Sorts a short row in place; rows of big spheres among small ones can hold hundreds.
+void sort_row(std::int32_t* begin, std::int32_t* end) {
+  if (end - begin > 32) {
+    std::sort(begin, end);
+    return;
+  }
+  for (std::int32_t* i = begin + 1; i < end; ++i) {
+    const std::int32_t value = *i;
+    std::int32_t* j = i;
+    for (; j > begin && *(j - 1) > value; --j) *j = *(j - 1);
+    *j = value;
+  }
+}
+
+/// Fills `owner` and the reverse index of `list` from offset and partner (rows already sorted). Called
+/// inside a parallel region (every thread) or outside one; `counts` holds one scratch row per thread.
+void build_owner_and_reverse(PairList& list, std::vector<std::vector<std::int32_t>>& counts) {
+  const std::size_t n = list.particle_count();
+  const int thread = omp_get_thread_num();
+  const int threads = omp_get_num_threads();
+#pragma omp single
+  {
+    list.owner.resize(list.size());
+    list.reverse_pair.resize(list.size());
+    list.reverse_offset.assign(n + 1, 0);
+    if (counts.size() < static_cast<std::size_t>(threads)) counts.resize(static_cast<std::size_t>(threads));
+  }
+  // Each thread takes a block of rows; blocks in thread order are rows in ascending order, so filling
+  // each partner's reverse row block by block lists its pairs in ascending owner order.
+  const auto [row_begin, row_end] = thread_block(n, thread, threads);
+  std::vector<std::int32_t>& count = counts[static_cast<std::size_t>(thread)];
+  count.assign(n, 0);
+  for (std::size_t i = row_begin; i < row_end; ++i) {
+    for (std::int32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+      list.owner[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(i);
+      ++count[static_cast<std::size_t>(list.partner[static_cast<std::size_t>(k)])];
+    }
+  }
+#pragma omp barrier
+#pragma omp for schedule(static)
+  for (std::size_t j = 0; j < n; ++j) {
+    std::int32_t total = 0;
+    for (int t = 0; t < threads; ++t) total += counts[static_cast<std::size_t>(t)][j];
+    list.reverse_offset[j + 1] = total;
+  }
+#pragma omp single
+  for (std::size_t j = 0; j < n; ++j) list.reverse_offset[j + 1] += list.reverse_offset[j];
+#pragma omp for schedule(static)
+  for (std::size_t j = 0; j < n; ++j) {
+    std::int32_t cursor = list.reverse_offset[j];
+    for (int t = 0; t < threads; ++t) {
+      const std::int32_t c = counts[static_cast<std::size_t>(t)][j];
+      counts[static_cast<std::size_t>(t)][j] = cursor;
+      cursor += c;
+    }
+  }
+  for (std::size_t i = row_begin; i < row_end; ++i) {
+    for (std::int32_t k = list.offset[i]; k < list.offset[i + 1]; ++k) {
+      const auto j = static_cast<std::size_t>(list.partner[static_cast<std::size_t>(k)]);
+      list.reverse_pair[static_cast<std::size_t>(count[j]++)] = k;
+    }
+  }
+#pragma omp barrier
+}
+
+std::uint64_t spread_bits_3(std::uint64_t v) {
+  // Spreads the low 21 bits of v to every third bit (Morton code helper).
+  v &= 0x1fffff;
+  v = (v | v << 32) & 0x1f00000000ffffULL;
+  v = (v | v << 16) & 0x1f0000ff0000ffULL;
+  v = (v | v << 8) & 0x100f00f00f00f00fULL;
+  v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
+  v = (v | v << 2) & 0x1249249249249249ULL;
+  return v;
+}
+
+}  // namespace
+
+// ---- CellTable ----
+
+void NeighborGrid::CellTable::reset(std::size_t expected_cells) {
+  const std::size_t capacity = std::bit_ceil(std::max<std::size_t>(16, 2 * expected_cells));
+  slot.assign(capacity, Slot{{0, 0, 0}, -1});
+  mask = capacity - 1;
+}
+
+namespace {
+std::uint64_t hash_cell(std::int32_t x, std::int32_t y, std::int32_t z) {
+  // Multiplicative mixing of the three coordinates; the high bits are folded down because the mask keeps
+  // only the low ones.
+  std::uint64_t h = static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) * 0x9E3779B97F4A7C15ULL;
+  h ^= static_cast<std::uint64_t>(static_cast<std::uint32_t>(y)) * 0xC2B2AE3D27D4EB4FULL;
+  h ^= static_cast<std::uint64_t>(static_cast<std::uint32_t>(z)) * 0x165667B19E3779F9ULL;
+  return h ^ (h >> 29);
+}
+}  // namespace
+
+std::int32_t NeighborGrid::CellTable::find(const CellKey& k) const {
+  for (std::uint64_t s = hash_cell(k.x, k.y, k.z) & mask;; s = (s + 1) & mask) {
+    const Slot& entry = slot[s];
+    if (entry.cell < 0) return -1;
+    if (entry.key == k) return entry.cell;
+  }
+}
+
+std::int32_t NeighborGrid::CellTable::find_or_insert(const CellKey& k, std::int32_t& next_cell) {
+  for (std::uint64_t s = hash_cell(k.x, k.y, k.z) & mask;; s = (s + 1) & mask) {
+    Slot& entry = slot[s];
+    if (entry.cell < 0) {
+      entry = Slot{k, next_cell++};
+      return entry.cell;
+    }
+    if (entry.key == k) return entry.cell;
+  }
+}
+
+// ---- NeighborGrid ----
+
+NeighborGrid::NeighborGrid(double skin) : skin_(skin) {
+  if (!(skin > 0.0) || !std::isfinite(skin)) {
+    throw InputError(fmt::format("neighbour search: skin {} m is not a positive length", skin));
+  }
+}
+
+void NeighborGrid::plan_levels(std::span<const Vec3> position, std::span<const double> radius) {
+  const std::size_t n = position.size();
+  if (radius.size() != n) {
+    throw InputError(fmt::format("neighbour search: {} positions but {} radii", n, radius.size()));
+  }
+  double r_min = std::numeric_limits<double>::infinity();
+  double r_max = 0.0;
+  double x_min = r_min, y_min = r_min, z_min = r_min;
+  double x_max = -r_min, y_max = -r_min, z_max = -r_min;
+  bool bad = false;
+#pragma omp parallel for schedule(static) reduction(min                           \
+                                                    : r_min, x_min, y_min, z_min) \
+    reduction(max                                                                 \
+              : r_max, x_max, y_max, z_max) reduction(||                          \
+                                                      : bad)
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3& p = position[i];
+    const double r = radius[i];
+    if (!(r > 0.0) || !std::isfinite(r) || !std::isfinite(p.x()) || !std::isfinite(p.y()) ||
+        !std::isfinite(p.z())) {
+      bad = true;
+      continue;
+    }
+    r_min = std::min(r_min, r);
+    r_max = std::max(r_max, r);
+    x_min = std::min(x_min, p.x());
+    y_min = std::min(y_min, p.y());
+    z_min = std::min(z_min, p.z());
+    x_max = std::max(x_max, p.x());
+    y_max = std::max(y_max, p.y());
+    z_max = std::max(z_max, p.z());
+  }
+  if (bad) {
+    // Name the first offender (the parallel pass only knows that there is one).
+    for (std::size_t i = 0; i < n; ++i) {
+      const double r = radius[i];
+      if (!(r > 0.0) || !std::isfinite(r)) {
+        throw InputError(
+            fmt::format("neighbour search: particle {} has radius {} m; expected a positive length", i, r));
+      }
+      const Vec3& p = position[i];
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
+        throw RunError(fmt::format("neighbour search: particle {} is at ({}, {}, {}): the run has blown up",
+                                   i, p.x(), p.y(), p.z()));
+      }
+    }
+  }
+
+  level_cell_size_.clear();
+  level_max_radius_.clear();
+  if (n == 0) return;
+  const double finest = 2.0 * r_min + skin_;
+  const double coarsest_needed = 2.0 * r_max + skin_;
+  for (double cell = finest;; cell *= 2.0) {
+    level_cell_size_.push_back(cell);
+    if (cell >= coarsest_needed) break;
+    if (static_cast<int>(level_cell_size_.size()) == max_levels) {
+      throw InputError(
+          fmt::format("neighbour search: radii from {} m to {} m exceed the size ratio the grid "
+                      "handles ({} levels)",
+                      r_min, r_max, max_levels));
+    }
+  }
+  origin_ = Vec3(x_min, y_min, z_min);
+  const double extent = std::max({x_max - x_min, y_max - y_min, z_max - z_min});
+  if (extent / finest > max_cells_per_axis) {
+    throw RunError(
+        fmt::format("neighbour search: the particles span {} m, more than {} cells of {} m; a "
+                    "particle has probably left the domain",
+                    extent, max_cells_per_axis, finest));
+  }
+  level_max_radius_.assign(level_cell_size_.size(), 0.0);
+  level_particle_count_.assign(level_cell_size_.size(), 0);
+}
+
+void NeighborGrid::assign_cells(std::span<const Vec3> position, std::span<const double> radius) {
+  const std::size_t n = position.size();
+  const int levels = level_count();
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double cut_diameter = 2.0 * radius[i] + skin_;
+    int level = 0;
+    while (level + 1 < levels && level_cell_size_[static_cast<std::size_t>(level)] < cut_diameter) ++level;
+    const double cell = level_cell_size_[static_cast<std::size_t>(level)];
+    const Vec3& p = position[i];
+    level_of_[i] = static_cast<std::int8_t>(level);
+    cell_key_of_[i] = CellKey{static_cast<std::int32_t>(std::floor((p.x() - origin_.x()) / cell)),
+                              static_cast<std::int32_t>(std::floor((p.y() - origin_.y()) / cell)),
+                              static_cast<std::int32_t>(std::floor((p.z() - origin_.z()) / cell))};
+  }
+}
+
+void NeighborGrid::sort_into_cells(std::span<const Vec3> position, std::span<const double> radius) {
+  const std::size_t n = position.size();
+  const std::size_t levels = level_cell_size_.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto level = static_cast<std::size_t>(level_of_[i]);
+    ++level_particle_count_[level];
+    level_max_radius_[level] = std::max(level_max_radius_[level], radius[i]);
+  }
+  level_table_.resize(levels);
+  for (std::size_t level = 0; level < levels; ++level)
+    level_table_[level].reset(level_particle_count_[level]);
+
+  // Cells are numbered in order of first appearance, so particles already sorted along a space-filling
+  // curve give cells in the same order (and the search walks memory in order).
+  std::int32_t cell_count = 0;
+  cell_particle_count_.clear();
+  cell_level_.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto level = static_cast<std::size_t>(level_of_[i]);
+    const std::int32_t cell = level_table_[level].find_or_insert(cell_key_of_[i], cell_count);
+    if (static_cast<std::size_t>(cell) == cell_particle_count_.size()) {
+      cell_particle_count_.push_back(0);
+      cell_level_.push_back(level_of_[i]);
+    }
+    ++cell_particle_count_[static_cast<std::size_t>(cell)];
+    cell_of_[i] = cell;
+  }
+  cell_start_.resize(static_cast<std::size_t>(cell_count) + 1);
+  cell_start_[0] = 0;
+  for (std::size_t c = 0; c < static_cast<std::size_t>(cell_count); ++c) {
+    cell_start_[c + 1] = cell_start_[c] + cell_particle_count_[c];
+    cell_particle_count_[c] = cell_start_[c];  // now the fill cursor
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto cell = static_cast<std::size_t>(cell_of_[i]);
+    const auto slot = static_cast<std::size_t>(cell_particle_count_[cell]++);
+    const Vec3& p = position[i];
+    sorted_[slot] = SortedSphere{p.x(), p.y(), p.z(), radius[i]};
+    sorted_index_[slot] = static_cast<std::int32_t>(i);
+    slot_cell_[slot] = static_cast<std::int32_t>(cell);
+  }
+}
+
+void NeighborGrid::search_pairs(std::size_t particle_count) {
+  const int thread = omp_get_thread_num();
+  const int threads = omp_get_num_threads();
+  const auto [slot_begin, slot_end] = thread_block(particle_count, thread, threads);
+  std::vector<std::int64_t>& found = thread_pairs_[static_cast<std::size_t>(thread)];
+  found.clear();
+  const int levels = level_count();
+  for (std::size_t s = slot_begin; s < slot_end; ++s) {
+    const SortedSphere sphere = sorted_[s];
+    const std::int32_t own_index = sorted_index_[s];
+    const std::int32_t own_cell = slot_cell_[s];
+    const int own_level = cell_level_[static_cast<std::size_t>(own_cell)];
+    for (int level = own_level; level < levels; ++level) {
+      const auto l = static_cast<std::size_t>(level);
+      if (level_particle_count_[l] == 0) continue;
+      const double cell = level_cell_size_[l];
+      const double reach = (sphere.radius + level_max_radius_[l] + skin_) * (1.0 + box_widening);
+      const auto lower = [&](double x, double o) {
+        return static_cast<std::int32_t>(std::floor((x - reach - o) / cell));
+      };
+      const auto upper = [&](double x, double o) {
+        return static_cast<std::int32_t>(std::floor((x + reach - o) / cell));
+      };
+      const std::int32_t x0 = lower(sphere.x, origin_.x()), x1 = upper(sphere.x, origin_.x());
+      const std::int32_t y0 = lower(sphere.y, origin_.y()), y1 = upper(sphere.y, origin_.y());
+      const std::int32_t z0 = lower(sphere.z, origin_.z()), z1 = upper(sphere.z, origin_.z());
+      const CellTable& table = level_table_[l];
+      const bool same_level = level == own_level;
+      for (std::int32_t z = z0; z <= z1; ++z) {
+        for (std::int32_t y = y0; y <= y1; ++y) {
+          for (std::int32_t x = x0; x <= x1; ++x) {
+            const std::int32_t c = table.find(CellKey{x, y, z});
+            // One level: a pair is found from the earlier cell, or from the earlier slot of one cell.
+            if (c < 0 || (same_level && c < own_cell)) continue;
+            auto u = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(c)]);
+            const auto u_end = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(c) + 1]);
+            if (c == own_cell) u = s + 1;
+            for (; u < u_end; ++u) {
+              const SortedSphere& other = sorted_[u];
+              const double dx = sphere.x - other.x;
+              const double dy = sphere.y - other.y;
+              const double dz = sphere.z - other.z;
+              const double cut = sphere.radius + other.radius + skin_;
+              if (dx * dx + dy * dy + dz * dz < cut * cut) {
+                const std::int32_t other_index = sorted_index_[u];
+                found.push_back(own_index < other_index ? pack_pair(own_index, other_index)
+                                                        : pack_pair(other_index, own_index));
+              }
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+void NeighborGrid::assemble_rows(std::size_t particle_count, PairList& out) {
+  const int thread = omp_get_thread_num();
+  const int threads = omp_get_num_threads();
+  const std::size_t n = particle_count;
+  const std::vector<std::int64_t>& found = thread_pairs_[static_cast<std::size_t>(thread)];
+  std::vector<std::int32_t>& count = thread_counts_[static_cast<std::size_t>(thread)];
+  count.assign(n, 0);
+  for (const std::int64_t p : found) ++count[static_cast<std::size_t>(pair_first(p))];
+#pragma omp barrier
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int32_t total = 0;
+    for (int t = 0; t < threads; ++t) total += thread_counts_[static_cast<std::size_t>(t)][i];
+    out.offset[i + 1] = total;
+  }
+#pragma omp single
+  {
+    for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] += out.offset[i];
+    out.partner.resize(static_cast<std::size_t>(out.offset[n]));
+  }
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    std::int32_t cursor = out.offset[i];
+    for (int t = 0; t < threads; ++t) {
+      const std::int32_t c = thread_counts_[static_cast<std::size_t>(t)][i];
+      thread_counts_[static_cast<std::size_t>(t)][i] = cursor;
+      cursor += c;
+    }
+  }
+  for (const std::int64_t p : found) {
+    out.partner[static_cast<std::size_t>(count[static_cast<std::size_t>(pair_first(p))]++)] = pair_second(p);
+  }
+#pragma omp barrier
+  // The scatter order depends on the thread split; sorted rows do not.
+#pragma omp for schedule(static)
+  for (std::size_t i = 0; i < n; ++i) {
+    sort_row(out.partner.data() + out.offset[i], out.partner.data() + out.offset[i + 1]);
+  }
+}
+
+void NeighborGrid::build(std::span<const Vec3> position, std::span<const double> radius, PairList& out) {
+  plan_levels(position, radius);
+  const std::size_t n = position.size();
+  out.offset.assign(n + 1, 0);
+  if (n == 0) {
+    out.partner.clear();
+    out.owner.clear();
+    out.reverse_offset.assign(1, 0);
+    out.reverse_pair.clear();
+    build_position_.clear();
+    built_ = true;
+    return;
+  }
+  if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
+    throw InputError(fmt::format("neighbour search: {} particles exceed the 32-bit pair list", n));
+  }
+  level_of_.resize(n);
+  cell_key_of_.resize(n);
+  cell_of_.resize(n);
+  sorted_.resize(n);
+  sorted_index_.resize(n);
+  slot_cell_.resize(n);
+  build_position_.resize(n);
+  const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
+  if (thread_pairs_.size() < max_threads) thread_pairs_.resize(max_threads);
+  if (thread_counts_.size() < max_threads) thread_counts_.resize(max_threads);
+
+#pragma omp parallel
+  {
+    assign_cells(position, radius);
+#pragma omp single
+    sort_into_cells(position, radius);
+    search_pairs(n);
+#pragma omp barrier
+    assemble_rows(n, out);
+    build_owner_and_reverse(out, thread_counts_);
+#pragma omp for schedule(static)
+    for (std::size_t i = 0; i < n; ++i) build_position_[i] = position[i];
+  }
+  built_ = true;
+}
+
+bool NeighborGrid::needs_rebuild(std::span<const Vec3> position) const {
+  if (!built_ || position.size() != build_position_.size()) return true;
+  const double limit_squared = 0.25 * skin_ * skin_;
+  bool moved = false;
+  const std::size_t n = position.size();
+#pragma omp parallel for schedule(static) reduction(|| : moved)
+  for (std::size_t i = 0; i < n; ++i) {
+    // A NaN displacement compares false, so test "not within" rather than "beyond".
+    if (!((position[i] - build_position_[i]).squaredNorm() <= limit_squared)) moved = true;
+  }
+  return moved;
+}
+
+// ---- free functions ----
+
+std::vector<std::int32_t> match_pairs(const PairList& before, const PairList& now) {
+  std::vector<std::int32_t> match(now.size(), -1);
+  const std::size_t rows = now.particle_count();
+  const std::size_t rows_before = before.particle_count();
+#pragma omp parallel for schedule(static)
+  for (std::size_t i = 0; i < rows; ++i) {
+    if (i >= rows_before) continue;
+    std::int32_t a = before.offset[i];
+    const std::int32_t a_end = before.offset[i + 1];
+    for (std::int32_t k = now.offset[i]; k < now.offset[i + 1]; ++k) {
+      const std::int32_t j = now.partner[static_cast<std::size_t>(k)];
+      while (a < a_end && before.partner[static_cast<std::size_t>(a)] < j) ++a;
+      if (a == a_end) break;
+      if (before.partner[static_cast<std::size_t>(a)] == j) match[static_cast<std::size_t>(k)] = a;
+    }
+  }
+  return match;
+}
+
+std::vector<std::int32_t> renumber_pairs(const PairList& list, std::span<const std::int32_t> new_index_of_old,
+                                         PairList& out) {
+  const std::size_t n = list.particle_count();
+  if (new_index_of_old.size() != n) {
+    throw InputError(fmt::format("renumber_pairs: a numbering of {} particles for a list of {}",
+                                 new_index_of_old.size(), n));
+  }
+  const std::size_t m = list.size();
+  // Rows of the new numbering, each entry carrying (partner, old pair index) packed so that sorting the
+  // row by the packed value sorts by partner.
+  std::vector<std::int32_t> row_count(n + 1, 0);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::int32_t a = new_index_of_old[static_cast<std::size_t>(list.owner[k])];
+    const std::int32_t b = new_index_of_old[static_cast<std::size_t>(list.partner[k])];
+    ++row_count[static_cast<std::size_t>(std::min(a, b)) + 1];
+  }
+  out.offset.assign(n + 1, 0);
+  for (std::size_t i = 0; i < n; ++i) out.offset[i + 1] = out.offset[i] + row_count[i + 1];
+  std::vector<std::int64_t> entry(m);
+  std::vector<std::int32_t> cursor(out.offset.begin(), out.offset.end() - 1);
+  for (std::size_t k = 0; k < m; ++k) {
+    const std::int32_t a = new_index_of_old[static_cast<std::size_t>(list.owner[k])];
+    const std::int32_t b = new_index_of_old[static_cast<std::size_t>(list.partner[k])];
+    const std::int32_t row = std::min(a, b);
+    entry[static_cast<std::size_t>(cursor[static_cast<std::size_t>(row)]++)] =
+        pack_pair(std::max(a, b), static_cast<std::int32_t>(k));
+  }
+  out.partner.resize(m);
+  std::vector<std::int32_t> origin(m);
+  for (std::size_t i = 0; i < n; ++i) {
+    std::sort(entry.begin() + out.offset[i], entry.begin() + out.offset[i + 1]);
+  }
+  for (std::size_t k = 0; k < m; ++k) {
+    out.partner[k] = pair_first(entry[k]);
+    origin[k] = pair_second(entry[k]);
+  }
+  std::vector<std::vector<std::int32_t>> counts;
+  build_owner_and_reverse(out, counts);
+  return origin;
+}
+
+std::vector<std::int32_t> space_filling_order(std::span<const Vec3> position, double cell_size) {
+  const std::size_t n = position.size();
+  std::vector<std::int32_t> order(n);
+  if (n == 0) return order;
+  Vec3 lower = position[0];
+  Vec3 upper = position[0];
+  for (const Vec3& p : position) {
+    if (!p.allFinite()) {
+      throw RunError(fmt::format("space_filling_order: particle {} is at ({}, {}, {}): the run has blown up",
+                                 &p - position.data(), p.x(), p.y(), p.z()));
+    }
+    lower = lower.cwiseMin(p);
+    upper = upper.cwiseMax(p);
+  }
+  // 21 bits per axis; a wider spread coarsens the cells rather than failing (the order stays a permutation).
+  constexpr double cells_per_axis = 2097151.0;
+  const double extent = (upper - lower).maxCoeff();
+  const double cell = std::max(cell_size, extent / cells_per_axis);
+  std::vector<std::pair<std::uint64_t, std::int32_t>> keyed(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec3 c = ((position[i] - lower) / cell).array().floor().min(cells_per_axis);
+    keyed[i] = {spread_bits_3(static_cast<std::uint64_t>(c.x())) |
+                    spread_bits_3(static_cast<std::uint64_t>(c.y())) << 1 |
+                    spread_bits_3(static_cast<std::uint64_t>(c.z())) << 2,
+                static_cast<std::int32_t>(i)};
+  }
+  std::sort(keyed.begin(), keyed.end());
+  for (std::size_t k = 0; k < n; ++k) order[k] = keyed[k].second;
+  return order;
+}
+
+}  // namespace debrislab::sim

@@ -1,0 +1,150 @@
+// Neighbour search for polydisperse spheres: a hierarchical grid producing Verlet pair lists.
+//
+// A single grid sized by the largest sphere puts hundreds of small spheres in one cell when diameters range
+// over 15:1. The hierarchical grid (Ogarko & Luding 2012, "A fast multilevel algorithm for contact detection
+// of arbitrarily polydisperse objects", Comput. Phys. Commun. 183, 931-936; MercuryDPM's HGrid) keeps
+// several grids instead:
+//
+//   level 0   cell = c0 = 2 r_min + skin        the smallest spheres
+//   level 1   cell = 2 c0
+//   level L   cell = 2^L c0                    until the largest cut-off diameter 2 r_max + skin fits
+//
+// Each sphere lives in the lowest level whose cell holds its cut-off diameter 2 r + skin. A sphere looks for
+// partners in its own level and in every coarser one, in the cells its search box touches (the box reaches
+// r + skin + the largest radius of the searched level, so it spans two or three cells a side). Pairs of one
+// level are found once (the later cell, or the later slot in the same cell); a pair of two levels is found
+// by the finer sphere only, so every pair is found exactly once.
+//
+// Build, in stages (each an index range split by OpenMP with a static schedule):
+//   1. levels and cell coordinates of every sphere                          parallel
+//   2. cells numbered in order of first appearance (open-addressing table), serial
+//      spheres sorted by cell (counting sort, stable)
+//   3. each thread searches a contiguous range of sorted spheres into its   parallel
+//      own buffer
+//   4. the found pairs scattered into rows (smaller index owns the pair),   parallel, per-thread counts
+//      each row sorted; the reverse index built the same way
+// No stage depends on the thread count for its result: the pair set is fixed by the geometry, rows are
+// sorted, and the reverse index lists pairs in ascending owner order by construction.
+//
+// Verlet logic: the list holds every pair closer than r_i + r_j + skin. Until some sphere has moved more
+// than skin / 2 since the build, no pair outside the list can touch (each of the two moved at most skin / 2).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "debrislab/sim/scene.hpp"
+
+namespace debrislab::sim {
+
+/// Half pair list in compressed-row form: for particle i, partners j > i are partner[offset[i] ..
+/// offset[i+1]), ascending. Pair k joins owner[k] and partner[k]. The reverse index lists, for particle j,
+/// the pairs where j is the partner: pair indices reverse_pair[reverse_offset[j] .. reverse_offset[j+1]), in
+/// ascending owner order, so forces can be summed per particle in a fixed order without atomics.
+struct PairList {
+  std::vector<std::int32_t> offset;          ///< N + 1 row starts into partner
+  std::vector<std::int32_t> partner;         ///< j of each pair, ascending within a row
+  std::vector<std::int32_t> owner;           ///< i of each pair (i < j)
+  std::vector<std::int32_t> reverse_offset;  ///< N + 1 row starts into reverse_pair
+  std::vector<std::int32_t> reverse_pair;    ///< pair indices k with partner[k] == j, ascending owner
+  /// Number of pairs.
+  std::size_t size() const { return partner.size(); }
+  /// Number of particles the list was built for.
+  std::size_t particle_count() const { return offset.empty() ? 0 : offset.size() - 1; }
+};
+
+/// Hierarchical grid building Verlet pair lists with a skin; keeps its buffers between builds.
+class NeighborGrid {
+ public:
+  /// `skin` [m] > 0: the list reaches this far beyond contact.
+  explicit NeighborGrid(double skin);
+
+  /// All pairs with |xi - xj| < ri + rj + skin, i < j. Deterministic: the same list for any thread count.
+  /// Throws InputError for a radius that is not positive, RunError for a position that is not finite.
+  void build(std::span<const Vec3> position, std::span<const double> radius, PairList& out);
+
+  /// True when some particle moved more than skin/2 since the last build (or nothing was built yet, or the
+  /// particle count changed). Checked in parallel.
+  bool needs_rebuild(std::span<const Vec3> position) const;
+
+  double skin() const { return skin_; }
+  /// Levels of the last build.
+  int level_count() const { return static_cast<int>(level_cell_size_.size()); }
+  /// Cell size [m] of the finest level of the last build (2 r_min + skin).
+  double finest_cell_size() const { return level_cell_size_.empty() ? 0.0 : level_cell_size_.front(); }
+
+ private:
+  struct CellKey {
+    std::int32_t x, y, z;
+    bool operator==(const CellKey&) const = default;
+  };
+  /// Open-addressing table (linear probing) from a cell of one level to its cell number.
+  struct CellTable {
+    struct Slot {
+      CellKey key;
+      std::int32_t cell;  // -1 marks an empty slot
+    };
+    std::vector<Slot> slot;  // key and value together: one cache line per probe
+    std::uint64_t mask = 0;
+    void reset(std::size_t expected_cells);
+    std::int32_t find(const CellKey& k) const;
+    /// The cell number of `k`, inserting `next_cell` when absent (then next_cell is incremented).
+    std::int32_t find_or_insert(const CellKey& k, std::int32_t& next_cell);
+  };
+  /// A sphere's data in cell order: what the search loop reads (32 bytes).
+  struct SortedSphere {
+    double x, y, z;  // 24 bytes
+    double radius;   // 8 bytes
+  };
+
+  // Stages of build(); the last four run inside its parallel region, on every thread.
+  void plan_levels(std::span<const Vec3> position, std::span<const double> radius);
+  void assign_cells(std::span<const Vec3> position, std::span<const double> radius);
+  void sort_into_cells(std::span<const Vec3> position, std::span<const double> radius);
+  void search_pairs(std::size_t particle_count);
+  void assemble_rows(std::size_t particle_count, PairList& out);
+
+  double skin_;
+  // Geometry of the last build.
+  Vec3 origin_ = Vec3::Zero();            // lower corner of the particles' bounding box
+  std::vector<double> level_cell_size_;   // [m], per level
+  std::vector<double> level_max_radius_;  // [m], largest radius living in each level
+  std::vector<std::size_t> level_particle_count_;
+  std::vector<CellTable> level_table_;
+  // Per particle (original order).
+  std::vector<std::int8_t> level_of_;
+  std::vector<CellKey> cell_key_of_;
+  std::vector<std::int32_t> cell_of_;
+  // Per cell.
+  std::vector<std::int32_t> cell_start_;           // cell_count + 1 starts into the sorted arrays
+  std::vector<std::int32_t> cell_particle_count_;  // also the fill cursor of the counting sort
+  std::vector<std::int8_t> cell_level_;
+  // Per sorted slot.
+  std::vector<SortedSphere> sorted_;
+  std::vector<std::int32_t> sorted_index_;  // original particle index of each slot
+  std::vector<std::int32_t> slot_cell_;     // cell number of each slot
+  // Found pairs, one buffer per thread: (smaller index, larger index).
+  std::vector<std::vector<std::int64_t>> thread_pairs_;
+  std::vector<std::vector<std::int32_t>> thread_counts_;
+  // Positions at the last build, for needs_rebuild.
+  std::vector<Vec3> build_position_;
+  bool built_ = false;
+};
+
+/// For each pair of `now`, the index of the same pair in `before`, or -1 (a merge of two sorted lists, O(n)).
+/// Both lists must be over the same particle numbering.
+std::vector<std::int32_t> match_pairs(const PairList& before, const PairList& now);
+
+/// The same pairs under a new particle numbering: `new_index_of_old[i]` is particle i's new index. Fills
+/// `out` (rows sorted, reverse index rebuilt) and returns, for each pair of `out`, its index in `list`, so
+/// contact history follows when the engine re-sorts its arrays.
+std::vector<std::int32_t> renumber_pairs(const PairList& list, std::span<const std::int32_t> new_index_of_old,
+                                         PairList& out);
+
+/// A permutation of the particles along a Morton (Z-order) curve of cells of `cell_size` [m]: element k is
+/// the old index of the particle that goes to place k. Ties (one cell) keep ascending index.
+std::vector<std::int32_t> space_filling_order(std::span<const Vec3> position, double cell_size);
+
+}  // namespace debrislab::sim
