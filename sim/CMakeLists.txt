@@ -3,6 +3,11 @@
 add_library(debrislab_sim
   src/run_file.cpp
   src/xdmf.cpp
+  src/scene_file.cpp
+  src/scene_toml.cpp
+  src/scene_stl.cpp
+  src/scene_lammps.cpp
+  src/lab.cpp
   src/neighbor_grid.cpp
 )
 target_include_directories(debrislab_sim PUBLIC include PRIVATE src)

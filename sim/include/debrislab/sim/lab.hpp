@@ -1,0 +1,120 @@
+// The lab scene: the paper's chute experiment described by its parameters (a scene file with a top-level
+// [lab] table, schema in scenes/README.md) rather than by explicit particles and walls. Defaults are the
+// paper's (Zhang et al., sections 2.2 and 4.1, Tables 1-3; DESIGN.md "The lab scene"). SI units, angles in
+// degrees where the name says so. The flume geometry and the bin fill are built from this by the lab builder.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "debrislab/sim/scene.hpp"
+
+namespace debrislab::sim {
+
+/// The paper's three gradations (Fig. 1): mainly fine, even, mainly coarse.
+enum class Gradation { fine, even, coarse };
+
+/// "fine", "even" or "coarse", as written in scene files.
+std::string_view gradation_name(Gradation gradation);
+
+/// Particle counts the paper reports for a full bin (section 4.1): 127,000 fine, 44,000 even, 15,000 coarse.
+double paper_particle_count(Gradation gradation);
+
+/// Smallest and largest diameter of every gradation at scale 1 (paper section 2.1: 4 mm to 60 mm).
+inline constexpr double gradation_min_diameter = 0.004;
+inline constexpr double gradation_max_diameter = 0.060;
+
+/// Friction coefficients of one gradation (paper Table 3), or the rolling-resistance coefficients.
+struct LabFrictionTable {
+  double ball_ball = 0.0;
+  double ball_landslide =
+      0.0;  ///< against the "landslide" facets: bin, gate, start-up and sliding zones, side walls
+  double ball_valley = 0.0;  ///< against the "valley" facets: both banks, end walls, ground
+};
+
+/// Table 3 of the paper.
+LabFrictionTable paper_friction(Gradation gradation);
+
+/// The rolling-resistance coefficient the paper does not give. Provisional until the calibration against the
+/// paper's timeline (scenes/CALIBRATION.md) fixes it; 0.1 is what the peer engines' reference inputs use.
+inline constexpr double provisional_rolling_friction = 0.1;
+
+struct LabScene {
+  std::string source_path;  ///< the scene file, for messages and provenance
+  std::string source_text;  ///< its full text, stored in the run file
+
+  std::string title;   ///< free text for figures and the report
+  int test_group = 0;  ///< the paper's Table 1 group (1-6), 0 for none
+
+  // Flume (paper section 2.2)
+  double start_angle_deg = 60.0;  ///< start-up zone inclination (Table 1: 60 or 50)
+  double slide_angle_deg = 40.0;  ///< sliding zone inclination
+  double startup_length = 0.6;    ///< along the slope [m]
+  double slide_length = 2.0;      ///< along the slope [m]
+  double chute_width = 0.5;       ///< between the side walls [m]
+  double side_wall_height = 0.3;  ///< plexiglass side walls, normal to the bed [m]; not given by the paper
+
+  // Valley (a 90 deg V trench cut into level ground)
+  double valley_depth = 0.32;    ///< [m]
+  double valley_length = 2.5;    ///< along Y, closed by end walls [m]
+  double bank_angle_deg = 45.0;  ///< both banks
+  double ground_far_x = 2.0;     ///< level ground beyond the opposite crest reaches this x [m]
+  double ground_near_x = -1.0;   ///< level ground beside the chute on the near side starts at this x [m]
+
+  // Debris bin on the start-up zone, closed downslope by a gate removed at t = 0
+  double bin_length = 0.5;      ///< along the slope [m]
+  double bin_width = 0.4;       ///< across the chute [m]
+  double bin_height = 0.3;      ///< normal to the bed [m]
+  double fill_fraction = 0.65;  ///< solid volume / bin volume (paper section 4.1)
+
+  Gradation gradation = Gradation::even;
+  double scale =
+      1.0;  ///< multiplies every diameter: the count falls by scale^3, the time step grows by scale
+
+  // Contact law (paper Table 2) and friction (Table 3 for the gradation unless overridden)
+  double density = 2650.0;
+  ContactParams material;  ///< modulus, stiffness ratio, damping, dashpot mode; friction fields unused
+  LabFrictionTable friction;
+  LabFrictionTable rolling_friction;
+
+  // Run
+  double duration = 3.0;   ///< longest simulated time after release [s]; the run may stop at rest
+  double time_step = 0.0;  ///< [s]; 0: safety_factor times the critical step
+  double safety_factor = 0.5;
+  double output_interval =
+      0.05;  ///< [s] between regular frames (covers the paper's 0.3, 0.5, 0.8, 1.0, 1.5, 2.0 s)
+  HighSpeedWindow high_speed{0.0, 2.0, 179.0};  ///< the paper's 179 Hz camera over the flow
+  std::uint64_t seed = 0;
+};
+
+/// True when `text` is TOML with a top-level [lab] table (false for text that is not TOML at all).
+bool is_lab_scene(std::string_view text);
+
+/// Parses and validates a lab scene; errors are InputError naming the file, line, key, value and expectation.
+LabScene parse_lab_scene(std::string_view text, const std::string& path_for_messages);
+
+/// Reads and validates the lab scene file at `path`.
+LabScene read_lab_scene_file(const std::string& path);
+
+/// The lab's contact rules in terms of its groups: particle group 0 "debris", facet groups 0 "landslide"
+/// and 1 "valley".
+std::vector<ContactRule> lab_contact_rules(const LabScene& lab);
+
+/// What a lab scene will amount to, computed before building it.
+struct LabEstimate {
+  double bin_volume = 0.0;       ///< [m^3]
+  double solid_volume = 0.0;     ///< [m^3] fill_fraction * bin_volume
+  double particle_count = 0.0;   ///< the paper's count for the gradation, scaled by volume and scale^-3
+  double smallest_radius = 0.0;  ///< [m] 0.5 * 4 mm * scale
+};
+
+/// The estimate: count = paper count * (solid volume / the paper's 0.039 m^3) / scale^3.
+LabEstimate estimate_lab_scene(const LabScene& lab);
+
+/// A two-sphere scene with the lab's smallest spheres, one facet in each facet group and the lab's contact
+/// rules: what the engine's critical_time_step needs to give the lab's critical step before the fill exists.
+Scene lab_probe_scene(const LabScene& lab);
+
+}  // namespace debrislab::sim
