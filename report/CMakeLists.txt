@@ -1,1 +1,16 @@
-# debrislab_report: metrics, claims check, HTML and PDF report.
+# debrislab_report: deposit metrics, the paper-claims check, HTML and PDF report assembly.
+# It reads plain data only (the command line converts run files with debrislab::runfile::Reader), so it does
+# not link debrislab_sim; sim's error header is header-only and is used through its include directory.
+find_package(CGAL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PANGOCAIRO REQUIRED IMPORTED_TARGET pangocairo cairo)
+
+add_library(debrislab_report
+  src/lab_geometry.cpp
+  src/metrics.cpp
+  src/outline.cpp
+)
+target_include_directories(debrislab_report PUBLIC include ${PROJECT_SOURCE_DIR}/sim/include PRIVATE src)
+target_link_libraries(debrislab_report
+  PUBLIC debrislab_options
+  PRIVATE Eigen3::Eigen CGAL::CGAL PkgConfig::PANGOCAIRO nlohmann_json::nlohmann_json fmt::fmt)

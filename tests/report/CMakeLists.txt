@@ -1,1 +1,4 @@
 # tests for report/
+debrislab_add_test(NAME debrislab_report_metrics_tests LABEL report
+  SOURCES test_metrics.cpp
+  LIBS debrislab_report)

@@ -1,0 +1,73 @@
+#include "debrislab/report/lab_geometry.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace debrislab::report {
+
+namespace {
+double radians(double degrees) {
+  return degrees * std::numbers::pi / 180.0;
+}
+}  // namespace
+
+double LabGeometry::crest_half_width() const {
+  return valley_depth / std::tan(radians(bank_angle_deg));
+}
+
+double LabGeometry::surface_z(double x) const {
+  const double half = crest_half_width();
+  if (std::abs(x) >= half) return valley_depth;
+  return std::abs(x) * std::tan(radians(bank_angle_deg));
+}
+
+// The chute rises from the outlet towards -X: the sliding zone, then the start-up zone; the bin's back wall
+// stands normal to the start-up zone at its upper end, bin_height tall.
+double LabGeometry::release_x() const {
+  if (!std::isnan(release_top_x)) return release_top_x;
+  const double start = radians(start_angle_deg);
+  return outlet_x - sliding_length * std::cos(radians(sliding_angle_deg)) - start_length * std::cos(start) +
+         bin_height * std::sin(start);
+}
+
+double LabGeometry::release_z() const {
+  if (!std::isnan(release_top_z)) return release_top_z;
+  const double start = radians(start_angle_deg);
+  return outlet_z + sliding_length * std::sin(radians(sliding_angle_deg)) + start_length * std::sin(start) +
+         bin_height * std::cos(start);
+}
+
+LabGeometry LabGeometry::from_parameters(const std::map<std::string, double>& parameters) {
+  LabGeometry geometry;
+  const std::map<std::string, double*> fields = {
+      {"valley_depth", &geometry.valley_depth},
+      {"bank_angle_deg", &geometry.bank_angle_deg},
+      {"valley_length", &geometry.valley_length},
+      {"outlet_x", &geometry.outlet_x},
+      {"outlet_z", &geometry.outlet_z},
+      {"chute_centre_y", &geometry.chute_centre_y},
+      {"chute_width", &geometry.chute_width},
+      {"sliding_angle_deg", &geometry.sliding_angle_deg},
+      {"sliding_length", &geometry.sliding_length},
+      {"start_angle_deg", &geometry.start_angle_deg},
+      {"start_length", &geometry.start_length},
+      {"bin_height", &geometry.bin_height},
+      {"release_top_x", &geometry.release_top_x},
+      {"release_top_z", &geometry.release_top_z},
+      {"rest_speed", &geometry.rest_speed},
+      {"fine_max_diameter", &geometry.fine_max_diameter},
+      {"coarse_min_diameter", &geometry.coarse_min_diameter},
+      {"rest_energy_share", &geometry.rest_energy_share},
+  };
+  for (const auto& [key, value] : parameters) {
+    if (const auto field = fields.find(key); field != fields.end()) *field->second = value;
+  }
+  // A scaled scene multiplies every diameter: the size classes follow.
+  if (const auto scale = parameters.find("scale"); scale != parameters.end() && scale->second > 0.0) {
+    if (!parameters.contains("fine_max_diameter")) geometry.fine_max_diameter *= scale->second;
+    if (!parameters.contains("coarse_min_diameter")) geometry.coarse_min_diameter *= scale->second;
+  }
+  return geometry;
+}
+
+}  // namespace debrislab::report

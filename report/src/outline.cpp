@@ -1,0 +1,155 @@
+// Plan outline and area of the deposit with CGAL's 2D alpha shapes (CGAL stays out of sim, see DESIGN.md).
+#include <CGAL/Alpha_shape_2.h>
+#include <CGAL/Alpha_shape_face_base_2.h>
+#include <CGAL/Alpha_shape_vertex_base_2.h>
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/convex_hull_2.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <numeric>
+
+#include "debrislab/report/metrics.hpp"
+
+namespace debrislab::report {
+
+namespace {
+
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using VertexBase = CGAL::Alpha_shape_vertex_base_2<Kernel>;
+using FaceBase = CGAL::Alpha_shape_face_base_2<Kernel>;
+using DataStructure = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
+using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, DataStructure>;
+using AlphaShape = CGAL::Alpha_shape_2<Delaunay>;
+using CgalPoint = Kernel::Point_2;
+
+constexpr int kRimPoints = 6;
+
+double polygon_area(const std::vector<CgalPoint>& polygon) {
+  double twice = 0.0;
+  for (std::size_t k = 0; k < polygon.size(); ++k) {
+    const CgalPoint& a = polygon[k];
+    const CgalPoint& b = polygon[(k + 1) % polygon.size()];
+    twice += a.x() * b.y() - b.x() * a.y();
+  }
+  return std::abs(twice) / 2.0;
+}
+
+std::size_t find_root(std::vector<std::size_t>& parent, std::size_t k) {
+  while (parent[k] != k) k = parent[k] = parent[parent[k]];
+  return k;
+}
+
+}  // namespace
+
+PlanOutline plan_outline(const ParticleConstants& particles, const ParticleState& state,
+                         const std::vector<std::size_t>& selection, double alpha_radius) {
+  PlanOutline outline;
+  if (selection.empty()) return outline;
+  std::vector<CgalPoint> points;
+  points.reserve(selection.size() * (kRimPoints + 1));
+  for (const std::size_t i : selection) {
+    const double x = state.position[i][0];
+    const double y = state.position[i][1];
+    const double r = particles.radius[i];
+    points.emplace_back(x, y);
+    for (int k = 0; k < kRimPoints; ++k) {
+      const double angle = 2.0 * std::numbers::pi * k / kRimPoints;
+      points.emplace_back(x + r * std::cos(angle), y + r * std::sin(angle));
+    }
+  }
+  std::vector<CgalPoint> hull;
+  CGAL::convex_hull_2(points.begin(), points.end(), std::back_inserter(hull));
+  outline.convex_hull_area = polygon_area(hull);
+
+  AlphaShape shape(points.begin(), points.end(), Kernel::FT(alpha_radius * alpha_radius),
+                   AlphaShape::REGULARIZED);
+
+  // Interior faces in the triangulation's own (deterministic) order; components by union-find over shared
+  // edges.
+  std::vector<AlphaShape::Face_handle> faces;
+  std::map<AlphaShape::Face_handle, std::size_t> face_index;
+  for (auto f = shape.finite_faces_begin(); f != shape.finite_faces_end(); ++f) {
+    if (shape.classify(f) != AlphaShape::INTERIOR) continue;
+    face_index.emplace(f, faces.size());
+    faces.push_back(f);
+  }
+  std::vector<std::size_t> parent(faces.size());
+  std::iota(parent.begin(), parent.end(), std::size_t{0});
+  for (std::size_t k = 0; k < faces.size(); ++k) {
+    for (int side = 0; side < 3; ++side) {
+      const auto neighbour = face_index.find(faces[k]->neighbor(side));
+      if (neighbour == face_index.end()) continue;
+      parent[find_root(parent, k)] = find_root(parent, neighbour->second);
+    }
+  }
+  struct Component {
+    double area = 0.0;
+    double min_x = 0.0, max_x = 0.0, min_y = 0.0, max_y = 0.0;
+    bool empty = true;
+  };
+  std::map<std::size_t, Component> components;
+  for (std::size_t k = 0; k < faces.size(); ++k) {
+    const auto triangle = shape.triangle(faces[k]);
+    const double area = std::abs(triangle.area());
+    outline.area += area;
+    Component& c = components[find_root(parent, k)];
+    c.area += area;
+    for (int corner = 0; corner < 3; ++corner) {
+      const CgalPoint& p = triangle[corner];
+      if (c.empty) {
+        c.min_x = c.max_x = p.x();
+        c.min_y = c.max_y = p.y();
+        c.empty = false;
+      }
+      c.min_x = std::min(c.min_x, p.x());
+      c.max_x = std::max(c.max_x, p.x());
+      c.min_y = std::min(c.min_y, p.y());
+      c.max_y = std::max(c.max_y, p.y());
+    }
+  }
+  const Component* largest = nullptr;
+  for (const auto& [root, component] : components) {
+    if (largest == nullptr || component.area > largest->area) largest = &component;
+  }
+  if (largest != nullptr) {
+    outline.main_min_x = largest->min_x;
+    outline.main_max_x = largest->max_x;
+    outline.main_min_y = largest->min_y;
+    outline.main_max_y = largest->max_y;
+  }
+
+  // Boundary edges chained into loops (a pinch vertex of degree 4 is passed through once per loop).
+  std::map<AlphaShape::Vertex_handle, std::vector<AlphaShape::Vertex_handle>> neighbours;
+  std::vector<AlphaShape::Vertex_handle> order;
+  for (auto e = shape.alpha_shape_edges_begin(); e != shape.alpha_shape_edges_end(); ++e) {
+    const auto face = e->first;
+    const int side = e->second;
+    const auto a = face->vertex(AlphaShape::cw(side));
+    const auto b = face->vertex(AlphaShape::ccw(side));
+    if (neighbours[a].empty()) order.push_back(a);
+    if (neighbours[b].empty()) order.push_back(b);
+    neighbours[a].push_back(b);
+    neighbours[b].push_back(a);
+  }
+  for (const auto start : order) {
+    if (neighbours[start].empty()) continue;
+    std::vector<Point2> loop;
+    auto current = start;
+    while (!neighbours[current].empty()) {
+      loop.push_back({current->point().x(), current->point().y()});
+      const auto next = neighbours[current].back();
+      neighbours[current].pop_back();
+      auto& back = neighbours[next];
+      back.erase(std::find(back.begin(), back.end(), current));
+      current = next;
+    }
+    if (loop.size() >= 3) outline.loops.push_back(std::move(loop));
+  }
+  return outline;
+}
+
+}  // namespace debrislab::report
