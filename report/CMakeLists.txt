@@ -9,6 +9,7 @@ add_library(debrislab_report
   src/lab_geometry.cpp
   src/metrics.cpp
   src/outline.cpp
+  src/claims.cpp
 )
 target_include_directories(debrislab_report PUBLIC include ${PROJECT_SOURCE_DIR}/sim/include PRIVATE src)
 target_link_libraries(debrislab_report

@@ -2,3 +2,6 @@
 debrislab_add_test(NAME debrislab_report_metrics_tests LABEL report
   SOURCES test_metrics.cpp
   LIBS debrislab_report)
+debrislab_add_test(NAME debrislab_report_claims_tests LABEL report
+  SOURCES test_claims.cpp
+  LIBS debrislab_report)

@@ -1,0 +1,52 @@
+// The paper's claims checked against the groups' metrics (DESIGN.md "The paper's claims, checked").
+//
+// Each claim is one or more stated comparisons of metrics across the groups present:
+//   - per group: a condition every group must meet (C1, C2, C3);
+//   - along coarseness: for each start-up angle, the groups ordered mainly fine < even < mainly coarse must
+//     show a strictly monotonic metric (C4, C7-C11);
+//   - along the start-up angle: for each gradation, the larger angle must give the larger metric (C5, C6).
+// A comparison with missing groups or NaN values is not tested. A claim agrees when every tested comparison
+// holds, disagrees when any fails (its figures are shown either way), and is not tested when none could run.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+namespace debrislab::report {
+
+/// The three gradations of the paper's Table 1, ordered by their share of coarse particles.
+enum class Gradation { mainly_fine = 0, even = 1, mainly_coarse = 2, unknown = -1 };
+
+/// "mainly_fine" / "fine", "even", "mainly_coarse" / "coarse" (case-insensitive, '-' or ' ' for '_').
+Gradation parse_gradation(const std::string& text);
+std::string gradation_name(Gradation gradation);
+
+/// One test group's metric values (metric id -> value) and what identifies it.
+struct GroupMetrics {
+  std::string label;  ///< e.g. "group 2"
+  int group = 0;      ///< the paper's group number (0: none)
+  double start_angle_deg = 0.0;
+  Gradation gradation = Gradation::unknown;
+  std::map<std::string, double> values;
+  /// The value of metric `id`, NaN if absent.
+  double value(const std::string& id) const;
+};
+
+enum class Verdict { agrees, disagrees, not_tested };
+std::string verdict_name(Verdict verdict);  ///< "agrees", "disagrees", "not tested"
+
+/// One row of the claims table.
+struct ClaimResult {
+  std::string id;                     ///< C1 ... C11
+  std::string claim;                  ///< the paper's statement
+  std::string section;                ///< where the paper makes it
+  std::string test;                   ///< the stated comparison
+  std::vector<std::string> evidence;  ///< the measured figures, one line per comparison, marked holds/fails
+  Verdict verdict = Verdict::not_tested;
+};
+
+/// Checks every claim C1-C11 on the groups present.
+std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups);
+
+}  // namespace debrislab::report

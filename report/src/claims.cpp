@@ -1,0 +1,296 @@
+#include "debrislab/report/claims.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <functional>
+#include <limits>
+
+namespace debrislab::report {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Paper section 3.1: "at t = 0.8 s ... the front edge of the debris is at the moment of entering the valley;
+// during the period from t = 0.8 s to t = 2.0 s, the debris accumulates". "About" is taken as +-25%.
+constexpr double kPaperEnterTime = 0.8;
+constexpr double kPaperCompleteTime = 2.0;
+constexpr double kTimeTolerance = 0.25;
+// C3: the first deposit lies within a quarter chute width (0.125 m) of the chute centre and then widens by
+// 20%.
+constexpr double kCentredOffset = 0.125;
+constexpr double kSpreadRatio = 1.2;
+
+using Extract = std::function<double(const GroupMetrics&)>;
+
+Extract metric(const std::string& id) {
+  return [id](const GroupMetrics& g) { return g.value(id); };
+}
+
+std::string figure(double value) {
+  return std::isnan(value) ? "n/a" : fmt::format("{:.4g}", value);
+}
+
+std::string group_name(const GroupMetrics& g) {
+  std::string name = g.label.empty() ? fmt::format("group {}", g.group) : g.label;
+  return fmt::format("{} ({:g} deg, {})", name, g.start_angle_deg, gradation_name(g.gradation));
+}
+
+// Outcome of one comparison: holds, fails or could not run, with the line of figures that shows it.
+struct Outcome {
+  Verdict verdict = Verdict::not_tested;
+  std::string line;
+};
+
+Verdict combine(const std::vector<Outcome>& outcomes) {
+  bool any_agrees = false;
+  for (const Outcome& o : outcomes) {
+    if (o.verdict == Verdict::disagrees) return Verdict::disagrees;
+    if (o.verdict == Verdict::agrees) any_agrees = true;
+  }
+  return any_agrees ? Verdict::agrees : Verdict::not_tested;
+}
+
+std::string mark(Verdict verdict) {
+  return verdict == Verdict::agrees ? "holds" : verdict == Verdict::disagrees ? "FAILS" : "not tested";
+}
+
+// Every group must satisfy `condition` on the values `extract` gives.
+std::vector<Outcome> per_group(const std::vector<GroupMetrics>& groups, const std::string& what,
+                               const std::vector<std::pair<std::string, Extract>>& values,
+                               const std::function<bool(const std::vector<double>&)>& condition,
+                               const std::function<bool(const GroupMetrics&)>& applies = nullptr) {
+  std::vector<Outcome> outcomes;
+  for (const GroupMetrics& g : groups) {
+    if (applies && !applies(g)) continue;
+    std::vector<double> v;
+    std::string line = group_name(g) + ": ";
+    bool complete = true;
+    for (std::size_t k = 0; k < values.size(); ++k) {
+      v.push_back(values[k].second(g));
+      complete = complete && !std::isnan(v.back());
+      line += fmt::format("{}{} = {}", k == 0 ? "" : ", ", values[k].first, figure(v.back()));
+    }
+    Outcome o;
+    o.verdict = !complete ? Verdict::not_tested : condition(v) ? Verdict::agrees : Verdict::disagrees;
+    o.line = line + " (" + what + ": " + mark(o.verdict) + ")";
+    outcomes.push_back(o);
+  }
+  return outcomes;
+}
+
+// For each start-up angle, the groups ordered by coarseness must show `name` strictly rising (or falling).
+std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, const std::string& name,
+                                      const Extract& extract, bool rising) {
+  std::map<long, std::vector<const GroupMetrics*>> by_angle;
+  for (const GroupMetrics& g : groups) {
+    if (g.gradation == Gradation::unknown) continue;
+    by_angle[std::lround(g.start_angle_deg * 1000.0)].push_back(&g);
+  }
+  std::vector<Outcome> outcomes;
+  for (auto& [angle, members] : by_angle) {
+    std::stable_sort(members.begin(), members.end(), [](const GroupMetrics* a, const GroupMetrics* b) {
+      return static_cast<int>(a->gradation) < static_cast<int>(b->gradation);
+    });
+    Outcome o;
+    o.line =
+        fmt::format("{:g} deg, {} {} with coarseness:", angle / 1000.0, name, rising ? "rising" : "falling");
+    bool complete = members.size() >= 2;
+    bool holds = true;
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      const double v = extract(*members[k]);
+      o.line += fmt::format(" {} {}", gradation_name(members[k]->gradation), figure(v));
+      if (std::isnan(v)) complete = false;
+      if (k == 0) continue;
+      const double before = extract(*members[k - 1]);
+      if (members[k]->gradation == members[k - 1]->gradation) complete = false;  // two runs of one gradation
+      if (!(rising ? v > before : v < before)) holds = false;
+    }
+    o.verdict = !complete ? Verdict::not_tested : holds ? Verdict::agrees : Verdict::disagrees;
+    o.line += " (" + mark(o.verdict) + ")";
+    outcomes.push_back(o);
+  }
+  return outcomes;
+}
+
+// For each gradation, the group with the larger start-up angle must have the larger `name`.
+std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const std::string& name,
+                                 const Extract& extract) {
+  std::map<int, std::vector<const GroupMetrics*>> by_gradation;
+  for (const GroupMetrics& g : groups) {
+    if (g.gradation != Gradation::unknown) by_gradation[static_cast<int>(g.gradation)].push_back(&g);
+  }
+  std::vector<Outcome> outcomes;
+  for (auto& [gradation, members] : by_gradation) {
+    if (members.size() < 2) continue;
+    std::stable_sort(members.begin(), members.end(), [](const GroupMetrics* a, const GroupMetrics* b) {
+      return a->start_angle_deg < b->start_angle_deg;
+    });
+    Outcome o;
+    o.line = fmt::format(
+        "{}, {} rising with the start-up angle:", gradation_name(static_cast<Gradation>(gradation)), name);
+    bool complete = true;
+    bool holds = true;
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      const double v = extract(*members[k]);
+      o.line += fmt::format(" {:g} deg {}", members[k]->start_angle_deg, figure(v));
+      if (std::isnan(v)) complete = false;
+      if (k == 0) continue;
+      if (members[k]->start_angle_deg == members[k - 1]->start_angle_deg) complete = false;
+      if (!(v > extract(*members[k - 1]))) holds = false;
+    }
+    o.verdict = !complete ? Verdict::not_tested : holds ? Verdict::agrees : Verdict::disagrees;
+    o.line += " (" + mark(o.verdict) + ")";
+    outcomes.push_back(o);
+  }
+  return outcomes;
+}
+
+ClaimResult make(const std::string& id, const std::string& claim, const std::string& section,
+                 const std::string& test, const std::vector<std::vector<Outcome>>& parts) {
+  ClaimResult result{id, claim, section, test, {}, Verdict::not_tested};
+  std::vector<Outcome> all;
+  for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
+  for (const Outcome& o : all) result.evidence.push_back(o.line);
+  if (all.empty()) result.evidence.push_back("no group present can test it");
+  result.verdict = combine(all);
+  return result;
+}
+
+}  // namespace
+
+Gradation parse_gradation(const std::string& text) {
+  std::string key;
+  for (const char c : text) key += c == '-' || c == ' ' ? '_' : static_cast<char>(std::tolower(c));
+  if (key == "mainly_fine" || key == "fine") return Gradation::mainly_fine;
+  if (key == "even") return Gradation::even;
+  if (key == "mainly_coarse" || key == "coarse") return Gradation::mainly_coarse;
+  return Gradation::unknown;
+}
+
+std::string gradation_name(Gradation gradation) {
+  switch (gradation) {
+    case Gradation::mainly_fine:
+      return "mainly fine";
+    case Gradation::even:
+      return "even";
+    case Gradation::mainly_coarse:
+      return "mainly coarse";
+    case Gradation::unknown:
+      break;
+  }
+  return "unknown gradation";
+}
+
+std::string verdict_name(Verdict verdict) {
+  switch (verdict) {
+    case Verdict::agrees:
+      return "agrees";
+    case Verdict::disagrees:
+      return "disagrees";
+    case Verdict::not_tested:
+      break;
+  }
+  return "not tested";
+}
+
+double GroupMetrics::value(const std::string& id) const {
+  const auto found = values.find(id);
+  return found == values.end() ? kNaN : found->second;
+}
+
+std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
+  const auto greater_than_one = [](const std::vector<double>& v) {
+    return std::all_of(v.begin(), v.end(), [](double x) { return x > 1.0; });
+  };
+  const Extract absolute_angle = [](const GroupMetrics& g) { return std::abs(g.value("profile_angle_deg")); };
+  std::vector<ClaimResult> claims;
+  claims.push_back(make("C1",
+                        "Sorting: coarse particles at the front and the surface of the deposit, fine ones at "
+                        "the back and the bottom",
+                        "3.1, concl. 1",
+                        "every group: front/back and surface/bottom mean-diameter ratios > 1",
+                        {per_group(groups, "both > 1",
+                                   {{"front/back", metric("front_back_diameter_ratio")},
+                                    {"surface/bottom", metric("surface_bottom_diameter_ratio")}},
+                                   greater_than_one)}));
+  claims.push_back(make(
+      "C2",
+      "The front enters the valley at about 0.8 s and accumulation is complete at about 2.0 s (even, 60 deg)",
+      "3.1", "60 deg even group: entering time within 25% of 0.8 s and completion within 25% of 2.0 s",
+      {per_group(
+          groups, "within 25%",
+          {{"entering s", metric("time_enter_valley_s")},
+           {"complete s", metric("time_accumulation_complete_s")}},
+          [](const std::vector<double>& v) {
+            return std::abs(v[0] - kPaperEnterTime) <= kTimeTolerance * kPaperEnterTime &&
+                   std::abs(v[1] - kPaperCompleteTime) <= kTimeTolerance * kPaperCompleteTime;
+          },
+          [](const GroupMetrics& g) {
+            return g.gradation == Gradation::even && std::abs(g.start_angle_deg - 60.0) < 0.5;
+          })}));
+  claims.push_back(make(
+      "C3", "The deposit starts in the middle of the groove and spreads to both sides", "3.1",
+      "every group: early deposit within 0.125 m of the chute centre, width then grows by >= 20%",
+      {per_group(
+          groups, "centred and spreading",
+          {{"early offset m", metric("early_centre_offset_m")}, {"spreading ratio", metric("spread_ratio")}},
+          [](const std::vector<double>& v) { return v[0] <= kCentredOffset && v[1] >= kSpreadRatio; })}));
+  claims.push_back(
+      make("C4",
+           "The more coarse particles, the shorter the times of entering the valley and of completing "
+           "accumulation",
+           "3.1, Fig. 5", "per start-up angle: both times fall from mainly fine to even to mainly coarse",
+           {along_coarseness(groups, "entering time", metric("time_enter_valley_s"), false),
+            along_coarseness(groups, "completion time", metric("time_accumulation_complete_s"), false)}));
+  claims.push_back(
+      make("C5",
+           "A larger start-up angle puts the deposit farther from the chute outlet, nearer the opposite bank",
+           "3.2, concl. 2", "per gradation: centroid distance from the outlet larger at the larger angle",
+           {along_angle(groups, "outlet distance", metric("outlet_distance_m"))}));
+  claims.push_back(
+      make("C6",
+           "With a larger start-up angle coarse particles overturn at the opposite bank and also lie in the "
+           "middle",
+           "3.2, concl. 2",
+           "per gradation: coarse share of the middle third and reach up the opposite bank larger at the "
+           "larger angle",
+           {along_angle(groups, "coarse share of the middle third", metric("coarse_share_middle_third")),
+            along_angle(groups, "opposite-bank reach", metric("opposite_bank_reach_m"))}));
+  claims.push_back(make("C7",
+                        "The more coarse particles, the farther the deposit moves, towards the opposite bank",
+                        "3.3, concl. 3", "per start-up angle: deposit centroid x rises with coarseness",
+                        {along_coarseness(groups, "centroid x", metric("centroid_x_m"), true)}));
+  claims.push_back(make(
+      "C8",
+      "The more coarse particles, the flatter, narrower and more uneven the deposit's outline and surface",
+      "3.3, concl. 3",
+      "per start-up angle, with coarseness: maximum thickness and width fall, outline irregularity and "
+      "profile "
+      "roughness rise",
+      {along_coarseness(groups, "maximum thickness", metric("max_thickness_m"), false),
+       along_coarseness(groups, "width", metric("deposit_width_m"), false),
+       along_coarseness(groups, "outline irregularity", metric("outline_irregularity"), true),
+       along_coarseness(groups, "profile roughness", metric("profile_roughness_m"), true)}));
+  claims.push_back(
+      make("C9",
+           "The more coarse particles, the smaller the fine-particle zone, shrinking to the middle of the "
+           "rear edge",
+           "3.3, concl. 3", "per start-up angle: fine-zone area falls with coarseness",
+           {along_coarseness(groups, "fine-zone area", metric("fine_zone_area_m2"), false)}));
+  claims.push_back(make(
+      "C10",
+      "The more coarse particles, the lower the inner (landslide-bank) height and the higher the outer one",
+      "3.3, Fig. 8", "per start-up angle, with coarseness: inner-bank height falls, outer-bank height rises",
+      {along_coarseness(groups, "inner-bank height", metric("inner_bank_height_m"), false),
+       along_coarseness(groups, "outer-bank height", metric("outer_bank_height_m"), true)}));
+  claims.push_back(make("C11", "The more coarse particles, the steeper the deposit profile", "3.3, concl. 3",
+                        "per start-up angle: |profile angle| rises with coarseness",
+                        {along_coarseness(groups, "|profile angle| deg", absolute_angle, true)}));
+  return claims;
+}
+
+}  // namespace debrislab::report

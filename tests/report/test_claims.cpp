@@ -1,0 +1,120 @@
+// The claims table on synthetic group metric sets whose verdicts are known.
+#include <catch2/catch.hpp>
+
+#include "debrislab/report/claims.hpp"
+
+using namespace debrislab::report;
+
+namespace {
+
+// Six groups of the paper's Table 1 whose metrics follow every claim: `c` = coarseness 0, 1, 2, `a` = 1 at 60
+// deg.
+std::vector<GroupMetrics> agreeing_groups() {
+  std::vector<GroupMetrics> groups;
+  const Gradation gradations[] = {Gradation::mainly_fine, Gradation::even, Gradation::mainly_coarse};
+  for (int number = 1; number <= 6; ++number) {
+    GroupMetrics g;
+    g.group = number;
+    g.label = "group " + std::to_string(number);
+    g.start_angle_deg = number <= 3 ? 60.0 : 50.0;
+    g.gradation = gradations[(number - 1) % 3];
+    const double c = (number - 1) % 3;
+    const double a = number <= 3 ? 1.0 : 0.0;
+    g.values = {
+        {"front_back_diameter_ratio", 1.5},
+        {"surface_bottom_diameter_ratio", 1.3},
+        {"time_enter_valley_s", 0.9 - 0.05 * c - 0.05 * a},
+        {"time_accumulation_complete_s", 2.1 - 0.1 * c - 0.1 * a},
+        {"early_centre_offset_m", 0.02},
+        {"spread_ratio", 2.0},
+        {"outlet_distance_m", 0.3 + 0.02 * c + 0.03 * a},
+        {"coarse_share_middle_third", 0.3 + 0.1 * a},
+        {"opposite_bank_reach_m", 0.15 + 0.02 * a},
+        {"centroid_x_m", -0.02 + 0.02 * c + 0.03 * a},
+        {"max_thickness_m", 0.2 - 0.01 * c},
+        {"deposit_width_m", 0.9 - 0.05 * c},
+        {"outline_irregularity", 0.05 + 0.02 * c},
+        {"profile_roughness_m", 0.005 + 0.002 * c},
+        {"fine_zone_area_m2", 0.2 - 0.05 * c},
+        {"inner_bank_height_m", 0.2 - 0.02 * c},
+        {"outer_bank_height_m", 0.1 + 0.03 * c},
+        {"profile_angle_deg", 5.0 + 4.0 * c},
+    };
+    groups.push_back(g);
+  }
+  return groups;
+}
+
+const ClaimResult& find(const std::vector<ClaimResult>& claims, const std::string& id) {
+  for (const auto& c : claims) {
+    if (c.id == id) return c;
+  }
+  FAIL("claim " << id << " missing");
+  throw;
+}
+
+}  // namespace
+
+TEST_CASE("claims: every claim agrees on a consistent set of six groups", "[report][claims]") {
+  const auto claims = check_claims(agreeing_groups());
+  REQUIRE(claims.size() == 11);
+  for (const auto& c : claims) {
+    INFO(c.id << ": " << c.evidence.front());
+    CHECK(c.verdict == Verdict::agrees);
+    CHECK_FALSE(c.test.empty());
+  }
+  // C7's evidence carries the figures of both angle series.
+  const auto& c7 = find(claims, "C7");
+  REQUIRE(c7.evidence.size() == 2);
+  CHECK(c7.evidence[0].find("50 deg") == 0);
+  CHECK(c7.evidence[0].find("mainly fine -0.02") != std::string::npos);   // 50 deg: -0.02 + 0.02 c
+  CHECK(c7.evidence[1].find("mainly coarse 0.05") != std::string::npos);  // 60 deg: -0.02 + 0.04 + 0.03
+}
+
+TEST_CASE("claims: a contradicting run is shown as disagreeing with its figures", "[report][claims]") {
+  auto groups = agreeing_groups();
+  groups[5].values["centroid_x_m"] = -0.05;                 // group 6 (coarse, 50 deg) stops short of group 5
+  groups[1].values["time_enter_valley_s"] = 1.3;            // group 2 enters late: C2 and C4 (60 deg) fail
+  groups[0].values["surface_bottom_diameter_ratio"] = 0.8;  // group 1 inversely graded in height
+  const auto claims = check_claims(groups);
+  const auto& c7 = find(claims, "C7");
+  CHECK(c7.verdict == Verdict::disagrees);
+  CHECK(c7.evidence[0].find("FAILS") != std::string::npos);  // the 50 deg series
+  CHECK(c7.evidence[0].find("-0.05") != std::string::npos);
+  CHECK(c7.evidence[1].find("holds") != std::string::npos);
+  CHECK(find(claims, "C2").verdict == Verdict::disagrees);
+  CHECK(find(claims, "C4").verdict == Verdict::disagrees);
+  CHECK(find(claims, "C1").verdict == Verdict::disagrees);
+  CHECK(find(claims, "C11").verdict == Verdict::agrees);  // untouched claims keep agreeing
+}
+
+TEST_CASE("claims: groups missing or values missing leave claims not tested", "[report][claims]") {
+  const auto all = agreeing_groups();
+  // Only the 60 deg groups: no angle pairs (C5, C6 not tested), the gradation series still testable.
+  const std::vector<GroupMetrics> sixty(all.begin(), all.begin() + 3);
+  const auto claims = check_claims(sixty);
+  CHECK(find(claims, "C5").verdict == Verdict::not_tested);
+  CHECK(find(claims, "C6").verdict == Verdict::not_tested);
+  CHECK(find(claims, "C7").verdict == Verdict::agrees);
+  CHECK(find(claims, "C2").verdict == Verdict::agrees);
+  // Group 5 alone (even, 50 deg): C2 needs the 60 deg even group; one group makes no series.
+  const auto lonely = check_claims({all[4]});
+  CHECK(find(lonely, "C2").verdict == Verdict::not_tested);
+  CHECK(find(lonely, "C7").verdict == Verdict::not_tested);
+  CHECK(find(lonely, "C1").verdict == Verdict::agrees);
+  // Pair 2 vs 5 without the needed metric: not tested, not agreeing.
+  auto pair = std::vector<GroupMetrics>{all[1], all[4]};
+  pair[0].values.erase("outlet_distance_m");
+  CHECK(find(check_claims(pair), "C5").verdict == Verdict::not_tested);
+  pair[0].values["outlet_distance_m"] = 0.1;  // the 60 deg deposit nearer the outlet than the 50 deg one
+  CHECK(find(check_claims(pair), "C5").verdict == Verdict::disagrees);
+  CHECK(check_claims({}).size() == 11);
+}
+
+TEST_CASE("gradation names parse in the scene files' spellings", "[report][claims]") {
+  CHECK(parse_gradation("mainly_fine") == Gradation::mainly_fine);
+  CHECK(parse_gradation("Mainly coarse") == Gradation::mainly_coarse);
+  CHECK(parse_gradation("even") == Gradation::even);
+  CHECK(parse_gradation("gravel") == Gradation::unknown);
+  CHECK(verdict_name(Verdict::not_tested) == "not tested");
+}
