@@ -1,1 +1,26 @@
-# debrislab_render: off-screen VTK renderer (see docs/RENDERING.md). VTK types stay in src/.
+# debrislab_render: the off-screen renderer (see /work/shared/RENDERING.md for why it makes its own GL
+# context). Public headers carry no VTK, GL or CGAL types; all of that stays in src/.
+find_package(VTK REQUIRED COMPONENTS
+  CommonCore CommonDataModel CommonColor FiltersCore FiltersSources FiltersModeling FiltersGeometry
+  IOImage ImagingCore RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
+  RenderingLabel RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D
+  RenderingGL2PSOpenGL2 IOExportGL2PS InteractionStyle)
+find_package(CGAL REQUIRED)
+find_package(ZLIB REQUIRED)
+
+add_library(debrislab_render
+  src/gl_context.cpp
+  src/gl_forward.cpp
+  src/vtk_window.cpp
+  src/style.cpp
+  src/renderer.cpp
+  src/image.cpp
+  src/synthetic.cpp
+)
+target_include_directories(debrislab_render PUBLIC include PRIVATE src)
+target_link_libraries(debrislab_render
+  PUBLIC debrislab_options
+  PRIVATE ${VTK_LIBRARIES} CGAL::CGAL ZLIB::ZLIB fmt::fmt ${CMAKE_DL_LIBS})
+# The error types (header only) come from sim; the run-file adapter links the library itself.
+target_include_directories(debrislab_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../sim/include)
+vtk_module_autoinit(TARGETS debrislab_render MODULES ${VTK_LIBRARIES})

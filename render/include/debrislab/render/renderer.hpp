@@ -1,0 +1,82 @@
+// The off-screen renderer: one GL context per process (EGL surfaceless or OSMesa on Mesa's llvmpipe),
+// views of the lab, contour maps and charts, returned as images. No X server, no GPU.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "debrislab/render/figures.hpp"
+#include "debrislab/render/image.hpp"
+#include "debrislab/render/scene.hpp"
+
+namespace debrislab::render {
+
+/// How the GL context is made (RENDERING.md): EGL surfaceless is the default, OSMesa the second.
+enum class GlBackend { egl, osmesa };
+
+std::string to_string(GlBackend backend);
+/// Parses "egl" or "osmesa"; throws InputError otherwise.
+GlBackend parse_gl_backend(const std::string& text);
+
+/// The paper's views (DESIGN.md "Rendering").
+enum class View {
+  side,       ///< along the valley axis, landslide bank left, opposite bank right (Fig. 4a, 8, 12)
+  top,        ///< looking down, landslide side at the bottom (Fig. 4b, 7, 12)
+  highspeed,  ///< through the flume's side wall, framed on the start-up and sliding zones (Fig. 3, 11)
+  bin,        ///< the filled bin before release, oblique (Fig. 10)
+  geometry,   ///< the whole model, oblique (Fig. 9)
+};
+
+std::string to_string(View view);
+/// Parses a view name; throws InputError listing the valid names otherwise.
+View parse_view(const std::string& text);
+
+/// What is drawn over a view.
+struct SceneStyle {
+  double min_diameter_mm = 4.0;   ///< colour range of the diameter map (logarithmic), the paper's 4-60 mm
+  double max_diameter_mm = 60.0;
+  bool show_time = true;
+  bool show_legend = true;
+  bool show_scale_bar = true;  ///< only in the orthographic views (side, top, highspeed)
+  std::string caption;         ///< e.g. "group 2: even, 60 deg"; empty: none
+};
+
+/// Image size; the golden tests use 480 x 270, figures 1920 x 1080.
+struct ImageSize {
+  int width = 1920;
+  int height = 1080;
+};
+
+class Renderer {
+ public:
+  /// Creates the GL context; throws RunError naming the missing Debian package when it cannot.
+  explicit Renderer(GlBackend backend = GlBackend::egl);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  GlBackend backend() const;
+  /// The GL_RENDERER string of the context (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)").
+  std::string gl_renderer() const;
+
+  /// Draws particles (coloured by diameter) and facets (light, translucent) in one of the lab views.
+  Image render_view(const ParticleSet& particles, const FacetSet& facets, const LabLayout& layout, View view,
+                    const SceneStyle& style, ImageSize size);
+
+  /// Draws a thickness grid as a plan contour map with labelled isolines, oriented as the top view.
+  Image render_contour_map(const ThicknessGrid& grid, const LabLayout& layout, const ContourMapStyle& style,
+                           ImageSize size);
+
+  /// Draws a chart (vtkChartXY) as an image.
+  Image render_chart(const LineChart& chart, ImageSize size);
+  Image render_chart(const BarChart& chart, ImageSize size);
+  /// Writes a chart as vector graphics through vtkGL2PSExporter; `path` ends in .svg, .pdf or .eps.
+  void export_chart(const LineChart& chart, ImageSize size, const std::string& path);
+  void export_chart(const BarChart& chart, ImageSize size, const std::string& path);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace debrislab::render

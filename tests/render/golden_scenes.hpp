@@ -1,0 +1,17 @@
+// The small deterministic scenes of the golden-image tests (a few hundred seeded spheres, 480 x 270).
+#pragma once
+
+#include <string>
+
+#include "debrislab/render/renderer.hpp"
+
+namespace debrislab::render::golden {
+
+/// The fixed resolution of every golden image.
+inline constexpr ImageSize golden_size{480, 270};
+
+/// Renders scene `scene` (flow, bin, deposit, flume, thickness, outlines, profiles, gradation, timing)
+/// in `view` (a View name, or "plan" / "chart" for maps and plots). Throws InputError for unknown names.
+Image render_scene(Renderer& renderer, const std::string& scene, const std::string& view);
+
+}  // namespace debrislab::render::golden
