@@ -3,13 +3,16 @@
 # not link debrislab_sim; sim's error header is header-only and is used through its include directory.
 find_package(CGAL REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(PANGOCAIRO REQUIRED IMPORTED_TARGET pangocairo cairo)
+pkg_check_modules(PANGOCAIRO REQUIRED IMPORTED_TARGET GLOBAL pangocairo cairo)
 
 add_library(debrislab_report
   src/lab_geometry.cpp
   src/metrics.cpp
   src/outline.cpp
   src/claims.cpp
+  src/apng.cpp
+  src/html.cpp
+  src/pdf.cpp
 )
 target_include_directories(debrislab_report PUBLIC include ${PROJECT_SOURCE_DIR}/sim/include PRIVATE src)
 target_link_libraries(debrislab_report

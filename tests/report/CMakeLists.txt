@@ -5,3 +5,6 @@ debrislab_add_test(NAME debrislab_report_metrics_tests LABEL report
 debrislab_add_test(NAME debrislab_report_claims_tests LABEL report
   SOURCES test_claims.cpp
   LIBS debrislab_report)
+debrislab_add_test(NAME debrislab_report_writer_tests LABEL report
+  SOURCES test_writers.cpp
+  LIBS debrislab_report PkgConfig::PANGOCAIRO)

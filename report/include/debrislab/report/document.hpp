@@ -1,0 +1,65 @@
+// The report as a document: sections of paragraphs, tables, figures and animations, written as an HTML folder
+// and as a PDF. Figures are files (the renderer's PNGs, or the report's own charts), so that the writers
+// never depend on how a figure was made.
+//
+// Figure formats: HTML shows PNG (and links a vector file if one is given); the PDF embeds PNG. A vector
+// figure (PDF or SVG) is not embedded in the PDF: Debian 12's poppler-glib and librsvg development packages
+// are not among the project's dependencies, so the PDF falls back to the figure's PNG.
+#pragma once
+
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace debrislab::report {
+
+struct Paragraph {
+  std::string text;
+};
+
+struct Table {
+  std::string caption;
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+
+struct Figure {
+  std::string caption;
+  std::string png_path;     ///< raster image (required)
+  std::string vector_path;  ///< optional PDF or SVG of the same figure, linked from the HTML page
+};
+
+/// An image sequence that plays in the page (the high-speed view): assembled into one animated PNG.
+struct Animation {
+  std::string caption;
+  std::vector<std::string> frame_paths;  ///< PNG frames of identical size and pixel format, in order
+  double playback_fps = 10.0;            ///< the 179 fps camera slowed down for viewing
+};
+
+using Block = std::variant<Paragraph, Table, Figure, Animation>;
+
+struct Section {
+  std::string heading;
+  int level = 1;  ///< 1: chapter, 2: sub-section
+  std::vector<Block> blocks;
+};
+
+struct Document {
+  std::string title;
+  std::string subtitle;
+  std::vector<Section> sections;
+};
+
+/// Writes `directory`/index.html and `directory`/images/ (figures copied, animations assembled): a folder
+/// that works offline straight from disk. Returns the path of index.html.
+std::string write_html(const Document& document, const std::string& directory);
+
+/// Writes a paginated A4 PDF with vector text (cairo + pango), headings as PDF outline entries, tables that
+/// break across pages with their header repeated, and embedded PNG figures. Returns the page count.
+int write_pdf(const Document& document, const std::string& path);
+
+/// Assembles PNG frames into one animated PNG (APNG) at `path`, each frame shown 1/fps s, looping.
+/// Throws InputError naming the frame that is missing, not a PNG, or of another size or pixel format.
+void write_animated_png(const std::vector<std::string>& frame_paths, double fps, const std::string& path);
+
+}  // namespace debrislab::report

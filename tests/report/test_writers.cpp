@@ -1,0 +1,206 @@
+// The HTML folder (opened in headless Chromium), the PDF (read back with poppler) and the animated PNG.
+#include <cairo.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "debrislab/report/document.hpp"
+#include "debrislab/sim/error.hpp"
+
+using namespace debrislab::report;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::path(DEBRISLAB_BINARY_DIR) / "Testing" / "Temporary" / "report" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// A test image: a grey frame with a coloured disc whose position follows `phase`.
+std::string make_png(const fs::path& path, int width, int height, double phase,
+                     cairo_format_t format = CAIRO_FORMAT_RGB24) {
+  cairo_surface_t* surface = cairo_image_surface_create(format, width, height);
+  cairo_t* cr = cairo_create(surface);
+  cairo_set_source_rgb(cr, 0.9, 0.9, 0.95);
+  cairo_paint(cr);
+  cairo_set_source_rgb(cr, 0.8, 0.2 + 0.6 * phase, 0.1);
+  cairo_arc(cr, width * (0.2 + 0.6 * phase), height / 2.0, height / 4.0, 0, 6.2832);
+  cairo_fill(cr);
+  cairo_destroy(cr);
+  cairo_surface_write_to_png(surface, path.c_str());
+  cairo_surface_destroy(surface);
+  return path.string();
+}
+
+std::string run(const std::string& command) {
+  std::string output;
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  char buffer[4096];
+  while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) output += buffer;
+  pclose(pipe);
+  return output;
+}
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::size_t count(const std::string& text, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+  return n;
+}
+
+Document sample_document(const fs::path& dir) {
+  Document doc;
+  doc.title = "Debris deposit report";
+  doc.subtitle = "synthetic runs for the writer tests";
+  Section summary{"Summary", 1, {}};
+  summary.blocks.push_back(Paragraph{"Deposits of two synthetic runs & their metrics <checked>."});
+  Table metrics{"Deposit metrics", {"metric", "unit", "run A", "run B"}, {}};
+  for (int k = 0; k < 120; ++k) {  // long enough to break across pages
+    metrics.rows.push_back({"metric number " + std::to_string(k), "m", std::to_string(0.1234 + k), "42.5"});
+  }
+  summary.blocks.push_back(metrics);
+  doc.sections.push_back(summary);
+  Section figures{"Figures of run A", 2, {}};
+  figures.blocks.push_back(Figure{"Top view of the deposit", make_png(dir / "top.png", 640, 360, 0.5), ""});
+  std::vector<std::string> frames;
+  for (int k = 0; k < 5; ++k) {
+    frames.push_back(make_png(dir / ("hs" + std::to_string(k) + ".png"), 320, 180, k / 4.0));
+  }
+  figures.blocks.push_back(Animation{"High-speed view", frames, 10.0});
+  doc.sections.push_back(figures);
+  Section claims{"Claims", 1, {}};
+  claims.blocks.push_back(Table{"Claims", {"id", "verdict"}, {{"C1", "agrees"}, {"C7", "disagrees"}}});
+  doc.sections.push_back(claims);
+  return doc;
+}
+
+const char* kChromium =
+    "timeout 90 /usr/bin/chromium --headless --no-sandbox --disable-gpu --disable-background-networking "
+    "--disable-component-update --disable-sync --no-first-run --enable-logging=stderr --v=0 ";
+
+}  // namespace
+
+TEST_CASE("animated PNG: every frame packed, mismatched frames refused", "[report][writers]") {
+  const fs::path dir = scratch("apng");
+  std::vector<std::string> frames;
+  for (int k = 0; k < 4; ++k)
+    frames.push_back(make_png(dir / ("f" + std::to_string(k) + ".png"), 64, 32, k / 3.0));
+  const fs::path out = dir / "anim.png";
+  write_animated_png(frames, 10.0, out.string());
+  const std::string bytes = slurp(out);
+  CHECK(count(bytes, "acTL") == 1);
+  CHECK(count(bytes, "fcTL") == 4);
+  CHECK(count(bytes, "fdAT") >= 3);
+  // acTL data: number of frames 4 (big-endian), loop for ever.
+  const std::size_t actl = bytes.find("acTL");
+  CHECK(bytes.substr(actl + 4, 8) == std::string("\0\0\0\4\0\0\0\0", 8));
+  // A PNG reader that ignores animation still sees a valid 64 x 32 image (the first frame).
+  cairo_surface_t* image = cairo_image_surface_create_from_png(out.c_str());
+  REQUIRE(cairo_surface_status(image) == CAIRO_STATUS_SUCCESS);
+  CHECK(cairo_image_surface_get_width(image) == 64);
+  cairo_surface_destroy(image);
+
+  frames.push_back(make_png(dir / "wrong.png", 65, 32, 0.0));
+  CHECK_THROWS_AS(write_animated_png(frames, 10.0, (dir / "bad.png").string()), debrislab::InputError);
+  CHECK_THROWS_AS(write_animated_png({(dir / "missing.png").string()}, 10.0, (dir / "bad.png").string()),
+                  debrislab::InputError);
+}
+
+TEST_CASE("PDF: A4 pages, headings, metric values and repeated table headers", "[report][writers]") {
+  const fs::path dir = scratch("pdf");
+  const Document doc = sample_document(dir);
+  const fs::path pdf = dir / "report.pdf";
+  const int pages = write_pdf(doc, pdf.string());
+  const std::string info = run("pdfinfo '" + pdf.string() + "'");
+  INFO(info);
+  std::smatch found;
+  REQUIRE(std::regex_search(info, found, std::regex(R"(Pages:\s+(\d+))")));
+  CHECK(std::stoi(found[1]) == pages);
+  CHECK(pages >= 3);  // 120 table rows do not fit on one page
+  CHECK(info.find("595.276 x 841.89 pts (A4)") != std::string::npos);
+  CHECK(std::regex_search(info, std::regex(R"(Title:\s+Debris deposit report)")));
+  const std::string text = run("pdftotext -layout '" + pdf.string() + "' -");
+  for (const char* expected :
+       {"Debris deposit report", "Summary", "Figures of run A", "Claims", "Deposit metrics",
+        "metric number 119", "119.123400", "42.5", "disagrees", "High-speed view",
+        "Deposits of two synthetic runs & their metrics <checked>."}) {
+    INFO(expected);
+    CHECK(text.find(expected) != std::string::npos);
+  }
+  // The table header comes back on each page the table continues on.
+  CHECK(count(text, "run A") >= 2);
+  // Three embedded images for the animation strip plus the figure.
+  const std::string images = run("pdfimages -list '" + pdf.string() + "'");
+  CHECK(count(images, " image ") + count(images, " smask ") >= 4);
+  CHECK_THROWS_AS(write_pdf(Document{"x", "", {{"s", 1, {Figure{"gone", (dir / "none.png").string(), ""}}}}},
+                            (dir / "bad.pdf").string()),
+                  debrislab::InputError);
+}
+
+TEST_CASE("HTML: offline folder, every image loads in headless Chromium, no errors, not blank",
+          "[report][writers][chromium]") {
+  const fs::path dir = scratch("html");
+  const fs::path out = dir / "report";
+  const std::string index = write_html(sample_document(dir), out.string());
+  CHECK(fs::is_regular_file(out / "images" / "000-top.png"));
+  CHECK(fs::is_regular_file(out / "images" / "001-animation.png"));
+  const std::string html = slurp(index);
+  CHECK(html.find("&amp; their metrics &lt;checked&gt;") != std::string::npos);
+  CHECK(html.find("http") == std::string::npos);  // nothing fetched from a network
+  CHECK(html.find("class=\"disagrees\"") != std::string::npos);
+
+  const std::string profile = (dir / "chromium-profile").string();
+  const std::string url = "file://" + fs::absolute(index).string();
+  const std::string dom =
+      run(std::string(kChromium) + "--user-data-dir=" + profile + " --virtual-time-budget=5000 --dump-dom '" +
+          url + "' 2>" + (dir / "dom.log").string());
+  INFO(dom.substr(0, 400));
+  CHECK(dom.find("data-images=\"2\"") != std::string::npos);
+  CHECK(dom.find("data-broken=\"0\"") != std::string::npos);
+  const std::string log = slurp(dir / "dom.log");
+  INFO(log);
+  CHECK(log.find("Uncaught") == std::string::npos);
+  CHECK(log.find("Failed to load resource") == std::string::npos);
+
+  const fs::path shot = dir / "screenshot.png";
+  run(std::string(kChromium) + "--user-data-dir=" + profile +
+      "-shot --window-size=1000,1400 --screenshot=" + shot.string() + " '" + url + "' 2>/dev/null");
+  cairo_surface_t* image = cairo_image_surface_create_from_png(shot.c_str());
+  REQUIRE(cairo_surface_status(image) == CAIRO_STATUS_SUCCESS);
+  const int width = cairo_image_surface_get_width(image);
+  const int height = cairo_image_surface_get_height(image);
+  const int stride = cairo_image_surface_get_stride(image);
+  const unsigned char* pixels = cairo_image_surface_get_data(image);
+  long not_white = 0;
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const unsigned char* p = pixels + y * stride + 4 * x;
+      if (p[0] < 240 || p[1] < 240 || p[2] < 240) ++not_white;
+    }
+  }
+  cairo_surface_destroy(image);
+  // Text, table rules and the test figure: a blank page would have none.
+  CHECK(not_white > static_cast<long>(width) * height / 50);
+
+  // The check can fail: remove one image and the page reports it.
+  fs::remove(out / "images" / "000-top.png");
+  const std::string broken = run(std::string(kChromium) + "--user-data-dir=" + profile +
+                                 "-broken --virtual-time-budget=5000 --dump-dom '" + url + "' 2>/dev/null");
+  CHECK(broken.find("data-broken=\"1\"") != std::string::npos);
+  CHECK(broken.find("Images that failed to load: images/000-top.png") != std::string::npos);
+}
