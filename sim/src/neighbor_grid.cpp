@@ -19,9 +19,15 @@ namespace {
 constexpr int max_levels = 16;
 // Cell coordinates are 32-bit; a box search may step one cell below zero or past the top.
 constexpr double max_cells_per_axis = 2.0e9;
-// The search box is widened by this relative amount so that rounding in the box never drops a pair the
-// distance test keeps.
-constexpr double box_widening = 1.0e-9;
+// The search reach is widened by this many cells so that rounding in the box and gap tests never drops a
+// pair the distance test keeps: it exceeds the rounding of a cell coordinate below max_cells_per_axis.
+constexpr double reach_widening_cells = 1.0e-6;
+
+/// floor() for values well inside the int32 range; std::floor is a library call on baseline x86-64.
+std::int32_t floor_to_int(double u) {
+  const auto truncated = static_cast<std::int32_t>(u);
+  return truncated - static_cast<std::int32_t>(u < static_cast<double>(truncated));
+}
 
 /// Contiguous block `thread` of `count` items split over `threads` (the same split as a static schedule,
 /// spelt out because the result relies on it).
@@ -138,8 +144,12 @@ std::uint64_t hash_cell(std::int32_t x, std::int32_t y, std::int32_t z) {
 }
 }  // namespace
 
-std::int32_t NeighborGrid::CellTable::find(const CellKey& k) const {
-  for (std::uint64_t s = hash_cell(k.x, k.y, k.z) & mask;; s = (s + 1) & mask) {
+std::uint64_t NeighborGrid::CellTable::home_slot(const CellKey& k) const {
+  return hash_cell(k.x, k.y, k.z) & mask;
+}
+
+std::int32_t NeighborGrid::CellTable::find_from(const CellKey& k, std::uint64_t home) const {
+  for (std::uint64_t s = home;; s = (s + 1) & mask) {
     const Slot& entry = slot[s];
     if (entry.cell < 0) return -1;
     if (entry.key == k) return entry.cell;
@@ -159,7 +169,11 @@ std::int32_t NeighborGrid::CellTable::find_or_insert(const CellKey& k, std::int3
 
 // ---- NeighborGrid ----
 
-NeighborGrid::NeighborGrid(double skin) : skin_(skin) {
+NeighborGrid::NeighborGrid(double skin, int level_limit) : skin_(skin), level_limit_(level_limit) {
+  if (level_limit < 1 || level_limit > max_levels) {
+    throw InputError(
+        fmt::format("neighbour search: {} levels requested; expected 1 to {}", level_limit, max_levels));
+  }
   if (!(skin > 0.0) || !std::isfinite(skin)) {
     throw InputError(fmt::format("neighbour search: skin {} m is not a positive length", skin));
   }
@@ -216,18 +230,25 @@ void NeighborGrid::plan_levels(std::span<const Vec3> position, std::span<const d
   level_cell_size_.clear();
   level_max_radius_.clear();
   if (n == 0) return;
-  const double finest = 2.0 * r_min + skin_;
-  const double coarsest_needed = 2.0 * r_max + skin_;
-  for (double cell = finest;; cell *= 2.0) {
-    level_cell_size_.push_back(cell);
-    if (cell >= coarsest_needed) break;
+  // Cells double from level to level and the coarsest fits the largest cut-off diameter exactly; the
+  // finest is the last halving that still holds the smallest sphere (between 1 and 2 times its cut-off
+  // diameter). Doubling upwards from the smallest instead would leave the finest level holding only the
+  // spheres of exactly the minimum size, and the next one twice too coarse for the rest.
+  const double smallest_cut = 2.0 * r_min + skin_;
+  double cell = 2.0 * r_max + skin_;
+  level_cell_size_.push_back(cell);
+  while (cell * 0.5 >= smallest_cut && static_cast<int>(level_cell_size_.size()) < level_limit_) {
     if (static_cast<int>(level_cell_size_.size()) == max_levels) {
       throw InputError(
           fmt::format("neighbour search: radii from {} m to {} m exceed the size ratio the grid "
                       "handles ({} levels)",
                       r_min, r_max, max_levels));
     }
+    cell *= 0.5;
+    level_cell_size_.push_back(cell);
   }
+  std::reverse(level_cell_size_.begin(), level_cell_size_.end());
+  const double finest = level_cell_size_.front();
   origin_ = Vec3(x_min, y_min, z_min);
   const double extent = std::max({x_max - x_min, y_max - y_min, z_max - z_min});
   if (extent / finest > max_cells_per_axis) {
@@ -251,9 +272,9 @@ void NeighborGrid::assign_cells(std::span<const Vec3> position, std::span<const 
     const double cell = level_cell_size_[static_cast<std::size_t>(level)];
     const Vec3& p = position[i];
     level_of_[i] = static_cast<std::int8_t>(level);
-    cell_key_of_[i] = CellKey{static_cast<std::int32_t>(std::floor((p.x() - origin_.x()) / cell)),
-                              static_cast<std::int32_t>(std::floor((p.y() - origin_.y()) / cell)),
-                              static_cast<std::int32_t>(std::floor((p.z() - origin_.z()) / cell))};
+    cell_key_of_[i] =
+        CellKey{floor_to_int((p.x() - origin_.x()) / cell), floor_to_int((p.y() - origin_.y()) / cell),
+                floor_to_int((p.z() - origin_.z()) / cell)};
   }
 }
 
@@ -274,12 +295,14 @@ void NeighborGrid::sort_into_cells(std::span<const Vec3> position, std::span<con
   std::int32_t cell_count = 0;
   cell_particle_count_.clear();
   cell_level_.clear();
+  cell_key_.clear();
   for (std::size_t i = 0; i < n; ++i) {
     const auto level = static_cast<std::size_t>(level_of_[i]);
     const std::int32_t cell = level_table_[level].find_or_insert(cell_key_of_[i], cell_count);
     if (static_cast<std::size_t>(cell) == cell_particle_count_.size()) {
       cell_particle_count_.push_back(0);
       cell_level_.push_back(level_of_[i]);
+      cell_key_.push_back(cell_key_of_[i]);
     }
     ++cell_particle_count_[static_cast<std::size_t>(cell)];
     cell_of_[i] = cell;
@@ -307,48 +330,88 @@ void NeighborGrid::search_pairs(std::size_t particle_count) {
   std::vector<std::int64_t>& found = thread_pairs_[static_cast<std::size_t>(thread)];
   found.clear();
   const int levels = level_count();
+  // Spheres next to each other in cell order search mostly the same cells: a small direct-mapped cache of
+  // (level, cell) -> slot range, empty cells included, saves most of the table probes.
+  constexpr std::uint32_t cache_size = 512;
+  std::vector<CachedCell>& cache = thread_cache_[static_cast<std::size_t>(thread)];
+  cache.assign(cache_size, CachedCell{{0, 0, 0}, -1, 0, 0});
+  const auto cell_range = [&](const CellKey& key, int level) -> const CachedCell& {
+    const std::uint32_t h = (static_cast<std::uint32_t>(key.x) * 0x9E3779B1u) ^
+                            (static_cast<std::uint32_t>(key.y) * 0x85EBCA77u) ^
+                            (static_cast<std::uint32_t>(key.z) * 0xC2B2AE3Du) ^
+                            static_cast<std::uint32_t>(level);
+    CachedCell& entry = cache[(h ^ (h >> 15)) & (cache_size - 1)];
+    if (entry.level == level && entry.key == key) return entry;
+    const CellTable& table = level_table_[static_cast<std::size_t>(level)];
+    const std::int32_t c = table.find_from(key, table.home_slot(key));
+    entry = CachedCell{key, level, 0, 0};
+    if (c >= 0) {
+      entry.begin = cell_start_[static_cast<std::size_t>(c)];
+      entry.end = cell_start_[static_cast<std::size_t>(c) + 1];
+    }
+    return entry;
+  };
+
   for (std::size_t s = slot_begin; s < slot_end; ++s) {
     const SortedSphere sphere = sorted_[s];
     const std::int32_t own_index = sorted_index_[s];
-    const std::int32_t own_cell = slot_cell_[s];
-    const int own_level = cell_level_[static_cast<std::size_t>(own_cell)];
+    const auto own_cell = static_cast<std::size_t>(slot_cell_[s]);
+    const int own_level = cell_level_[own_cell];
+    const CellKey own_key = cell_key_[own_cell];
+
+    const auto test_range = [&](std::size_t u, std::size_t u_end) {
+      for (; u < u_end; ++u) {
+        const SortedSphere& other = sorted_[u];
+        const double dx = sphere.x - other.x;
+        const double dy = sphere.y - other.y;
+        const double dz = sphere.z - other.z;
+        const double cut = sphere.radius + other.radius + skin_;
+        if (dx * dx + dy * dy + dz * dz < cut * cut) {
+          const std::int32_t other_index = sorted_index_[u];
+          found.push_back(own_index < other_index ? pack_pair(own_index, other_index)
+                                                  : pack_pair(other_index, own_index));
+        }
+      }
+    };
+    // Same cell: the later slots only.
+    test_range(s + 1, static_cast<std::size_t>(cell_start_[own_cell + 1]));
+
     for (int level = own_level; level < levels; ++level) {
       const auto l = static_cast<std::size_t>(level);
       if (level_particle_count_[l] == 0) continue;
+      // Everything in cell units of this level, computed as the cell keys were.
       const double cell = level_cell_size_[l];
-      const double reach = (sphere.radius + level_max_radius_[l] + skin_) * (1.0 + box_widening);
-      const auto lower = [&](double x, double o) {
-        return static_cast<std::int32_t>(std::floor((x - reach - o) / cell));
-      };
-      const auto upper = [&](double x, double o) {
-        return static_cast<std::int32_t>(std::floor((x + reach - o) / cell));
-      };
-      const std::int32_t x0 = lower(sphere.x, origin_.x()), x1 = upper(sphere.x, origin_.x());
-      const std::int32_t y0 = lower(sphere.y, origin_.y()), y1 = upper(sphere.y, origin_.y());
-      const std::int32_t z0 = lower(sphere.z, origin_.z()), z1 = upper(sphere.z, origin_.z());
-      const CellTable& table = level_table_[l];
+      const double ux = (sphere.x - origin_.x()) / cell;
+      const double uy = (sphere.y - origin_.y()) / cell;
+      const double uz = (sphere.z - origin_.z()) / cell;
+      // Below one cell (each sphere's cut-off diameter fits its level's cell), so at most 3 x 3 x 3 cells.
+      const double reach = (sphere.radius + level_max_radius_[l] + skin_) / cell + reach_widening_cells;
+      const double reach_squared = reach * reach;
+      auto x0 = floor_to_int(ux - reach);
+      auto y0 = floor_to_int(uy - reach);
+      auto z0 = floor_to_int(uz - reach);
+      const auto x1 = floor_to_int(ux + reach);
+      const auto y1 = floor_to_int(uy + reach);
+      const auto z1 = floor_to_int(uz + reach);
+      // One level: a pair is found from the cell that comes first in (z, y, x) order, so only cells from
+      // the own one on are searched (the own cell was done above).
       const bool same_level = level == own_level;
+      if (same_level) z0 = std::max(z0, own_key.z);
       for (std::int32_t z = z0; z <= z1; ++z) {
-        for (std::int32_t y = y0; y <= y1; ++y) {
-          for (std::int32_t x = x0; x <= x1; ++x) {
-            const std::int32_t c = table.find(CellKey{x, y, z});
-            // One level: a pair is found from the earlier cell, or from the earlier slot of one cell.
-            if (c < 0 || (same_level && c < own_cell)) continue;
-            auto u = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(c)]);
-            const auto u_end = static_cast<std::size_t>(cell_start_[static_cast<std::size_t>(c) + 1]);
-            if (c == own_cell) u = s + 1;
-            for (; u < u_end; ++u) {
-              const SortedSphere& other = sorted_[u];
-              const double dx = sphere.x - other.x;
-              const double dy = sphere.y - other.y;
-              const double dz = sphere.z - other.z;
-              const double cut = sphere.radius + other.radius + skin_;
-              if (dx * dx + dy * dy + dz * dz < cut * cut) {
-                const std::int32_t other_index = sorted_index_[u];
-                found.push_back(own_index < other_index ? pack_pair(own_index, other_index)
-                                                        : pack_pair(other_index, own_index));
-              }
-            }
+        const double gz = std::max({0.0, z - uz, uz - (z + 1.0)});
+        const std::int32_t y_first = same_level && z == own_key.z ? std::max(y0, own_key.y) : y0;
+        for (std::int32_t y = y_first; y <= y1; ++y) {
+          const double gy = std::max({0.0, y - uy, uy - (y + 1.0)});
+          const double gzy = gz * gz + gy * gy;
+          if (gzy >= reach_squared) continue;
+          const bool own_row = same_level && z == own_key.z && y == own_key.y;
+          const std::int32_t x_first = own_row ? own_key.x + 1 : x0;
+          for (std::int32_t x = x_first; x <= x1; ++x) {
+            const double gx = std::max({0.0, x - ux, ux - (x + 1.0)});
+            // The gap from the sphere's centre to the cell: a cell farther than the reach holds no partner.
+            if (gzy + gx * gx >= reach_squared) continue;
+            const CachedCell& range = cell_range(CellKey{x, y, z}, level);
+            test_range(static_cast<std::size_t>(range.begin), static_cast<std::size_t>(range.end));
           }
         }
       }
@@ -422,6 +485,7 @@ void NeighborGrid::build(std::span<const Vec3> position, std::span<const double>
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   if (thread_pairs_.size() < max_threads) thread_pairs_.resize(max_threads);
   if (thread_counts_.size() < max_threads) thread_counts_.resize(max_threads);
+  if (thread_cache_.size() < max_threads) thread_cache_.resize(max_threads);
 
 #pragma omp parallel
   {

@@ -59,7 +59,8 @@ struct PairList {
 class NeighborGrid {
  public:
   /// `skin` [m] > 0: the list reaches this far beyond contact.
-  explicit NeighborGrid(double skin);
+  /// `level_limit` caps the number of levels (1: a plain grid sized by the largest sphere).
+  explicit NeighborGrid(double skin, int level_limit = 16);
 
   /// All pairs with |xi - xj| < ri + rj + skin, i < j. Deterministic: the same list for any thread count.
   /// Throws InputError for a radius that is not positive, RunError for a position that is not finite.
@@ -89,7 +90,10 @@ class NeighborGrid {
     std::vector<Slot> slot;  // key and value together: one cache line per probe
     std::uint64_t mask = 0;
     void reset(std::size_t expected_cells);
-    std::int32_t find(const CellKey& k) const;
+    /// Where the probe for `k` starts (to prefetch it).
+    std::uint64_t home_slot(const CellKey& k) const;
+    /// The cell number of `k` or -1, probing from its home slot.
+    std::int32_t find_from(const CellKey& k, std::uint64_t home) const;
     /// The cell number of `k`, inserting `next_cell` when absent (then next_cell is incremented).
     std::int32_t find_or_insert(const CellKey& k, std::int32_t& next_cell);
   };
@@ -97,6 +101,13 @@ class NeighborGrid {
   struct SortedSphere {
     double x, y, z;  // 24 bytes
     double radius;   // 8 bytes
+  };
+
+  /// A cell's slot range as seen by one thread's lookup cache.
+  struct CachedCell {
+    CellKey key;
+    std::int32_t level;  // -1: unused
+    std::int32_t begin, end;
   };
 
   // Stages of build(); the last four run inside its parallel region, on every thread.
@@ -107,6 +118,7 @@ class NeighborGrid {
   void assemble_rows(std::size_t particle_count, PairList& out);
 
   double skin_;
+  int level_limit_;
   // Geometry of the last build.
   Vec3 origin_ = Vec3::Zero();            // lower corner of the particles' bounding box
   std::vector<double> level_cell_size_;   // [m], per level
@@ -121,6 +133,7 @@ class NeighborGrid {
   std::vector<std::int32_t> cell_start_;           // cell_count + 1 starts into the sorted arrays
   std::vector<std::int32_t> cell_particle_count_;  // also the fill cursor of the counting sort
   std::vector<std::int8_t> cell_level_;
+  std::vector<CellKey> cell_key_;
   // Per sorted slot.
   std::vector<SortedSphere> sorted_;
   std::vector<std::int32_t> sorted_index_;  // original particle index of each slot
@@ -128,6 +141,7 @@ class NeighborGrid {
   // Found pairs, one buffer per thread: (smaller index, larger index).
   std::vector<std::vector<std::int64_t>> thread_pairs_;
   std::vector<std::vector<std::int32_t>> thread_counts_;
+  std::vector<std::vector<CachedCell>> thread_cache_;
   // Positions at the last build, for needs_rebuild.
   std::vector<Vec3> build_position_;
   bool built_ = false;

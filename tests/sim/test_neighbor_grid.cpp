@@ -145,7 +145,7 @@ TEST_CASE("neighbour grid finds exactly the brute-force pairs", "[neighbor]") {
       const std::vector<Pair> expected = brute_force_pairs(s, skin);
       REQUIRE(!expected.empty());
       CHECK(flatten(list) == expected);
-      CHECK(grid.level_count() == (c.r_min == c.r_max ? 1 : 5));
+      CHECK(grid.level_count() == (c.r_min == c.r_max ? 1 : 4));
       CHECK_FALSE(grid.needs_rebuild(s.position));
     }
     ++seed;

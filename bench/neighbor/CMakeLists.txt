@@ -1,0 +1,4 @@
+# Neighbour-build timing on the peers' start states (the grid is private to debrislab_sim, hence src/).
+add_executable(bench_neighbor_grid bench_neighbor_grid.cpp)
+target_include_directories(bench_neighbor_grid PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
+target_link_libraries(bench_neighbor_grid PRIVATE debrislab_sim debrislab_options fmt::fmt)

@@ -1,0 +1,179 @@
+// Times NeighborGrid::build on a LAMMPS "sphere" data file (default: the b2_44k start state) and on a
+// synthetic 4-60 mm bed, with 1 and 2 threads, in the file's order and in space-filling order.
+//
+//   bench_neighbor_grid [data file] [--skin 0.002] [--repeat 15] [--threads N (default: 1 and 2)]
+//                       [--levels N (at most N grid levels)]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <omp.h>
+
+#include "debrislab/sim/error.hpp"
+#include "neighbor_grid.hpp"
+
+namespace {
+
+using debrislab::sim::NeighborGrid;
+using debrislab::sim::PairList;
+using debrislab::sim::Vec3;
+
+struct Spheres {
+  std::vector<Vec3> position;
+  std::vector<double> radius;
+};
+
+/// Reads `id type diameter density x y z` lines after "Atoms", ordered by id.
+Spheres read_lammps_spheres(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw debrislab::InputError(fmt::format("{}: cannot open the data file", path));
+  std::string line;
+  bool atoms = false;
+  struct Atom {
+    long id;
+    double diameter, x, y, z;
+  };
+  std::vector<Atom> atoms_read;
+  while (std::getline(in, line)) {
+    if (!atoms) {
+      atoms = line.rfind("Atoms", 0) == 0;
+      continue;
+    }
+    std::istringstream fields(line);
+    Atom a{};
+    int type = 0;
+    double density = 0.0;
+    if (fields >> a.id >> type >> a.diameter >> density >> a.x >> a.y >> a.z)
+      atoms_read.push_back(a);
+    else if (!atoms_read.empty() && line.find_first_not_of(" \t\r") != std::string::npos)
+      break;
+  }
+  if (atoms_read.empty())
+    throw debrislab::InputError(fmt::format("{}: no atoms after an \"Atoms\" line", path));
+  std::sort(atoms_read.begin(), atoms_read.end(), [](const Atom& a, const Atom& b) { return a.id < b.id; });
+  Spheres s;
+  for (const Atom& a : atoms_read) {
+    s.position.emplace_back(a.x, a.y, a.z);
+    s.radius.push_back(0.5 * a.diameter);
+  }
+  return s;
+}
+
+/// A loose random bed of `count` spheres, radii log-uniform 2-30 mm (the flume's 15:1), solid fraction 0.5.
+Spheres synthetic_bed(std::size_t count) {
+  std::mt19937_64 rng(2024);
+  const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  Spheres s;
+  double volume = 0.0;
+  for (std::size_t i = 0; i < count; ++i) {
+    const double r = std::exp(std::log(0.002) + uniform() * std::log(15.0));
+    s.radius.push_back(r);
+    volume += 4.0 / 3.0 * M_PI * r * r * r;
+  }
+  // A flat bed 4:2:1.
+  const double unit = std::cbrt(volume / 0.5 / 8.0);
+  for (std::size_t i = 0; i < count; ++i)
+    s.position.emplace_back(4 * unit * uniform(), 2 * unit * uniform(), unit * uniform());
+  return s;
+}
+
+Spheres reordered(const Spheres& s, const std::vector<std::int32_t>& order) {
+  Spheres out;
+  for (const std::int32_t i : order) {
+    out.position.push_back(s.position[static_cast<std::size_t>(i)]);
+    out.radius.push_back(s.radius[static_cast<std::size_t>(i)]);
+  }
+  return out;
+}
+
+/// Process CPU time [ms]: with one thread it is the build's own cost even on a machine shared with others.
+double cpu_ms() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return 1e3 * static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_nsec);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+int level_limit = 16;
+
+void time_builds(const char* label, const Spheres& s, double skin, int repeat,
+                 const std::vector<int>& thread_counts) {
+  for (const int threads : thread_counts) {
+    omp_set_num_threads(threads);
+    NeighborGrid grid(skin, level_limit);
+    PairList list;
+    grid.build(s.position, s.radius, list);  // warm-up: buffers reach their size
+    std::vector<double> build_ms, build_cpu_ms, check_ms;
+    for (int r = 0; r < repeat; ++r) {
+      const double c0 = cpu_ms();
+      const auto t0 = std::chrono::steady_clock::now();
+      grid.build(s.position, s.radius, list);
+      const auto t1 = std::chrono::steady_clock::now();
+      build_cpu_ms.push_back(cpu_ms() - c0);
+      const bool rebuild = grid.needs_rebuild(s.position);
+      const auto t2 = std::chrono::steady_clock::now();
+      if (rebuild) std::abort();
+      build_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+      check_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
+    }
+    fmt::print(
+        "{:<28} {:>7} particles  {:>2} levels  {:>8} pairs  {} thread{}  build {:6.2f} ms wall (median of "
+        "{}, "
+        "min {:.2f}), {:6.2f} ms cpu  needs_rebuild {:.3f} ms\n",
+        label, s.position.size(), grid.level_count(), list.size(), threads, threads > 1 ? "s" : " ",
+        median(build_ms), repeat, *std::min_element(build_ms.begin(), build_ms.end()), median(build_cpu_ms),
+        median(check_ms));
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string path = "/work/shared/peers/b2_44k.data";
+  double skin = 0.002;
+  int repeat = 15;
+  std::vector<int> thread_counts = {1, 2};
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg == "--skin" && a + 1 < argc)
+      skin = std::atof(argv[++a]);
+    else if (arg == "--threads" && a + 1 < argc)
+      thread_counts = {std::atoi(argv[++a])};
+    else if (arg == "--levels" && a + 1 < argc)
+      level_limit = std::atoi(argv[++a]);
+    else if (arg == "--repeat" && a + 1 < argc)
+      repeat = std::atoi(argv[++a]);
+    else
+      path = arg;
+  }
+  try {
+    const Spheres peers = read_lammps_spheres(path);
+    const double r_min = *std::min_element(peers.radius.begin(), peers.radius.end());
+    time_builds("file order", peers, skin, repeat, thread_counts);
+    time_builds("space-filling order",
+                reordered(peers, debrislab::sim::space_filling_order(peers.position, 2 * r_min + skin)), skin,
+                repeat, thread_counts);
+    const Spheres bed = synthetic_bed(peers.position.size());
+    time_builds("4-60 mm bed, random order", bed, skin, repeat, thread_counts);
+    time_builds("4-60 mm bed, space-filling",
+                reordered(bed, debrislab::sim::space_filling_order(bed.position, 0.006)), skin, repeat,
+                thread_counts);
+  } catch (const debrislab::InputError& e) {
+    fmt::print(stderr, "error: {}\n", e.what());
+    return 2;
+  }
+  return 0;
+}
