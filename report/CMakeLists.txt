@@ -13,6 +13,8 @@ add_library(debrislab_report
   src/apng.cpp
   src/html.cpp
   src/pdf.cpp
+  src/assemble.cpp
+  src/data_out.cpp
 )
 target_include_directories(debrislab_report PUBLIC include ${PROJECT_SOURCE_DIR}/sim/include PRIVATE src)
 target_link_libraries(debrislab_report

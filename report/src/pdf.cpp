@@ -81,24 +81,38 @@ class PdfWriter {
       ensure(measure(t.caption, "DejaVu Sans Bold 9", kTextWidth) + 40);
       text_block(t.caption, "DejaVu Sans Bold 9", kTextWidth, 3);
     }
-    // Column widths: natural widths, shrunk in proportion when the table would be wider than the text.
-    std::vector<double> widths(columns, 20.0);
-    auto natural = [&](const std::string& text, const char* font) {
-      set_text(text, font, -1);
-      int w = 0, h = 0;
-      pango_layout_get_size(layout_, &w, &h);
-      return std::min(w / static_cast<double>(PANGO_SCALE) + 2 * kCellPad, kTextWidth * 0.6);
+    // Column widths: natural widths if they fit; else each column keeps at least its longest word and the
+    // rest of the width goes to the columns in proportion to how much more they would need.
+    std::vector<double> natural(columns, 0.0);
+    std::vector<double> least(columns, 0.0);
+    auto widen = [&](std::size_t c, const std::string& text, const char* font) {
+      natural[c] = std::max(natural[c], std::min(width_of(text, font), kTextWidth * 0.6) + 2 * kCellPad);
+      std::size_t start = 0;
+      while (start < text.size()) {
+        std::size_t end = text.find_first_of(" \n", start);
+        if (end == std::string::npos) end = text.size();
+        if (end > start)
+          least[c] = std::max(least[c], width_of(text.substr(start, end - start), font) + 2 * kCellPad);
+        start = end + 1;
+      }
     };
-    for (std::size_t c = 0; c < columns; ++c)
-      widths[c] = std::max(widths[c], natural(t.header[c], kHeaderFont));
-    for (const auto& row : t.rows) {
-      for (std::size_t c = 0; c < columns && c < row.size(); ++c)
-        widths[c] = std::max(widths[c], natural(row[c], kCellFont));
+    for (std::size_t c = 0; c < columns; ++c) widen(c, t.header[c], kHeaderFont);
+    for (const auto& r : t.rows) {
+      for (std::size_t c = 0; c < columns && c < r.size(); ++c) widen(c, r[c], kCellFont);
     }
-    double total = 0.0;
-    for (const double w : widths) total += w;
-    if (total > kTextWidth) {
-      for (double& w : widths) w *= kTextWidth / total;
+    double natural_sum = 0.0, least_sum = 0.0;
+    for (std::size_t c = 0; c < columns; ++c) {
+      least[c] = std::min(least[c], natural[c]);
+      natural_sum += natural[c];
+      least_sum += least[c];
+    }
+    std::vector<double> widths = natural;
+    if (natural_sum > kTextWidth) {
+      for (std::size_t c = 0; c < columns; ++c) {
+        widths[c] = least_sum >= kTextWidth ? least[c] * kTextWidth / least_sum
+                                            : least[c] + (natural[c] - least[c]) * (kTextWidth - least_sum) /
+                                                             (natural_sum - least_sum);
+      }
     }
     row(t.header, widths, kHeaderFont, true);
     for (const auto& r : t.rows) {
@@ -150,6 +164,13 @@ class PdfWriter {
     pango_font_description_free(description);
     pango_layout_set_width(layout_, width < 0 ? -1 : static_cast<int>(width * PANGO_SCALE));
     pango_layout_set_text(layout_, text.c_str(), -1);
+  }
+
+  double width_of(const std::string& text, const char* font) {
+    set_text(text, font, -1);
+    int w = 0, h = 0;
+    pango_layout_get_size(layout_, &w, &h);
+    return w / static_cast<double>(PANGO_SCALE);
   }
 
   double measure(const std::string& text, const char* font, double width) {

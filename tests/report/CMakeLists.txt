@@ -8,3 +8,6 @@ debrislab_add_test(NAME debrislab_report_claims_tests LABEL report
 debrislab_add_test(NAME debrislab_report_writer_tests LABEL report
   SOURCES test_writers.cpp
   LIBS debrislab_report PkgConfig::PANGOCAIRO)
+debrislab_add_test(NAME debrislab_report_assembly_tests LABEL report
+  SOURCES test_report.cpp
+  LIBS debrislab_report nlohmann_json::nlohmann_json)

@@ -1,0 +1,89 @@
+// The experiment report for a set of runs: provenance, one section per group (parameters, figures, the
+// high-speed sequence, metrics), the comparison across groups, the claims table; written as an HTML folder,
+// a PDF, metrics.json and metrics.csv in one directory.
+//
+// Figures plug in as files. collect_figures() is the hook for the renderer: it picks up
+//   <figures>/<run>/*.png             the run's figures, in file-name order (caption from the file name)
+//   <figures>/<run>/highspeed/*.png   the high-speed frames, played as an animation
+//   <figures>/*.png                   figures across groups (overlaid outlines, profiles, timing bars,
+//   gradations)
+// with an optional <name>.pdf or <name>.svg beside a PNG linked as its vector version.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "debrislab/report/claims.hpp"
+#include "debrislab/report/document.hpp"
+#include "debrislab/report/metrics.hpp"
+
+namespace debrislab::report {
+
+/// Where a run came from (the run file's header) and what it cost.
+struct RunProvenance {
+  std::string run_path;
+  std::string code_version;
+  std::string scene_path;
+  std::string scene_hash;
+  std::uint64_t seed = 0;
+  int thread_count = 0;
+  double time_step = 0.0;       ///< s
+  double simulated_time = 0.0;  ///< s, time of the last frame
+  double wall_time = -1.0;      ///< s, from the run's "wall_time_s" parameter or event; < 0 if unknown
+};
+
+/// The figures of one run, as files (see collect_figures).
+struct RunFigures {
+  std::vector<Figure> figures;
+  std::vector<std::string> highspeed_frames;
+};
+
+/// One run in the report.
+struct RunReport {
+  RunProvenance provenance;
+  GroupMetrics identity;  ///< label, group number, start-up angle, gradation (values filled from metrics)
+  std::map<std::string, double> parameters;
+  std::map<std::string, std::string> labels;
+  RunMetrics metrics;
+  RunFigures figures;
+};
+
+struct ReportInput {
+  std::string title = "debrislab experiment report";
+  std::vector<RunReport> runs;
+  std::vector<Figure> comparison_figures;
+};
+
+/// The paths written by write_report.
+struct ReportFiles {
+  std::string html_index;
+  std::string pdf;
+  int pdf_pages = 0;
+  std::string metrics_json;
+  std::string metrics_csv;
+};
+
+/// GroupMetrics of each run with every metric value, in run order.
+std::vector<GroupMetrics> group_metrics(const ReportInput& input);
+
+/// The figures found for run `run_name` under `figures_directory` (empty if none; see the file comment).
+RunFigures collect_figures(const std::string& figures_directory, const std::string& run_name);
+/// The figures across groups directly in `figures_directory`.
+std::vector<Figure> collect_comparison_figures(const std::string& figures_directory);
+
+/// The report as a document (shared by the HTML and PDF writers).
+Document build_document(const ReportInput& input, const std::vector<ClaimResult>& claims);
+
+/// metrics.json: every run's identity, provenance, metric values (null for NaN) with units, its profile,
+/// outline and thickness grid, the metric definitions and the claims.
+void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>& claims,
+                        const std::string& path);
+/// metrics.csv: one row per run and metric: run,group,start_angle_deg,gradation,metric,unit,value.
+void write_metrics_csv(const ReportInput& input, const std::string& path);
+
+/// Writes index.html (+ images/), report.pdf, metrics.json and metrics.csv into `directory`.
+ReportFiles write_report(const ReportInput& input, const std::string& directory);
+
+}  // namespace debrislab::report

@@ -1,0 +1,94 @@
+// From a run file to the report's plain data. A template over the reader, so that the report library does not
+// link the simulator: the command line instantiates it with debrislab::runfile::Reader, the tests with a
+// reader of synthetic frames.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "debrislab/report/claims.hpp"
+#include "debrislab/report/metrics.hpp"
+#include "debrislab/report/report.hpp"
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/run_file.hpp"
+
+namespace debrislab::report {
+
+/// A frame of the run file as the metrics' ParticleState (float32 widened to float64).
+inline ParticleState to_state(const runfile::Frame& frame) {
+  ParticleState state;
+  state.time = frame.time;
+  state.position.reserve(frame.position.size());
+  for (const auto& p : frame.position) state.position.push_back({p[0], p[1], p[2]});
+  state.velocity.reserve(frame.velocity.size());
+  for (const auto& v : frame.velocity) state.velocity.push_back({v[0], v[1], v[2]});
+  return state;
+}
+
+/// Reads what the metrics need: constants, first and last regular frame, a summary of every regular frame,
+/// the events; the geometry from the header's parameters. Throws InputError if the run has no frames.
+template <class RunReader>
+RunInput read_run_input(const RunReader& reader, const std::string& path) {
+  RunInput run;
+  run.name = std::filesystem::path(path).stem().string();
+  run.geometry = LabGeometry::from_parameters(reader.header().parameters);
+  run.particles.radius = reader.particles().radius;
+  run.particles.density = reader.particles().density;
+  const auto times = reader.frame_times(runfile::Stream::regular);
+  if (times.empty()) {
+    throw InputError("run file '" + path +
+                     "': /frames/regular holds no frame; expected a run that wrote frames");
+  }
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    ParticleState state = to_state(reader.frame(runfile::Stream::regular, k));
+    if (state.position.size() != run.particles.radius.size()) {
+      throw InputError("run file '" + path + "': frame " + std::to_string(k) + " has " +
+                       std::to_string(state.position.size()) + " positions; expected " +
+                       std::to_string(run.particles.radius.size()) + " (one per particle)");
+    }
+    run.history.push_back(summarize_frame(run.geometry, run.particles, state));
+    if (k == 0) run.initial = state;
+    if (k + 1 == times.size()) run.final = std::move(state);
+  }
+  run.events = reader.events();
+  return run;
+}
+
+/// A run's section of the report: identity (group number, start-up angle, gradation from the header's
+/// parameters "group", "start_angle_deg" and labels "gradation", "title"), provenance and metrics.
+template <class RunReader>
+RunReport read_run_report(const RunReader& reader, const std::string& path) {
+  const RunInput input = read_run_input(reader, path);
+  const auto& header = reader.header();
+  RunReport report;
+  report.parameters = header.parameters;
+  report.labels = header.labels;
+  report.metrics = compute_metrics(input);
+  GroupMetrics& identity = report.identity;
+  identity.label = input.name;
+  if (const auto title = header.labels.find("title"); title != header.labels.end())
+    identity.label = title->second;
+  if (const auto group = header.parameters.find("group"); group != header.parameters.end()) {
+    identity.group = static_cast<int>(group->second);
+  }
+  identity.start_angle_deg = input.geometry.start_angle_deg;
+  if (const auto gradation = header.labels.find("gradation"); gradation != header.labels.end()) {
+    identity.gradation = parse_gradation(gradation->second);
+  }
+  RunProvenance& p = report.provenance;
+  p.run_path = path;
+  p.code_version = header.code_version;
+  p.scene_path = header.scene_path;
+  p.scene_hash = header.scene_hash;
+  p.seed = header.seed;
+  p.thread_count = header.thread_count;
+  p.time_step = header.time_step;
+  p.simulated_time = input.final.time;
+  if (const auto wall = header.parameters.find("wall_time_s"); wall != header.parameters.end())
+    p.wall_time = wall->second;
+  if (const auto wall = input.events.find("wall_time_s"); wall != input.events.end())
+    p.wall_time = wall->second;
+  return report;
+}
+
+}  // namespace debrislab::report

@@ -1,0 +1,196 @@
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "debrislab/report/report.hpp"
+
+namespace debrislab::report {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string number(double value) {
+  return std::isnan(value) ? "n/a" : fmt::format("{:.4g}", value);
+}
+
+std::string run_title(const RunReport& run) {
+  const GroupMetrics& g = run.identity;
+  std::string title = g.group > 0 ? fmt::format("Group {}", g.group) : g.label;
+  if (const auto label = run.labels.find("title"); g.group > 0 && label != run.labels.end()) {
+    title += " \u2014 " + label->second;
+  }
+  if (g.start_angle_deg > 0.0) title += fmt::format(" ({:g} deg start-up", g.start_angle_deg);
+  if (g.gradation != Gradation::unknown) title += ", " + gradation_name(g.gradation);
+  if (g.start_angle_deg > 0.0) title += ")";
+  return title;
+}
+
+std::string column_name(const RunReport& run) {
+  return run.identity.group > 0 ? fmt::format("G{}", run.identity.group) : run.identity.label;
+}
+
+// "03-top-view.png" -> "top view".
+std::string caption_from_file(const fs::path& path) {
+  std::string stem = path.stem().string();
+  std::size_t start = 0;
+  while (start < stem.size() && (std::isdigit(static_cast<unsigned char>(stem[start])) != 0)) ++start;
+  if (start < stem.size() && (stem[start] == '-' || stem[start] == '_')) ++start;
+  stem = stem.substr(start);
+  std::replace(stem.begin(), stem.end(), '_', ' ');
+  std::replace(stem.begin(), stem.end(), '-', ' ');
+  return stem;
+}
+
+std::vector<fs::path> pngs_in(const fs::path& directory) {
+  std::vector<fs::path> files;
+  if (!fs::is_directory(directory)) return files;
+  for (const auto& entry : fs::directory_iterator(directory)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".png") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+Figure figure_for(const fs::path& png) {
+  Figure f{caption_from_file(png), png.string(), ""};
+  for (const char* extension : {".pdf", ".svg"}) {
+    fs::path vector = png;
+    vector.replace_extension(extension);
+    if (fs::is_regular_file(vector)) {
+      f.vector_path = vector.string();
+      break;
+    }
+  }
+  return f;
+}
+
+}  // namespace
+
+std::vector<GroupMetrics> group_metrics(const ReportInput& input) {
+  std::vector<GroupMetrics> groups;
+  for (const RunReport& run : input.runs) {
+    GroupMetrics g = run.identity;
+    for (const Metric& m : run.metrics.metrics) g.values[m.id] = m.value;
+    groups.push_back(g);
+  }
+  return groups;
+}
+
+RunFigures collect_figures(const std::string& figures_directory, const std::string& run_name) {
+  RunFigures figures;
+  if (figures_directory.empty()) return figures;
+  const fs::path run_directory = fs::path(figures_directory) / run_name;
+  for (const fs::path& png : pngs_in(run_directory)) figures.figures.push_back(figure_for(png));
+  for (const fs::path& png : pngs_in(run_directory / "highspeed"))
+    figures.highspeed_frames.push_back(png.string());
+  return figures;
+}
+
+std::vector<Figure> collect_comparison_figures(const std::string& figures_directory) {
+  std::vector<Figure> figures;
+  if (figures_directory.empty()) return figures;
+  for (const fs::path& png : pngs_in(figures_directory)) figures.push_back(figure_for(png));
+  return figures;
+}
+
+Document build_document(const ReportInput& input, const std::vector<ClaimResult>& claims) {
+  Document doc;
+  doc.title = input.title;
+  doc.subtitle =
+      fmt::format("{} run{}; metrics defined in the table \"Metric definitions\"; thickness is vertical",
+                  input.runs.size(), input.runs.size() == 1 ? "" : "s");
+
+  Section provenance{"Provenance", 1, {}};
+  Table runs{"Runs",
+             {"run", "run file", "code version", "scene", "scene SHA-256", "seed", "threads", "time step s",
+              "simulated s", "wall time s"},
+             {}};
+  for (const RunReport& run : input.runs) {
+    const RunProvenance& p = run.provenance;
+    runs.rows.push_back({column_name(run), fs::path(p.run_path).filename().string(), p.code_version,
+                         p.scene_path, p.scene_hash.substr(0, 16), std::to_string(p.seed),
+                         std::to_string(p.thread_count), fmt::format("{:.3g}", p.time_step),
+                         fmt::format("{:.3g}", p.simulated_time),
+                         p.wall_time >= 0.0 ? fmt::format("{:.1f}", p.wall_time) : "n/a"});
+  }
+  provenance.blocks.push_back(runs);
+  doc.sections.push_back(provenance);
+
+  for (const RunReport& run : input.runs) {
+    Section section{run_title(run), 1, {}};
+    if (!run.parameters.empty() || !run.labels.empty()) {
+      Table parameters{"Scene parameters", {"parameter", "value"}, {}};
+      for (const auto& [key, value] : run.labels) parameters.rows.push_back({key, value});
+      for (const auto& [key, value] : run.parameters)
+        parameters.rows.push_back({key, fmt::format("{:g}", value)});
+      section.blocks.push_back(parameters);
+    }
+    for (const Figure& f : run.figures.figures) section.blocks.push_back(f);
+    if (!run.figures.highspeed_frames.empty()) {
+      section.blocks.push_back(Animation{"High-speed view (179 frames per second), slowed down",
+                                         run.figures.highspeed_frames, 10.0});
+    }
+    if (run.figures.figures.empty() && run.figures.highspeed_frames.empty()) {
+      section.blocks.push_back(Paragraph{"No rendered figures were found for this run."});
+    }
+    Table metrics{"Deposit metrics", {"metric", "value", "unit"}, {}};
+    for (const Metric& m : run.metrics.metrics) metrics.rows.push_back({m.name, number(m.value), m.unit});
+    section.blocks.push_back(metrics);
+    doc.sections.push_back(section);
+  }
+
+  Section across{"Across groups", 1, {}};
+  for (const Figure& f : input.comparison_figures) across.blocks.push_back(f);
+  Table every{"Every metric", {"metric", "unit"}, {}};
+  for (const RunReport& run : input.runs) every.header.push_back(column_name(run));
+  for (const Metric& definition : metric_definitions()) {
+    std::vector<std::string> row = {definition.name, definition.unit};
+    for (const RunReport& run : input.runs) row.push_back(number(run.metrics.value(definition.id)));
+    every.rows.push_back(row);
+  }
+  across.blocks.push_back(every);
+  doc.sections.push_back(across);
+
+  Section claims_section{"The paper's claims, checked", 1, {}};
+  claims_section.blocks.push_back(
+      Paragraph{"Each claim of the paper is a stated comparison of metrics over the groups present. It "
+                "agrees when every "
+                "comparison that could run holds, disagrees when any fails, and is not tested when the "
+                "groups it needs are "
+                "missing."});
+  Table table{"Claims", {"id", "claim", "section", "comparison", "measured", "verdict"}, {}};
+  for (const ClaimResult& c : claims) {
+    std::string evidence;
+    for (const auto& line : c.evidence) evidence += (evidence.empty() ? "" : "\n") + line;
+    table.rows.push_back({c.id, c.claim, c.section, c.test, evidence, verdict_name(c.verdict)});
+  }
+  claims_section.blocks.push_back(table);
+  doc.sections.push_back(claims_section);
+
+  Section glossary{"Metric definitions", 1, {}};
+  Table definitions{"", {"id", "unit", "definition"}, {}};
+  for (const Metric& m : metric_definitions()) definitions.rows.push_back({m.id, m.unit, m.definition});
+  glossary.blocks.push_back(definitions);
+  doc.sections.push_back(glossary);
+  return doc;
+}
+
+ReportFiles write_report(const ReportInput& input, const std::string& directory) {
+  fs::create_directories(directory);
+  const std::vector<ClaimResult> claims = check_claims(group_metrics(input));
+  const Document doc = build_document(input, claims);
+  ReportFiles files;
+  files.html_index = write_html(doc, directory);
+  files.pdf = (fs::path(directory) / "report.pdf").string();
+  files.pdf_pages = write_pdf(doc, files.pdf);
+  files.metrics_json = (fs::path(directory) / "metrics.json").string();
+  write_metrics_json(input, claims, files.metrics_json);
+  files.metrics_csv = (fs::path(directory) / "metrics.csv").string();
+  write_metrics_csv(input, files.metrics_csv);
+  return files;
+}
+
+}  // namespace debrislab::report

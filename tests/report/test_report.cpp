@@ -1,0 +1,141 @@
+// The whole report from synthetic run files: reading through a reader, metrics.json/csv, HTML and PDF
+// together.
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "debrislab/report/report.hpp"
+#include "debrislab/report/run_input.hpp"
+#include "synthetic.hpp"
+
+using namespace debrislab::report;
+namespace fs = std::filesystem;
+namespace runfile = debrislab::runfile;
+
+namespace {
+
+// A run file in memory: particles fall from the chute into the valley, one frame every 0.1 s.
+class SyntheticReader {
+ public:
+  SyntheticReader(int group, const std::string& gradation, double start_angle, double shift) {
+    header_.code_version = "test";
+    header_.scene_path = "scenes/group" + std::to_string(group) + ".toml";
+    header_.scene_hash = "0123456789abcdef0123456789abcdef";
+    header_.seed = 42;
+    header_.time_step = 1e-5;
+    header_.thread_count = 2;
+    header_.parameters = {{"group", group}, {"start_angle_deg", start_angle}, {"wall_time_s", 12.5}};
+    header_.labels = {{"gradation", gradation}};
+    for (double x = -0.1; x <= 0.1; x += 0.02) {
+      for (double y = 1.0; y <= 1.5; y += 0.02) {
+        particles_.radius.push_back(x + shift > 0.0 ? 0.012 : 0.004);
+        particles_.density.push_back(2650.0);
+        final_.push_back({x + shift, y, std::abs(x + shift) + 0.02});
+      }
+    }
+  }
+  const runfile::Header& header() const { return header_; }
+  const runfile::Particles& particles() const { return particles_; }
+  std::vector<double> frame_times(runfile::Stream) const { return {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}; }
+  runfile::Frame frame(runfile::Stream, std::size_t index) const {
+    runfile::Frame f;
+    f.time = 0.1 * index;
+    const double travel = 1.0 - std::min(1.0, 0.25 * index);  // at rest from frame 4 on
+    for (const auto& p : final_) {
+      f.position.push_back({static_cast<float>(p[0] - 2.0 * travel), static_cast<float>(p[1]),
+                            static_cast<float>(p[2] + 1.5 * travel)});
+      f.velocity.push_back({travel > 0.0 ? 2.0f : 0.0f, 0.0f, 0.0f});
+    }
+    return f;
+  }
+  std::map<std::string, double> events() const { return {{"front_at_outlet", 0.2}}; }
+
+ private:
+  runfile::Header header_;
+  runfile::Particles particles_;
+  std::vector<Vec3> final_;
+};
+
+std::string slurp(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+}  // namespace
+
+TEST_CASE("reading a run through a reader: history, events, identity, provenance", "[report][runfile]") {
+  const SyntheticReader reader(2, "even", 60.0, 0.0);
+  const RunInput input = read_run_input(reader, "/runs/group2.h5");
+  CHECK(input.name == "group2");
+  CHECK(input.history.size() == 6);
+  CHECK(input.final.time == Approx(0.5));
+  CHECK(input.initial.position[0][0] == Approx(-2.1).epsilon(1e-6));
+  CHECK(input.history.front().valley_mass == 0.0);  // everything still on the chute at t = 0
+  const RunReport report = read_run_report(reader, "/runs/group2.h5");
+  CHECK(report.identity.group == 2);
+  CHECK(report.identity.gradation == Gradation::even);
+  CHECK(report.identity.start_angle_deg == 60.0);
+  CHECK(report.provenance.wall_time == 12.5);
+  CHECK(report.metrics.value("time_enter_valley_s") == 0.2);  // the run's event
+  CHECK(report.metrics.value("deposit_mass_share") == Approx(1.0));
+  CHECK(report.metrics.value("front_back_diameter_ratio") == Approx(3.0));
+}
+
+TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agree", "[report][writers]") {
+  ReportInput input;
+  input.title = "Synthetic report";
+  const struct {
+    int group;
+    const char* gradation;
+    double shift;
+  } groups[] = {{1, "mainly_fine", 0.0}, {2, "even", 0.02}, {3, "mainly_coarse", 0.04}};
+  for (const auto& g : groups) {
+    input.runs.push_back(read_run_report(SyntheticReader(g.group, g.gradation, 60.0, g.shift),
+                                         "group" + std::to_string(g.group) + ".h5"));
+  }
+  const fs::path dir = fs::path(DEBRISLAB_BINARY_DIR) / "Testing" / "Temporary" / "report" / "full";
+  fs::remove_all(dir);
+  const ReportFiles files = write_report(input, dir.string());
+  CHECK(fs::is_regular_file(files.html_index));
+  CHECK(files.pdf_pages >= 3);
+
+  const auto json = nlohmann::json::parse(slurp(files.metrics_json));
+  REQUIRE(json["runs"].size() == 3);
+  const double centroid_3 = input.runs[2].metrics.value("centroid_x_m");
+  CHECK(json["runs"][2]["metrics"]["centroid_x_m"]["value"].get<double>() == centroid_3);
+  CHECK(json["runs"][2]["metrics"]["centroid_x_m"]["unit"] == "m");
+  CHECK(json["claims"].size() == 11);
+  // The deposits move towards the opposite bank with coarseness (shift 0, 0.02, 0.04): C7 agrees.
+  CHECK(json["claims"][6]["id"] == "C7");
+  CHECK(json["claims"][6]["verdict"] == "agrees");
+  CHECK(json["claims"][4]["verdict"] == "not tested");  // C5 needs the 50 deg groups
+  CHECK(json["runs"][0]["metrics"]["heim_ratio_com"]["value"].is_number());
+
+  const std::string csv = slurp(files.metrics_csv);
+  CHECK(csv.rfind("run,group,start_angle_deg,gradation,metric,unit,value\n", 0) == 0);
+  char value[64];
+  std::snprintf(value, sizeof value, "%.17g", centroid_3);
+  CHECK(csv.find(std::string("group3,3,60,mainly coarse,centroid_x_m,m,") + value + "\n") !=
+        std::string::npos);
+
+  std::string text;
+  {
+    FILE* pipe = popen(("pdftotext '" + files.pdf + "' -").c_str(), "r");
+    REQUIRE(pipe != nullptr);
+    char buffer[4096];
+    while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) text += buffer;
+    pclose(pipe);
+  }
+  for (const char* heading : {"Provenance", "Group 1", "Group 3", "Across groups",
+                              "The paper's claims, checked", "Metric definitions", "C11"}) {
+    INFO(heading);
+    CHECK(text.find(heading) != std::string::npos);
+  }
+  const std::string html = slurp(files.html_index);
+  CHECK(html.find("<h2 id=\"s2\">Group 2 (60 deg start-up, even)</h2>") != std::string::npos);
+}
