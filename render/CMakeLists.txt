@@ -16,6 +16,8 @@ add_library(debrislab_render
   src/renderer.cpp
   src/image.cpp
   src/synthetic.cpp
+  src/figures.cpp
+  src/alpha_shape.cpp
 )
 target_include_directories(debrislab_render PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_render

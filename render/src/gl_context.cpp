@@ -77,7 +77,9 @@ struct EglApi {
 
 EglApi* g_egl = nullptr;
 
-ProcAddress egl_get_proc(const char* name) { return g_egl->get_proc_address(name); }
+ProcAddress egl_get_proc(const char* name) {
+  return g_egl->get_proc_address(name);
+}
 
 class EglContext final : public GlContext {
  public:
@@ -95,8 +97,8 @@ class EglContext final : public GlContext {
     api_.get_current_context =
         load_symbol<PFNEGLGETCURRENTCONTEXTPROC>(api_.library, "eglGetCurrentContext", soname);
     api_.get_error = load_symbol<PFNEGLGETERRORPROC>(api_.library, "eglGetError", soname);
-    api_.get_platform_display = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
-        api_.get_proc_address("eglGetPlatformDisplayEXT"));
+    api_.get_platform_display =
+        reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(api_.get_proc_address("eglGetPlatformDisplayEXT"));
     constexpr const char* driver_hint =
         "Mesa's EGL driver is missing or cannot start; install the Debian packages libegl-mesa0, libgbm1 "
         "and libgl1-mesa-dri (llvmpipe), or try --gl-backend osmesa";
@@ -111,10 +113,21 @@ class EglContext final : public GlContext {
       throw RunError(fmt::format("EGL surfaceless display failed (EGL error 0x{:x}): {}", api_.get_error(),
                                  driver_hint));
     }
-    const EGLint config_attributes[] = {EGL_SURFACE_TYPE, EGL_PBUFFER_BIT, EGL_RED_SIZE,   8,
-                                        EGL_GREEN_SIZE,   8,               EGL_BLUE_SIZE,  8,
-                                        EGL_ALPHA_SIZE,   8,               EGL_DEPTH_SIZE, 24,
-                                        EGL_RENDERABLE_TYPE, EGL_OPENGL_BIT, EGL_NONE};
+    const EGLint config_attributes[] = {EGL_SURFACE_TYPE,
+                                        EGL_PBUFFER_BIT,
+                                        EGL_RED_SIZE,
+                                        8,
+                                        EGL_GREEN_SIZE,
+                                        8,
+                                        EGL_BLUE_SIZE,
+                                        8,
+                                        EGL_ALPHA_SIZE,
+                                        8,
+                                        EGL_DEPTH_SIZE,
+                                        24,
+                                        EGL_RENDERABLE_TYPE,
+                                        EGL_OPENGL_BIT,
+                                        EGL_NONE};
     EGLConfig config = nullptr;
     EGLint config_count = 0;
     if (api_.choose_config(display_, config_attributes, &config, 1, &config_count) != EGL_TRUE ||
@@ -174,7 +187,9 @@ using OsMesaGetProcAddressFn = OSMESAproc (*)(const char*);
 
 OsMesaGetProcAddressFn g_osmesa_get_proc_address = nullptr;
 
-ProcAddress osmesa_get_proc(const char* name) { return g_osmesa_get_proc_address(name); }
+ProcAddress osmesa_get_proc(const char* name) {
+  return g_osmesa_get_proc_address(name);
+}
 
 class OsMesaContext final : public GlContext {
  public:
@@ -220,8 +235,10 @@ class OsMesaContext final : public GlContext {
       buffer_.assign(static_cast<std::size_t>(buffer_width_) * buffer_height_ * 4, 0);
     }
     if (grow || get_current_() != context_) {
-      if (make_current_(context_, buffer_.data(), GL_UNSIGNED_BYTE, buffer_width_, buffer_height_) != GL_TRUE) {
-        throw RunError(fmt::format("OSMesaMakeCurrent failed for a {} x {} buffer", buffer_width_, buffer_height_));
+      if (make_current_(context_, buffer_.data(), GL_UNSIGNED_BYTE, buffer_width_, buffer_height_) !=
+          GL_TRUE) {
+        throw RunError(
+            fmt::format("OSMesaMakeCurrent failed for a {} x {} buffer", buffer_width_, buffer_height_));
       }
     }
     g_osmesa_get_proc_address = get_proc_;
@@ -251,7 +268,9 @@ void* resolve_gl_entry(const char* name) {
   return dlsym(RTLD_NEXT, name);
 }
 
-unsigned gl_loader_generation() { return g_loader_generation; }
+unsigned gl_loader_generation() {
+  return g_loader_generation;
+}
 
 std::string GlContext::renderer_name() const {
   if (g_current_get_proc == nullptr) return "none";
@@ -272,9 +291,10 @@ std::unique_ptr<GlContext> create_gl_context(GlBackend backend) {
   // A context whose entry points do not resolve draws a silent black image: refuse it here.
   auto get_string = reinterpret_cast<GetStringFn>(g_current_get_proc("glGetString"));
   if (get_string == nullptr || get_string(GL_VERSION_ENUM) == nullptr) {
-    throw RunError(fmt::format("the {} context was created but glGetString(GL_VERSION) returns nothing: "
-                               "GL entry points do not reach Mesa",
-                               to_string(backend)));
+    throw RunError(
+        fmt::format("the {} context was created but glGetString(GL_VERSION) returns nothing: "
+                    "GL entry points do not reach Mesa",
+                    to_string(backend)));
   }
   return context;
 }
@@ -299,5 +319,7 @@ __attribute__((visibility("default"))) debrislab::render::detail::ProcAddress gl
 
 /// glewInit() ends in glxewInit(), which fails without an X display (and VTK then logs an error on every
 /// render): there are no GLX extensions to load here.
-__attribute__((visibility("default"))) unsigned glxewInit() { return 0; }
+__attribute__((visibility("default"))) unsigned glxewInit() {
+  return 0;
+}
 }

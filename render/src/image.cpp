@@ -150,8 +150,8 @@ Image read_png(const std::string& path) {
   const int* dims = data->GetDimensions();
   const int components = data->GetNumberOfScalarComponents();
   if (data->GetScalarType() != VTK_UNSIGNED_CHAR || components < 3) {
-    throw InputError(fmt::format("{}: expected an 8-bit RGB or RGBA PNG, found {} components of type {}", path,
-                                 components, data->GetScalarTypeAsString()));
+    throw InputError(fmt::format("{}: expected an 8-bit RGB or RGBA PNG, found {} components of type {}",
+                                 path, components, data->GetScalarTypeAsString()));
   }
   Image image;
   image.width = dims[0];
@@ -160,7 +160,8 @@ Image read_png(const std::string& path) {
   const auto* source = static_cast<const std::uint8_t*>(data->GetScalarPointer());
   for (int y = 0; y < image.height; ++y) {
     // VTK's first row is the bottom one.
-    const std::uint8_t* row = source + static_cast<std::size_t>(image.height - 1 - y) * image.width * components;
+    const std::uint8_t* row =
+        source + static_cast<std::size_t>(image.height - 1 - y) * image.width * components;
     for (int x = 0; x < image.width; ++x) {
       std::memcpy(image.pixel(x, y), row + static_cast<std::size_t>(x) * components, 3);
     }
@@ -185,9 +186,10 @@ AnimatedPngWriter::AnimatedPngWriter(const std::string& path, int width, int hei
                                      double frames_per_second, int compression_level)
     : impl_(std::make_unique<Impl>()) {
   if (frame_count < 1 || width < 1 || height < 1 || !(frames_per_second > 0.0)) {
-    throw RunError(fmt::format("animated PNG {}: need at least one frame of positive size at a positive rate, "
-                               "got {} frames of {} x {} at {} fps",
-                               path, frame_count, width, height, frames_per_second));
+    throw RunError(
+        fmt::format("animated PNG {}: need at least one frame of positive size at a positive rate, "
+                    "got {} frames of {} x {} at {} fps",
+                    path, frame_count, width, height, frames_per_second));
   }
   impl_->path = path;
   impl_->width = width;
@@ -200,7 +202,8 @@ AnimatedPngWriter::AnimatedPngWriter(const std::string& path, int width, int hei
     impl_->delay_numerator = 1;
     impl_->delay_denominator = static_cast<std::uint16_t>(rounded);
   } else {
-    impl_->delay_numerator = static_cast<std::uint16_t>(std::clamp(std::round(1000.0 / frames_per_second), 1.0, 65535.0));
+    impl_->delay_numerator =
+        static_cast<std::uint16_t>(std::clamp(std::round(1000.0 / frames_per_second), 1.0, 65535.0));
     impl_->delay_denominator = 1000;
   }
   impl_->file = open_for_writing(path);
@@ -290,7 +293,8 @@ ImageComparison compare_images(const Image& actual, const Image& expected, int c
       }
     }
   }
-  result.error = static_cast<double>(result.differing) / (static_cast<double>(expected.width) * expected.height);
+  result.error =
+      static_cast<double>(result.differing) / (static_cast<double>(expected.width) * expected.height);
   return result;
 }
 

@@ -11,9 +11,9 @@
 #include <vtkCellArray.h>
 #include <vtkCellData.h>
 #include <vtkCleanPolyData.h>
-#include <vtkLookupTable.h>
 #include <vtkFeatureEdges.h>
 #include <vtkFloatArray.h>
+#include <vtkLookupTable.h>
 #include <vtkNew.h>
 #include <vtkOpenGLSphereMapper.h>
 #include <vtkPointData.h>
@@ -38,8 +38,12 @@ namespace {
 
 constexpr double pi = 3.14159265358979323846;
 
-Point3 add(const Point3& a, const Point3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-Point3 scale(const Point3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+Point3 add(const Point3& a, const Point3& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+Point3 scale(const Point3& a, double s) {
+  return {a[0] * s, a[1] * s, a[2] * s};
+}
 
 /// A camera looking along `direction` with `up`, framed so that the world box [low, high] fits.
 struct Framing {
@@ -62,13 +66,17 @@ Framing framing_for(View view, const LabLayout& lab) {
     case View::top:
       return {{0, 0, -1}, {1, 0, 0}, {-2.0 * d, -0.05, 0}, {2.0 * d, lab.valley_length + 0.05, d}};
     case View::highspeed:
-      return {{0, 1, 0}, {0, 0, 1}, {top[0] - 0.1, 0, d - 0.08}, {-d + 0.15, lab.valley_length, top[2] + lab.bin_height + 0.1}};
+      return {{0, 1, 0},
+              {0, 0, 1},
+              {top[0] - 0.1, 0, d - 0.08},
+              {-d + 0.15, lab.valley_length, top[2] + lab.bin_height + 0.1}};
     case View::bin: {
       // Oblique, from the downslope side and above, fitted to the bin.
       const Point3 along = add(lab.slope_break(), scale(top, -1.0));
       const Point3 bin_low = add(top, scale(along, lab.bin_length / lab.start_length));
       Framing f{{-0.55, 0.75, -0.45}, {0, 0, 1}, {}, {}, true, 1.15};
-      f.low = {std::min(top[0], bin_low[0]) - 0.05, yc - lab.bin_width / 2 - 0.05, std::min(top[2], bin_low[2]) - 0.05};
+      f.low = {std::min(top[0], bin_low[0]) - 0.05, yc - lab.bin_width / 2 - 0.05,
+               std::min(top[2], bin_low[2]) - 0.05};
       f.high = {std::max(top[0], bin_low[0]) + 0.15, yc + lab.bin_width / 2 + 0.05,
                 std::max(top[2], bin_low[2]) + lab.bin_height};
       return f;
@@ -87,7 +95,9 @@ Framing framing_for(View view, const LabLayout& lab) {
 Point3 cross(const Point3& a, const Point3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
 }
-double dot(const Point3& a, const Point3& b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+double dot(const Point3& a, const Point3& b) {
+  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
 
 /// Sets the camera; returns metres per pixel for orthographic views (0 for perspective ones).
 double place_camera(vtkRenderer* renderer, const Framing& f, int width, int height) {
@@ -121,9 +131,10 @@ double place_camera(vtkRenderer* renderer, const Framing& f, int width, int heig
 
 vtkSmartPointer<vtkActor> make_particles(const ParticleSet& particles, vtkLookupTable* colours) {
   if (particles.radius.size() != particles.position.size()) {
-    throw InputError(fmt::format("particle set at t = {} s has {} positions and {} radii; expected one radius "
-                                 "per position",
-                                 particles.time, particles.position.size(), particles.radius.size()));
+    throw InputError(
+        fmt::format("particle set at t = {} s has {} positions and {} radii; expected one radius "
+                    "per position",
+                    particles.time, particles.position.size(), particles.radius.size()));
   }
   vtkNew<vtkPoints> points;
   points->SetDataTypeToFloat();
@@ -168,9 +179,10 @@ vtkSmartPointer<vtkActor> make_particles(const ParticleSet& particles, vtkLookup
 void add_facets(vtkRenderer* renderer, const FacetSet& facets) {
   if (facets.triangles.empty()) return;
   if (facets.group.size() != facets.triangles.size()) {
-    throw InputError(fmt::format("facet set has {} triangles and {} group indices; expected one group per "
-                                 "triangle",
-                                 facets.triangles.size(), facets.group.size()));
+    throw InputError(
+        fmt::format("facet set has {} triangles and {} group indices; expected one group per "
+                    "triangle",
+                    facets.triangles.size(), facets.group.size()));
   }
   // One actor per group: each gets its colour, and the translucent pass sorts fewer layers.
   const int group_count = static_cast<int>(std::max<std::size_t>(facets.group_names.size(), 1));
@@ -231,7 +243,9 @@ void add_facets(vtkRenderer* renderer, const FacetSet& facets) {
 
 }  // namespace
 
-std::string to_string(GlBackend backend) { return backend == GlBackend::egl ? "egl" : "osmesa"; }
+std::string to_string(GlBackend backend) {
+  return backend == GlBackend::egl ? "egl" : "osmesa";
+}
 
 GlBackend parse_gl_backend(const std::string& text) {
   if (text == "egl") return GlBackend::egl;
@@ -241,11 +255,16 @@ GlBackend parse_gl_backend(const std::string& text) {
 
 std::string to_string(View view) {
   switch (view) {
-    case View::side: return "side";
-    case View::top: return "top";
-    case View::highspeed: return "highspeed";
-    case View::bin: return "bin";
-    case View::geometry: return "geometry";
+    case View::side:
+      return "side";
+    case View::top:
+      return "top";
+    case View::highspeed:
+      return "highspeed";
+    case View::bin:
+      return "bin";
+    case View::geometry:
+      return "geometry";
   }
   return "unknown";
 }
@@ -272,8 +291,12 @@ Point3 LabLayout::slope_top() const {
 Renderer::Renderer(GlBackend backend) : impl_(std::make_unique<Impl>(backend)) {}
 Renderer::~Renderer() = default;
 
-GlBackend Renderer::backend() const { return impl_->window.context().backend(); }
-std::string Renderer::gl_renderer() const { return impl_->window.context().renderer_name(); }
+GlBackend Renderer::backend() const {
+  return impl_->window.context().backend();
+}
+std::string Renderer::gl_renderer() const {
+  return impl_->window.context().renderer_name();
+}
 
 vtkSmartPointer<vtkRenderer> Renderer::Impl::new_renderer() {
   auto renderer = vtkSmartPointer<vtkRenderer>::New();
@@ -288,8 +311,8 @@ Image Renderer::Impl::draw(vtkRenderer* renderer, ImageSize size) {
   return window.read_pixels();
 }
 
-Image Renderer::render_view(const ParticleSet& particles, const FacetSet& facets, const LabLayout& layout, View view,
-                            const SceneStyle& style, ImageSize size) {
+Image Renderer::render_view(const ParticleSet& particles, const FacetSet& facets, const LabLayout& layout,
+                            View view, const SceneStyle& style, ImageSize size) {
   if (!(style.min_diameter_mm > 0.0 && style.max_diameter_mm > style.min_diameter_mm)) {
     throw InputError(fmt::format("diameter colour range {} to {} mm: expected 0 < min < max",
                                  style.min_diameter_mm, style.max_diameter_mm));
@@ -304,7 +327,8 @@ Image Renderer::render_view(const ParticleSet& particles, const FacetSet& facets
 
   const int font = detail::font_size_for(size.height);
   if (style.show_time) {
-    renderer->AddActor2D(detail::make_text(fmt::format("t = {:.2f} s", particles.time), 0.02, 0.97, font, 0, true));
+    renderer->AddActor2D(
+        detail::make_text(fmt::format("t = {:.2f} s", particles.time), 0.02, 0.97, font, 0, true));
   }
   if (!style.caption.empty()) {
     renderer->AddActor2D(detail::make_text(style.caption, 0.5, 0.97, font, 1, true));

@@ -5,9 +5,9 @@
 #include <fmt/format.h>
 #include <vtkActor2D.h>
 #include <vtkCellArray.h>
-#include <vtkLookupTable.h>
 #include <vtkCoordinate.h>
 #include <vtkDoubleArray.h>
+#include <vtkLookupTable.h>
 #include <vtkNew.h>
 #include <vtkPoints.h>
 #include <vtkPolyData.h>
@@ -54,12 +54,16 @@ vtkSmartPointer<vtkLookupTable> viridis(double low, double high, bool logarithmi
 
 }  // namespace
 
-vtkSmartPointer<vtkLookupTable> viridis_log(double low, double high) { return viridis(low, high, true); }
+vtkSmartPointer<vtkLookupTable> viridis_log(double low, double high) {
+  return viridis(low, high, true);
+}
 vtkSmartPointer<vtkLookupTable> viridis_linear(double low, double high) {
   return viridis(low, high, false);
 }
 
-int font_size_for(int height) { return std::max(10, static_cast<int>(std::lround(height / 22.0))); }
+int font_size_for(int height) {
+  return std::max(10, static_cast<int>(std::lround(height / 22.0)));
+}
 
 double round_length_below(double limit) {
   const double decade = std::pow(10.0, std::floor(std::log10(limit)));
@@ -97,7 +101,8 @@ vtkSmartPointer<vtkScalarBarActor> make_legend(vtkLookupTable* map, const std::s
     double range[2];
     map->GetTableRange(range);
     vtkNew<vtkDoubleArray> ticks;
-    for (double decade = std::pow(10.0, std::floor(std::log10(range[0]))); decade <= range[1]; decade *= 10.0) {
+    for (double decade = std::pow(10.0, std::floor(std::log10(range[0]))); decade <= range[1];
+         decade *= 10.0) {
       for (double factor : {1.0, 2.0, 5.0}) {
         const double tick = factor * decade;
         if (tick >= range[0] * (1 - 1e-9) && tick <= range[1] * (1 + 1e-9)) ticks->InsertNextValue(tick);
@@ -110,8 +115,8 @@ vtkSmartPointer<vtkScalarBarActor> make_legend(vtkLookupTable* map, const std::s
   return legend;
 }
 
-vtkSmartPointer<vtkTextActor> make_text(const std::string& text, double x, double y, int font_size, int justify,
-                                        bool top) {
+vtkSmartPointer<vtkTextActor> make_text(const std::string& text, double x, double y, int font_size,
+                                        int justify, bool top) {
   auto actor = vtkSmartPointer<vtkTextActor>::New();
   actor->SetInput(text.c_str());
   actor->GetPositionCoordinate()->SetCoordinateSystemToNormalizedViewport();
@@ -152,9 +157,10 @@ void add_scale_bar(vtkRenderer* renderer, double metres_per_pixel, int width, in
   actor->GetProperty()->SetColor(text_colour[0], text_colour[1], text_colour[2]);
   actor->GetProperty()->SetLineWidth(std::max(1.0, height / 270.0));
   renderer->AddActor2D(actor);
-  const std::string label = length >= 1.0 ? fmt::format("{:g} m", length) : fmt::format("{:g} cm", length * 100.0);
-  auto text = make_text(label, (x0 + pixels / 2) / width, (y0 + 1.5 * tick) / height, font_size_for(height) * 8 / 10,
-                        1, false);
+  const std::string label =
+      length >= 1.0 ? fmt::format("{:g} m", length) : fmt::format("{:g} cm", length * 100.0);
+  auto text = make_text(label, (x0 + pixels / 2) / width, (y0 + 1.5 * tick) / height,
+                        font_size_for(height) * 8 / 10, 1, false);
   renderer->AddActor2D(text);
 }
 

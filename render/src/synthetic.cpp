@@ -21,8 +21,12 @@ class Sampler {
   std::mt19937_64 engine_;
 };
 
-Point3 add(const Point3& a, const Point3& b) { return {a[0] + b[0], a[1] + b[1], a[2] + b[2]}; }
-Point3 scale(const Point3& a, double s) { return {a[0] * s, a[1] * s, a[2] * s}; }
+Point3 add(const Point3& a, const Point3& b) {
+  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
+}
+Point3 scale(const Point3& a, double s) {
+  return {a[0] * s, a[1] * s, a[2] * s};
+}
 
 void add_quad(FacetSet& set, int group, const Point3& a, const Point3& b, const Point3& c, const Point3& d) {
   set.triangles.push_back({a, b, c});
@@ -181,7 +185,8 @@ ParticleSet valley_deposit(const LabLayout& lab, int count, double min_diameter,
     const double q = std::pow((x - centre_x) / half_x, 2) + std::pow(y / half_y, 2);
     if (q >= 1.0 || std::abs(x) > d) continue;
     // Coarse grains towards the opposite bank (+x): the diameter's quantile follows x.
-    const double bias = std::clamp(0.5 + (x - centre_x) / (2.0 * half_x) + sampler.uniform(-0.35, 0.35), 0.0, 1.0);
+    const double bias =
+        std::clamp(0.5 + (x - centre_x) / (2.0 * half_x) + sampler.uniform(-0.35, 0.35), 0.0, 1.0);
     const double r = min_diameter * std::pow(max_diameter / min_diameter, bias) / 2.0;
     const double thickness = peak * (1.0 - q);
     const double z = std::abs(x) + r * std::sqrt(2.0) + sampler.uniform() * thickness;

@@ -32,11 +32,14 @@ void on_is_current(vtkObject*, unsigned long, void* client, void* call) {
   *static_cast<bool*>(call) = data->context->is_current();
 }
 
-void on_supports_opengl(vtkObject*, unsigned long, void*, void* call) { *static_cast<int*>(call) = 1; }
-void on_is_direct(vtkObject*, unsigned long, void*, void* call) { *static_cast<int*>(call) = 1; }
+void on_supports_opengl(vtkObject*, unsigned long, void*, void* call) {
+  *static_cast<int*>(call) = 1;
+}
+void on_is_direct(vtkObject*, unsigned long, void*, void* call) {
+  *static_cast<int*>(call) = 1;
+}
 
 }  // namespace
-
 
 OffscreenWindow::OffscreenWindow(GlBackend backend) : context_(create_gl_context(backend)) {
   window_ = vtkSmartPointer<vtkGenericOpenGLRenderWindow>::New();
@@ -54,9 +57,8 @@ OffscreenWindow::OffscreenWindow(GlBackend backend) : context_(create_gl_context
   // The observer data lives as long as the window: freed by a delete-event observer.
   vtkNew<vtkCallbackCommand> free_data;
   free_data->SetClientData(data);
-  free_data->SetCallback([](vtkObject*, unsigned long, void* client, void*) {
-    delete static_cast<ObserverData*>(client);
-  });
+  free_data->SetCallback(
+      [](vtkObject*, unsigned long, void* client, void*) { delete static_cast<ObserverData*>(client); });
   window_->AddObserver(vtkCommand::DeleteEvent, free_data);
 
   width_ = 16;

@@ -1,6 +1,6 @@
 # Tests for render/: unit tests (Catch2) and golden-image tests (README.md describes the protocol).
 debrislab_add_test(NAME test_render LABEL render
-  SOURCES test_render.cpp test_image.cpp golden_scenes.cpp
+  SOURCES test_render.cpp test_image.cpp test_figures.cpp golden_scenes.cpp
   LIBS debrislab_render fmt::fmt)
 # The GL forwarders and glxewInit must be in the executable's dynamic symbol table (RENDERING.md).
 set_target_properties(test_render PROPERTIES ENABLE_EXPORTS ON)
@@ -27,3 +27,8 @@ debrislab_golden_test(NAME bin_before_release SCENE bin VIEW bin)
 debrislab_golden_test(NAME geometry SCENE flume VIEW geometry)
 debrislab_golden_test(NAME deposit_side SCENE deposit VIEW side)
 debrislab_golden_test(NAME deposit_top SCENE deposit VIEW top)
+debrislab_golden_test(NAME thickness_contours SCENE thickness VIEW plan)
+debrislab_golden_test(NAME plan_outlines SCENE outlines VIEW chart)
+debrislab_golden_test(NAME side_profiles SCENE profiles VIEW chart)
+debrislab_golden_test(NAME gradation_curves SCENE gradation VIEW chart)
+debrislab_golden_test(NAME timing_bars SCENE timing VIEW chart)

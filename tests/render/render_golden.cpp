@@ -22,7 +22,7 @@ using namespace debrislab::render;
 
 int main(int argc, char** argv) {
   std::map<std::string, std::string> options = {{"--threshold", fmt::format("{}", golden_default_threshold)},
-                                                 {"--backend", "egl"}};
+                                                {"--backend", "egl"}};
   for (int i = 1; i + 1 < argc; i += 2) options[argv[i]] = argv[i + 1];
   for (const char* required : {"--scene", "--view", "--golden", "--output"}) {
     if (options.count(required) == 0) {
@@ -62,9 +62,9 @@ int main(int argc, char** argv) {
                    actual.height, expected.width, expected.height, golden_path.c_str());
       return 1;
     }
-    std::printf("%s: %zu of %d pixels differ by more than %d levels, error %.5f, threshold %.5f\n", name.c_str(),
-                comparison.differing, actual.width * actual.height, golden_channel_tolerance, comparison.error,
-                threshold);
+    std::printf("%s: %zu of %d pixels differ by more than %d levels, error %.5f, threshold %.5f\n",
+                name.c_str(), comparison.differing, actual.width * actual.height, golden_channel_tolerance,
+                comparison.error, threshold);
     if (comparison.error > threshold) {
       write_png(comparison.diff, diff_path, png_default_compression);
       std::fprintf(stderr, "%s FAILED: error %.5f > threshold %.5f\n  golden %s\n  actual %s\n  diff   %s\n",

@@ -48,14 +48,16 @@ std::uint32_t be32(const std::uint8_t* p) {
 
 std::vector<Chunk> read_chunks(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
+                                        std::istreambuf_iterator<char>());
   std::vector<Chunk> chunks;
   std::size_t at = 8;
   while (at + 12 <= bytes.size()) {
     const std::uint32_t length = be32(&bytes[at]);
     Chunk chunk;
     chunk.type.assign(reinterpret_cast<const char*>(&bytes[at + 4]), 4);
-    chunk.data.assign(bytes.begin() + static_cast<long>(at + 8), bytes.begin() + static_cast<long>(at + 8 + length));
+    chunk.data.assign(bytes.begin() + static_cast<long>(at + 8),
+                      bytes.begin() + static_cast<long>(at + 8 + length));
     const uLong crc = crc32(0L, &bytes[at + 4], 4 + length);
     chunk.crc_ok = crc == be32(&bytes[at + 8 + length]);
     chunks.push_back(chunk);
@@ -98,7 +100,7 @@ TEST_CASE("an animated PNG holds every frame in APNG chunks with valid checksums
     if (chunk.type == "fcTL") {
       ++fctl;
       sequence.push_back(be32(chunk.data.data()));
-      CHECK(chunk.data[20] * 256 + chunk.data[21] == 1);    // delay 1 / 179 s
+      CHECK(chunk.data[20] * 256 + chunk.data[21] == 1);  // delay 1 / 179 s
       CHECK(chunk.data[22] * 256 + chunk.data[23] == 179);
     }
     if (chunk.type == "fdAT") sequence.push_back(be32(chunk.data.data()));

@@ -60,8 +60,8 @@ TEST_CASE("a sphere lands at the framed centre in the colour of its diameter", "
   one.radius = {0.05};  // d = 100 mm: the low end of the map, viridis' dark purple (0x44, 0x01, 0x54)
   Image image = renderer.render_view(one, FacetSet{}, lab, View::top, style, ImageSize{480, 270});
   const auto* centre = image.pixel(240, 135);
-  CHECK(centre[2] > centre[1]);   // purple: blue above green
-  CHECK(centre[0] > centre[1]);   // and red above green
+  CHECK(centre[2] > centre[1]);  // purple: blue above green
+  CHECK(centre[0] > centre[1]);  // and red above green
   CHECK(centre[1] < 60);
   one.radius = {0.5};  // d = 1000 mm: the high end, yellow (0xFD, 0xE7, 0x25)
   image = renderer.render_view(one, FacetSet{}, lab, View::top, style, ImageSize{480, 270});
@@ -84,7 +84,8 @@ TEST_CASE("the side view puts the landslide bank on the left", "[render][view]")
   ParticleSet near_bank;  // one sphere on the landslide (near, x < 0) bank
   near_bank.position = {{-0.2, lab.chute_centre_y, 0.25}};
   near_bank.radius = {0.04};
-  const Image image = renderer.render_view(near_bank, FacetSet{}, lab, View::side, style, ImageSize{480, 270});
+  const Image image =
+      renderer.render_view(near_bank, FacetSet{}, lab, View::side, style, ImageSize{480, 270});
   std::size_t left = 0;
   std::size_t right = 0;
   for (int y = 0; y < image.height; ++y) {
@@ -128,6 +129,7 @@ TEST_CASE("bad names and inconsistent inputs are input errors", "[render]") {
   ParticleSet broken;
   broken.position = {{0, 0, 0}, {1, 1, 1}};
   broken.radius = {0.01};
-  CHECK_THROWS_AS(renderer.render_view(broken, FacetSet{}, LabLayout{}, View::top, SceneStyle{}, ImageSize{64, 36}),
-                  debrislab::InputError);
+  CHECK_THROWS_AS(
+      renderer.render_view(broken, FacetSet{}, LabLayout{}, View::top, SceneStyle{}, ImageSize{64, 36}),
+      debrislab::InputError);
 }

@@ -13,13 +13,15 @@ namespace debrislab::render {
 struct ThicknessGrid {
   double x0 = 0.0;
   double y0 = 0.0;
-  double dx = 0.0;  ///< [m] > 0
-  double dy = 0.0;  ///< [m] > 0
-  int nx = 0;       ///< cells along X
-  int ny = 0;       ///< cells along Y
+  double dx = 0.0;                ///< [m] > 0
+  double dy = 0.0;                ///< [m] > 0
+  int nx = 0;                     ///< cells along X
+  int ny = 0;                     ///< cells along Y
   std::vector<double> thickness;  ///< [m], nx * ny values, index i + nx * j; 0 where there is no deposit
 
-  double value(int i, int j) const { return thickness[static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j]; }
+  double value(int i, int j) const {
+    return thickness[static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j];
+  }
 };
 
 /// A point in a plan or a profile [m].
@@ -54,8 +56,8 @@ struct LineChart {
 struct BarChart {
   std::string title;
   std::string y_label;
-  std::vector<std::string> categories;   ///< e.g. the three gradations
-  std::vector<std::string> series_names;  ///< e.g. "entering valley", "accumulation complete"
+  std::vector<std::string> categories;      ///< e.g. the three gradations
+  std::vector<std::string> series_names;    ///< e.g. "entering valley", "accumulation complete"
   std::vector<std::vector<double>> values;  ///< values[series][category]
 };
 

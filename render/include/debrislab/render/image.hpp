@@ -15,7 +15,9 @@ struct Image {
   std::vector<std::uint8_t> rgb;  ///< width * height * 3 bytes
 
   std::uint8_t* pixel(int x, int y) { return &rgb[(static_cast<std::size_t>(y) * width + x) * 3]; }
-  const std::uint8_t* pixel(int x, int y) const { return &rgb[(static_cast<std::size_t>(y) * width + x) * 3]; }
+  const std::uint8_t* pixel(int x, int y) const {
+    return &rgb[(static_cast<std::size_t>(y) * width + x) * 3];
+  }
 };
 
 /// zlib levels for PNG: 1 writes a 1080p frame several times faster than 6 for a file ~20% larger.
@@ -51,9 +53,9 @@ class AnimatedPngWriter {
 /// than `channel_tolerance` levels; the error is the share of differing pixels.
 struct ImageComparison {
   bool same_size = false;
-  double error = 1.0;           ///< share of differing pixels, 0..1 (1 when the sizes differ)
-  std::size_t differing = 0;    ///< number of differing pixels
-  Image diff;                   ///< the golden dimmed to grey, differing pixels in red
+  double error = 1.0;         ///< share of differing pixels, 0..1 (1 when the sizes differ)
+  std::size_t differing = 0;  ///< number of differing pixels
+  Image diff;                 ///< the golden dimmed to grey, differing pixels in red
 };
 
 inline constexpr int golden_channel_tolerance = 16;

@@ -33,7 +33,7 @@ View parse_view(const std::string& text);
 
 /// What is drawn over a view.
 struct SceneStyle {
-  double min_diameter_mm = 4.0;   ///< colour range of the diameter map (logarithmic), the paper's 4-60 mm
+  double min_diameter_mm = 4.0;  ///< colour range of the diameter map (logarithmic), the paper's 4-60 mm
   double max_diameter_mm = 60.0;
   bool show_time = true;
   bool show_legend = true;
@@ -74,8 +74,10 @@ class Renderer {
   void export_chart(const LineChart& chart, ImageSize size, const std::string& path);
   void export_chart(const BarChart& chart, ImageSize size, const std::string& path);
 
- private:
+  /// The private state (render/src/renderer_impl.hpp); named here only so the sources can share it.
   struct Impl;
+
+ private:
   std::unique_ptr<Impl> impl_;
 };
 
