@@ -35,11 +35,14 @@ class PdfWriter {
     cairo_pdf_surface_set_metadata(surface_, CAIRO_PDF_METADATA_CREATOR, "debrislab");
     cr_ = cairo_create(surface_);
     layout_ = pango_cairo_create_layout(cr_);
+    footer_layout_ =
+        pango_cairo_create_layout(cr_);  // its own: a page break inside a text block keeps the block's layout
     pango_layout_set_wrap(layout_, PANGO_WRAP_WORD_CHAR);
     y_ = kMargin;
   }
   ~PdfWriter() {
     g_object_unref(layout_);
+    g_object_unref(footer_layout_);
     cairo_destroy(cr_);
     cairo_surface_destroy(surface_);
   }
@@ -288,10 +291,13 @@ class PdfWriter {
   }
 
   void footer() {
-    set_text(fmt::format("{} \u2014 page {}", title_, page_), "DejaVu Sans 7", -1);
+    PangoFontDescription* description = pango_font_description_from_string("DejaVu Sans 7");
+    pango_layout_set_font_description(footer_layout_, description);
+    pango_font_description_free(description);
+    pango_layout_set_text(footer_layout_, fmt::format("{} \u2014 page {}", title_, page_).c_str(), -1);
     cairo_set_source_rgb(cr_, 0.4, 0.4, 0.4);
     cairo_move_to(cr_, kMargin, kPageHeight - kMargin * 0.6);
-    pango_cairo_show_layout(cr_, layout_);
+    pango_cairo_show_layout(cr_, footer_layout_);
   }
 
   void new_page() {
@@ -305,6 +311,7 @@ class PdfWriter {
   cairo_surface_t* surface_ = nullptr;
   cairo_t* cr_ = nullptr;
   PangoLayout* layout_ = nullptr;
+  PangoLayout* footer_layout_ = nullptr;
   double y_ = 0.0;
   int page_ = 1;
   int chapter_ = CAIRO_PDF_OUTLINE_ROOT;

@@ -69,6 +69,10 @@ Document sample_document(const fs::path& dir) {
   doc.subtitle = "synthetic runs for the writer tests";
   Section summary{"Summary", 1, {}};
   summary.blocks.push_back(Paragraph{"Deposits of two synthetic runs & their metrics <checked>."});
+  std::string long_text;
+  for (int k = 0; k < 150; ++k)
+    long_text += "Sentence " + std::to_string(k) + " of a paragraph that runs over a page break. ";
+  summary.blocks.push_back(Paragraph{long_text + "End of the long paragraph."});
   Table metrics{"Deposit metrics", {"metric", "unit", "run A", "run B"}, {}};
   for (int k = 0; k < 120; ++k) {  // long enough to break across pages
     metrics.rows.push_back({"metric number " + std::to_string(k), "m", std::to_string(0.1234 + k), "42.5"});
@@ -135,10 +139,10 @@ TEST_CASE("PDF: A4 pages, headings, metric values and repeated table headers", "
   CHECK(info.find("595.276 x 841.89 pts (A4)") != std::string::npos);
   CHECK(std::regex_search(info, std::regex(R"(Title:\s+Debris deposit report)")));
   const std::string text = run("pdftotext -layout '" + pdf.string() + "' -");
-  for (const char* expected :
-       {"Debris deposit report", "Summary", "Figures of run A", "Claims", "Deposit metrics",
-        "metric number 119", "119.123400", "42.5", "disagrees", "High-speed view",
-        "Deposits of two synthetic runs & their metrics <checked>."}) {
+  for (const char* expected : {"Debris deposit report", "Summary", "Figures of run A", "Claims",
+                               "Deposit metrics", "metric number 119", "119.123400", "42.5", "disagrees",
+                               "High-speed view", "Deposits of two synthetic runs & their metrics <checked>.",
+                               "Sentence 149 of", "the long paragraph."}) {
     INFO(expected);
     CHECK(text.find(expected) != std::string::npos);
   }
