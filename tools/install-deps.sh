@@ -10,7 +10,7 @@ packages=(
   libeigen3-dev libhdf5-dev hdf5-tools
   # render: Debian's VTK is an X build; the project makes its own EGL / OSMesa context (see docs/RENDERING.md)
   libvtk9-dev libegl-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 libosmesa6 libosmesa6-dev
-  libcgal-dev
+  libcgal-dev zlib1g-dev
   # scene files, command line, formatting, data out
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   # report
