@@ -3,6 +3,7 @@
 add_library(debrislab_sim
   src/run_file.cpp
   src/xdmf.cpp
+  src/sha256.cpp
   src/scene_file.cpp
   src/scene_toml.cpp
   src/scene_stl.cpp

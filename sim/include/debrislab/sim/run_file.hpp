@@ -1,9 +1,12 @@
 // The run file: one HDF5 file per run, written as the run goes, read by render/ and report/.
 //
-// Layout (every dataset chunked and extendible along its first axis, so that frames are appended):
-//   /                      attributes: format_version, code_version, scene_text, scene_hash, scene_path,
-//                          seed, time_step, thread_count
-//   /particles/radius      [N] float64      per-particle constants
+// Layout (HDF5 1.8 file format, readable by h5dump, h5py and ParaView's HDF5):
+//   /                      attributes: format ("debrislab run file"), format_version, code_version,
+//   scene_text,
+//                          scene_hash, scene_path, seed, time_step, thread_count
+//   /parameters            attributes: named float64 scene parameters (Header::parameters)
+//   /labels                attributes: named text labels (Header::labels)
+//   /particles/radius      [N] float64      per-particle constants (contiguous)
 //   /particles/density     [N] float64
 //   /particles/group       [N] int32        index into /particles attribute group_names
 //   /particles/size_class  [N] int32        gradation size class (-1 where the scene has none)
@@ -12,13 +15,22 @@
 //   /facets/wall           [F] int32        index of the wall (surface) the facet belongs to
 //   /facets/removal_time   [F] float64      time the facet's wall is removed (+inf: never)
 //   /frames/<stream>/time      [K] float64  one entry a frame; <stream> is "regular" or "highspeed"
-//   /frames/<stream>/position  [K,N,3] float32
+//   /frames/<stream>/position  [K,N,3] float32   chunked one frame a chunk, extendible along K
 //   /frames/<stream>/velocity  [K,N,3] float32
 //   /frames/<stream>/angular_velocity [K,N,3] float32
-//   /series/<name>         [K,C] float64    time series (energy budget), column names as attribute
+//   /series/<name>         [K,C] float64    time series (energy budget), column names as attribute "columns";
+//                                           the first column is the time
 //   /events                attributes: named times (release, front_at_outlet, accumulation_complete, ...)
-//   /checkpoint            the last complete engine state in float64, for --resume (named arrays)
+//   /checkpoint            the last complete engine state in float64, for --resume: attributes time, step;
+//                          datasets reals/<name> [n] float64 and integers/<name> [n] int64
 // An XDMF sidecar (RUN.xdmf beside RUN.h5) describes the frames so that ParaView opens them as a time series.
+//
+// Crash safety. The file is written without SWMR: a file left by a SWMR writer that was killed keeps its
+// "open for writing" flag and h5dump 1.10 refuses it until `h5clear -s`; a plain file does not. Instead every
+// append ends with H5Fflush, and a frame is committed in two flushes: first the three [K,N,3] arrays, then
+// the time entry. The frame count is the length of /frames/<stream>/time (capped by the arrays), so a kill
+// during an append leaves the previous frames intact and the half-written frame invisible. A checkpoint is
+// written to /checkpoint_new, flushed, and only then renamed to /checkpoint.
 #pragma once
 
 #include <array>
@@ -26,19 +38,26 @@
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace debrislab::runfile {
+
+/// The layout version written to the root attribute format_version; Reader refuses newer files.
+inline constexpr int format_version = 1;
+
+/// Lower-case hex SHA-256 (FIPS 180-4) of `text`; Header::scene_hash is this of the scene text.
+std::string sha256_hex(std::string_view text);
 
 /// Frame streams: the regular output and the high-speed camera window (179 frames per second).
 enum class Stream { regular, highspeed };
 
 /// Run-wide attributes, written once when the file is created.
 struct Header {
-  std::string code_version;
+  std::string code_version;  ///< empty: the git revision of this build
   std::string scene_path;
   std::string scene_text;
-  std::string scene_hash;  ///< hex SHA-256 of scene_text
+  std::string scene_hash;  ///< hex SHA-256 of scene_text (empty: computed by Writer)
   std::uint64_t seed = 0;
   double time_step = 0.0;
   int thread_count = 1;
@@ -84,24 +103,32 @@ struct Checkpoint {
 };
 
 /// Writes a run file. Every append is flushed to disk before it returns, so a killed run leaves a
-/// file that h5dump and Reader open up to its last complete frame.
+/// file that h5dump and Reader open up to its last complete frame. Failures throw RunError naming the file.
+/// Not thread-safe (the HDF5 library is the serial build): call it from one thread.
 class Writer {
  public:
   /// Creates (truncates) `path` and writes the header, particle constants and facets.
   Writer(const std::string& path, const Header& header, const Particles& particles, const Facets& facets);
-  /// Opens an existing run file to continue it (debrislab simulate --resume): frames after `time` are dropped.
+  /// Opens an existing run file to continue it (debrislab simulate --resume): frames, series rows and events
+  /// after `time` are dropped; header, constants and checkpoint stay.
   static Writer reopen(const std::string& path, double time);
   ~Writer();
   Writer(Writer&&) noexcept;
   Writer& operator=(Writer&&) noexcept;
 
+  /// Appends a frame: every array has one entry a particle and its time exceeds the stream's last time.
   void append_frame(Stream stream, const Frame& frame);
-  /// Appends one row to time series `name`; the first call fixes its column names.
+  /// Appends one row to time series `name`; the first call fixes its column names, the first of which
+  /// must be "time" (reopen drops the rows after the resume time).
   void append_series(const std::string& name, const std::vector<std::string>& columns,
                      const std::vector<double>& row);
+  /// Records (or overwrites) the time of a named event.
   void set_event(const std::string& name, double time);
-  /// Replaces the stored checkpoint (written atomically: the old one stays valid until the new one is complete).
+  /// Replaces the stored checkpoint (written atomically: the old one stays valid until the new one is
+  /// complete).
   void write_checkpoint(const Checkpoint& checkpoint);
+  /// Flushes and closes the file and writes the XDMF sidecar; the destructor does the same, ignoring errors.
+  void close();
   const std::string& path() const;
 
  private:
@@ -110,7 +137,8 @@ class Writer {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Reads a run file, including one whose writer was killed.
+/// Reads a run file, including one whose writer was killed. A missing file, a file that is not a
+/// debrislab run file or a damaged one throws InputError naming the path and what was expected.
 class Reader {
  public:
   explicit Reader(const std::string& path);
@@ -123,21 +151,29 @@ class Reader {
   const Facets& facets() const;
   /// Frame times of a stream, ascending (empty if the stream has no frames).
   std::vector<double> frame_times(Stream stream) const;
+  /// Frame number `index` (0-based) of a stream.
   Frame frame(Stream stream, std::size_t index) const;
-  /// The frame whose time is nearest to `time`.
+  /// The frame whose time is nearest to `time` (the earlier one on a tie).
   Frame frame_at(Stream stream, double time) const;
+  /// Named event times.
   std::map<std::string, double> events() const;
+  /// Names of the stored time series.
+  std::vector<std::string> series_names() const;
+  /// Column names of series `name`.
   std::vector<std::string> series_columns(const std::string& name) const;
+  /// Rows of series `name`, each with one value a column.
   std::vector<std::vector<double>> series(const std::string& name) const;
   bool has_checkpoint() const;
+  /// The stored checkpoint (InputError if there is none).
   Checkpoint checkpoint() const;
+  const std::string& path() const;
 
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 
-/// Writes the XDMF sidecar describing the frames of `run_path` (the path of the .xdmf file is returned).
+/// Writes the XDMF sidecar describing the frames of `run_path` (RUN.h5 -> RUN.xdmf) and returns its path.
 std::string write_xdmf(const std::string& run_path);
 
 }  // namespace debrislab::runfile

@@ -1,0 +1,1101 @@
+// The run file over the HDF5 C API: layout and crash-safety rules are in debrislab/sim/run_file.hpp.
+#include "debrislab/sim/run_file.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+#include <string_view>
+#include <system_error>
+
+#include "debrislab/sim/error.hpp"
+#include "run_file_hdf5.hpp"
+
+namespace debrislab::runfile {
+
+namespace detail {
+
+void silence_hdf5_errors() {
+  H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+}
+
+std::string hdf5_error_text() {
+  std::string text;
+  // Walking upward starts at the innermost failure, the one that says what actually went wrong.
+  H5Ewalk2(
+      H5E_DEFAULT, H5E_WALK_UPWARD,
+      [](unsigned depth, const H5E_error2_t* error, void* out) -> herr_t {
+        if (depth == 0 && error->desc != nullptr) *static_cast<std::string*>(out) = error->desc;
+        return 0;
+      },
+      &text);
+  H5Eclear2(H5E_DEFAULT);
+  return text;
+}
+
+}  // namespace detail
+
+namespace {
+
+using detail::Handle;
+
+constexpr std::string_view format_name = "debrislab run file";
+constexpr std::array<const char*, 2> stream_names = {"regular", "highspeed"};
+constexpr std::array<const char*, 3> frame_array_names = {"position", "velocity", "angular_velocity"};
+
+// Frame arrays are stored uncompressed. Measured for 44,000 particles (tests/sim/test_run_file.cpp, "[.bench]",
+// a jittered settled bed): 1.1 to 2.2 ms a frame uncompressed; shuffle + deflate level 1 took 130 to 140 ms a
+// frame and saved 20% of the file: float32 coordinates with noisy low bits compress poorly.
+constexpr bool frame_deflate = false;
+constexpr hsize_t time_rows_per_chunk = 512;
+constexpr unsigned chunk_index_half_rank = 256;
+constexpr hsize_t series_rows_per_chunk = 64;
+
+static_assert(sizeof(std::array<float, 3>) == 3 * sizeof(float), "frame rows must be packed float triples");
+static_assert(sizeof(std::array<std::array<double, 3>, 3>) == 9 * sizeof(double), "facets must be packed");
+
+const char* stream_name(Stream stream) {
+  return stream_names[static_cast<std::size_t>(stream)];
+}
+
+// Where a failure is reported: the writer throws RunError (an I/O failure ends the run), the reader
+// InputError (the file given to it is unusable). Both name the file and append HDF5's own reason.
+struct Context {
+  std::string path;
+  bool reading = false;
+
+  [[noreturn]] void fail(std::string_view what) const {
+    const std::string reason = detail::hdf5_error_text();
+    std::string message = fmt::format("{}: {}", path, what);
+    if (!reason.empty()) message += fmt::format(" (HDF5: {})", reason);
+    if (reading) throw InputError(message);
+    throw RunError(message);
+  }
+  hid_t check_id(hid_t id, std::string_view what) const {
+    if (id < 0) fail(what);
+    return id;
+  }
+  void check_status(herr_t status, std::string_view what) const {
+    if (status < 0) fail(what);
+  }
+};
+
+Handle make_property_list(const Context& ctx, hid_t list_class) {
+  return {ctx.check_id(H5Pcreate(list_class), "cannot create an HDF5 property list"), H5Pclose};
+}
+
+// The HDF5 1.8 format: readable by every HDF5 since 1.8, checksummed metadata, and no "open for writing"
+// superblock flag that would make h5dump refuse the file of a killed run.
+Handle file_access_list(const Context& ctx) {
+  Handle fapl = make_property_list(ctx, H5P_FILE_ACCESS);
+  ctx.check_status(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18),
+                   "cannot select the HDF5 1.8 file format");
+  return fapl;
+}
+
+bool link_exists(hid_t location, const std::string& name) {
+  return H5Lexists(location, name.c_str(), H5P_DEFAULT) > 0;
+}
+
+Handle open_group(const Context& ctx, hid_t location, const std::string& name) {
+  return {
+      ctx.check_id(H5Gopen2(location, name.c_str(), H5P_DEFAULT), fmt::format("cannot open group {}", name)),
+      H5Gclose};
+}
+
+// Links and attributes stay in the group's object header ("compact" storage) up to this many. An object
+// header chunk is checksummed and written with one write, so renaming /checkpoint_new or replacing an event
+// changes one block; "dense" storage (a fractal heap plus a B-tree, the default beyond 8 entries) spreads one
+// change over several blocks, and a kill between their writes left the group unreadable in the kill test.
+constexpr unsigned max_compact_entries = 64;
+constexpr unsigned min_dense_entries = 48;
+
+// Group creation properties (the file creation list takes the same for the root group): compact storage, and
+// a first header chunk sized for `expected_links` so that adding and renaming links stays inside it.
+Handle group_creation_list(const Context& ctx, hid_t list_class, unsigned expected_links) {
+  Handle list = make_property_list(ctx, list_class);
+  ctx.check_status(H5Pset_link_phase_change(list.get(), max_compact_entries, min_dense_entries),
+                   "cannot set the link storage of a group");
+  ctx.check_status(H5Pset_attr_phase_change(list.get(), max_compact_entries, min_dense_entries),
+                   "cannot set the attribute storage of a group");
+  ctx.check_status(H5Pset_est_link_info(list.get(), expected_links, 24), "cannot size a group header");
+  return list;
+}
+
+Handle create_group(const Context& ctx, hid_t location, const std::string& name,
+                    unsigned expected_links = 4) {
+  const Handle creation = group_creation_list(ctx, H5P_GROUP_CREATE, expected_links);
+  return {ctx.check_id(H5Gcreate2(location, name.c_str(), H5P_DEFAULT, creation.get(), H5P_DEFAULT),
+                       fmt::format("cannot create group {}", name)),
+          H5Gclose};
+}
+
+void check_object_name(const Context& ctx, std::string_view kind, const std::string& name) {
+  if (name.empty() || name == "." || name.find('/') != std::string::npos) {
+    throw RunError(fmt::format("{}: {} name \"{}\" is not usable (expected a non-empty name without '/')",
+                               ctx.path, kind, name));
+  }
+}
+
+std::vector<std::string> link_names(const Context& ctx, hid_t group) {
+  std::vector<std::string> names;
+  ctx.check_status(H5Literate(
+                       group, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+                       [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
+                         static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+                         return 0;
+                       },
+                       &names),
+                   "cannot list a group");
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+std::vector<std::string> attribute_names(const Context& ctx, hid_t object) {
+  std::vector<std::string> names;
+  ctx.check_status(H5Aiterate2(
+                       object, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+                       [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+                         static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+                         return 0;
+                       },
+                       &names),
+                   "cannot list attributes");
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Attributes
+
+template <class T>
+struct NumberType;
+template <>
+struct NumberType<double> {
+  static hid_t memory() { return H5T_NATIVE_DOUBLE; }
+  static hid_t file() { return H5T_IEEE_F64LE; }
+};
+template <>
+struct NumberType<float> {
+  static hid_t memory() { return H5T_NATIVE_FLOAT; }
+  static hid_t file() { return H5T_IEEE_F32LE; }
+};
+template <>
+struct NumberType<std::int32_t> {
+  static hid_t memory() { return H5T_NATIVE_INT32; }
+  static hid_t file() { return H5T_STD_I32LE; }
+};
+template <>
+struct NumberType<std::int64_t> {
+  static hid_t memory() { return H5T_NATIVE_INT64; }
+  static hid_t file() { return H5T_STD_I64LE; }
+};
+template <>
+struct NumberType<std::uint64_t> {
+  static hid_t memory() { return H5T_NATIVE_UINT64; }
+  static hid_t file() { return H5T_STD_U64LE; }
+};
+
+// Text is stored as variable-length UTF-8 strings: their bytes live in the global heap, so a long scene
+// text does not run into the 64 KiB limit of an object header message.
+Handle text_type(const Context& ctx) {
+  Handle type{ctx.check_id(H5Tcopy(H5T_C_S1), "cannot create a string type"), H5Tclose};
+  ctx.check_status(H5Tset_size(type.get(), H5T_VARIABLE), "cannot create a string type");
+  ctx.check_status(H5Tset_cset(type.get(), H5T_CSET_UTF8), "cannot create a string type");
+  return type;
+}
+
+void delete_attribute_if_present(const Context& ctx, hid_t object, const std::string& name) {
+  if (H5Aexists(object, name.c_str()) > 0) {
+    ctx.check_status(H5Adelete(object, name.c_str()), fmt::format("cannot replace attribute {}", name));
+  }
+}
+
+template <class T>
+void write_number_attribute(const Context& ctx, hid_t object, const std::string& name, T value) {
+  delete_attribute_if_present(ctx, object, name);
+  const Handle space{ctx.check_id(H5Screate(H5S_SCALAR), "cannot create a dataspace"), H5Sclose};
+  const Handle attribute{ctx.check_id(H5Acreate2(object, name.c_str(), NumberType<T>::file(), space.get(),
+                                                 H5P_DEFAULT, H5P_DEFAULT),
+                                      fmt::format("cannot create attribute {}", name)),
+                         H5Aclose};
+  ctx.check_status(H5Awrite(attribute.get(), NumberType<T>::memory(), &value),
+                   fmt::format("cannot write attribute {}", name));
+}
+
+void write_texts_attribute(const Context& ctx, hid_t object, const std::string& name,
+                           const std::vector<std::string>& values, bool scalar) {
+  delete_attribute_if_present(ctx, object, name);
+  const hsize_t count = values.size();
+  const Handle space{ctx.check_id(scalar       ? H5Screate(H5S_SCALAR)
+                                  : count == 0 ? H5Screate(H5S_NULL)
+                                               : H5Screate_simple(1, &count, nullptr),
+                                  "cannot create a dataspace"),
+                     H5Sclose};
+  const Handle type = text_type(ctx);
+  const Handle attribute{
+      ctx.check_id(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   fmt::format("cannot create attribute {}", name)),
+      H5Aclose};
+  if (count == 0) return;
+  std::vector<const char*> pointers;
+  for (const std::string& value : values) pointers.push_back(value.c_str());
+  ctx.check_status(H5Awrite(attribute.get(), type.get(), pointers.data()),
+                   fmt::format("cannot write attribute {}", name));
+}
+
+void write_text_attribute(const Context& ctx, hid_t object, const std::string& name,
+                          const std::string& value) {
+  write_texts_attribute(ctx, object, name, {value}, true);
+}
+
+Handle open_attribute(const Context& ctx, hid_t object, const std::string& name) {
+  if (H5Aexists(object, name.c_str()) <= 0) ctx.fail(fmt::format("attribute {} is missing", name));
+  return {
+      ctx.check_id(H5Aopen(object, name.c_str(), H5P_DEFAULT), fmt::format("cannot open attribute {}", name)),
+      H5Aclose};
+}
+
+template <class T>
+T read_number_attribute(const Context& ctx, hid_t object, const std::string& name) {
+  const Handle attribute = open_attribute(ctx, object, name);
+  const Handle space{ctx.check_id(H5Aget_space(attribute.get()), "cannot read a dataspace"), H5Sclose};
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) {
+    ctx.fail(fmt::format("attribute {} holds more than one value (expected one number)", name));
+  }
+  T value{};
+  ctx.check_status(H5Aread(attribute.get(), NumberType<T>::memory(), &value),
+                   fmt::format("cannot read attribute {} as a number", name));
+  return value;
+}
+
+// Reads fixed-length and variable-length strings alike (files written by other tools may use either).
+std::vector<std::string> read_texts_attribute(const Context& ctx, hid_t object, const std::string& name) {
+  const Handle attribute = open_attribute(ctx, object, name);
+  const Handle file_type{ctx.check_id(H5Aget_type(attribute.get()), "cannot read a type"), H5Tclose};
+  if (H5Tget_class(file_type.get()) != H5T_STRING) ctx.fail(fmt::format("attribute {} is not text", name));
+  const Handle space{ctx.check_id(H5Aget_space(attribute.get()), "cannot read a dataspace"), H5Sclose};
+  if (H5Sget_simple_extent_type(space.get()) == H5S_NULL) return {};
+  const auto count = static_cast<std::size_t>(H5Sget_simple_extent_npoints(space.get()));
+  std::vector<std::string> values;
+  if (H5Tis_variable_str(file_type.get()) > 0) {
+    const Handle type = text_type(ctx);
+    std::vector<char*> pointers(count, nullptr);
+    ctx.check_status(H5Aread(attribute.get(), type.get(), pointers.data()),
+                     fmt::format("cannot read attribute {}", name));
+    for (const char* pointer : pointers) values.emplace_back(pointer != nullptr ? pointer : "");
+    H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, pointers.data());
+  } else {
+    const std::size_t width = H5Tget_size(file_type.get());
+    const Handle type{ctx.check_id(H5Tcopy(H5T_C_S1), "cannot create a string type"), H5Tclose};
+    ctx.check_status(H5Tset_size(type.get(), width), "cannot create a string type");
+    std::vector<char> buffer(width * count);
+    ctx.check_status(H5Aread(attribute.get(), type.get(), buffer.data()),
+                     fmt::format("cannot read attribute {}", name));
+    for (std::size_t i = 0; i < count; ++i) {
+      const std::string_view field(buffer.data() + i * width, width);
+      values.emplace_back(field.substr(0, field.find('\0')));
+    }
+  }
+  return values;
+}
+
+std::string read_text_attribute(const Context& ctx, hid_t object, const std::string& name) {
+  const std::vector<std::string> values = read_texts_attribute(ctx, object, name);
+  if (values.size() != 1) ctx.fail(fmt::format("attribute {} is not a single text", name));
+  return values.front();
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Datasets
+
+// A fixed-size dataset, written in one go (per-particle constants, facets, checkpoint arrays).
+template <class T>
+void write_array(const Context& ctx, hid_t location, const std::string& name,
+                 const std::vector<hsize_t>& dims, const T* data) {
+  const Handle space{ctx.check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                                  "cannot create a dataspace"),
+                     H5Sclose};
+  const Handle dataset{ctx.check_id(H5Dcreate2(location, name.c_str(), NumberType<T>::file(), space.get(),
+                                               H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                    fmt::format("cannot create dataset {}", name)),
+                       H5Dclose};
+  if (H5Sget_simple_extent_npoints(space.get()) == 0) return;
+  ctx.check_status(H5Dwrite(dataset.get(), NumberType<T>::memory(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                   fmt::format("cannot write dataset {}", name));
+}
+
+std::vector<hsize_t> dataset_dims(const Context& ctx, hid_t dataset) {
+  const Handle space{ctx.check_id(H5Dget_space(dataset), "cannot read a dataspace"), H5Sclose};
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) ctx.fail("cannot read a dataspace");
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+Handle open_dataset(const Context& ctx, hid_t location, const std::string& name) {
+  if (!link_exists(location, name)) ctx.fail(fmt::format("dataset {} is missing", name));
+  return {ctx.check_id(H5Dopen2(location, name.c_str(), H5P_DEFAULT),
+                       fmt::format("cannot open dataset {}", name)),
+          H5Dclose};
+}
+
+// Reads a whole dataset whose shape must be [n, trailing...]; returns the values and n.
+template <class T>
+std::vector<T> read_array(const Context& ctx, hid_t location, const std::string& name,
+                          const std::vector<hsize_t>& trailing_dims, hsize_t* out_rows = nullptr) {
+  const Handle dataset = open_dataset(ctx, location, name);
+  const std::vector<hsize_t> dims = dataset_dims(ctx, dataset.get());
+  std::vector<hsize_t> expected_trailing(dims.begin() + (dims.empty() ? 0 : 1), dims.end());
+  if (dims.empty() || expected_trailing != trailing_dims) {
+    ctx.fail(fmt::format("dataset {} has rank {} and an unexpected shape (expected [n{}])", name, dims.size(),
+                         [&] {
+                           std::string text;
+                           for (const hsize_t dim : trailing_dims) text += fmt::format(",{}", dim);
+                           return text;
+                         }()));
+  }
+  hsize_t values_per_row = 1;
+  for (const hsize_t dim : trailing_dims) values_per_row *= dim;
+  std::vector<T> values(dims[0] * values_per_row);
+  if (out_rows != nullptr) *out_rows = dims[0];
+  if (values.empty()) return values;
+  ctx.check_status(
+      H5Dread(dataset.get(), NumberType<T>::memory(), H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()),
+      fmt::format("cannot read dataset {}", name));
+  return values;
+}
+
+// A dataset extendible along its first axis, to which rows are appended.
+struct Appendable {
+  std::string name;
+  Handle dataset;
+  std::vector<hsize_t> row_dims;  // every axis but the first
+  hsize_t rows = 0;
+};
+
+Appendable create_appendable(const Context& ctx, hid_t location, const std::string& name, hid_t file_type,
+                             const std::vector<hsize_t>& row_dims, hsize_t rows_per_chunk, bool compressed,
+                             bool cache_chunks) {
+  std::vector<hsize_t> dims{0};
+  std::vector<hsize_t> max_dims{H5S_UNLIMITED};
+  std::vector<hsize_t> chunk{rows_per_chunk};
+  for (const hsize_t dim : row_dims) {
+    dims.push_back(dim);
+    max_dims.push_back(dim);
+    chunk.push_back(dim);
+  }
+  const Handle space{
+      ctx.check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), max_dims.data()),
+                   "cannot create a dataspace"),
+      H5Sclose};
+  const Handle creation = make_property_list(ctx, H5P_DATASET_CREATE);
+  ctx.check_status(H5Pset_chunk(creation.get(), static_cast<int>(chunk.size()), chunk.data()),
+                   fmt::format("cannot set the chunk shape of {}", name));
+  if (compressed) {
+    ctx.check_status(H5Pset_shuffle(creation.get()), "cannot enable the shuffle filter");
+    ctx.check_status(H5Pset_deflate(creation.get(), 1), "cannot enable deflate");
+  }
+  const Handle access = make_property_list(ctx, H5P_DATASET_ACCESS);
+  if (!cache_chunks) {
+    // A frame is written once as a whole chunk: caching it only delays the write and costs memory.
+    ctx.check_status(H5Pset_chunk_cache(access.get(), 0, 0, 1.0), "cannot set the chunk cache");
+  }
+  Appendable appendable;
+  appendable.name = name;
+  appendable.row_dims = row_dims;
+  appendable.dataset = Handle{ctx.check_id(H5Dcreate2(location, name.c_str(), file_type, space.get(),
+                                                      H5P_DEFAULT, creation.get(), access.get()),
+                                           fmt::format("cannot create dataset {}", name)),
+                              H5Dclose};
+  return appendable;
+}
+
+Appendable open_appendable(const Context& ctx, hid_t location, const std::string& name) {
+  Appendable appendable;
+  appendable.name = name;
+  appendable.dataset = open_dataset(ctx, location, name);
+  const std::vector<hsize_t> dims = dataset_dims(ctx, appendable.dataset.get());
+  if (dims.empty()) ctx.fail(fmt::format("dataset {} is a scalar (expected rows)", name));
+  appendable.rows = dims[0];
+  appendable.row_dims.assign(dims.begin() + 1, dims.end());
+  return appendable;
+}
+
+hsize_t values_per_row(const Appendable& appendable) {
+  hsize_t count = 1;
+  for (const hsize_t dim : appendable.row_dims) count *= dim;
+  return count;
+}
+
+void resize(const Context& ctx, Appendable& io_appendable, hsize_t rows) {
+  std::vector<hsize_t> dims{rows};
+  dims.insert(dims.end(), io_appendable.row_dims.begin(), io_appendable.row_dims.end());
+  ctx.check_status(H5Dset_extent(io_appendable.dataset.get(), dims.data()),
+                   fmt::format("cannot resize dataset {} to {} rows", io_appendable.name, rows));
+  io_appendable.rows = rows;
+}
+
+// Selects rows [first, first + count) of a dataset's file space.
+Handle select_rows(const Context& ctx, const Appendable& appendable, hsize_t first, hsize_t count) {
+  Handle space{ctx.check_id(H5Dget_space(appendable.dataset.get()), "cannot read a dataspace"), H5Sclose};
+  std::vector<hsize_t> start(appendable.row_dims.size() + 1, 0);
+  std::vector<hsize_t> counts{count};
+  start[0] = first;
+  counts.insert(counts.end(), appendable.row_dims.begin(), appendable.row_dims.end());
+  ctx.check_status(
+      H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, counts.data(), nullptr),
+      "cannot select rows");
+  return space;
+}
+
+// The memory side of a transfer of `count` rows, shaped like the file selection: with equal shapes HDF5
+// copies whole blocks, while a flat memory space sends it through element-wise gather and scatter (measured:
+// 38 ms instead of 2 ms for a frame of 44,000 particles).
+Handle row_memory_space(const Context& ctx, const Appendable& appendable, hsize_t count) {
+  std::vector<hsize_t> dims{count};
+  dims.insert(dims.end(), appendable.row_dims.begin(), appendable.row_dims.end());
+  return {ctx.check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+                       "cannot create a dataspace"),
+          H5Sclose};
+}
+
+template <class T>
+void append_row(const Context& ctx, Appendable& io_appendable, const T* row) {
+  const hsize_t row_index = io_appendable.rows;
+  resize(ctx, io_appendable, row_index + 1);
+  const Handle file_space = select_rows(ctx, io_appendable, row_index, 1);
+  const Handle memory_space = row_memory_space(ctx, io_appendable, 1);
+  // The chunk index is a B-tree; when a node fills up, a right ratio of 1 keeps every existing entry in the
+  // old node and starts the new node with the new chunk, so a kill while the split is being flushed cannot
+  // lose the index entries of frames already committed (the default ratio 0.9 moves a tenth of them).
+  const Handle transfer = make_property_list(ctx, H5P_DATASET_XFER);
+  ctx.check_status(H5Pset_btree_ratios(transfer.get(), 0.1, 0.5, 1.0), "cannot set the B-tree split ratios");
+  ctx.check_status(H5Dwrite(io_appendable.dataset.get(), NumberType<T>::memory(), memory_space.get(),
+                            file_space.get(), transfer.get(), row),
+                   fmt::format("cannot append to dataset {}", io_appendable.name));
+}
+
+template <class T>
+std::vector<T> read_rows(const Context& ctx, const Appendable& appendable, hsize_t first, hsize_t count) {
+  const hsize_t values = count * values_per_row(appendable);
+  std::vector<T> buffer(values);
+  if (values == 0) return buffer;
+  const Handle file_space = select_rows(ctx, appendable, first, count);
+  const Handle memory_space = row_memory_space(ctx, appendable, count);
+  ctx.check_status(
+      H5Dread(appendable.dataset.get(), NumberType<T>::memory(), memory_space.get(), file_space.get(),
+              H5P_DEFAULT, buffer.data()),
+      fmt::format("cannot read rows {}..{} of dataset {}", first, first + count, appendable.name));
+  return buffer;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Frames of one stream
+
+struct StreamDatasets {
+  Appendable time;
+  std::array<Appendable, 3> arrays;  // position, velocity, angular_velocity
+  double last_time = -std::numeric_limits<double>::infinity();
+
+  // Complete frames: the time entry is written after the arrays, so it is the shortest unless a kill hit
+  // between the two flushes of an append; the minimum covers both.
+  hsize_t complete_frames() const {
+    hsize_t count = time.rows;
+    for (const Appendable& array : arrays) count = std::min(count, array.rows);
+    return count;
+  }
+};
+
+StreamDatasets open_stream(const Context& ctx, hid_t file, Stream stream, hsize_t particle_count) {
+  const Handle group = open_group(ctx, file, fmt::format("frames/{}", stream_name(stream)));
+  StreamDatasets datasets;
+  datasets.time = open_appendable(ctx, group.get(), "time");
+  for (std::size_t i = 0; i < frame_array_names.size(); ++i) {
+    datasets.arrays[i] = open_appendable(ctx, group.get(), frame_array_names[i]);
+    if (datasets.arrays[i].row_dims != std::vector<hsize_t>{particle_count, 3}) {
+      ctx.fail(fmt::format("dataset /frames/{}/{} does not have shape [K,{},3] for {} particles",
+                           stream_name(stream), frame_array_names[i], particle_count, particle_count));
+    }
+  }
+  return datasets;
+}
+
+// Frame times, cut at the first one that does not increase (a frame half-written when the writer died).
+std::vector<double> read_frame_times(const Context& ctx, const StreamDatasets& datasets) {
+  std::vector<double> times = read_rows<double>(ctx, datasets.time, 0, datasets.complete_frames());
+  for (std::size_t i = 0; i < times.size(); ++i) {
+    if (!std::isfinite(times[i]) || (i > 0 && !(times[i] > times[i - 1]))) {
+      times.resize(i);
+      break;
+    }
+  }
+  return times;
+}
+
+// ---------------------------------------------------------------------------------------------------------
+// Opening an existing file
+
+Handle open_run_file(const Context& ctx, unsigned flags) {
+  detail::silence_hdf5_errors();
+  std::error_code error;
+  if (!std::filesystem::exists(ctx.path, error)) {
+    throw InputError(fmt::format("{}: no such file (expected a debrislab run file)", ctx.path));
+  }
+  if (std::filesystem::is_directory(ctx.path, error)) {
+    throw InputError(fmt::format("{}: is a directory (expected a debrislab run file)", ctx.path));
+  }
+  if (H5Fis_hdf5(ctx.path.c_str()) <= 0) {
+    detail::hdf5_error_text();
+    throw InputError(fmt::format("{}: not a debrislab run file (not an HDF5 file)", ctx.path));
+  }
+  const Handle fapl = file_access_list(ctx);
+  const hid_t id = H5Fopen(ctx.path.c_str(), flags, fapl.get());
+  if (id < 0) {
+    const std::string reason = detail::hdf5_error_text();
+    throw InputError(fmt::format("{}: cannot open the HDF5 file{} (HDF5: {})", ctx.path,
+                                 flags == H5F_ACC_RDWR ? " for writing" : "", reason));
+  }
+  Handle file{id, H5Fclose};
+  if (H5Aexists(file.get(), "format_version") <= 0) {
+    throw InputError(fmt::format("{}: not a debrislab run file (no attribute format_version)", ctx.path));
+  }
+  Context reading = ctx;
+  reading.reading = true;
+  const auto version = read_number_attribute<std::int64_t>(reading, file.get(), "format_version");
+  if (version < 1 || version > format_version) {
+    throw InputError(fmt::format("{}: run file format_version {} is not supported (this build reads 1 to {})",
+                                 ctx.path, version, format_version));
+  }
+  return file;
+}
+
+hsize_t stored_particle_count(const Context& ctx, hid_t file) {
+  const Handle radius = open_dataset(ctx, file, "particles/radius");
+  const std::vector<hsize_t> dims = dataset_dims(ctx, radius.get());
+  if (dims.size() != 1) ctx.fail("dataset /particles/radius is not one-dimensional");
+  return dims[0];
+}
+
+}  // namespace
+
+// =========================================================================================================
+// Writer
+
+struct Writer::Impl {
+  struct Series {
+    Appendable data;
+    std::vector<std::string> columns;
+  };
+
+  Context ctx;
+  Handle file;
+  hsize_t particle_count = 0;
+  std::array<StreamDatasets, 2> streams;
+  std::map<std::string, Series> series;
+
+  void flush() const { ctx.check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush the file"); }
+
+  StreamDatasets& stream(Stream which) { return streams[static_cast<std::size_t>(which)]; }
+};
+
+Writer::Writer() : impl_(std::make_unique<Impl>()) {}
+Writer::~Writer() {
+  try {
+    close();
+  } catch (const std::exception&) {
+    // A destructor must not throw; callers who care about the sidecar call close() themselves.
+  }
+}
+Writer::Writer(Writer&&) noexcept = default;
+Writer& Writer::operator=(Writer&& other) noexcept {
+  if (this != &other) {
+    try {
+      close();
+    } catch (const std::exception&) {
+      // As in the destructor: the file being replaced is closed as well as it can be.
+    }
+    impl_ = std::move(other.impl_);
+  }
+  return *this;
+}
+
+const std::string& Writer::path() const {
+  return impl_->ctx.path;
+}
+
+Writer::Writer(const std::string& path, const Header& header, const Particles& particles,
+               const Facets& facets)
+    : impl_(std::make_unique<Impl>()) {
+  detail::silence_hdf5_errors();
+  Context& ctx = impl_->ctx;
+  ctx.path = path;
+  const std::size_t n = particles.radius.size();
+  if (n == 0) throw RunError(fmt::format("{}: a run file needs at least one particle", path));
+  if (particles.density.size() != n || particles.group.size() != n || particles.size_class.size() != n) {
+    throw RunError(
+        fmt::format("{}: particle arrays differ in length (radius {}, density {}, group {}, size_class {}; "
+                    "expected equal)",
+                    path, n, particles.density.size(), particles.group.size(), particles.size_class.size()));
+  }
+  const std::size_t f = facets.vertices.size();
+  if (facets.group.size() != f || facets.wall.size() != f || facets.removal_time.size() != f) {
+    throw RunError(fmt::format(
+        "{}: facet arrays differ in length (vertices {}, group {}, wall {}, removal_time {}; expected equal)",
+        path, f, facets.group.size(), facets.wall.size(), facets.removal_time.size()));
+  }
+  impl_->particle_count = n;
+
+  // Written under a temporary name and renamed once complete: a kill while the file is being created
+  // leaves RUN.h5.partial (the HDF5 library writes a file's superblock last), never a broken RUN.h5.
+  const std::string partial_path = path + ".partial";
+  const Handle fapl = file_access_list(ctx);
+  // The root holds nine links and briefly three checkpoints.
+  const Handle fcpl = group_creation_list(ctx, H5P_FILE_CREATE, 16);
+  // Chunk-index B-tree nodes of 2 * 256 entries (default 64): the root, which is rewritten in place when it
+  // splits, splits for the first time after 512 frames instead of 64.
+  ctx.check_status(H5Pset_istore_k(fcpl.get(), chunk_index_half_rank), "cannot set the chunk index node size");
+  const hid_t id = H5Fcreate(partial_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
+  if (id < 0) {
+    const std::string reason = detail::hdf5_error_text();
+    throw RunError(fmt::format("{}: cannot create the run file (HDF5: {})", partial_path, reason));
+  }
+  impl_->file = Handle{id, H5Fclose};
+  const hid_t file = impl_->file.get();
+
+  write_text_attribute(ctx, file, "format", std::string(format_name));
+  write_number_attribute<std::int64_t>(ctx, file, "format_version", format_version);
+  write_text_attribute(
+      ctx, file, "code_version",
+      header.code_version.empty() ? std::string(DEBRISLAB_GIT_REVISION) : header.code_version);
+  write_text_attribute(ctx, file, "scene_path", header.scene_path);
+  write_text_attribute(ctx, file, "scene_text", header.scene_text);
+  write_text_attribute(ctx, file, "scene_hash",
+                       header.scene_hash.empty() ? sha256_hex(header.scene_text) : header.scene_hash);
+  write_number_attribute<std::uint64_t>(ctx, file, "seed", header.seed);
+  write_number_attribute<double>(ctx, file, "time_step", header.time_step);
+  write_number_attribute<std::int64_t>(ctx, file, "thread_count", header.thread_count);
+  {
+    const Handle parameters = create_group(ctx, file, "parameters");
+    for (const auto& [name, value] : header.parameters)
+      write_number_attribute(ctx, parameters.get(), name, value);
+    const Handle labels = create_group(ctx, file, "labels");
+    for (const auto& [name, value] : header.labels) write_text_attribute(ctx, labels.get(), name, value);
+  }
+  {
+    const Handle group = create_group(ctx, file, "particles");
+    write_array(ctx, group.get(), "radius", {n}, particles.radius.data());
+    write_array(ctx, group.get(), "density", {n}, particles.density.data());
+    write_array(ctx, group.get(), "group", {n}, particles.group.data());
+    write_array(ctx, group.get(), "size_class", {n}, particles.size_class.data());
+    write_texts_attribute(ctx, group.get(), "group_names", particles.group_names, false);
+  }
+  {
+    const Handle group = create_group(ctx, file, "facets");
+    write_array(ctx, group.get(), "vertices", {f, 3, 3},
+                facets.vertices.empty() ? nullptr : facets.vertices[0][0].data());
+    write_array(ctx, group.get(), "group", {f}, facets.group.data());
+    write_array(ctx, group.get(), "wall", {f}, facets.wall.data());
+    write_array(ctx, group.get(), "removal_time", {f}, facets.removal_time.data());
+    write_texts_attribute(ctx, group.get(), "group_names", facets.group_names, false);
+  }
+  {
+    const Handle frames = create_group(ctx, file, "frames");
+    for (const Stream stream : {Stream::regular, Stream::highspeed}) {
+      const Handle group = create_group(ctx, frames.get(), stream_name(stream));
+      StreamDatasets& datasets = impl_->stream(stream);
+      datasets.time =
+          create_appendable(ctx, group.get(), "time", H5T_IEEE_F64LE, {}, time_rows_per_chunk, false, true);
+      for (std::size_t i = 0; i < frame_array_names.size(); ++i) {
+        datasets.arrays[i] = create_appendable(ctx, group.get(), frame_array_names[i], H5T_IEEE_F32LE, {n, 3},
+                                               1, frame_deflate, false);
+      }
+    }
+  }
+  create_group(ctx, file, "series");
+  create_group(ctx, file, "events", 16);  // room in its header for a dozen event attributes
+  impl_->flush();
+
+  std::error_code error;
+  std::filesystem::rename(partial_path, path, error);
+  if (error) {
+    throw RunError(
+        fmt::format("{}: cannot rename the new run file to {} ({})", partial_path, path, error.message()));
+  }
+}
+
+Writer Writer::reopen(const std::string& path, double time) {
+  Writer writer;
+  Impl& impl = *writer.impl_;
+  impl.ctx.path = path;
+  impl.file = open_run_file(impl.ctx, H5F_ACC_RDWR);
+  const Context& ctx = impl.ctx;
+  const hid_t file = impl.file.get();
+  impl.particle_count = stored_particle_count(ctx, file);
+
+  for (const Stream stream : {Stream::regular, Stream::highspeed}) {
+    StreamDatasets& datasets = impl.stream(stream);
+    datasets = open_stream(ctx, file, stream, impl.particle_count);
+    const std::vector<double> times = read_frame_times(ctx, datasets);
+    const auto kept =
+        static_cast<hsize_t>(std::upper_bound(times.begin(), times.end(), time) - times.begin());
+    // The time entry first: a kill between these resizes leaves fewer times than arrays, which reads as
+    // `kept` frames.
+    resize(ctx, datasets.time, kept);
+    for (Appendable& array : datasets.arrays) resize(ctx, array, kept);
+    datasets.last_time = kept > 0 ? times[kept - 1] : -std::numeric_limits<double>::infinity();
+  }
+
+  const Handle series_group = open_group(ctx, file, "series");
+  for (const std::string& name : link_names(ctx, series_group.get())) {
+    Impl::Series series;
+    series.data = open_appendable(ctx, series_group.get(), name);
+    const Handle attribute_owner{ctx.check_id(H5Oopen(series_group.get(), name.c_str(), H5P_DEFAULT),
+                                              fmt::format("cannot open series {}", name)),
+                                 H5Oclose};
+    series.columns = read_texts_attribute(ctx, attribute_owner.get(), "columns");
+    const std::vector<double> rows = read_rows<double>(ctx, series.data, 0, series.data.rows);
+    const std::size_t width = series.columns.size();
+    hsize_t kept = 0;
+    while (kept < series.data.rows && rows[kept * width] <= time) ++kept;
+    resize(ctx, series.data, kept);
+    impl.series.emplace(name, std::move(series));
+  }
+
+  const Handle events = open_group(ctx, file, "events");
+  for (const std::string& name : attribute_names(ctx, events.get())) {
+    if (read_number_attribute<double>(ctx, events.get(), name) > time) {
+      ctx.check_status(H5Adelete(events.get(), name.c_str()), fmt::format("cannot drop event {}", name));
+    }
+  }
+  if (link_exists(file, "checkpoint_new")) {
+    ctx.check_status(H5Ldelete(file, "checkpoint_new", H5P_DEFAULT), "cannot drop an incomplete checkpoint");
+  }
+  impl.flush();
+  return writer;
+}
+
+void Writer::append_frame(Stream stream, const Frame& frame) {
+  Impl& impl = *impl_;
+  const Context& ctx = impl.ctx;
+  if (!impl.file.valid()) throw RunError(fmt::format("{}: append_frame after close", ctx.path));
+  const std::array<const std::vector<std::array<float, 3>>*, 3> arrays = {&frame.position, &frame.velocity,
+                                                                          &frame.angular_velocity};
+  for (std::size_t i = 0; i < arrays.size(); ++i) {
+    if (arrays[i]->size() != impl.particle_count) {
+      throw RunError(fmt::format("{}: frame at t = {} s has {} {} entries (expected {}, one a particle)",
+                                 ctx.path, frame.time, arrays[i]->size(), frame_array_names[i],
+                                 impl.particle_count));
+    }
+  }
+  StreamDatasets& datasets = impl.stream(stream);
+  if (!std::isfinite(frame.time) || !(frame.time > datasets.last_time)) {
+    throw RunError(
+        fmt::format("{}: frame time {} s of stream {} does not exceed the previous frame time {} s", ctx.path,
+                    frame.time, stream_name(stream), datasets.last_time));
+  }
+  // Two flushes commit the frame: arrays first, then the time entry that makes the frame count grow.
+  const hsize_t frame_index = datasets.complete_frames();
+  for (std::size_t i = 0; i < arrays.size(); ++i) {
+    Appendable& array = datasets.arrays[i];
+    if (array.rows != frame_index) resize(ctx, array, frame_index);
+    append_row(ctx, array, arrays[i]->front().data());
+  }
+  impl.flush();
+  append_row(ctx, datasets.time, &frame.time);
+  impl.flush();
+  datasets.last_time = frame.time;
+}
+
+void Writer::append_series(const std::string& name, const std::vector<std::string>& columns,
+                           const std::vector<double>& row) {
+  Impl& impl = *impl_;
+  const Context& ctx = impl.ctx;
+  if (!impl.file.valid()) throw RunError(fmt::format("{}: append_series after close", ctx.path));
+  auto found = impl.series.find(name);
+  if (found == impl.series.end()) {
+    check_object_name(ctx, "series", name);
+    if (columns.empty() || columns.front() != "time") {
+      throw RunError(fmt::format("{}: series {} must have \"time\" as its first column", ctx.path, name));
+    }
+    const Handle group = open_group(ctx, impl.file.get(), "series");
+    Impl::Series series;
+    series.columns = columns;
+    series.data = create_appendable(ctx, group.get(), name, H5T_IEEE_F64LE, {columns.size()},
+                                    series_rows_per_chunk, false, true);
+    write_texts_attribute(ctx, series.data.dataset.get(), "columns", columns, false);
+    found = impl.series.emplace(name, std::move(series)).first;
+  } else if (columns != found->second.columns) {
+    throw RunError(fmt::format(
+        "{}: series {} was started with other column names (expected the same columns)", ctx.path, name));
+  }
+  if (row.size() != found->second.columns.size()) {
+    throw RunError(fmt::format("{}: row of {} values for series {} with {} columns", ctx.path, row.size(),
+                               name, found->second.columns.size()));
+  }
+  append_row(ctx, found->second.data, row.data());
+  impl.flush();
+}
+
+void Writer::set_event(const std::string& name, double time) {
+  Impl& impl = *impl_;
+  if (!impl.file.valid()) throw RunError(fmt::format("{}: set_event after close", impl.ctx.path));
+  check_object_name(impl.ctx, "event", name);
+  const Handle events = open_group(impl.ctx, impl.file.get(), "events");
+  write_number_attribute(impl.ctx, events.get(), name, time);
+  impl.flush();
+}
+
+void Writer::write_checkpoint(const Checkpoint& checkpoint) {
+  Impl& impl = *impl_;
+  const Context& ctx = impl.ctx;
+  if (!impl.file.valid()) throw RunError(fmt::format("{}: write_checkpoint after close", ctx.path));
+  const hid_t file = impl.file.get();
+  // The previous checkpoint was renamed to checkpoint_old last time; it is no longer referenced once the new
+  // one is in place, so its space may be reused from here on.
+  bool dropped = false;
+  for (const char* stale : {"checkpoint_new", "checkpoint_old"}) {
+    if (link_exists(file, stale)) {
+      ctx.check_status(H5Ldelete(file, stale, H5P_DEFAULT), fmt::format("cannot delete {}", stale));
+      dropped = true;
+    }
+  }
+  if (dropped) impl.flush();
+  {
+    const Handle group = create_group(ctx, file, "checkpoint_new");
+    write_number_attribute(ctx, group.get(), "time", checkpoint.time);
+    write_number_attribute(ctx, group.get(), "step", checkpoint.step);
+    const Handle reals = create_group(ctx, group.get(), "reals");
+    for (const auto& [name, values] : checkpoint.reals) {
+      check_object_name(ctx, "checkpoint array", name);
+      write_array(ctx, reals.get(), name, {values.size()}, values.data());
+    }
+    const Handle integers = create_group(ctx, group.get(), "integers");
+    for (const auto& [name, values] : checkpoint.integers) {
+      check_object_name(ctx, "checkpoint array", name);
+      write_array(ctx, integers.get(), name, {values.size()}, values.data());
+    }
+  }
+  impl.flush();
+  if (link_exists(file, "checkpoint")) {
+    ctx.check_status(H5Lmove(file, "checkpoint", file, "checkpoint_old", H5P_DEFAULT, H5P_DEFAULT),
+                     "cannot retire the previous checkpoint");
+  }
+  ctx.check_status(H5Lmove(file, "checkpoint_new", file, "checkpoint", H5P_DEFAULT, H5P_DEFAULT),
+                   "cannot install the new checkpoint");
+  impl.flush();
+}
+
+void Writer::close() {
+  if (!impl_ || !impl_->file.valid()) return;
+  impl_->flush();
+  if (!impl_->file.reset()) impl_->ctx.fail("cannot close the file");
+  write_xdmf(impl_->ctx.path);
+}
+
+// =========================================================================================================
+// Reader
+
+struct Reader::Impl {
+  Context ctx;
+  Handle file;
+  Header header;
+  Particles particles;
+  Facets facets;
+  std::array<StreamDatasets, 2> streams;
+  std::array<std::vector<double>, 2> times;
+
+  const StreamDatasets& stream(Stream which) const { return streams[static_cast<std::size_t>(which)]; }
+  const std::vector<double>& stream_times(Stream which) const {
+    return times[static_cast<std::size_t>(which)];
+  }
+};
+
+Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
+  Impl& impl = *impl_;
+  impl.ctx.path = path;
+  impl.ctx.reading = true;
+  impl.file = open_run_file(impl.ctx, H5F_ACC_RDONLY);
+  const Context& ctx = impl.ctx;
+  const hid_t file = impl.file.get();
+
+  Header& header = impl.header;
+  header.code_version = read_text_attribute(ctx, file, "code_version");
+  header.scene_path = read_text_attribute(ctx, file, "scene_path");
+  header.scene_text = read_text_attribute(ctx, file, "scene_text");
+  header.scene_hash = read_text_attribute(ctx, file, "scene_hash");
+  header.seed = read_number_attribute<std::uint64_t>(ctx, file, "seed");
+  header.time_step = read_number_attribute<double>(ctx, file, "time_step");
+  header.thread_count = static_cast<int>(read_number_attribute<std::int64_t>(ctx, file, "thread_count"));
+  {
+    const Handle parameters = open_group(ctx, file, "parameters");
+    for (const std::string& name : attribute_names(ctx, parameters.get())) {
+      header.parameters[name] = read_number_attribute<double>(ctx, parameters.get(), name);
+    }
+    const Handle labels = open_group(ctx, file, "labels");
+    for (const std::string& name : attribute_names(ctx, labels.get())) {
+      header.labels[name] = read_text_attribute(ctx, labels.get(), name);
+    }
+  }
+  {
+    const Handle group = open_group(ctx, file, "particles");
+    Particles& particles = impl.particles;
+    particles.radius = read_array<double>(ctx, group.get(), "radius", {});
+    const std::size_t n = particles.radius.size();
+    particles.density = read_array<double>(ctx, group.get(), "density", {});
+    particles.group = read_array<std::int32_t>(ctx, group.get(), "group", {});
+    particles.size_class = read_array<std::int32_t>(ctx, group.get(), "size_class", {});
+    if (particles.density.size() != n || particles.group.size() != n || particles.size_class.size() != n) {
+      ctx.fail(fmt::format(
+          "particle datasets differ in length (expected {} entries each, as /particles/radius)", n));
+    }
+    particles.group_names = read_texts_attribute(ctx, group.get(), "group_names");
+  }
+  {
+    const Handle group = open_group(ctx, file, "facets");
+    Facets& facets = impl.facets;
+    hsize_t count = 0;
+    const std::vector<double> corners = read_array<double>(ctx, group.get(), "vertices", {3, 3}, &count);
+    facets.vertices.resize(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      for (std::size_t corner = 0; corner < 3; ++corner) {
+        for (std::size_t axis = 0; axis < 3; ++axis)
+          facets.vertices[i][corner][axis] = corners[9 * i + 3 * corner + axis];
+      }
+    }
+    facets.group = read_array<std::int32_t>(ctx, group.get(), "group", {});
+    facets.wall = read_array<std::int32_t>(ctx, group.get(), "wall", {});
+    facets.removal_time = read_array<double>(ctx, group.get(), "removal_time", {});
+    if (facets.group.size() != count || facets.wall.size() != count || facets.removal_time.size() != count) {
+      ctx.fail(fmt::format("facet datasets differ in length (expected {} entries each, as /facets/vertices)",
+                           count));
+    }
+    facets.group_names = read_texts_attribute(ctx, group.get(), "group_names");
+  }
+  for (const Stream stream : {Stream::regular, Stream::highspeed}) {
+    const auto index = static_cast<std::size_t>(stream);
+    impl.streams[index] = open_stream(ctx, file, stream, impl.particles.radius.size());
+    impl.times[index] = read_frame_times(ctx, impl.streams[index]);
+  }
+}
+
+Reader::~Reader() = default;
+Reader::Reader(Reader&&) noexcept = default;
+Reader& Reader::operator=(Reader&&) noexcept = default;
+
+const std::string& Reader::path() const {
+  return impl_->ctx.path;
+}
+const Header& Reader::header() const {
+  return impl_->header;
+}
+const Particles& Reader::particles() const {
+  return impl_->particles;
+}
+const Facets& Reader::facets() const {
+  return impl_->facets;
+}
+
+std::vector<double> Reader::frame_times(Stream stream) const {
+  return impl_->stream_times(stream);
+}
+
+Frame Reader::frame(Stream stream, std::size_t index) const {
+  const Impl& impl = *impl_;
+  const std::vector<double>& times = impl.stream_times(stream);
+  if (index >= times.size()) {
+    throw InputError(fmt::format("{}: frame {} of stream {} does not exist (the stream has {} frames)",
+                                 impl.ctx.path, index, stream_name(stream), times.size()));
+  }
+  const StreamDatasets& datasets = impl.stream(stream);
+  Frame frame;
+  frame.time = times[index];
+  std::array<std::vector<std::array<float, 3>>*, 3> outputs = {&frame.position, &frame.velocity,
+                                                               &frame.angular_velocity};
+  for (std::size_t i = 0; i < outputs.size(); ++i) {
+    const std::vector<float> values = read_rows<float>(impl.ctx, datasets.arrays[i], index, 1);
+    outputs[i]->resize(values.size() / 3);
+    std::copy(values.begin(), values.end(), outputs[i]->front().data());
+  }
+  return frame;
+}
+
+Frame Reader::frame_at(Stream stream, double time) const {
+  const std::vector<double>& times = impl_->stream_times(stream);
+  if (times.empty()) {
+    throw InputError(fmt::format("{}: stream {} has no frames (asked for t = {} s)", impl_->ctx.path,
+                                 stream_name(stream), time));
+  }
+  const auto after = std::lower_bound(times.begin(), times.end(), time);
+  auto index = static_cast<std::size_t>(after - times.begin());
+  if (index == times.size() || (index > 0 && time - times[index - 1] <= times[index] - time)) --index;
+  return frame(stream, index);
+}
+
+std::map<std::string, double> Reader::events() const {
+  const Context& ctx = impl_->ctx;
+  const Handle events = open_group(ctx, impl_->file.get(), "events");
+  std::map<std::string, double> result;
+  for (const std::string& name : attribute_names(ctx, events.get())) {
+    result[name] = read_number_attribute<double>(ctx, events.get(), name);
+  }
+  return result;
+}
+
+std::vector<std::string> Reader::series_names() const {
+  const Handle group = open_group(impl_->ctx, impl_->file.get(), "series");
+  return link_names(impl_->ctx, group.get());
+}
+
+std::vector<std::string> Reader::series_columns(const std::string& name) const {
+  const Context& ctx = impl_->ctx;
+  const Handle group = open_group(ctx, impl_->file.get(), "series");
+  if (name.empty() || !link_exists(group.get(), name)) {
+    const std::vector<std::string> names = link_names(ctx, group.get());
+    throw InputError(
+        fmt::format("{}: no series \"{}\" (the file has: {})", ctx.path, name, fmt::join(names, ", ")));
+  }
+  const Handle dataset = open_dataset(ctx, group.get(), name);
+  return read_texts_attribute(ctx, dataset.get(), "columns");
+}
+
+std::vector<std::vector<double>> Reader::series(const std::string& name) const {
+  const Context& ctx = impl_->ctx;
+  const std::vector<std::string> columns = series_columns(name);
+  const Handle group = open_group(ctx, impl_->file.get(), "series");
+  hsize_t rows = 0;
+  const std::vector<double> values = read_array<double>(ctx, group.get(), name, {columns.size()}, &rows);
+  std::vector<std::vector<double>> result(rows);
+  for (std::size_t row = 0; row < rows; ++row) {
+    result[row].assign(values.begin() + static_cast<std::ptrdiff_t>(row * columns.size()),
+                       values.begin() + static_cast<std::ptrdiff_t>((row + 1) * columns.size()));
+  }
+  return result;
+}
+
+bool Reader::has_checkpoint() const {
+  return link_exists(impl_->file.get(), "checkpoint");
+}
+
+Checkpoint Reader::checkpoint() const {
+  const Context& ctx = impl_->ctx;
+  if (!has_checkpoint()) throw InputError(fmt::format("{}: the run file holds no checkpoint", ctx.path));
+  const Handle group = open_group(ctx, impl_->file.get(), "checkpoint");
+  Checkpoint checkpoint;
+  checkpoint.time = read_number_attribute<double>(ctx, group.get(), "time");
+  checkpoint.step = read_number_attribute<std::int64_t>(ctx, group.get(), "step");
+  const Handle reals = open_group(ctx, group.get(), "reals");
+  for (const std::string& name : link_names(ctx, reals.get())) {
+    checkpoint.reals[name] = read_array<double>(ctx, reals.get(), name, {});
+  }
+  const Handle integers = open_group(ctx, group.get(), "integers");
+  for (const std::string& name : link_names(ctx, integers.get())) {
+    checkpoint.integers[name] = read_array<std::int64_t>(ctx, integers.get(), name, {});
+  }
+  return checkpoint;
+}
+
+}  // namespace debrislab::runfile

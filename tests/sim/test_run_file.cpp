@@ -1,0 +1,560 @@
+// The run file: SHA-256 vectors, round trip, resume, kill safety, error messages and the XDMF sidecar.
+#include <fmt/format.h>
+#include <hdf5.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <catch2/catch.hpp>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <limits>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/run_file.hpp"
+
+namespace rf = debrislab::runfile;
+
+namespace {
+
+// A fresh directory for one test under the build tree.
+std::filesystem::path scratch_dir(const std::string& test_name) {
+  const std::filesystem::path dir =
+      std::filesystem::path(DEBRISLAB_BINARY_DIR) / "Testing" / "run_file" / test_name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+struct SyntheticRun {
+  rf::Header header;
+  rf::Particles particles;
+  rf::Facets facets;
+};
+
+// A small run set up in one line: n particles of two groups, f facets of two walls.
+SyntheticRun synthetic_run(std::size_t particle_count, std::size_t facet_count) {
+  SyntheticRun run;
+  run.header.code_version = "test-1.2.3";
+  run.header.scene_path = "scenes/synthetic.toml";
+  run.header.scene_text = "[scene]\nname = \"synthetic\"  # 60° start angle\n";
+  run.header.seed = 0xfedcba9876543210ULL;
+  run.header.time_step = 2.5e-6;
+  run.header.thread_count = 2;
+  run.header.parameters = {{"valley_depth", 0.35}, {"start_angle_deg", 60.0}, {"outlet_x", -1.25}};
+  run.header.labels = {{"gradation", "even"}, {"title", "Group 2 <60°> & co"}};
+  for (std::size_t i = 0; i < particle_count; ++i) {
+    run.particles.radius.push_back(0.002 + 0.001 * static_cast<double>(i));
+    run.particles.density.push_back(2650.0 + static_cast<double>(i));
+    run.particles.group.push_back(static_cast<std::int32_t>(i % 2));
+    run.particles.size_class.push_back(i % 3 == 0 ? -1 : static_cast<std::int32_t>(i % 3));
+  }
+  run.particles.group_names = {"bin", "column"};
+  for (std::size_t f = 0; f < facet_count; ++f) {
+    const double x = static_cast<double>(f);
+    run.facets.vertices.push_back({{{x, 0.0, 0.0}, {x + 1.0, 0.0, 0.5}, {x, 1.0, -0.25}}});
+    run.facets.group.push_back(static_cast<std::int32_t>(f % 2));
+    run.facets.wall.push_back(static_cast<std::int32_t>(f / 2));
+    run.facets.removal_time.push_back(f == 0 ? 0.0 : std::numeric_limits<double>::infinity());
+  }
+  run.facets.group_names = {"landslide", "valley"};
+  return run;
+}
+
+// Frame k of a synthetic run: every value is exactly representable in float32, so comparisons are exact.
+rf::Frame synthetic_frame(std::size_t particle_count, std::size_t k, double time) {
+  rf::Frame frame;
+  frame.time = time;
+  for (std::size_t i = 0; i < particle_count; ++i) {
+    const auto fk = static_cast<float>(k);
+    const auto fi = static_cast<float>(i);
+    frame.position.push_back({fk + 0.5f * fi, -fi, 0.25f * fk});
+    frame.velocity.push_back({fi, fk, -1.0f});
+    frame.angular_velocity.push_back({0.125f * fi, 2.0f, -fk});
+  }
+  return frame;
+}
+
+void require_same_frame(const rf::Frame& actual, const rf::Frame& expected) {
+  REQUIRE(actual.time == expected.time);
+  REQUIRE(actual.position == expected.position);
+  REQUIRE(actual.velocity == expected.velocity);
+  REQUIRE(actual.angular_velocity == expected.angular_velocity);
+}
+
+// Runs `action`, which must throw an exception of type E, and returns its message.
+template <class E>
+std::string error_message(const std::function<void()>& action) {
+  try {
+    action();
+  } catch (const E& error) {
+    return error.what();
+  }
+  FAIL("no exception of the expected type was thrown");
+  return {};
+}
+
+std::string read_text_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::size_t count_occurrences(const std::string& text, const std::string& needle) {
+  std::size_t count = 0;
+  for (std::size_t at = text.find(needle); at != std::string::npos;
+       at = text.find(needle, at + needle.size())) {
+    ++count;
+  }
+  return count;
+}
+
+int run_shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+}  // namespace
+
+TEST_CASE("sha256_hex reproduces the FIPS 180-2 test vectors", "[run_file]") {
+  // FIPS 180-2, appendix B.1 ("abc") and B.2 (two blocks), and the empty message.
+  CHECK(rf::sha256_hex("abc") == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  CHECK(rf::sha256_hex("") == "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  CHECK(rf::sha256_hex("abcdbcdecdefdefgefghfghighijhijkijkljklmklmnlmnomnopnopq") ==
+        "248d6a61d20638b8e5c026930c3e6039a33ce45964ff2167f6ecedd419db06c1");
+  // FIPS 180-2, appendix B.3: one million times 'a' (many whole blocks).
+  CHECK(rf::sha256_hex(std::string(1000000, 'a')) ==
+        "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST_CASE("a run file round trip keeps header, constants, frames, series, events and checkpoint",
+          "[run_file]") {
+  const auto dir = scratch_dir("round_trip");
+  const std::string path = (dir / "run.h5").string();
+  SyntheticRun run = synthetic_run(5, 3);
+  // Beyond the 64 KiB of an HDF5 object header message: the scene text must not be limited by it.
+  for (int line = 0; line < 3000; ++line)
+    run.header.scene_text += fmt::format("# padding line {:05d}\n", line);
+  const std::vector<double> regular_times = {0.0, 0.1, 0.2, 0.30000000000000004};
+  const std::vector<double> highspeed_times = {0.0, 1.0 / 179.0, 2.0 / 179.0};
+  rf::Checkpoint checkpoint;
+  checkpoint.time = 0.2;
+  checkpoint.step = 80000;
+  checkpoint.reals = {{"position", {1.0, -2.5, 1e-300, 3.141592653589793}}, {"empty", {}}};
+  checkpoint.integers = {{"contact_pairs", {0, 1, -7, std::numeric_limits<std::int64_t>::max()}}};
+  {
+    rf::Writer writer(path, run.header, run.particles, run.facets);
+    for (std::size_t k = 0; k < regular_times.size(); ++k) {
+      writer.append_frame(rf::Stream::regular, synthetic_frame(5, k, regular_times[k]));
+    }
+    for (std::size_t k = 0; k < highspeed_times.size(); ++k) {
+      writer.append_frame(rf::Stream::highspeed, synthetic_frame(5, 100 + k, highspeed_times[k]));
+    }
+    writer.append_series("energy", {"time", "kinetic", "potential"}, {0.0, 0.0, 12.5});
+    writer.append_series("energy", {"time", "kinetic", "potential"}, {0.1, 1.25, 11.0});
+    writer.set_event("release", 0.0);
+    writer.set_event("front_at_outlet", 0.8);
+    writer.set_event("front_at_outlet", 0.75);  // overwritten
+    rf::Checkpoint older;
+    older.time = 0.1;
+    older.step = 40000;
+    older.reals = {{"position", {9.0}}, {"stale", {1.0}}};
+    writer.write_checkpoint(older);
+    writer.write_checkpoint(checkpoint);
+    writer.close();
+  }
+  REQUIRE_FALSE(std::filesystem::exists(path + ".partial"));
+
+  const rf::Reader reader(path);
+  const rf::Header& header = reader.header();
+  CHECK(header.code_version == run.header.code_version);
+  CHECK(header.scene_path == run.header.scene_path);
+  CHECK(header.scene_text == run.header.scene_text);
+  CHECK(header.scene_hash == rf::sha256_hex(run.header.scene_text));  // filled in by the writer
+  CHECK(header.seed == run.header.seed);
+  CHECK(header.time_step == run.header.time_step);
+  CHECK(header.thread_count == run.header.thread_count);
+  CHECK(header.parameters == run.header.parameters);
+  CHECK(header.labels == run.header.labels);
+
+  const rf::Particles& particles = reader.particles();
+  CHECK(particles.radius == run.particles.radius);
+  CHECK(particles.density == run.particles.density);
+  CHECK(particles.group == run.particles.group);
+  CHECK(particles.size_class == run.particles.size_class);
+  CHECK(particles.group_names == run.particles.group_names);
+  const rf::Facets& facets = reader.facets();
+  CHECK(facets.vertices == run.facets.vertices);
+  CHECK(facets.group == run.facets.group);
+  CHECK(facets.wall == run.facets.wall);
+  CHECK(facets.removal_time == run.facets.removal_time);
+  CHECK(facets.group_names == run.facets.group_names);
+
+  REQUIRE(reader.frame_times(rf::Stream::regular) == regular_times);
+  REQUIRE(reader.frame_times(rf::Stream::highspeed) == highspeed_times);
+  for (std::size_t k = 0; k < regular_times.size(); ++k) {
+    require_same_frame(reader.frame(rf::Stream::regular, k), synthetic_frame(5, k, regular_times[k]));
+  }
+  require_same_frame(reader.frame(rf::Stream::highspeed, 2), synthetic_frame(5, 102, highspeed_times[2]));
+  // Nearest frame, the earlier one on a tie, clamped at both ends.
+  CHECK(reader.frame_at(rf::Stream::regular, 0.16).time == 0.2);
+  CHECK(reader.frame_at(rf::Stream::regular, 0.05).time == 0.0);
+  CHECK(reader.frame_at(rf::Stream::regular, -4.0).time == 0.0);
+  CHECK(reader.frame_at(rf::Stream::regular, 99.0).time == regular_times.back());
+
+  CHECK(reader.series_names() == std::vector<std::string>{"energy"});
+  CHECK(reader.series_columns("energy") == std::vector<std::string>{"time", "kinetic", "potential"});
+  CHECK(reader.series("energy") == std::vector<std::vector<double>>{{0.0, 0.0, 12.5}, {0.1, 1.25, 11.0}});
+  CHECK(reader.events() == std::map<std::string, double>{{"release", 0.0}, {"front_at_outlet", 0.75}});
+
+  REQUIRE(reader.has_checkpoint());
+  const rf::Checkpoint stored = reader.checkpoint();
+  CHECK(stored.time == checkpoint.time);
+  CHECK(stored.step == checkpoint.step);
+  CHECK(stored.reals == checkpoint.reals);
+  CHECK(stored.integers == checkpoint.integers);
+}
+
+TEST_CASE("Writer rejects frames that do not fit the run", "[run_file]") {
+  const auto dir = scratch_dir("bad_frames");
+  const SyntheticRun run = synthetic_run(4, 1);
+  rf::Writer writer((dir / "run.h5").string(), run.header, run.particles, run.facets);
+  writer.append_frame(rf::Stream::regular, synthetic_frame(4, 0, 0.5));
+  const std::string short_frame = error_message<debrislab::RunError>(
+      [&] { writer.append_frame(rf::Stream::regular, synthetic_frame(3, 1, 0.6)); });
+  CHECK_THAT(short_frame, Catch::Contains("run.h5") && Catch::Contains("has 3 position entries (expected 4"));
+  const std::string backwards = error_message<debrislab::RunError>(
+      [&] { writer.append_frame(rf::Stream::regular, synthetic_frame(4, 1, 0.5)); });
+  CHECK_THAT(backwards, Catch::Contains("does not exceed the previous frame time 0.5 s"));
+  const std::string no_time_column =
+      error_message<debrislab::RunError>([&] { writer.append_series("energy", {"kinetic"}, {1.0}); });
+  CHECK_THAT(no_time_column, Catch::Contains("\"time\" as its first column"));
+  writer.close();
+  CHECK(rf::Reader((dir / "run.h5").string()).frame_times(rf::Stream::regular) == std::vector<double>{0.5});
+}
+
+TEST_CASE("Writer::reopen drops the frames, series rows and events after the resume time", "[run_file]") {
+  const auto dir = scratch_dir("reopen");
+  const std::string path = (dir / "run.h5").string();
+  const SyntheticRun run = synthetic_run(6, 2);
+  {
+    rf::Writer writer(path, run.header, run.particles, run.facets);
+    for (std::size_t k = 0; k < 10; ++k) {
+      const double time = 0.1 * static_cast<double>(k + 1);
+      writer.append_frame(rf::Stream::regular, synthetic_frame(6, k, time));
+      writer.append_series("energy", {"time", "kinetic"}, {time, 10.0 * time});
+    }
+    writer.append_frame(rf::Stream::highspeed, synthetic_frame(6, 50, 0.3));
+    writer.append_frame(rf::Stream::highspeed, synthetic_frame(6, 51, 0.9));
+    writer.set_event("release", 0.0);
+    writer.set_event("front_at_outlet", 0.8);
+    rf::Checkpoint checkpoint;
+    checkpoint.time = 0.5;
+    checkpoint.step = 5;
+    checkpoint.reals = {{"state", {0.5}}};
+    writer.write_checkpoint(checkpoint);
+  }
+  {
+    rf::Writer writer = rf::Writer::reopen(path, 0.55);
+    // Appending continues after the last kept frame; a time before it is still refused.
+    CHECK_THROWS_AS(writer.append_frame(rf::Stream::regular, synthetic_frame(6, 99, 0.45)),
+                    debrislab::RunError);
+    for (std::size_t k = 5; k < 8; ++k) {
+      writer.append_frame(rf::Stream::regular,
+                          synthetic_frame(6, 1000 + k, 0.1 * static_cast<double>(k + 1)));
+    }
+    writer.append_series("energy", {"time", "kinetic"}, {0.6, -1.0});
+  }
+  const rf::Reader reader(path);
+  const std::vector<double> times = reader.frame_times(rf::Stream::regular);
+  REQUIRE(times.size() == 8);
+  for (std::size_t k = 0; k < 5; ++k)
+    require_same_frame(reader.frame(rf::Stream::regular, k), synthetic_frame(6, k, times[k]));
+  for (std::size_t k = 5; k < 8; ++k) {
+    require_same_frame(reader.frame(rf::Stream::regular, k),
+                       synthetic_frame(6, 1000 + k, 0.1 * static_cast<double>(k + 1)));
+  }
+  CHECK(reader.frame_times(rf::Stream::highspeed) == std::vector<double>{0.3});
+  const auto energy = reader.series("energy");
+  REQUIRE(energy.size() == 6);
+  CHECK(energy[4] == std::vector<double>{0.5, 5.0});
+  CHECK(energy[5] == std::vector<double>{0.6, -1.0});
+  CHECK(reader.events() == std::map<std::string, double>{{"release", 0.0}});
+  REQUIRE(reader.has_checkpoint());
+  CHECK(reader.checkpoint().step == 5);
+}
+
+namespace {
+
+constexpr std::size_t killed_particle_count = 300;
+constexpr std::size_t killed_checkpoint_size = 4000;
+
+double killed_frame_time(std::size_t k) {
+  return 1e-3 * static_cast<double>(k + 1);
+}
+
+// The child of the kill test: appends frames, series rows, events and checkpoints until it is killed.
+[[noreturn]] void write_until_killed(const std::string& path, int ready_fd, bool signal_ready) {
+  try {
+    const SyntheticRun run = synthetic_run(killed_particle_count, 4);
+    rf::Writer writer(path, run.header, run.particles, run.facets);
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    for (std::size_t k = 0; std::chrono::steady_clock::now() < give_up; ++k) {
+      writer.append_frame(rf::Stream::regular,
+                          synthetic_frame(killed_particle_count, k, killed_frame_time(k)));
+      if (k % 3 == 0)
+        writer.append_series("energy", {"time", "frame"}, {killed_frame_time(k), static_cast<double>(k)});
+      if (k % 5 == 0) writer.set_event(fmt::format("frame_{}", k % 20), killed_frame_time(k));
+      if (k % 7 == 0) {
+        rf::Checkpoint checkpoint;
+        checkpoint.time = killed_frame_time(k);
+        checkpoint.step = static_cast<std::int64_t>(k);
+        checkpoint.reals["state"].assign(killed_checkpoint_size, static_cast<double>(k));
+        checkpoint.integers["ids"].assign(killed_checkpoint_size / 2, static_cast<std::int64_t>(k));
+        writer.write_checkpoint(checkpoint);
+      }
+      if (k == 0 && signal_ready) {
+        const char byte = 1;
+        if (write(ready_fd, &byte, 1) != 1) _exit(5);
+      }
+    }
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "writer failed: %s\n", error.what());
+    _exit(2);
+  }
+  _exit(4);  // not killed within the time limit
+}
+
+// Forks a writer, kills it with SIGKILL at a random moment and checks what it left.
+void kill_and_check(const std::filesystem::path& dir, int trial, std::mt19937_64& random) {
+  const std::string path = (dir / fmt::format("killed_{}.h5", trial)).string();
+  // Every fourth trial kills during file creation, the others after the first committed frame.
+  const bool wait_for_first_frame = trial % 4 != 3;
+  int ready[2];
+  REQUIRE(pipe(ready) == 0);
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    close(ready[0]);
+    write_until_killed(path, ready[1], wait_for_first_frame);
+  }
+  close(ready[1]);
+  if (wait_for_first_frame) {
+    char byte = 0;
+    const bool ready_signalled = read(ready[0], &byte, 1) == 1;
+    if (!ready_signalled) kill(child, SIGKILL);
+    REQUIRE(ready_signalled);
+  }
+  close(ready[0]);
+  const auto delay_us = static_cast<long>(random() % (wait_for_first_frame ? 80000 : 4000));
+  std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
+  REQUIRE(kill(child, SIGKILL) == 0);
+  int status = 0;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  INFO("trial " << trial << ", killed " << delay_us << " us after "
+                << (wait_for_first_frame ? "the first frame" : "fork"));
+  REQUIRE(WIFSIGNALED(status));
+  REQUIRE(WTERMSIG(status) == SIGKILL);
+
+  if (!std::filesystem::exists(path)) {
+    // Killed while creating: only the partial file may exist, and the run file is reported missing.
+    REQUIRE_FALSE(wait_for_first_frame);
+    CHECK_THROWS_AS(rf::Reader(path), debrislab::InputError);
+    return;
+  }
+  const rf::Reader reader(path);
+  const std::vector<double> times = reader.frame_times(rf::Stream::regular);
+  if (wait_for_first_frame) REQUIRE_FALSE(times.empty());
+  for (std::size_t k = 0; k < times.size(); ++k) REQUIRE(times[k] == killed_frame_time(k));
+  if (!times.empty()) {
+    const std::size_t last = times.size() - 1;
+    require_same_frame(reader.frame(rf::Stream::regular, last),
+                       synthetic_frame(killed_particle_count, last, killed_frame_time(last)));
+  }
+  for (const auto& row : reader.series("energy")) {
+    REQUIRE(row.size() == 2);
+    REQUIRE(row[0] == killed_frame_time(static_cast<std::size_t>(row[1])));
+  }
+  if (reader.has_checkpoint()) {
+    const rf::Checkpoint checkpoint = reader.checkpoint();
+    const auto step = static_cast<double>(checkpoint.step);
+    REQUIRE(checkpoint.time == killed_frame_time(static_cast<std::size_t>(checkpoint.step)));
+    REQUIRE(checkpoint.reals.at("state") == std::vector<double>(killed_checkpoint_size, step));
+    REQUIRE(checkpoint.integers.at("ids") ==
+            std::vector<std::int64_t>(killed_checkpoint_size / 2, checkpoint.step));
+  }
+  const std::string dump_log = path + ".h5dump.txt";
+  CHECK(run_shell(fmt::format("h5dump -H '{}' > '{}' 2>&1", path, dump_log)) == 0);
+  CHECK(run_shell(fmt::format("h5dump -d /frames/regular/time '{}' > /dev/null 2>&1", path)) == 0);
+  // The sidecar can be written for a killed run too.
+  const std::string xdmf = read_text_file(rf::write_xdmf(path));
+  CHECK(count_occurrences(xdmf, "<Grid Name=\"frame_") == times.size());
+}
+
+void run_kill_trials(const std::string& name, int trials, std::uint64_t seed) {
+  REQUIRE(run_shell("command -v h5dump > /dev/null 2>&1") == 0);  // hdf5-tools, see tools/install-deps.sh
+  const auto dir = scratch_dir(name);
+  std::mt19937_64 random(seed);
+  for (int trial = 0; trial < trials; ++trial) {
+    kill_and_check(dir, trial, random);
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+  }
+}
+
+}  // namespace
+
+TEST_CASE("a run killed with SIGKILL leaves a file readable up to its last complete frame", "[run_file]") {
+  run_kill_trials("kill", 8, 20261213);
+}
+
+// Many more kills, for measuring (not in the default run): test_sim "[.stress]".
+TEST_CASE("kill safety under many kills", "[.stress][run_file]") {
+  run_kill_trials("kill_stress", 300, 7);
+}
+
+TEST_CASE("opening a missing or foreign file throws InputError naming the path", "[run_file]") {
+  const auto dir = scratch_dir("errors");
+  const std::string missing = (dir / "missing.h5").string();
+  CHECK_THAT(error_message<debrislab::InputError>([&] { rf::Reader reader(missing); }),
+             Catch::Contains(missing) && Catch::Contains("no such file"));
+  CHECK_THAT(error_message<debrislab::InputError>([&] { rf::Writer::reopen(missing, 1.0); }),
+             Catch::Contains(missing) && Catch::Contains("no such file"));
+
+  const std::string text_file = (dir / "notes.h5").string();
+  std::ofstream(text_file) << "not an HDF5 file\n";
+  CHECK_THAT(error_message<debrislab::InputError>([&] { rf::Reader reader(text_file); }),
+             Catch::Contains(text_file) && Catch::Contains("not a debrislab run file (not an HDF5 file)"));
+
+  const std::string foreign = (dir / "foreign.h5").string();
+  H5Fclose(H5Fcreate(foreign.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT));
+  CHECK_THAT(error_message<debrislab::InputError>([&] { rf::Reader reader(foreign); }),
+             Catch::Contains(foreign + ": not a debrislab run file (no attribute format_version)"));
+
+  const std::string future = (dir / "future.h5").string();
+  {
+    const hid_t file = H5Fcreate(future.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t attribute =
+        H5Acreate2(file, "format_version", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    const std::int64_t version = 99;
+    H5Awrite(attribute, H5T_NATIVE_INT64, &version);
+    H5Aclose(attribute);
+    H5Sclose(space);
+    H5Fclose(file);
+  }
+  CHECK_THAT(error_message<debrislab::InputError>([&] { rf::Reader reader(future); }),
+             Catch::Contains(future) && Catch::Contains("format_version 99 is not supported"));
+
+  const std::string run_path = (dir / "run.h5").string();
+  const SyntheticRun run = synthetic_run(3, 0);
+  { rf::Writer writer(run_path, run.header, run.particles, run.facets); }
+  const rf::Reader reader(run_path);
+  CHECK_THAT(error_message<debrislab::InputError>([&] { reader.frame(rf::Stream::regular, 0); }),
+             Catch::Contains("frame 0 of stream regular does not exist (the stream has 0 frames)"));
+  CHECK_THAT(error_message<debrislab::InputError>([&] { reader.frame_at(rf::Stream::highspeed, 1.0); }),
+             Catch::Contains("stream highspeed has no frames"));
+  CHECK_THAT(error_message<debrislab::InputError>([&] { reader.series("energy"); }),
+             Catch::Contains("no series \"energy\""));
+  CHECK_FALSE(reader.has_checkpoint());
+  CHECK_THROWS_AS(reader.checkpoint(), debrislab::InputError);
+}
+
+TEST_CASE("the XDMF sidecar describes the frames and facets of the run file", "[run_file]") {
+  const auto dir = scratch_dir("xdmf");
+  const std::string path = (dir / "run.h5").string();
+  const SyntheticRun run = synthetic_run(7, 3);
+  const std::vector<double> times = {0.0, 0.1, 0.2, 1.0 / 3.0};
+  {
+    rf::Writer writer(path, run.header, run.particles, run.facets);
+    for (std::size_t k = 0; k < times.size(); ++k)
+      writer.append_frame(rf::Stream::regular, synthetic_frame(7, k, times[k]));
+    writer.append_frame(rf::Stream::highspeed, synthetic_frame(7, 9, 0.05));
+  }  // the writer writes the sidecar when it closes
+  const std::filesystem::path sidecar = dir / "run.xdmf";
+  REQUIRE(std::filesystem::exists(sidecar));
+  REQUIRE(rf::write_xdmf(path) == sidecar.string());
+  const std::string xml = read_text_file(sidecar);
+
+  CHECK(count_occurrences(xml, "<Xdmf ") == 1);
+  CHECK(count_occurrences(xml, "Version=\"3.0\"") == 1);
+  CHECK(count_occurrences(xml, "CollectionType=\"Temporal\"") == 1);
+  CHECK(count_occurrences(xml, "<Grid Name=\"frame_") == times.size());
+  // Every frame: points, then radius, size class, velocity and angular velocity as node attributes.
+  CHECK(count_occurrences(xml, "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"7\"") ==
+        times.size());
+  CHECK(count_occurrences(xml, "Dimensions=\"4 7 3\"") == 3 * times.size());
+  CHECK(count_occurrences(xml, "run.h5:/frames/regular/position") == times.size());
+  CHECK(count_occurrences(xml, "run.h5:/frames/regular/velocity") == times.size());
+  CHECK(count_occurrences(xml, "run.h5:/frames/regular/angular_velocity") == times.size());
+  CHECK(count_occurrences(xml, "run.h5:/frames/highspeed") == 0);
+  CHECK(count_occurrences(xml, "<Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">") ==
+        times.size());
+  CHECK(count_occurrences(xml,
+                          "<DataItem Dimensions=\"7\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
+                          "run.h5:/particles/radius") == times.size());
+  CHECK(count_occurrences(xml, "<Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">") ==
+        times.size());
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    CHECK(count_occurrences(xml, fmt::format(">{} 0 0 1 1 1 1 7 3<", k)) == 3);
+  }
+  // Time values in order and exact (17 significant digits).
+  std::vector<double> xml_times;
+  for (std::size_t at = xml.find("<Time Value=\""); at != std::string::npos;
+       at = xml.find("<Time Value=\"", at + 1)) {
+    xml_times.push_back(std::strtod(xml.c_str() + at + 13, nullptr));
+  }
+  CHECK(xml_times == times);
+  // The walls: 3 triangles whose 9 corners come from /facets/vertices.
+  CHECK(count_occurrences(xml, "<Topology TopologyType=\"Triangle\" NumberOfElements=\"3\"") == 1);
+  CHECK(count_occurrences(xml,
+                          "Dimensions=\"3 3 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
+                          "run.h5:/facets/vertices") == 1);
+  CHECK(count_occurrences(xml, "6 7 8\n") == 1);
+  if (run_shell("command -v xmllint > /dev/null 2>&1") == 0) {
+    CHECK(run_shell(fmt::format("xmllint --noout '{}'", sidecar.string())) == 0);
+  }
+}
+
+// Append time of a full-scale frame (44,000 particles, the paper's even gradation): test_sim "[.bench]".
+TEST_CASE("frame append time at full scale (44000 particles)", "[.bench][run_file]") {
+  const auto dir = scratch_dir("bench");
+  constexpr std::size_t particle_count = 44000;
+  constexpr std::size_t frames = 40;
+  const SyntheticRun run = synthetic_run(particle_count, 10);
+  // A settled bed: positions on a jittered grid with velocities near zero, as after filling.
+  std::mt19937_64 random(1);
+  std::uniform_real_distribution<float> jitter(-1e-3f, 1e-3f);
+  rf::Frame frame = synthetic_frame(particle_count, 0, 0.0);
+  for (std::size_t i = 0; i < particle_count; ++i) {
+    frame.position[i] = {0.01f * static_cast<float>(i % 40) + jitter(random),
+                         0.01f * static_cast<float>((i / 40) % 40) + jitter(random),
+                         0.01f * static_cast<float>(i / 1600) + jitter(random)};
+    frame.velocity[i] = {jitter(random), jitter(random), jitter(random)};
+    frame.angular_velocity[i] = {jitter(random), jitter(random), jitter(random)};
+  }
+  const std::string path = (dir / "run.h5").string();
+  rf::Writer writer(path, run.header, run.particles, run.facets);
+  const auto start = std::chrono::steady_clock::now();
+  for (std::size_t k = 0; k < frames; ++k) {
+    frame.time = 0.01 * static_cast<double>(k);
+    for (auto& position : frame.position) position[2] -= 1e-4f;
+    writer.append_frame(rf::Stream::regular, frame);
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  writer.close();
+  const auto bytes = std::filesystem::file_size(path);
+  WARN(fmt::format(
+      "{} frames of {} particles: {:.2f} ms a frame, file {:.1f} MB ({:.1f} MB of raw frame data)", frames,
+      particle_count, 1e3 * seconds / frames, bytes / 1e6, frames * particle_count * 36 / 1e6));
+  CHECK(rf::Reader(path).frame_times(rf::Stream::regular).size() == frames);
+}
