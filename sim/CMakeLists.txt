@@ -4,12 +4,15 @@ add_library(debrislab_sim
   src/run_file.cpp
   src/xdmf.cpp
   src/sha256.cpp
+  src/neighbor_grid.cpp
   src/scene_file.cpp
   src/scene_toml.cpp
   src/scene_stl.cpp
   src/scene_lammps.cpp
   src/lab.cpp
-  src/neighbor_grid.cpp
+  src/engine.cpp
+  src/facet_geometry.cpp
+  src/wall_contacts.cpp
 )
 target_include_directories(debrislab_sim PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_sim

@@ -1,0 +1,118 @@
+// The DEM engine: rigid spheres and triangle walls with PFC's linear contact model and rolling resistance.
+//
+// One step is a short list of stages, each a loop over an index range that OpenMP splits statically:
+//
+//   rebuild neighbours   (only when a particle moved more than skin/2: hierarchical grid -> pair list,
+//         |               contact history carried over by merging the sorted old and new lists)
+//   ball contacts        loop over pairs (rows of i): force on i and the moments on i and j, stored per pair
+//   wall contacts        loop over particles: candidate facets near each particle, one consistent contact
+//         |               per touching surface point (shared edges and vertices are not counted twice)
+//   gather               loop over particles: gravity + its pair forces in a fixed order (pairs where it is
+//         |               i, then pairs where it is j, both ascending) + its wall forces
+//   integrate            loop over particles: central differences (velocities at half steps), local damping
+//
+// Nothing is summed across threads with atomics, and every sum runs in an order fixed by the particle and
+// pair indices, so the state is bitwise identical for any number of threads.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+#include "debrislab/sim/run_file.hpp"
+#include "debrislab/sim/scene.hpp"
+
+namespace debrislab::sim {
+
+/// Where the energy of the system is, and where it went [J]. `total()` is conserved up to the
+/// integration error: a growing total with no source means the run is unstable.
+struct EnergyBudget {
+  double kinetic_translational = 0.0;
+  double kinetic_rotational = 0.0;
+  double potential = 0.0;           ///< -m g . x, relative to the origin
+  double strain = 0.0;              ///< elastic energy in the contact springs
+  double dissipated_damping = 0.0;  ///< by the normal and shear dashpots
+  double dissipated_friction = 0.0; ///< by Coulomb slip (and shear springs released when contacts end)
+  double dissipated_rolling = 0.0;  ///< by rolling-resistance slip
+  double dissipated_local = 0.0;    ///< by PFC local damping
+  double removed_with_walls = 0.0;  ///< strain energy of contacts with walls at the moment they were removed
+
+  double kinetic() const { return kinetic_translational + kinetic_rotational; }
+  double dissipated() const {
+    return dissipated_damping + dissipated_friction + dissipated_rolling + dissipated_local + removed_with_walls;
+  }
+  double total() const { return kinetic() + potential + strain + dissipated(); }
+};
+
+/// Wall-clock seconds spent in each stage since the engine was made.
+struct StageTimes {
+  double neighbor_build = 0.0;
+  double ball_contacts = 0.0;
+  double wall_contacts = 0.0;
+  double integration = 0.0;
+};
+
+/// The critical time step of a scene: the stiffest contact of its lightest sphere.
+struct CriticalStep {
+  double seconds = 0.0;  ///< sqrt(min(m / kn, I / (ks r^2))) of the limiting sphere
+  double radius = 0.0;   ///< radius of that sphere [m]
+  int particle = -1;
+};
+
+/// The critical step over all particles and the contact rules that can apply to them.
+CriticalStep critical_time_step(const Scene& scene);
+
+/// The time step a scene runs with: its own, or safety_factor times the critical step. Throws InputError
+/// when the scene's step exceeds safety_factor times the critical step, saying what to change.
+double checked_time_step(const Scene& scene);
+
+class Engine {
+ public:
+  /// Prepares a scene: validates contact rules and the time step (InputError when they are wrong).
+  explicit Engine(const Scene& scene);
+  ~Engine();
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  /// Advances one time step. Throws RunError on a blow-up (NaN, a particle outside the domain, energy
+  /// growing with no source), naming the particle, the time and the likely cause.
+  void step();
+  /// Steps until time() >= `time` (within half a step).
+  void advance_to(double time);
+
+  double time() const;
+  std::int64_t step_count() const;
+  double time_step() const;
+  std::size_t particle_count() const;
+  /// Number of touching ball-ball and ball-facet contacts at the last step.
+  std::size_t contact_count() const;
+
+  std::span<const Vec3> positions() const;
+  /// Velocities at the last half step (central differences).
+  std::span<const Vec3> velocities() const;
+  std::span<const Vec3> angular_velocities() const;
+  std::span<const double> radii() const;
+  std::span<const double> masses() const;
+
+  EnergyBudget energy() const;
+  StageTimes stage_times() const;
+
+  /// PFC local damping coefficient (0 switches it off), e.g. for settling before release.
+  void set_local_damping(double alpha);
+  /// Replaces the contact rules (e.g. the flow parameters after settling). Same groups as the scene.
+  void set_contact_rules(const std::vector<ContactRule>& rules);
+
+  /// The full state, for a bitwise-identical restart.
+  runfile::Checkpoint checkpoint() const;
+  /// Restores a state written by checkpoint() of an engine made from the same scene.
+  void restore(const runfile::Checkpoint& checkpoint);
+  /// A hash of the bits of the dynamic state (positions, velocities, spins, contact history).
+  std::uint64_t state_hash() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace debrislab::sim

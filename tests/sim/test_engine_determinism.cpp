@@ -1,0 +1,112 @@
+// Bitwise determinism across thread counts, and the energy budget of a settling pile.
+#include <catch2/catch.hpp>
+
+#include <omp.h>
+
+#include <cmath>
+#include <random>
+
+#include "world.hpp"
+
+using namespace debrislab;
+using debrislab::sim::DashpotMode;
+using debrislab::test::Vec3;
+
+namespace {
+
+/// Uniform double in [lo, hi) from the top 53 bits (the standard distributions differ between libraries).
+double uniform(std::mt19937_64& rng, double lo, double hi) {
+  return lo + (hi - lo) * static_cast<double>(rng() >> 11) * 0x1.0p-53;
+}
+
+/// Polydisperse spheres (r 2-15 mm) dropped into an open box 0.3 x 0.3 m.
+sim::Scene falling_pile(int count, double damping) {
+  const auto ball = test::law(damping, 0.4, DashpotMode::no_tension_no_sliding_dashpot, 0.05);
+  const auto wall = test::law(damping, 0.15, DashpotMode::no_tension_no_sliding_dashpot, 0.05);
+  auto scene = test::make_world(ball, wall, 1.0e-5);
+  scene.gravity = Vec3(0.0, 0.0, -9.81);
+  test::add_square(scene, Vec3(0.15, 0.15, 0.0), Vec3::UnitZ(), 0.15);
+  test::add_square(scene, Vec3(0.0, 0.15, 0.3), Vec3::UnitX(), 0.3);
+  test::add_square(scene, Vec3(0.3, 0.15, 0.3), -Vec3::UnitX(), 0.3);
+  test::add_square(scene, Vec3(0.15, 0.0, 0.3), Vec3::UnitY(), 0.3);
+  test::add_square(scene, Vec3(0.15, 0.3, 0.3), -Vec3::UnitY(), 0.3);
+  std::mt19937_64 rng(42);
+  // On a lattice of 32 mm cells, so that nothing overlaps at the start.
+  const double cell = 0.032;
+  for (int k = 0; k < count; ++k) {
+    const int ix = k % 8, iy = (k / 8) % 8, iz = k / 64;
+    const double r = 0.002 * std::exp(uniform(rng, 0.0, std::log(7.5)));
+    const Vec3 jitter(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
+    test::add_sphere(scene, Vec3(0.03 + ix * cell, 0.03 + iy * cell, 0.03 + iz * cell) + (0.5 * cell - r - 1e-4) * 0.5 * jitter, r,
+                     Vec3(uniform(rng, -0.2, 0.2), uniform(rng, -0.2, 0.2), 0.0));
+  }
+  return scene;
+}
+
+std::uint64_t run_hash(const sim::Scene& scene, int threads, int steps) {
+  omp_set_num_threads(threads);
+  sim::Engine engine(scene);
+  for (int s = 0; s < steps; ++s) engine.step();
+  omp_set_num_threads(omp_get_num_procs());
+  return engine.state_hash();
+}
+
+}  // namespace
+
+TEST_CASE("the same scene gives bitwise the same state with 1, 2 and 4 threads", "[determinism]") {
+  const auto scene = falling_pile(640, 0.4);
+  const std::uint64_t one = run_hash(scene, 1, 3000);
+  CHECK(run_hash(scene, 2, 3000) == one);
+  CHECK(run_hash(scene, 4, 3000) == one);
+}
+
+TEST_CASE("energy budget without damping or friction: kinetic + potential + strain is conserved", "[energy]") {
+  auto scene = falling_pile(256, 0.0);
+  for (auto& rule : scene.contacts) rule.params.friction = 0.0, rule.params.rolling_friction = 0.0;
+  sim::Engine engine(scene);
+  const double start = engine.energy().total();
+  double peak_kinetic = 0.0;
+  for (int s = 0; s < 30000; ++s) {
+    engine.step();
+    if (s % 1000 == 0) peak_kinetic = std::max(peak_kinetic, engine.energy().kinetic());
+  }
+  REQUIRE(peak_kinetic > 0.5);  // the pile fell (about 0.8 J) and bounced
+  // 0.1 % of the peak kinetic energy after 0.3 s of impacts.
+  CHECK(std::abs(engine.energy().total() - start) < 1e-3 * peak_kinetic);
+}
+
+TEST_CASE("energy budget with dissipation closes, and its error falls with the time step", "[energy]") {
+  // The dashpot and slip work are booked with the velocities of the half step before the force, so the
+  // budget closes to first order in the time step: the error must be small and halve with the step.
+  const auto closing_error = [](double time_step) {
+    auto scene = falling_pile(128, 0.4);
+    scene.time_step = time_step;
+    sim::Engine engine(scene);
+    const double start = engine.energy().total();
+    engine.advance_to(0.35);
+    const auto e = engine.energy();
+    CHECK(e.dissipated_friction > 0.0);
+    CHECK(e.dissipated_damping > 0.0);
+    CHECK(e.dissipated_rolling > 0.0);
+    CHECK(e.kinetic() < 0.1 * e.dissipated());  // the pile has come nearly to rest
+    return std::abs(e.total() - start) / e.dissipated();
+  };
+  const double coarse = closing_error(1.0e-5);
+  const double fine = closing_error(0.5e-5);
+  CHECK(coarse < 0.05);
+  CHECK(fine < 0.6 * coarse);
+}
+
+TEST_CASE("a checkpoint restored into a new engine continues bitwise identically", "[determinism]") {
+  const auto scene = falling_pile(256, 0.4);
+  sim::Engine reference(scene);
+  for (int s = 0; s < 4000; ++s) reference.step();
+  sim::Engine first(scene);
+  for (int s = 0; s < 1500; ++s) first.step();
+  const auto checkpoint = first.checkpoint();
+  sim::Engine resumed(scene);
+  resumed.restore(checkpoint);
+  for (int s = 0; s < 2500; ++s) resumed.step();
+  CHECK(resumed.step_count() == reference.step_count());
+  CHECK(resumed.state_hash() == reference.state_hash());
+}
