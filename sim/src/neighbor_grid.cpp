@@ -9,6 +9,9 @@
 
 #include <fmt/format.h>
 #include <omp.h>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "debrislab/sim/error.hpp"
 
@@ -125,45 +128,36 @@ std::uint64_t spread_bits_3(std::uint64_t v) {
 
 }  // namespace
 
-// ---- CellTable ----
+// ---- RowTable ----
 
-void NeighborGrid::CellTable::reset(std::size_t expected_cells) {
-  const std::size_t capacity = std::bit_ceil(std::max<std::size_t>(16, 2 * expected_cells));
-  slot.assign(capacity, Slot{{0, 0, 0}, -1});
+void NeighborGrid::RowTable::reset(std::size_t expected_rows) {
+  const std::size_t capacity = std::bit_ceil(std::max<std::size_t>(16, 2 * expected_rows));
+  slot.assign(capacity, Slot{0, 0, -1, -1});
   mask = capacity - 1;
+  shift = 64 - std::countr_zero(capacity);
 }
 
 namespace {
-std::uint64_t hash_cell(std::int32_t x, std::int32_t y, std::int32_t z) {
-  // Multiplicative mixing of the three coordinates; the high bits are folded down because the mask keeps
-  // only the low ones.
-  std::uint64_t h = static_cast<std::uint64_t>(static_cast<std::uint32_t>(x)) * 0x9E3779B97F4A7C15ULL;
-  h ^= static_cast<std::uint64_t>(static_cast<std::uint32_t>(y)) * 0xC2B2AE3D27D4EB4FULL;
-  h ^= static_cast<std::uint64_t>(static_cast<std::uint32_t>(z)) * 0x165667B19E3779F9ULL;
-  return h ^ (h >> 29);
+std::uint64_t hash_row(std::int32_t y, std::int32_t z) {
+  // Fibonacci hashing of the packed pair; the table index is taken from the well-mixed high bits.
+  const std::uint64_t packed =
+      static_cast<std::uint64_t>(static_cast<std::uint32_t>(y)) << 32 | static_cast<std::uint32_t>(z);
+  return packed * 0x9E3779B97F4A7C15ULL;
 }
 }  // namespace
 
-std::uint64_t NeighborGrid::CellTable::home_slot(const CellKey& k) const {
-  return hash_cell(k.x, k.y, k.z) & mask;
+void NeighborGrid::RowTable::insert(std::int32_t y, std::int32_t z, std::int32_t begin, std::int32_t end) {
+  // Each row is inserted once (rows are runs of the sorted keys), so no key comparison is needed here.
+  std::uint64_t s = hash_row(y, z) >> shift;
+  while (slot[s].begin >= 0) s = (s + 1) & mask;
+  slot[s] = Slot{y, z, begin, end};
 }
 
-std::int32_t NeighborGrid::CellTable::find_from(const CellKey& k, std::uint64_t home) const {
-  for (std::uint64_t s = home;; s = (s + 1) & mask) {
+const NeighborGrid::RowTable::Slot* NeighborGrid::RowTable::find(std::int32_t y, std::int32_t z) const {
+  for (std::uint64_t s = hash_row(y, z) >> shift;; s = (s + 1) & mask) {
     const Slot& entry = slot[s];
-    if (entry.cell < 0) return -1;
-    if (entry.key == k) return entry.cell;
-  }
-}
-
-std::int32_t NeighborGrid::CellTable::find_or_insert(const CellKey& k, std::int32_t& next_cell) {
-  for (std::uint64_t s = hash_cell(k.x, k.y, k.z) & mask;; s = (s + 1) & mask) {
-    Slot& entry = slot[s];
-    if (entry.cell < 0) {
-      entry = Slot{k, next_cell++};
-      return entry.cell;
-    }
-    if (entry.key == k) return entry.cell;
+    if (entry.begin < 0) return nullptr;
+    if (entry.y == y && entry.z == z) return &entry;
   }
 }
 
@@ -238,24 +232,34 @@ void NeighborGrid::plan_levels(std::span<const Vec3> position, std::span<const d
   double cell = 2.0 * r_max + skin_;
   level_cell_size_.push_back(cell);
   while (cell * 0.5 >= smallest_cut && static_cast<int>(level_cell_size_.size()) < level_limit_) {
-    if (static_cast<int>(level_cell_size_.size()) == max_levels) {
-      throw InputError(
-          fmt::format("neighbour search: radii from {} m to {} m exceed the size ratio the grid "
-                      "handles ({} levels)",
-                      r_min, r_max, max_levels));
-    }
     cell *= 0.5;
     level_cell_size_.push_back(cell);
   }
   std::reverse(level_cell_size_.begin(), level_cell_size_.end());
-  const double finest = level_cell_size_.front();
   origin_ = Vec3(x_min, y_min, z_min);
-  const double extent = std::max({x_max - x_min, y_max - y_min, z_max - z_min});
-  if (extent / finest > max_cells_per_axis) {
-    throw RunError(
-        fmt::format("neighbour search: the particles span {} m, more than {} cells of {} m; a "
-                    "particle has probably left the domain",
-                    extent, max_cells_per_axis, finest));
+  const Vec3 extent(x_max - x_min, y_max - y_min, z_max - z_min);
+  if (!extent.allFinite()) {
+    throw RunError(fmt::format("neighbour search: the particles span ({}, {}, {}) m: the run has blown up",
+                               extent.x(), extent.y(), extent.z()));
+  }
+  // Particles are sorted by a 64-bit key (level, z, y, x) of their cell. Should the particles spread so
+  // far that the finest cells' coordinates do not fit, every level is coarsened: the search stays exact
+  // (it reaches as far as the radii need, whatever the cell size), only slower.
+  const int level_bits = std::bit_width(static_cast<unsigned>(level_cell_size_.size() - 1));
+  for (;;) {
+    int axis_bits[3];
+    for (int a = 0; a < 3; ++a) {
+      const double cells = std::floor(extent[a] / level_cell_size_.front()) + 1.0;
+      axis_bits[a] = cells < 0x1.0p30 ? std::bit_width(static_cast<std::uint32_t>(cells)) : 64;
+    }
+    if (axis_bits[0] <= 30 && axis_bits[1] <= 30 && axis_bits[2] <= 30 &&
+        axis_bits[0] + axis_bits[1] + axis_bits[2] + level_bits <= 64) {
+      key_shift_y_ = axis_bits[0];
+      key_shift_z_ = axis_bits[0] + axis_bits[1];
+      key_shift_level_ = key_shift_z_ + axis_bits[2];
+      break;
+    }
+    for (double& c : level_cell_size_) c *= 2.0;
   }
   level_max_radius_.assign(level_cell_size_.size(), 0.0);
   level_particle_count_.assign(level_cell_size_.size(), 0);
@@ -271,56 +275,90 @@ void NeighborGrid::assign_cells(std::span<const Vec3> position, std::span<const 
     while (level + 1 < levels && level_cell_size_[static_cast<std::size_t>(level)] < cut_diameter) ++level;
     const double cell = level_cell_size_[static_cast<std::size_t>(level)];
     const Vec3& p = position[i];
-    level_of_[i] = static_cast<std::int8_t>(level);
-    cell_key_of_[i] =
-        CellKey{floor_to_int((p.x() - origin_.x()) / cell), floor_to_int((p.y() - origin_.y()) / cell),
-                floor_to_int((p.z() - origin_.z()) / cell)};
+    const CellKey key{floor_to_int((p.x() - origin_.x()) / cell), floor_to_int((p.y() - origin_.y()) / cell),
+                      floor_to_int((p.z() - origin_.z()) / cell)};
+    sort_key_[i] = static_cast<std::uint64_t>(level) << key_shift_level_ |
+                   static_cast<std::uint64_t>(key.z) << key_shift_z_ |
+                   static_cast<std::uint64_t>(key.y) << key_shift_y_ | static_cast<std::uint64_t>(key.x);
   }
 }
 
 void NeighborGrid::sort_into_cells(std::span<const Vec3> position, std::span<const double> radius) {
   const std::size_t n = position.size();
   const std::size_t levels = level_cell_size_.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto level = static_cast<std::size_t>(level_of_[i]);
-    ++level_particle_count_[level];
-    level_max_radius_[level] = std::max(level_max_radius_[level], radius[i]);
-  }
-  level_table_.resize(levels);
-  for (std::size_t level = 0; level < levels; ++level)
-    level_table_[level].reset(level_particle_count_[level]);
-
-  // Cells are numbered in order of first appearance, so particles already sorted along a space-filling
-  // curve give cells in the same order (and the search walks memory in order).
-  std::int32_t cell_count = 0;
-  cell_particle_count_.clear();
-  cell_level_.clear();
-  cell_key_.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto level = static_cast<std::size_t>(level_of_[i]);
-    const std::int32_t cell = level_table_[level].find_or_insert(cell_key_of_[i], cell_count);
-    if (static_cast<std::size_t>(cell) == cell_particle_count_.size()) {
-      cell_particle_count_.push_back(0);
-      cell_level_.push_back(level_of_[i]);
-      cell_key_.push_back(cell_key_of_[i]);
+  // Stable LSD radix sort of (key, index) on the bits in use: equal keys keep ascending index.
+  constexpr int digit_bits = 11;
+  constexpr std::size_t digit_values = std::size_t{1} << digit_bits;
+  const int key_bits = key_shift_level_ + std::bit_width(static_cast<unsigned>(levels - 1));
+  std::vector<std::uint64_t>& key = sort_key_;
+  std::vector<std::int32_t>& index = sorted_index_;
+  sort_key_scratch_.resize(n);
+  index_scratch_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) index[i] = static_cast<std::int32_t>(i);
+  std::vector<std::size_t> bucket(digit_values);
+  for (int shift = 0; shift < key_bits; shift += digit_bits) {
+    std::fill(bucket.begin(), bucket.end(), 0);
+    for (std::size_t i = 0; i < n; ++i) ++bucket[(key[i] >> shift) & (digit_values - 1)];
+    std::size_t total = 0;
+    for (std::size_t& b : bucket) total += std::exchange(b, total);
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t to = bucket[(key[i] >> shift) & (digit_values - 1)]++;
+      sort_key_scratch_[to] = key[i];
+      index_scratch_[to] = index[i];
     }
-    ++cell_particle_count_[static_cast<std::size_t>(cell)];
-    cell_of_[i] = cell;
+    key.swap(sort_key_scratch_);
+    index.swap(index_scratch_);
   }
-  cell_start_.resize(static_cast<std::size_t>(cell_count) + 1);
-  cell_start_[0] = 0;
-  for (std::size_t c = 0; c < static_cast<std::size_t>(cell_count); ++c) {
-    cell_start_[c + 1] = cell_start_[c] + cell_particle_count_[c];
-    cell_particle_count_[c] = cell_start_[c];  // now the fill cursor
-  }
+
+  // Cells are runs of one key; rows are runs of one (level, z, y), looked up through a table per level.
+  const std::uint64_t x_mask = (std::uint64_t{1} << key_shift_y_) - 1;
+  const std::uint64_t y_mask = (std::uint64_t{1} << (key_shift_z_ - key_shift_y_)) - 1;
+  const std::uint64_t z_mask = (std::uint64_t{1} << (key_shift_level_ - key_shift_z_)) - 1;
   for (std::size_t i = 0; i < n; ++i) {
-    const auto cell = static_cast<std::size_t>(cell_of_[i]);
-    const auto slot = static_cast<std::size_t>(cell_particle_count_[cell]++);
-    const Vec3& p = position[i];
-    sorted_[slot] = SortedSphere{p.x(), p.y(), p.z(), radius[i]};
-    sorted_index_[slot] = static_cast<std::int32_t>(i);
-    slot_cell_[slot] = static_cast<std::int32_t>(cell);
+    const auto level = static_cast<std::size_t>(key[i] >> key_shift_level_);
+    ++level_particle_count_[level];
+    level_max_radius_[level] = std::max(level_max_radius_[level], radius[static_cast<std::size_t>(index[i])]);
   }
+  level_row_table_.resize(levels);
+  for (std::size_t level = 0; level < levels; ++level) {
+    level_row_table_[level].reset(level_particle_count_[level]);
+  }
+  cell_start_.clear();
+  cell_x_.clear();
+  cell_key_.clear();
+  cell_level_.clear();
+  std::size_t row_first_cell = 0;
+  for (std::size_t slot = 0; slot < n; ++slot) {
+    const std::uint64_t k = key[slot];
+    if (slot == 0 || k != key[slot - 1]) {
+      const bool new_row = slot == 0 || (k >> key_shift_y_) != (key[slot - 1] >> key_shift_y_);
+      if (new_row && slot > 0) {
+        const CellKey& last = cell_key_.back();
+        level_row_table_[static_cast<std::size_t>(cell_level_.back())].insert(
+            last.y, last.z, static_cast<std::int32_t>(row_first_cell),
+            static_cast<std::int32_t>(cell_x_.size()));
+      }
+      if (new_row) row_first_cell = cell_x_.size();
+      const CellKey cell{static_cast<std::int32_t>(k & x_mask),
+                         static_cast<std::int32_t>((k >> key_shift_y_) & y_mask),
+                         static_cast<std::int32_t>((k >> key_shift_z_) & z_mask)};
+      cell_start_.push_back(static_cast<std::int32_t>(slot));
+      cell_x_.push_back(cell.x);
+      cell_key_.push_back(cell);
+      cell_level_.push_back(static_cast<std::int8_t>(k >> key_shift_level_));
+    }
+    slot_cell_[slot] = static_cast<std::int32_t>(cell_x_.size() - 1);
+    const auto i = static_cast<std::size_t>(index[slot]);
+    const Vec3& p = position[i];
+    sorted_x_[slot] = p.x();
+    sorted_y_[slot] = p.y();
+    sorted_z_[slot] = p.z();
+    sorted_radius_[slot] = radius[i];
+  }
+  const CellKey& last = cell_key_.back();
+  level_row_table_[static_cast<std::size_t>(cell_level_.back())].insert(
+      last.y, last.z, static_cast<std::int32_t>(row_first_cell), static_cast<std::int32_t>(cell_x_.size()));
+  cell_start_.push_back(static_cast<std::int32_t>(n));
 }
 
 void NeighborGrid::search_pairs(std::size_t particle_count) {
@@ -330,89 +368,99 @@ void NeighborGrid::search_pairs(std::size_t particle_count) {
   std::vector<std::int64_t>& found = thread_pairs_[static_cast<std::size_t>(thread)];
   found.clear();
   const int levels = level_count();
-  // Spheres next to each other in cell order search mostly the same cells: a small direct-mapped cache of
-  // (level, cell) -> slot range, empty cells included, saves most of the table probes.
-  constexpr std::uint32_t cache_size = 512;
-  std::vector<CachedCell>& cache = thread_cache_[static_cast<std::size_t>(thread)];
-  cache.assign(cache_size, CachedCell{{0, 0, 0}, -1, 0, 0});
-  const auto cell_range = [&](const CellKey& key, int level) -> const CachedCell& {
-    const std::uint32_t h = (static_cast<std::uint32_t>(key.x) * 0x9E3779B1u) ^
-                            (static_cast<std::uint32_t>(key.y) * 0x85EBCA77u) ^
-                            (static_cast<std::uint32_t>(key.z) * 0xC2B2AE3Du) ^
-                            static_cast<std::uint32_t>(level);
-    CachedCell& entry = cache[(h ^ (h >> 15)) & (cache_size - 1)];
-    if (entry.level == level && entry.key == key) return entry;
-    const CellTable& table = level_table_[static_cast<std::size_t>(level)];
-    const std::int32_t c = table.find_from(key, table.home_slot(key));
-    entry = CachedCell{key, level, 0, 0};
-    if (c >= 0) {
-      entry.begin = cell_start_[static_cast<std::size_t>(c)];
-      entry.end = cell_start_[static_cast<std::size_t>(c) + 1];
-    }
-    return entry;
-  };
 
   for (std::size_t s = slot_begin; s < slot_end; ++s) {
-    const SortedSphere sphere = sorted_[s];
+    const SortedSphere sphere{sorted_x_[s], sorted_y_[s], sorted_z_[s], sorted_radius_[s]};
+    const double own_cut = sphere.radius + skin_;
     const std::int32_t own_index = sorted_index_[s];
     const auto own_cell = static_cast<std::size_t>(slot_cell_[s]);
     const int own_level = cell_level_[own_cell];
     const CellKey own_key = cell_key_[own_cell];
 
-    const auto test_range = [&](std::size_t u, std::size_t u_end) {
+    const auto keep = [&](std::size_t u) __attribute__((always_inline)) {
+      const std::int32_t other_index = sorted_index_[u];
+      found.push_back(own_index < other_index ? pack_pair(own_index, other_index)
+                                              : pack_pair(other_index, own_index));
+    };
+    // The distance test, two candidates at a time where SSE2 is there (the same IEEE operations in the
+    // same order as the scalar loop, so the same decisions).
+    const auto test_range = [&](std::size_t u, std::size_t u_end) __attribute__((always_inline)) {
+#if defined(__SSE2__)
+      const __m128d px = _mm_set1_pd(sphere.x), py = _mm_set1_pd(sphere.y), pz = _mm_set1_pd(sphere.z);
+      const __m128d cut_base = _mm_set1_pd(own_cut);
+      for (; u + 2 <= u_end; u += 2) {
+        const __m128d dx = _mm_sub_pd(px, _mm_loadu_pd(sorted_x_.data() + u));
+        const __m128d dy = _mm_sub_pd(py, _mm_loadu_pd(sorted_y_.data() + u));
+        const __m128d dz = _mm_sub_pd(pz, _mm_loadu_pd(sorted_z_.data() + u));
+        const __m128d cut = _mm_add_pd(cut_base, _mm_loadu_pd(sorted_radius_.data() + u));
+        const __m128d distance_squared =
+            _mm_add_pd(_mm_add_pd(_mm_mul_pd(dx, dx), _mm_mul_pd(dy, dy)), _mm_mul_pd(dz, dz));
+        const int close = _mm_movemask_pd(_mm_cmplt_pd(distance_squared, _mm_mul_pd(cut, cut)));
+        if (close & 1) keep(u);
+        if (close & 2) keep(u + 1);
+      }
+#endif
       for (; u < u_end; ++u) {
-        const SortedSphere& other = sorted_[u];
-        const double dx = sphere.x - other.x;
-        const double dy = sphere.y - other.y;
-        const double dz = sphere.z - other.z;
-        const double cut = sphere.radius + other.radius + skin_;
-        if (dx * dx + dy * dy + dz * dz < cut * cut) {
-          const std::int32_t other_index = sorted_index_[u];
-          found.push_back(own_index < other_index ? pack_pair(own_index, other_index)
-                                                  : pack_pair(other_index, own_index));
-        }
+        const double dx = sphere.x - sorted_x_[u];
+        const double dy = sphere.y - sorted_y_[u];
+        const double dz = sphere.z - sorted_z_[u];
+        const double cut = own_cut + sorted_radius_[u];
+        if (dx * dx + dy * dy + dz * dz < cut * cut) keep(u);
       }
     };
-    // Same cell: the later slots only.
-    test_range(s + 1, static_cast<std::size_t>(cell_start_[own_cell + 1]));
 
     for (int level = own_level; level < levels; ++level) {
       const auto l = static_cast<std::size_t>(level);
       if (level_particle_count_[l] == 0) continue;
       // Everything in cell units of this level, computed as the cell keys were.
       const double cell = level_cell_size_[l];
-      const double ux = (sphere.x - origin_.x()) / cell;
-      const double uy = (sphere.y - origin_.y()) / cell;
-      const double uz = (sphere.z - origin_.z()) / cell;
-      // Below one cell (each sphere's cut-off diameter fits its level's cell), so at most 3 x 3 x 3 cells.
-      const double reach = (sphere.radius + level_max_radius_[l] + skin_) / cell + reach_widening_cells;
+      const double u[3] = {(sphere.x - origin_.x()) / cell, (sphere.y - origin_.y()) / cell,
+                           (sphere.z - origin_.z()) / cell};
+      const double reach = (own_cut + level_max_radius_[l]) / cell + reach_widening_cells;
       const double reach_squared = reach * reach;
-      auto x0 = floor_to_int(ux - reach);
-      auto y0 = floor_to_int(uy - reach);
-      auto z0 = floor_to_int(uz - reach);
-      const auto x1 = floor_to_int(ux + reach);
-      const auto y1 = floor_to_int(uy + reach);
-      const auto z1 = floor_to_int(uz + reach);
-      // One level: a pair is found from the cell that comes first in (z, y, x) order, so only cells from
-      // the own one on are searched (the own cell was done above).
+      std::int32_t first[3], last[3];
+      for (int a = 0; a < 3; ++a) {
+        first[a] = floor_to_int(u[a] - reach);
+        last[a] = floor_to_int(u[a] + reach);
+      }
+      const auto gap_squared = [](std::int32_t k, double v) {
+        const double gap = std::max(0.0, std::max(k - v, v - (k + 1.0)));
+        return gap * gap;
+      };
+      const RowTable& rows = level_row_table_[l];
+      // One level: a pair is found from the cell that comes first in (z, y, x) order, i.e. the one first in
+      // memory, so only rows from the own one on are searched, and in the own row only what follows the
+      // sphere's own slot.
       const bool same_level = level == own_level;
-      if (same_level) z0 = std::max(z0, own_key.z);
-      for (std::int32_t z = z0; z <= z1; ++z) {
-        const double gz = std::max({0.0, z - uz, uz - (z + 1.0)});
-        const std::int32_t y_first = same_level && z == own_key.z ? std::max(y0, own_key.y) : y0;
-        for (std::int32_t y = y_first; y <= y1; ++y) {
-          const double gy = std::max({0.0, y - uy, uy - (y + 1.0)});
-          const double gzy = gz * gz + gy * gy;
-          if (gzy >= reach_squared) continue;
-          const bool own_row = same_level && z == own_key.z && y == own_key.y;
-          const std::int32_t x_first = own_row ? own_key.x + 1 : x0;
-          for (std::int32_t x = x_first; x <= x1; ++x) {
-            const double gx = std::max({0.0, x - ux, ux - (x + 1.0)});
-            // The gap from the sphere's centre to the cell: a cell farther than the reach holds no partner.
-            if (gzy + gx * gx >= reach_squared) continue;
-            const CachedCell& range = cell_range(CellKey{x, y, z}, level);
-            test_range(static_cast<std::size_t>(range.begin), static_cast<std::size_t>(range.end));
+      const std::int32_t z_first = same_level ? std::max(first[2], own_key.z) : first[2];
+      for (std::int32_t z = z_first; z <= last[2]; ++z) {
+        const double gz = gap_squared(z, u[2]);
+        const bool own_plane = same_level && z == own_key.z;
+        const std::int32_t y_first = own_plane ? std::max(first[1], own_key.y) : first[1];
+        for (std::int32_t y = y_first; y <= last[1]; ++y) {
+          // A row farther from the sphere's centre than the reach holds no partner.
+          if (gz + gap_squared(y, u[1]) >= reach_squared) continue;
+          if (own_plane && y == own_key.y) {
+            std::size_t c = own_cell + 1;
+            const auto row_end = static_cast<std::size_t>(rows.find(y, z)->end);
+            while (c < row_end && cell_x_[c] <= last[0]) ++c;
+            test_range(s + 1, static_cast<std::size_t>(cell_start_[c]));
+            continue;
           }
+          const RowTable::Slot* row = rows.find(y, z);
+          if (row == nullptr) continue;
+          // Rows of a packing are mostly gap-free runs of cells, so the cell of x = first[0] is usually
+          // where a gap-free row would put it; step from that guess to the true place (any row).
+          const auto row_begin = static_cast<std::size_t>(row->begin);
+          const auto row_end = static_cast<std::size_t>(row->end);
+          const std::int64_t offset = std::int64_t{first[0]} - cell_x_[row_begin];
+          std::size_t c = row_begin + static_cast<std::size_t>(std::clamp<std::int64_t>(
+                                          offset, 0, std::int64_t(row_end - row_begin)));
+          while (c > row_begin && cell_x_[c - 1] >= first[0]) --c;
+          while (c < row_end && cell_x_[c] < first[0]) ++c;
+          std::size_t c_end = c;
+          while (c_end < row_end && cell_x_[c_end] <= last[0]) ++c_end;
+          test_range(static_cast<std::size_t>(cell_start_[c]), static_cast<std::size_t>(cell_start_[c_end]));
         }
       }
     }
@@ -475,17 +523,17 @@ void NeighborGrid::build(std::span<const Vec3> position, std::span<const double>
   if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
     throw InputError(fmt::format("neighbour search: {} particles exceed the 32-bit pair list", n));
   }
-  level_of_.resize(n);
-  cell_key_of_.resize(n);
-  cell_of_.resize(n);
-  sorted_.resize(n);
+  sort_key_.resize(n);
+  sorted_x_.resize(n);
+  sorted_y_.resize(n);
+  sorted_z_.resize(n);
+  sorted_radius_.resize(n);
   sorted_index_.resize(n);
   slot_cell_.resize(n);
   build_position_.resize(n);
   const auto max_threads = static_cast<std::size_t>(omp_get_max_threads());
   if (thread_pairs_.size() < max_threads) thread_pairs_.resize(max_threads);
   if (thread_counts_.size() < max_threads) thread_counts_.resize(max_threads);
-  if (thread_cache_.size() < max_threads) thread_cache_.resize(max_threads);
 
 #pragma omp parallel
   {

@@ -81,33 +81,24 @@ class NeighborGrid {
     std::int32_t x, y, z;
     bool operator==(const CellKey&) const = default;
   };
-  /// Open-addressing table (linear probing) from a cell of one level to its cell number.
-  struct CellTable {
+  /// Open-addressing table (linear probing) from a row of cells (y, z) of one level to its cells.
+  struct RowTable {
     struct Slot {
-      CellKey key;
-      std::int32_t cell;  // -1 marks an empty slot
+      std::int32_t y, z;
+      std::int32_t begin, end;  // cell numbers; begin -1 marks an empty slot
     };
-    std::vector<Slot> slot;  // key and value together: one cache line per probe
+    std::vector<Slot> slot;  // key and value together: one probe, one cache line
     std::uint64_t mask = 0;
-    void reset(std::size_t expected_cells);
-    /// Where the probe for `k` starts (to prefetch it).
-    std::uint64_t home_slot(const CellKey& k) const;
-    /// The cell number of `k` or -1, probing from its home slot.
-    std::int32_t find_from(const CellKey& k, std::uint64_t home) const;
-    /// The cell number of `k`, inserting `next_cell` when absent (then next_cell is incremented).
-    std::int32_t find_or_insert(const CellKey& k, std::int32_t& next_cell);
+    int shift = 64;  // the home slot is the hash's top bits
+    void reset(std::size_t expected_rows);
+    void insert(std::int32_t y, std::int32_t z, std::int32_t begin, std::int32_t end);
+    /// The row's slot, or nullptr when no cell of the row holds a sphere.
+    const Slot* find(std::int32_t y, std::int32_t z) const;
   };
-  /// A sphere's data in cell order: what the search loop reads (32 bytes).
+  /// One sphere's copy of the search data.
   struct SortedSphere {
     double x, y, z;  // 24 bytes
     double radius;   // 8 bytes
-  };
-
-  /// A cell's slot range as seen by one thread's lookup cache.
-  struct CachedCell {
-    CellKey key;
-    std::int32_t level;  // -1: unused
-    std::int32_t begin, end;
   };
 
   // Stages of build(); the last four run inside its parallel region, on every thread.
@@ -124,24 +115,25 @@ class NeighborGrid {
   std::vector<double> level_cell_size_;   // [m], per level
   std::vector<double> level_max_radius_;  // [m], largest radius living in each level
   std::vector<std::size_t> level_particle_count_;
-  std::vector<CellTable> level_table_;
-  // Per particle (original order).
-  std::vector<std::int8_t> level_of_;
-  std::vector<CellKey> cell_key_of_;
-  std::vector<std::int32_t> cell_of_;
-  // Per cell.
-  std::vector<std::int32_t> cell_start_;           // cell_count + 1 starts into the sorted arrays
-  std::vector<std::int32_t> cell_particle_count_;  // also the fill cursor of the counting sort
-  std::vector<std::int8_t> cell_level_;
+  std::vector<RowTable> level_row_table_;
+  // Sort key of a sphere's cell: level, z, y, x from the high bits down.
+  int key_shift_y_ = 0, key_shift_z_ = 0, key_shift_level_ = 0;
+  // Per particle, then (after the sort) per slot.
+  std::vector<std::uint64_t> sort_key_, sort_key_scratch_;
+  std::vector<std::int32_t> index_scratch_;
+  // Per cell, in (level, z, y, x) order.
+  std::vector<std::int32_t> cell_start_;  // cell_count + 1 starts into the sorted arrays
+  std::vector<std::int32_t> cell_x_;      // x of each cell: a row is searched by x
   std::vector<CellKey> cell_key_;
+  std::vector<std::int8_t> cell_level_;
   // Per sorted slot.
-  std::vector<SortedSphere> sorted_;
+  // What the search loop reads, in arrays so that two candidates are tested at once (8 bytes each).
+  std::vector<double> sorted_x_, sorted_y_, sorted_z_, sorted_radius_;
   std::vector<std::int32_t> sorted_index_;  // original particle index of each slot
   std::vector<std::int32_t> slot_cell_;     // cell number of each slot
   // Found pairs, one buffer per thread: (smaller index, larger index).
   std::vector<std::vector<std::int64_t>> thread_pairs_;
   std::vector<std::vector<std::int32_t>> thread_counts_;
-  std::vector<std::vector<CachedCell>> thread_cache_;
   // Positions at the last build, for needs_rebuild.
   std::vector<Vec3> build_position_;
   bool built_ = false;
