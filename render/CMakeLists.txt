@@ -7,6 +7,7 @@ find_package(VTK REQUIRED COMPONENTS
   RenderingGL2PSOpenGL2 IOExportGL2PS InteractionStyle)
 find_package(CGAL REQUIRED)
 find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
 
 add_library(debrislab_render
   src/gl_context.cpp
@@ -18,11 +19,13 @@ add_library(debrislab_render
   src/synthetic.cpp
   src/figures.cpp
   src/alpha_shape.cpp
+  src/sequences.cpp
+  src/run_input.cpp
 )
 target_include_directories(debrislab_render PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_render
   PUBLIC debrislab_options
-  PRIVATE ${VTK_LIBRARIES} CGAL::CGAL ZLIB::ZLIB fmt::fmt ${CMAKE_DL_LIBS})
-# The error types (header only) come from sim; the run-file adapter links the library itself.
-target_include_directories(debrislab_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/../sim/include)
+  PRIVATE ${VTK_LIBRARIES} CGAL::CGAL ZLIB::ZLIB fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
+# The run file (src/run_input.cpp) and the error types come from sim.
+target_link_libraries(debrislab_render PUBLIC debrislab_sim)
 vtk_module_autoinit(TARGETS debrislab_render MODULES ${VTK_LIBRARIES})

@@ -1,7 +1,7 @@
 # Tests for render/: unit tests (Catch2) and golden-image tests (README.md describes the protocol).
 debrislab_add_test(NAME test_render LABEL render
-  SOURCES test_render.cpp test_image.cpp test_figures.cpp golden_scenes.cpp
-  LIBS debrislab_render fmt::fmt)
+  SOURCES test_render.cpp test_image.cpp test_figures.cpp test_run_input.cpp golden_scenes.cpp
+  LIBS debrislab_render debrislab_sim fmt::fmt)
 # The GL forwarders and glxewInit must be in the executable's dynamic symbol table (RENDERING.md).
 set_target_properties(test_render PROPERTIES ENABLE_EXPORTS ON)
 

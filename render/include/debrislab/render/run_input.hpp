@@ -1,0 +1,49 @@
+// The run file as the renderer's plain data: particle sets per frame, the walls present at a time and the
+// lab layout from the run's parameters. The only part of render/ that knows the run file.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "debrislab/render/scene.hpp"
+
+namespace debrislab::render {
+
+/// The lab layout from a run's /parameters (keys as the report reads them: valley_depth, valley_length,
+/// chute_centre_y, chute_width, sliding_angle_deg, sliding_length, start_angle_deg, start_length, bin_*,
+/// side_wall_height; also the sim's names slide_angle_deg, slide_length, startup_length). Missing keys
+/// keep the paper's values.
+LabLayout layout_from_parameters(const std::map<std::string, double>& parameters);
+
+/// Frame streams of a run (runfile::Stream without the dependency).
+enum class FrameStream { regular, highspeed };
+
+/// An open run file, read frame by frame.
+class RunInput {
+ public:
+  /// Opens `path`; throws InputError when it is not a readable run file.
+  explicit RunInput(const std::string& path);
+  ~RunInput();
+  RunInput(RunInput&&) noexcept;
+  RunInput& operator=(RunInput&&) noexcept;
+
+  const std::string& path() const;
+  const LabLayout& layout() const;
+  /// A label of the run for captions (the scene's title or group label, else the file name).
+  std::string caption() const;
+  std::vector<double> frame_times(FrameStream stream) const;
+  /// The particles of frame `index` of `stream`.
+  ParticleSet particles(FrameStream stream, std::size_t index) const;
+  /// The particles of the regular frame nearest to `time`; throws InputError when there are no frames.
+  ParticleSet particles_at(double time) const;
+  /// The walls still present at `time` (the bin gate is gone after its removal time).
+  FacetSet facets_at(double time) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace debrislab::render

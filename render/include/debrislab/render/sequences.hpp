@@ -1,0 +1,41 @@
+// Figure sets written to a folder: frames at chosen times, the high-speed sequence with its animation,
+// the bin before release, the geometry and the final deposit. PNG encoding overlaps the next render.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "debrislab/render/renderer.hpp"
+#include "debrislab/render/run_input.hpp"
+
+namespace debrislab::render {
+
+/// The paper's frame times (Fig. 3, 11).
+inline const std::vector<double> paper_frame_times = {0.3, 0.5, 0.8, 1.0, 1.5, 2.0};
+
+/// What a figure set wrote and how long it took.
+struct WrittenFiles {
+  std::vector<std::string> files;
+  double seconds = 0.0;
+};
+
+/// One PNG per time, `<prefix>_t<time in ms>.png` in `directory`, of the regular frame nearest each time.
+WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
+                             const std::vector<double>& times, const std::string& directory,
+                             const std::string& prefix, const SceneStyle& style, ImageSize size);
+
+/// Every high-speed frame as `highspeed_00000.png`... and `highspeed.apng.png`, an animated PNG at the
+/// camera's rate (179 fps) that browsers play. Throws InputError when the run has no high-speed frames.
+WrittenFiles write_highspeed_sequence(Renderer& renderer, const RunInput& run, const std::string& directory,
+                                      const SceneStyle& style, ImageSize size,
+                                      double frames_per_second = 179.0);
+
+/// The bin before release (first regular frame, gate in place) and the geometry (walls only).
+WrittenFiles write_setup_figures(Renderer& renderer, const RunInput& run, const std::string& directory,
+                                 const SceneStyle& style, ImageSize size);
+
+/// The last frame in the side and the top view: `deposit_side.png`, `deposit_top.png`.
+WrittenFiles write_final_deposit(Renderer& renderer, const RunInput& run, const std::string& directory,
+                                 const SceneStyle& style, ImageSize size);
+
+}  // namespace debrislab::render

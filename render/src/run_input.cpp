@@ -1,0 +1,124 @@
+#include "debrislab/render/run_input.hpp"
+
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/run_file.hpp"
+
+namespace debrislab::render {
+namespace {
+
+runfile::Stream to_runfile(FrameStream stream) {
+  return stream == FrameStream::regular ? runfile::Stream::regular : runfile::Stream::highspeed;
+}
+
+}  // namespace
+
+LabLayout layout_from_parameters(const std::map<std::string, double>& parameters) {
+  LabLayout layout;
+  const std::map<std::string, double*> fields = {
+      {"valley_depth", &layout.valley_depth},
+      {"valley_length", &layout.valley_length},
+      {"ground_far_x", &layout.ground_extent},
+      {"chute_width", &layout.chute_width},
+      {"chute_centre_y", &layout.chute_centre_y},
+      {"sliding_angle_deg", &layout.sliding_angle_deg},
+      {"slide_angle_deg", &layout.sliding_angle_deg},
+      {"sliding_length", &layout.sliding_length},
+      {"slide_length", &layout.sliding_length},
+      {"start_angle_deg", &layout.start_angle_deg},
+      {"start_length", &layout.start_length},
+      {"startup_length", &layout.start_length},
+      {"bin_length", &layout.bin_length},
+      {"bin_width", &layout.bin_width},
+      {"bin_height", &layout.bin_height},
+      {"side_wall_height", &layout.side_wall_height},
+  };
+  for (const auto& [key, value] : parameters) {
+    if (const auto field = fields.find(key); field != fields.end() && std::isfinite(value))
+      *field->second = value;
+  }
+  // Without an explicit centre the chute sits in the valley's middle (DESIGN.md).
+  if (parameters.count("chute_centre_y") == 0) layout.chute_centre_y = layout.valley_length / 2.0;
+  return layout;
+}
+
+struct RunInput::Impl {
+  explicit Impl(const std::string& file) : path(file), reader(file) {}
+  std::string path;
+  runfile::Reader reader;
+  LabLayout layout;
+};
+
+RunInput::RunInput(const std::string& path) {
+  if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such run file", path));
+  impl_ = std::make_unique<Impl>(path);
+  impl_->layout = layout_from_parameters(impl_->reader.header().parameters);
+}
+
+RunInput::~RunInput() = default;
+RunInput::RunInput(RunInput&&) noexcept = default;
+RunInput& RunInput::operator=(RunInput&&) noexcept = default;
+
+const std::string& RunInput::path() const {
+  return impl_->path;
+}
+const LabLayout& RunInput::layout() const {
+  return impl_->layout;
+}
+
+std::string RunInput::caption() const {
+  const auto& labels = impl_->reader.header().labels;
+  for (const char* key : {"title", "group_title", "gradation"}) {
+    if (const auto found = labels.find(key); found != labels.end() && !found->second.empty())
+      return found->second;
+  }
+  return std::filesystem::path(impl_->path).stem().string();
+}
+
+std::vector<double> RunInput::frame_times(FrameStream stream) const {
+  return impl_->reader.frame_times(to_runfile(stream));
+}
+
+ParticleSet RunInput::particles(FrameStream stream, std::size_t index) const {
+  const runfile::Frame frame = impl_->reader.frame(to_runfile(stream), index);
+  const auto& radius = impl_->reader.particles().radius;
+  if (frame.position.size() != radius.size()) {
+    throw InputError(fmt::format("{}: frame {} holds {} positions for {} particles", impl_->path, index,
+                                 frame.position.size(), radius.size()));
+  }
+  ParticleSet set;
+  set.time = frame.time;
+  set.radius = radius;
+  set.position.reserve(frame.position.size());
+  for (const auto& p : frame.position) set.position.push_back({p[0], p[1], p[2]});
+  return set;
+}
+
+ParticleSet RunInput::particles_at(double time) const {
+  const auto times = frame_times(FrameStream::regular);
+  if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", impl_->path));
+  std::size_t nearest = 0;
+  for (std::size_t i = 1; i < times.size(); ++i) {
+    if (std::abs(times[i] - time) < std::abs(times[nearest] - time)) nearest = i;
+  }
+  return particles(FrameStream::regular, nearest);
+}
+
+FacetSet RunInput::facets_at(double time) const {
+  const runfile::Facets& facets = impl_->reader.facets();
+  FacetSet set;
+  set.group_names = facets.group_names;
+  for (std::size_t t = 0; t < facets.vertices.size(); ++t) {
+    const double removal = t < facets.removal_time.size() ? facets.removal_time[t] : HUGE_VAL;
+    if (removal <= time) continue;
+    set.triangles.push_back(facets.vertices[t]);
+    set.group.push_back(t < facets.group.size() ? facets.group[t] : 0);
+  }
+  return set;
+}
+
+}  // namespace debrislab::render

@@ -1,0 +1,142 @@
+#include "debrislab/render/sequences.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <future>
+
+#include <fmt/format.h>
+
+#include "debrislab/sim/error.hpp"
+
+namespace debrislab::render {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Writes PNGs on a worker thread, one at a time, so encoding overlaps the next render.
+class PngQueue {
+ public:
+  void push(Image image, std::string path) {
+    wait();
+    pending_ = std::async(std::launch::async, [image = std::move(image), path = std::move(path)] {
+      write_png(image, path, png_fast_compression);
+    });
+  }
+  /// Rethrows a failed write.
+  void wait() {
+    if (pending_.valid()) pending_.get();
+  }
+  ~PngQueue() {
+    if (pending_.valid()) pending_.wait();
+  }
+
+ private:
+  std::future<void> pending_;
+};
+
+std::string in_directory(const std::string& directory, const std::string& name) {
+  std::filesystem::create_directories(directory);
+  return (std::filesystem::path(directory) / name).string();
+}
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+}  // namespace
+
+WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
+                             const std::vector<double>& times, const std::string& directory,
+                             const std::string& prefix, const SceneStyle& style, ImageSize size) {
+  const auto start = Clock::now();
+  WrittenFiles written;
+  PngQueue queue;
+  for (double time : times) {
+    const ParticleSet particles = run.particles_at(time);
+    Image image =
+        renderer.render_view(particles, run.facets_at(particles.time), run.layout(), view, style, size);
+    const std::string path = in_directory(
+        directory, fmt::format("{}_t{:04d}ms.png", prefix, static_cast<long>(std::lround(time * 1000))));
+    queue.push(std::move(image), path);
+    written.files.push_back(path);
+  }
+  queue.wait();
+  written.seconds = seconds_since(start);
+  return written;
+}
+
+WrittenFiles write_highspeed_sequence(Renderer& renderer, const RunInput& run, const std::string& directory,
+                                      const SceneStyle& style, ImageSize size, double frames_per_second) {
+  const auto start = Clock::now();
+  const std::vector<double> times = run.frame_times(FrameStream::highspeed);
+  if (times.empty()) {
+    throw InputError(
+        fmt::format("{}: the run file has no high-speed frames (scene key high_speed)", run.path()));
+  }
+  WrittenFiles written;
+  const std::string animation_path = in_directory(directory, "highspeed.apng.png");
+  AnimatedPngWriter animation(animation_path, size.width, size.height, static_cast<int>(times.size()),
+                              frames_per_second);
+  PngQueue queue;
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    const ParticleSet particles = run.particles(FrameStream::highspeed, k);
+    Image image = renderer.render_view(particles, run.facets_at(particles.time), run.layout(),
+                                       View::highspeed, style, size);
+    animation.add_frame(image);
+    const std::string path = in_directory(directory, fmt::format("highspeed_{:05d}.png", k));
+    queue.push(std::move(image), path);
+    written.files.push_back(path);
+  }
+  queue.wait();
+  animation.finish();
+  written.files.push_back(animation_path);
+  written.seconds = seconds_since(start);
+  return written;
+}
+
+WrittenFiles write_setup_figures(Renderer& renderer, const RunInput& run, const std::string& directory,
+                                 const SceneStyle& style, ImageSize size) {
+  const auto start = Clock::now();
+  WrittenFiles written;
+  const auto times = run.frame_times(FrameStream::regular);
+  if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", run.path()));
+  // Before release the gate is still there: take the walls just before the first frame.
+  const ParticleSet initial = run.particles(FrameStream::regular, 0);
+  const double before = std::nextafter(times.front(), -HUGE_VAL) - 1e-9;
+  const std::string bin_path = in_directory(directory, "bin_before_release.png");
+  write_png(renderer.render_view(initial, run.facets_at(before), run.layout(), View::bin, style, size),
+            bin_path, png_fast_compression);
+  written.files.push_back(bin_path);
+  SceneStyle walls_only = style;
+  walls_only.show_legend = false;
+  walls_only.show_time = false;
+  const std::string geometry_path = in_directory(directory, "geometry.png");
+  write_png(renderer.render_view(ParticleSet{}, run.facets_at(before), run.layout(), View::geometry,
+                                 walls_only, size),
+            geometry_path, png_fast_compression);
+  written.files.push_back(geometry_path);
+  written.seconds = seconds_since(start);
+  return written;
+}
+
+WrittenFiles write_final_deposit(Renderer& renderer, const RunInput& run, const std::string& directory,
+                                 const SceneStyle& style, ImageSize size) {
+  const auto start = Clock::now();
+  const auto times = run.frame_times(FrameStream::regular);
+  if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", run.path()));
+  const ParticleSet last = run.particles(FrameStream::regular, times.size() - 1);
+  const FacetSet walls = run.facets_at(last.time);
+  WrittenFiles written;
+  PngQueue queue;
+  for (View view : {View::side, View::top}) {
+    const std::string path = in_directory(directory, fmt::format("deposit_{}.png", to_string(view)));
+    queue.push(renderer.render_view(last, walls, run.layout(), view, style, size), path);
+    written.files.push_back(path);
+  }
+  queue.wait();
+  written.seconds = seconds_since(start);
+  return written;
+}
+
+}  // namespace debrislab::render

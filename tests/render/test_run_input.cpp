@@ -1,0 +1,133 @@
+// The run file as renderer input: layout from parameters, walls by removal time, figure sets on disk.
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <catch2/catch.hpp>
+
+#include "debrislab/render/run_input.hpp"
+#include "debrislab/render/sequences.hpp"
+#include "debrislab/render/synthetic.hpp"
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/run_file.hpp"
+
+using namespace debrislab;
+
+namespace {
+
+const std::filesystem::path scratch =
+    std::filesystem::path(DEBRISLAB_BINARY_DIR) / "Testing" / "Temporary" / "render_run";
+
+runfile::Frame to_frame(const render::ParticleSet& set) {
+  runfile::Frame frame;
+  frame.time = set.time;
+  for (const auto& p : set.position) {
+    frame.position.push_back({static_cast<float>(p[0]), static_cast<float>(p[1]), static_cast<float>(p[2])});
+  }
+  frame.velocity.assign(frame.position.size(), {0.0f, 0.0f, 0.0f});
+  frame.angular_velocity.assign(frame.position.size(), {0.0f, 0.0f, 0.0f});
+  return frame;
+}
+
+/// A small run: 200 spheres, regular frames at 0, 0.5, 1, 2 s, four high-speed frames, the gate removed at 0.
+std::string write_small_run() {
+  std::filesystem::create_directories(scratch);
+  const std::string path = (scratch / "small.h5").string();
+  const render::LabLayout lab;
+  runfile::Header header;
+  header.code_version = "test";
+  header.scene_path = "test";
+  header.scene_text = "synthetic";
+  header.parameters = {{"valley_depth", 0.32}, {"start_angle_deg", 50.0}};
+  header.labels = {{"title", "group 5: even, 50 deg"}};
+  const render::FacetSet flume = render::synthetic::lab_flume(lab, true);
+  runfile::Facets facets;
+  facets.group_names = flume.group_names;
+  for (std::size_t t = 0; t < flume.triangles.size(); ++t) {
+    facets.vertices.push_back(flume.triangles[t]);
+    facets.group.push_back(flume.group[t]);
+    facets.wall.push_back(0);
+    // The gate is the last two triangles lab_flume adds.
+    facets.removal_time.push_back(t + 2 >= flume.triangles.size() ? 0.0 : HUGE_VAL);
+  }
+  const render::ParticleSet bin = render::synthetic::bin_fill(lab, 200, 0.01, 0.05, 1);
+  runfile::Particles particles;
+  particles.radius = bin.radius;
+  particles.density.assign(bin.radius.size(), 2650.0);
+  particles.group.assign(bin.radius.size(), 0);
+  particles.size_class.assign(bin.radius.size(), -1);
+  particles.group_names = {"debris"};
+  runfile::Writer writer(path, header, particles, facets);
+  writer.append_frame(runfile::Stream::regular, to_frame(bin));
+  for (double time : {0.5, 1.0, 2.0}) {
+    render::ParticleSet set =
+        render::synthetic::chute_flow(lab, 200, 0.5 * time, 1.4 * time + 0.6, 0.01, 0.05, 1, time);
+    set.radius = bin.radius;
+    writer.append_frame(runfile::Stream::regular, to_frame(set));
+  }
+  for (int k = 0; k < 4; ++k) {
+    render::ParticleSet set =
+        render::synthetic::chute_flow(lab, 200, 0.1, 0.8 + 0.05 * k, 0.01, 0.05, 1, k / 179.0);
+    set.radius = bin.radius;
+    writer.append_frame(runfile::Stream::highspeed, to_frame(set));
+  }
+  return path;
+}
+
+bool is_png_of(const std::string& path, int width, int height) {
+  const render::Image image = render::read_png(path);
+  return image.width == width && image.height == height;
+}
+
+}  // namespace
+
+TEST_CASE("the lab layout follows the run's parameters", "[render][run]") {
+  const render::LabLayout layout =
+      render::layout_from_parameters({{"start_angle_deg", 50.0}, {"slide_length", 1.5}});
+  CHECK(layout.start_angle_deg == 50.0);
+  CHECK(layout.sliding_length == 1.5);
+  CHECK(layout.valley_depth == 0.32);  // default kept
+  CHECK(layout.chute_centre_y == layout.valley_length / 2.0);
+}
+
+TEST_CASE("a run file becomes frame sets, a high-speed sequence and deposit figures", "[render][run]") {
+  const std::string path = write_small_run();
+  const render::RunInput run(path);
+  CHECK(run.caption() == "group 5: even, 50 deg");
+  CHECK(run.layout().start_angle_deg == 50.0);
+  REQUIRE(run.frame_times(render::FrameStream::regular).size() == 4);
+  CHECK(run.particles_at(0.9).time == Approx(1.0).margin(1e-12));  // nearest frame
+  const std::size_t all_walls = run.facets_at(-1.0).triangles.size();
+  CHECK(run.facets_at(0.5).triangles.size() == all_walls - 2);  // the gate is gone after release
+
+  render::Renderer renderer(render::GlBackend::egl);
+  const render::ImageSize size{240, 135};
+  const std::string out = (scratch / "figures").string();
+  std::filesystem::remove_all(out);
+  const auto frames = render::write_frame_set(renderer, run, render::View::highspeed, {0.5, 1.0}, out,
+                                              "highspeed", render::SceneStyle{}, size);
+  REQUIRE(frames.files.size() == 2);
+  CHECK(std::filesystem::path(frames.files[0]).filename() == "highspeed_t0500ms.png");
+  for (const auto& file : frames.files) CHECK(is_png_of(file, 240, 135));
+
+  const auto sequence = render::write_highspeed_sequence(renderer, run, out, render::SceneStyle{}, size);
+  REQUIRE(sequence.files.size() == 5);  // four frames and the animation
+  CHECK(std::filesystem::path(sequence.files[3]).filename() == "highspeed_00003.png");
+  CHECK(std::filesystem::path(sequence.files[4]).filename() == "highspeed.apng.png");
+  CHECK(is_png_of(sequence.files[4], 240, 135));
+
+  const auto setup = render::write_setup_figures(renderer, run, out, render::SceneStyle{}, size);
+  CHECK(setup.files.size() == 2);
+  const auto deposit = render::write_final_deposit(renderer, run, out, render::SceneStyle{}, size);
+  REQUIRE(deposit.files.size() == 2);
+  CHECK(is_png_of(deposit.files[1], 240, 135));
+}
+
+TEST_CASE("a missing run file is an input error naming it", "[render][run]") {
+  try {
+    render::RunInput run("/nonexistent/run.h5");
+    FAIL("opened a missing run file");
+  } catch (const InputError& error) {
+    CHECK(std::string(error.what()).find("/nonexistent/run.h5") != std::string::npos);
+  }
+}
