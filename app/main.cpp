@@ -1,0 +1,84 @@
+// The debrislab command line. Exit codes: 0 done, 1 the run failed (RunError), 2 bad input (InputError and
+// command-line errors).
+#include <cstdio>
+#include <exception>
+
+#include <fmt/format.h>
+#include <omp.h>
+#include <CLI/CLI.hpp>
+
+#include "commands.hpp"
+#include "debrislab/sim/error.hpp"
+
+// RENDERING.md: the renderer provides a no-op glxewInit() in this executable (ENABLE_EXPORTS is on).
+
+namespace {
+
+constexpr int exit_run_failed = 1;
+constexpr int exit_bad_input = 2;
+
+/// A subcommand whose implementation is not part of this build yet: it accepts any arguments and says so.
+[[maybe_unused]] void add_pending_command(CLI::App& parent, const char* name, const char* description,
+                                          const char* needs) {
+  CLI::App* command = parent.add_subcommand(name, fmt::format("{} (not built yet)", description));
+  // Accept whatever arguments the real command will take, without handing them to the parent.
+  command->allow_extras();
+  command->fallthrough(false);
+  command->callback([name, needs] {
+    throw debrislab::RunError(fmt::format("{}: not built yet: {} is not part of this build", name, needs));
+  });
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace debrislab;
+  CLI::App app{
+      "debrislab: a headless virtual laboratory for dry landslide-debris flow (DEM), reproducing the chute "
+      "experiments of Zhang et al.",
+      "debrislab"};
+  app.require_subcommand(1);
+  app.fallthrough();
+  app.set_version_flag("--version", "debrislab " DEBRISLAB_VERSION " (git " DEBRISLAB_GIT_REVISION ")");
+
+  app::GlobalOptions global;
+  app.add_option("--threads", global.threads, "OpenMP threads for the work (0: OpenMP's default)")
+      ->check(CLI::Range(0, 1024));
+  // Runs after parsing, before any subcommand's callback.
+  app.parse_complete_callback([&global] {
+    if (global.threads > 0) omp_set_num_threads(global.threads);
+  });
+
+  app::add_check_command(app, global);
+  app::add_simulate_command(app, global);
+#ifdef DEBRISLAB_HAVE_RENDER_COMMAND
+  app::add_render_command(app, global);
+#else
+  add_pending_command(app, "render", "Render the paper's figures from a run file", "the renderer (render/)");
+#endif
+#ifdef DEBRISLAB_HAVE_REPORT_COMMAND
+  app::add_report_command(app, global);
+#else
+  add_pending_command(app, "report", "Compute the metrics and write the HTML and PDF report",
+                      "the report (report/)");
+#endif
+  app::add_lab_command(app, global);
+  app::add_demo_command(app, global);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& error) {
+    // --help and --version arrive here as "errors" with exit code 0.
+    return app.exit(error) == 0 ? 0 : exit_bad_input;
+  } catch (const InputError& error) {
+    fmt::print(stderr, "debrislab: error: {}\n", error.what());
+    return exit_bad_input;
+  } catch (const RunError& error) {
+    fmt::print(stderr, "debrislab: run failed: {}\n", error.what());
+    return exit_run_failed;
+  } catch (const std::exception& error) {
+    fmt::print(stderr, "debrislab: run failed (internal error): {}\n", error.what());
+    return exit_run_failed;
+  }
+  return 0;
+}
