@@ -15,6 +15,7 @@ add_library(debrislab_report
   src/pdf.cpp
   src/assemble.cpp
   src/data_out.cpp
+  src/charts.cpp
 )
 target_include_directories(debrislab_report PUBLIC include ${PROJECT_SOURCE_DIR}/sim/include PRIVATE src)
 target_link_libraries(debrislab_report

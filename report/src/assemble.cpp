@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "debrislab/report/charts.hpp"
 #include "debrislab/report/report.hpp"
 
 namespace debrislab::report {
@@ -180,8 +181,10 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
 
 ReportFiles write_report(const ReportInput& input, const std::string& directory) {
   fs::create_directories(directory);
+  ReportInput with_charts = input;
+  add_report_charts(with_charts, directory);
   const std::vector<ClaimResult> claims = check_claims(group_metrics(input));
-  const Document doc = build_document(input, claims);
+  const Document doc = build_document(with_charts, claims);
   ReportFiles files;
   files.html_index = write_html(doc, directory);
   files.pdf = (fs::path(directory) / "report.pdf").string();

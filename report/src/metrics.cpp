@@ -376,6 +376,24 @@ RunMetrics compute_metrics(const RunInput& run) {
     throw std::logic_error(std::string("metric '") + id + "' is not in metric_definitions()");
   };
 
+  {  // Gradation curve (paper Fig. 1): cumulative mass passing, one point per distinct diameter.
+    std::vector<std::size_t> order(particles.radius.size());
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+      return particles.radius[a] < particles.radius[b] ||
+             (particles.radius[a] == particles.radius[b] && a < b);
+    });
+    double total = 0.0;
+    for (const std::size_t i : order) total += particle_mass(particles, i);
+    double passing = 0.0;
+    for (std::size_t k = 0; k < order.size(); ++k) {
+      passing += particle_mass(particles, order[k]);
+      const bool last_of_size =
+          k + 1 == order.size() || particles.radius[order[k + 1]] != particles.radius[order[k]];
+      if (last_of_size)
+        result.gradation_curve.push_back({2000.0 * particles.radius[order[k]], 100.0 * passing / total});
+    }
+  }
   const std::vector<std::size_t> deposit = select_deposit(g, particles, state);
   const double half = g.crest_half_width();
   double total_mass = 0.0;

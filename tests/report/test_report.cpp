@@ -137,5 +137,13 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
     CHECK(text.find(heading) != std::string::npos);
   }
   const std::string html = slurp(files.html_index);
+  // The report's own charts: per run a thickness map and a profile, across runs four overlays (PNG and SVG).
+  for (const char* chart :
+       {"run00-thickness", "run02-profile", "outlines", "profiles", "timing", "gradations"}) {
+    INFO(chart);
+    CHECK(fs::file_size(dir / "charts" / (std::string(chart) + ".png")) > 5000);
+    CHECK(slurp(dir / "charts" / (std::string(chart) + ".svg")).find("<svg") != std::string::npos);
+    CHECK(html.find(std::string(chart) + ".png\"") != std::string::npos);
+  }
   CHECK(html.find("<h2 id=\"s2\">Group 2 (60 deg start-up, even)</h2>") != std::string::npos);
 }

@@ -1,0 +1,471 @@
+// Charts drawn with cairo's toy text API (DejaVu Sans through fontconfig), once to a PNG image surface and
+// once to an SVG surface, from the same drawing code.
+#include "debrislab/report/charts.hpp"
+
+#include <cairo-svg.h>
+#include <cairo.h>
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+
+#include "debrislab/sim/error.hpp"
+
+namespace debrislab::report {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Draw = std::function<void(cairo_t*, double width, double height)>;
+using Colour = std::array<double, 3>;
+
+constexpr std::array<Colour, 6> kPalette = {{{0.12, 0.47, 0.71},
+                                             {0.84, 0.15, 0.16},
+                                             {0.17, 0.63, 0.17},
+                                             {1.00, 0.50, 0.05},
+                                             {0.58, 0.40, 0.74},
+                                             {0.55, 0.34, 0.29}}};
+
+Figure render(const Draw& draw, const std::string& stem, int width, int height, const std::string& caption) {
+  fs::create_directories(fs::path(stem).parent_path());
+  const std::string png = stem + ".png";
+  const std::string svg = stem + ".svg";
+  cairo_surface_t* image = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+  cairo_t* cr = cairo_create(image);
+  draw(cr, width, height);
+  cairo_destroy(cr);
+  const cairo_status_t written = cairo_surface_write_to_png(image, png.c_str());
+  cairo_surface_destroy(image);
+  if (written != CAIRO_STATUS_SUCCESS) throw RunError("chart '" + png + "': cannot be written");
+  cairo_surface_t* vector = cairo_svg_surface_create(svg.c_str(), width, height);
+  cr = cairo_create(vector);
+  draw(cr, width, height);
+  cairo_destroy(cr);
+  cairo_surface_finish(vector);
+  const cairo_status_t finished = cairo_surface_status(vector);
+  cairo_surface_destroy(vector);
+  if (finished != CAIRO_STATUS_SUCCESS) throw RunError("chart '" + svg + "': cannot be written");
+  return Figure{caption, png, svg};
+}
+
+void text(cairo_t* cr, double x, double y, const std::string& s, double size, double align_x = 0.0,
+          double align_y = 0.0, bool bold = false, double angle = 0.0) {
+  cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL,
+                         bold ? CAIRO_FONT_WEIGHT_BOLD : CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, size);
+  cairo_text_extents_t extents;
+  cairo_text_extents(cr, s.c_str(), &extents);
+  cairo_save(cr);
+  cairo_translate(cr, x, y);
+  cairo_rotate(cr, angle);
+  cairo_move_to(cr, -align_x * extents.x_advance, align_y * size * 0.75);
+  cairo_show_text(cr, s.c_str());
+  cairo_restore(cr);
+}
+
+// A "nice" tick step (1, 2 or 5 times a power of ten) giving about `count` ticks over `range`.
+double tick_step(double range, int count) {
+  const double raw = range / count;
+  const double power = std::pow(10.0, std::floor(std::log10(raw)));
+  for (const double m : {1.0, 2.0, 5.0}) {
+    if (m * power >= raw) return m * power;
+  }
+  return 10.0 * power;
+}
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  bool empty() const { return !(lo <= hi); }
+  void pad(double share) {
+    if (empty()) lo = 0.0, hi = 1.0;
+    if (hi - lo < 1e-12) lo -= 0.5, hi += 0.5;
+    const double margin = (hi - lo) * share;
+    lo -= margin;
+    hi += margin;
+  }
+};
+
+// Plot area with axes: maps data to pixels and draws frame, ticks, labels and title.
+struct Axes {
+  double left = 0, top = 0, right = 0, bottom = 0;
+  Range x, y;
+  bool log_x = false;
+
+  double px(double v) const {
+    const double t = log_x ? (std::log10(v) - std::log10(x.lo)) / (std::log10(x.hi) - std::log10(x.lo))
+                           : (v - x.lo) / (x.hi - x.lo);
+    return left + t * (right - left);
+  }
+  double py(double v) const { return bottom - (v - y.lo) / (y.hi - y.lo) * (bottom - top); }
+
+  void draw(cairo_t* cr, const std::string& title, const std::string& x_label,
+            const std::string& y_label) const {
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    cairo_set_line_width(cr, 1.0);
+    cairo_rectangle(cr, left, top, right - left, bottom - top);
+    cairo_stroke(cr);
+    std::vector<double> x_ticks;
+    if (log_x) {
+      for (double decade = std::pow(10.0, std::floor(std::log10(x.lo))); decade <= x.hi; decade *= 10.0) {
+        for (const double m : {1.0, 2.0, 5.0}) {
+          if (m * decade >= x.lo && m * decade <= x.hi) x_ticks.push_back(m * decade);
+        }
+      }
+    } else {
+      const double step = tick_step(x.hi - x.lo, 6);
+      for (double v = std::ceil(x.lo / step) * step; v <= x.hi + 1e-9 * step; v += step) x_ticks.push_back(v);
+    }
+    for (const double v : x_ticks) {
+      cairo_move_to(cr, px(v), bottom);
+      cairo_line_to(cr, px(v), bottom + 4);
+      cairo_stroke(cr);
+      text(cr, px(v), bottom + 16, fmt::format("{:g}", std::abs(v) < 1e-12 ? 0.0 : v), 11, 0.5);
+    }
+    const double step = tick_step(y.hi - y.lo, 5);
+    for (double v = std::ceil(y.lo / step) * step; v <= y.hi + 1e-9 * step; v += step) {
+      cairo_move_to(cr, left - 4, py(v));
+      cairo_line_to(cr, left, py(v));
+      cairo_stroke(cr);
+      text(cr, left - 7, py(v), fmt::format("{:g}", std::abs(v) < 1e-12 ? 0.0 : v), 11, 1.0, 0.5);
+    }
+    text(cr, (left + right) / 2, top - 12, title, 14, 0.5, 0.0, true);
+    text(cr, (left + right) / 2, bottom + 36, x_label, 12, 0.5);
+    text(cr, left - 52, (top + bottom) / 2, y_label, 12, 0.5, 0.0, false, -M_PI / 2);
+  }
+};
+
+void background(cairo_t* cr) {
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+}
+
+void legend(cairo_t* cr, double x, double y, const std::vector<std::string>& labels) {
+  for (std::size_t k = 0; k < labels.size(); ++k) {
+    const Colour& c = kPalette[k % kPalette.size()];
+    cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+    cairo_rectangle(cr, x, y + 18.0 * k - 5, 14, 10);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    text(cr, x + 20, y + 18.0 * k, labels[k], 11, 0.0, 0.5);
+  }
+}
+
+void stroke_series(cairo_t* cr, const Axes& axes, const Series& s) {
+  bool drawing = false;
+  for (std::size_t k = 0; k < s.x.size() && k < s.y.size(); ++k) {
+    const bool valid = std::isfinite(s.x[k]) && std::isfinite(s.y[k]) && (!axes.log_x || s.x[k] > 0.0);
+    if (!valid) {
+      if (drawing && s.closed) cairo_close_path(cr);
+      drawing = false;
+      continue;
+    }
+    if (drawing) {
+      cairo_line_to(cr, axes.px(s.x[k]), axes.py(s.y[k]));
+    } else {
+      cairo_move_to(cr, axes.px(s.x[k]), axes.py(s.y[k]));
+      drawing = true;
+    }
+  }
+  if (drawing && s.closed) cairo_close_path(cr);
+  cairo_stroke(cr);
+}
+
+// Colour of a share t in [0, 1]: a blue-green-yellow ramp like viridis (five anchors, linear between).
+Colour ramp(double t) {
+  static constexpr std::array<Colour, 5> anchors = {
+      {{0.27, 0.00, 0.33}, {0.23, 0.32, 0.55}, {0.13, 0.57, 0.55}, {0.37, 0.79, 0.38}, {0.99, 0.91, 0.14}}};
+  t = std::clamp(t, 0.0, 1.0) * (anchors.size() - 1);
+  const auto k = std::min(static_cast<std::size_t>(t), anchors.size() - 2);
+  const double f = t - static_cast<double>(k);
+  return {anchors[k][0] + f * (anchors[k + 1][0] - anchors[k][0]),
+          anchors[k][1] + f * (anchors[k + 1][1] - anchors[k][1]),
+          anchors[k][2] + f * (anchors[k + 1][2] - anchors[k][2])};
+}
+
+}  // namespace
+
+Figure draw_line_chart(const LineChart& chart, const std::string& stem, int width, int height) {
+  const Draw draw = [&](cairo_t* cr, double w, double h) {
+    background(cr);
+    Axes axes;
+    axes.log_x = chart.log_x;
+    axes.left = 80;
+    axes.top = 40;
+    axes.right = w - 170;
+    axes.bottom = h - 56;
+    for (const auto* list : {&chart.series, &chart.guides}) {
+      for (const Series& s : *list) {
+        for (std::size_t k = 0; k < s.x.size() && k < s.y.size(); ++k) {
+          if (!std::isfinite(s.y[k]) || (chart.log_x && !(s.x[k] > 0.0))) continue;
+          axes.x.add(s.x[k]);
+          axes.y.add(s.y[k]);
+        }
+      }
+    }
+    if (chart.log_x) {
+      if (axes.x.empty()) axes.x = {1.0, 10.0};
+    } else {
+      axes.x.pad(0.03);
+    }
+    axes.y.pad(0.05);
+    if (chart.equal_aspect) {  // widen the range that is short for its pixel extent
+      const double sx = (axes.x.hi - axes.x.lo) / (axes.right - axes.left);
+      const double sy = (axes.y.hi - axes.y.lo) / (axes.bottom - axes.top);
+      if (sx > sy) {
+        const double grow = (sx * (axes.bottom - axes.top) - (axes.y.hi - axes.y.lo)) / 2;
+        axes.y.lo -= grow, axes.y.hi += grow;
+      } else {
+        const double grow = (sy * (axes.right - axes.left) - (axes.x.hi - axes.x.lo)) / 2;
+        axes.x.lo -= grow, axes.x.hi += grow;
+      }
+    }
+    cairo_save(cr);
+    cairo_rectangle(cr, axes.left, axes.top, axes.right - axes.left, axes.bottom - axes.top);
+    cairo_clip(cr);
+    cairo_set_line_width(cr, 1.0);
+    cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
+    for (const Series& s : chart.guides) stroke_series(cr, axes, s);
+    cairo_set_line_width(cr, 2.0);
+    for (std::size_t k = 0; k < chart.series.size(); ++k) {
+      const Colour& c = kPalette[k % kPalette.size()];
+      cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+      stroke_series(cr, axes, chart.series[k]);
+    }
+    cairo_restore(cr);
+    axes.draw(cr, chart.title, chart.x_label, chart.y_label);
+    std::vector<std::string> labels;
+    for (const Series& s : chart.series) labels.push_back(s.label);
+    legend(cr, axes.right + 16, axes.top + 10, labels);
+  };
+  return render(draw, stem, width, height, chart.title);
+}
+
+Figure draw_bar_chart(const BarChart& chart, const std::string& stem, int width, int height) {
+  const Draw draw = [&](cairo_t* cr, double w, double h) {
+    background(cr);
+    Axes axes;
+    axes.left = 80;
+    axes.top = 40;
+    axes.right = w - 190;
+    axes.bottom = h - 56;
+    axes.x = {0.0, static_cast<double>(std::max<std::size_t>(1, chart.categories.size()))};
+    axes.y.add(0.0);
+    for (const auto& values : chart.values) {
+      for (const double v : values) axes.y.add(v);
+    }
+    axes.y.pad(0.0);
+    axes.y.lo = 0.0;
+    axes.y.hi *= 1.1;
+    const double slots = static_cast<double>(std::max<std::size_t>(1, chart.series_labels.size()));
+    for (std::size_t s = 0; s < chart.values.size(); ++s) {
+      const Colour& c = kPalette[s % kPalette.size()];
+      cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+      for (std::size_t k = 0; k < chart.values[s].size(); ++k) {
+        const double v = chart.values[s][k];
+        if (!std::isfinite(v)) continue;
+        const double x0 = axes.px(k + 0.15 + 0.7 * s / slots);
+        const double x1 = axes.px(k + 0.15 + 0.7 * (s + 1) / slots);
+        cairo_rectangle(cr, x0, axes.py(v), x1 - x0 - 2, axes.py(0.0) - axes.py(v));
+        cairo_fill(cr);
+      }
+    }
+    // Category names under the groups of bars instead of numeric x ticks.
+    cairo_set_source_rgb(cr, 0.2, 0.2, 0.2);
+    cairo_set_line_width(cr, 1.0);
+    cairo_rectangle(cr, axes.left, axes.top, axes.right - axes.left, axes.bottom - axes.top);
+    cairo_stroke(cr);
+    const double step = tick_step(axes.y.hi - axes.y.lo, 5);
+    for (double v = 0.0; v <= axes.y.hi + 1e-9 * step; v += step) {
+      cairo_move_to(cr, axes.left - 4, axes.py(v));
+      cairo_line_to(cr, axes.left, axes.py(v));
+      cairo_stroke(cr);
+      text(cr, axes.left - 7, axes.py(v), fmt::format("{:g}", v), 11, 1.0, 0.5);
+    }
+    for (std::size_t k = 0; k < chart.categories.size(); ++k) {
+      text(cr, axes.px(k + 0.5), axes.bottom + 16, chart.categories[k], 11, 0.5);
+    }
+    text(cr, (axes.left + axes.right) / 2, axes.top - 12, chart.title, 14, 0.5, 0.0, true);
+    text(cr, axes.left - 52, (axes.top + axes.bottom) / 2, chart.y_label, 12, 0.5, 0.0, false, -M_PI / 2);
+    legend(cr, axes.right + 16, axes.top + 10, chart.series_labels);
+  };
+  return render(draw, stem, width, height, chart.title);
+}
+
+Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry, const std::string& title,
+                          const std::string& stem, int width, int height) {
+  double peak = 0.0;
+  for (const double t : grid.thickness) {
+    if (std::isfinite(t)) peak = std::max(peak, t);
+  }
+  const double interval = peak > 0.0 ? tick_step(peak, 5) : 0.01;
+  const Draw draw = [&](cairo_t* cr, double w, double h) {
+    background(cr);
+    // Top view as the paper's Fig. 7: the valley axis (Y) across, the flow (X) upwards.
+    Axes axes;
+    axes.left = 80;
+    axes.top = 40;
+    axes.right = w - 120;
+    axes.bottom = h - 56;
+    axes.x = {grid.y0, grid.y0 + grid.ny * grid.cell};
+    axes.y = {grid.x0, grid.x0 + grid.nx * grid.cell};
+    for (int iy = 0; iy < grid.ny; ++iy) {
+      for (int ix = 0; ix < grid.nx; ++ix) {
+        const double t = grid.at(ix, iy);
+        if (!std::isfinite(t)) continue;
+        const Colour c = ramp(peak > 0.0 ? t / peak : 0.0);
+        cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+        const double x0 = axes.px(grid.y0 + iy * grid.cell);
+        const double y0 = axes.py(grid.x0 + (ix + 1) * grid.cell);
+        cairo_rectangle(cr, x0, y0, axes.px(grid.y0 + (iy + 1) * grid.cell) - x0 + 0.5,
+                        axes.py(grid.x0 + ix * grid.cell) - y0 + 0.5);
+        cairo_fill(cr);
+      }
+    }
+    // Contour lines by marching squares over the cell centres (empty cells count as zero thickness).
+    auto value = [&](int ix, int iy) {
+      const double t = grid.at(ix, iy);
+      return std::isfinite(t) ? t : 0.0;
+    };
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    cairo_set_line_width(cr, 0.8);
+    for (double level = interval; level < peak; level += interval) {
+      for (int iy = 0; iy + 1 < grid.ny; ++iy) {
+        for (int ix = 0; ix + 1 < grid.nx; ++ix) {
+          const std::array<std::array<double, 3>, 4> corners = {{
+              {grid.y_centre(iy), grid.x_centre(ix), value(ix, iy)},
+              {grid.y_centre(iy + 1), grid.x_centre(ix), value(ix, iy + 1)},
+              {grid.y_centre(iy + 1), grid.x_centre(ix + 1), value(ix + 1, iy + 1)},
+              {grid.y_centre(iy), grid.x_centre(ix + 1), value(ix + 1, iy)},
+          }};
+          std::vector<std::array<double, 2>> crossings;
+          for (int e = 0; e < 4; ++e) {
+            const auto& a = corners[e];
+            const auto& b = corners[(e + 1) % 4];
+            if ((a[2] < level) == (b[2] < level)) continue;
+            const double f = (level - a[2]) / (b[2] - a[2]);
+            crossings.push_back({a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])});
+          }
+          for (std::size_t k = 0; k + 1 < crossings.size(); k += 2) {
+            cairo_move_to(cr, axes.px(crossings[k][0]), axes.py(crossings[k][1]));
+            cairo_line_to(cr, axes.px(crossings[k + 1][0]), axes.py(crossings[k + 1][1]));
+          }
+        }
+      }
+      cairo_stroke(cr);
+    }
+    cairo_set_source_rgb(cr, 0.8, 0.1, 0.1);
+    cairo_set_line_width(cr, 1.0);
+    const double dashes[] = {6.0, 4.0};
+    cairo_set_dash(cr, dashes, 2, 0.0);
+    cairo_move_to(cr, axes.px(geometry.chute_centre_y), axes.top);
+    cairo_line_to(cr, axes.px(geometry.chute_centre_y), axes.bottom);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0.0);
+    axes.draw(cr, title, "y along the valley (m)", "x (m)");
+    // Colour bar.
+    const double bar_left = axes.right + 30;
+    for (int k = 0; k < 100; ++k) {
+      const Colour c = ramp(k / 99.0);
+      cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+      const double y = axes.bottom - (axes.bottom - axes.top) * (k + 1) / 100.0;
+      cairo_rectangle(cr, bar_left, y, 16, (axes.bottom - axes.top) / 100.0 + 0.5);
+      cairo_fill(cr);
+    }
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    text(cr, bar_left + 20, axes.top, fmt::format("{:.3g} m", peak), 10, 0.0, 0.5);
+    text(cr, bar_left + 20, axes.bottom, "0", 10, 0.0, 0.5);
+  };
+  return render(draw, stem, width, height,
+                fmt::format("{} (vertical thickness; contours every {:g} m; dashed: chute centre line)",
+                            title, interval));
+}
+
+void add_report_charts(ReportInput& input, const std::string& directory) {
+  const fs::path charts = fs::path(directory) / "charts";
+  std::vector<std::string> names;
+  for (const RunReport& run : input.runs) {
+    names.push_back(run.identity.group > 0 ? fmt::format("G{}", run.identity.group) : run.identity.label);
+  }
+  LineChart outlines{"Plan outlines of the deposits (Fig. 6, 7a)",
+                     "along the chute outlet, y - chute centre (m)",
+                     "from the chute outlet, x - outlet x (m)",
+                     {},
+                     {},
+                     false,
+                     true};
+  LineChart profiles{"Profiles along the chute centre line (Fig. 8a)",
+                     "x across the valley (m)",
+                     "z (m)",
+                     {},
+                     {},
+                     false,
+                     true};
+  LineChart gradations{"Gradation curves (Fig. 1)", "diameter (mm)", "mass finer (%)", {}, {}, true, false};
+  BarChart timing{"Time of entering the valley and of completing accumulation (Fig. 5)",
+                  "time (s)",
+                  names,
+                  {"entering the valley", "accumulation complete"},
+                  {{}, {}}};
+  for (std::size_t r = 0; r < input.runs.size(); ++r) {
+    RunReport& run = input.runs[r];
+    const RunMetrics& m = run.metrics;
+    const LabGeometry geometry = LabGeometry::from_parameters(run.parameters);
+    const std::string stem = (charts / fmt::format("run{:02d}", r)).string();
+    run.figures.figures.push_back(draw_thickness_map(m.thickness, geometry, names[r] + ": deposit thickness",
+                                                     stem + "-thickness", 1000, 380));
+    Series outline{names[r], {}, {}, true};
+    for (const auto& loop : m.outline.loops) {
+      for (const auto& p : loop) {
+        outline.x.push_back(p[1] - geometry.chute_centre_y);
+        outline.y.push_back(p[0] - geometry.outlet_x);
+      }
+      outline.x.push_back(NAN);
+      outline.y.push_back(NAN);
+    }
+    outlines.series.push_back(outline);
+    const Series profile{names[r], m.profile.x, m.profile.surface_z, false};
+    profiles.series.push_back(profile);
+    LineChart single{names[r] + ": profile along the chute centre line",
+                     "x across the valley (m)",
+                     "z (m)",
+                     {profile},
+                     {{"valley", m.profile.x, m.profile.valley_z, false}},
+                     false,
+                     true};
+    run.figures.figures.push_back(draw_line_chart(single, stem + "-profile", 1000, 420));
+    Series gradation{names[r], {}, {}, false};
+    for (const auto& p : m.gradation_curve) {
+      gradation.x.push_back(p[0]);
+      gradation.y.push_back(p[1]);
+    }
+    gradations.series.push_back(gradation);
+    timing.values[0].push_back(m.value("time_enter_valley_s"));
+    timing.values[1].push_back(m.value("time_accumulation_complete_s"));
+  }
+  if (input.runs.empty()) return;
+  const LabGeometry geometry = LabGeometry::from_parameters(input.runs.front().parameters);
+  profiles.guides.push_back(
+      {"valley", input.runs.front().metrics.profile.x, input.runs.front().metrics.profile.valley_z});
+  const double half = geometry.crest_half_width();
+  outlines.guides.push_back({"valley", {-geometry.chute_width / 2, geometry.chute_width / 2}, {0.0, 0.0}});
+  outlines.guides.push_back({"opposite crest",
+                             {-geometry.chute_centre_y, geometry.valley_length - geometry.chute_centre_y},
+                             {half - geometry.outlet_x, half - geometry.outlet_x}});
+  input.comparison_figures.push_back(draw_line_chart(outlines, (charts / "outlines").string(), 1000, 520));
+  input.comparison_figures.push_back(draw_line_chart(profiles, (charts / "profiles").string(), 1000, 460));
+  input.comparison_figures.push_back(draw_bar_chart(timing, (charts / "timing").string(), 1000, 420));
+  input.comparison_figures.push_back(
+      draw_line_chart(gradations, (charts / "gradations").string(), 1000, 420));
+}
+
+}  // namespace debrislab::report
