@@ -268,6 +268,9 @@ void export_scene(Renderer::Impl& impl, ChartScene& scene, ImageSize size, const
   // GL2PS appends the extension to the prefix itself.
   exporter->SetFilePrefix((target.parent_path() / target.stem()).string().c_str());
   exporter->CompressOff();
+  // VTK's OpenGL2 GL2PS path always adds the background as a raster image: PDF and EPS embed it, while
+  // Debian's gl2ps (built without libpng) leaves it out of SVG with a warning, so an SVG page is
+  // transparent. Curves, axes and text are vector in all three.
   exporter->DrawBackgroundOn();
   exporter->TextAsPathOff();
   exporter->Write();
