@@ -1,8 +1,8 @@
 // Times NeighborGrid::build on a LAMMPS "sphere" data file (default: the b2_44k start state) and on a
-// synthetic 4-60 mm bed, with 1 and 2 threads, in the file's order and in space-filling order.
+// graded 4-60 mm bed, with 1 and 2 threads, in the file's order and in space-filling order.
 //
 //   bench_neighbor_grid [data file] [--skin 0.002] [--repeat 15] [--threads N (default: 1 and 2)]
-//                       [--levels N (at most N grid levels)]
+//                       [--level-ratio R (cell size ratio of the levels)]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -68,21 +68,27 @@ Spheres read_lammps_spheres(const std::string& path) {
   return s;
 }
 
-/// A loose random bed of `count` spheres, radii log-uniform 2-30 mm (the flume's 15:1), solid fraction 0.5.
-Spheres synthetic_bed(std::size_t count) {
+/// A random bed of `count` spheres of 4-60 mm diameter (the flume's 15:1) with equal mass in every diameter
+/// interval, so that small spheres dominate by number as in a graded mix; solid fraction 0.55, overlaps
+/// allowed (the search does not care).
+Spheres graded_bed(std::size_t count) {
   std::mt19937_64 rng(2024);
   const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
+  // Number density ~ d^-3 (equal mass per diameter interval), sampled by inverting its distribution.
+  const double d_min = 0.004, d_max = 0.060;
+  const double a = 1.0 / (d_min * d_min), b = 1.0 / (d_max * d_max);
   Spheres s;
   double volume = 0.0;
   for (std::size_t i = 0; i < count; ++i) {
-    const double r = std::exp(std::log(0.002) + uniform() * std::log(15.0));
+    const double r = 0.5 / std::sqrt(a - uniform() * (a - b));
     s.radius.push_back(r);
     volume += 4.0 / 3.0 * M_PI * r * r * r;
   }
   // A flat bed 4:2:1.
-  const double unit = std::cbrt(volume / 0.5 / 8.0);
-  for (std::size_t i = 0; i < count; ++i)
+  const double unit = std::cbrt(volume / 0.55 / 8.0);
+  for (std::size_t i = 0; i < count; ++i) {
     s.position.emplace_back(4 * unit * uniform(), 2 * unit * uniform(), unit * uniform());
+  }
   return s;
 }
 
@@ -107,13 +113,13 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-int level_limit = 16;
+double level_ratio = 4.0;
 
 void time_builds(const char* label, const Spheres& s, double skin, int repeat,
                  const std::vector<int>& thread_counts) {
   for (const int threads : thread_counts) {
     omp_set_num_threads(threads);
-    NeighborGrid grid(skin, level_limit);
+    NeighborGrid grid(skin, level_ratio);
     PairList list;
     grid.build(s.position, s.radius, list);  // warm-up: buffers reach their size
     std::vector<double> build_ms, build_cpu_ms, check_ms;
@@ -152,8 +158,8 @@ int main(int argc, char** argv) {
       skin = std::atof(argv[++a]);
     else if (arg == "--threads" && a + 1 < argc)
       thread_counts = {std::atoi(argv[++a])};
-    else if (arg == "--levels" && a + 1 < argc)
-      level_limit = std::atoi(argv[++a]);
+    else if (arg == "--level-ratio" && a + 1 < argc)
+      level_ratio = std::atof(argv[++a]);
     else if (arg == "--repeat" && a + 1 < argc)
       repeat = std::atoi(argv[++a]);
     else
@@ -166,9 +172,9 @@ int main(int argc, char** argv) {
     time_builds("space-filling order",
                 reordered(peers, debrislab::sim::space_filling_order(peers.position, 2 * r_min + skin)), skin,
                 repeat, thread_counts);
-    const Spheres bed = synthetic_bed(peers.position.size());
-    time_builds("4-60 mm bed, random order", bed, skin, repeat, thread_counts);
-    time_builds("4-60 mm bed, space-filling",
+    const Spheres bed = graded_bed(peers.position.size());
+    time_builds("graded 4-60 mm, random order", bed, skin, repeat, thread_counts);
+    time_builds("graded 4-60 mm, space-filling",
                 reordered(bed, debrislab::sim::space_filling_order(bed.position, 0.006)), skin, repeat,
                 thread_counts);
   } catch (const debrislab::InputError& e) {

@@ -163,10 +163,10 @@ const NeighborGrid::RowTable::Slot* NeighborGrid::RowTable::find(std::int32_t y,
 
 // ---- NeighborGrid ----
 
-NeighborGrid::NeighborGrid(double skin, int level_limit) : skin_(skin), level_limit_(level_limit) {
-  if (level_limit < 1 || level_limit > max_levels) {
-    throw InputError(
-        fmt::format("neighbour search: {} levels requested; expected 1 to {}", level_limit, max_levels));
+NeighborGrid::NeighborGrid(double skin, double level_ratio) : skin_(skin), level_ratio_(level_ratio) {
+  if (!(level_ratio >= 1.5) || !std::isfinite(level_ratio)) {
+    throw InputError(fmt::format("neighbour search: level ratio {}; expected a finite number of at least 1.5",
+                                 level_ratio));
   }
   if (!(skin > 0.0) || !std::isfinite(skin)) {
     throw InputError(fmt::format("neighbour search: skin {} m is not a positive length", skin));
@@ -231,8 +231,8 @@ void NeighborGrid::plan_levels(std::span<const Vec3> position, std::span<const d
   const double smallest_cut = 2.0 * r_min + skin_;
   double cell = 2.0 * r_max + skin_;
   level_cell_size_.push_back(cell);
-  while (cell * 0.5 >= smallest_cut && static_cast<int>(level_cell_size_.size()) < level_limit_) {
-    cell *= 0.5;
+  while (cell / level_ratio_ >= smallest_cut && static_cast<int>(level_cell_size_.size()) < max_levels) {
+    cell /= level_ratio_;
     level_cell_size_.push_back(cell);
   }
   std::reverse(level_cell_size_.begin(), level_cell_size_.end());

@@ -3,25 +3,32 @@
 // A single grid sized by the largest sphere puts hundreds of small spheres in one cell when diameters range
 // over 15:1. The hierarchical grid (Ogarko & Luding 2012, "A fast multilevel algorithm for contact detection
 // of arbitrarily polydisperse objects", Comput. Phys. Commun. 183, 931-936; MercuryDPM's HGrid) keeps
-// several grids instead:
+// several grids instead, from the top down:
 //
-//   level 0   cell = c0 = 2 r_min + skin        the smallest spheres
-//   level 1   cell = 2 c0
-//   level L   cell = 2^L c0                    until the largest cut-off diameter 2 r_max + skin fits
+//   coarsest   cell = c = 2 r_max + skin          the largest cut-off diameter fits exactly
+//   next       cell = c / q                        q = level_ratio, 4 by default
+//   ...        while the cell still holds the smallest cut-off diameter 2 r_min + skin
 //
-// Each sphere lives in the lowest level whose cell holds its cut-off diameter 2 r + skin. A sphere looks for
+// Each sphere lives in the finest level whose cell holds its cut-off diameter 2 r + skin. A sphere looks for
 // partners in its own level and in every coarser one, in the cells its search box touches (the box reaches
 // r + skin + the largest radius of the searched level, so it spans two or three cells a side). Pairs of one
-// level are found once (the later cell, or the later slot in the same cell); a pair of two levels is found
-// by the finer sphere only, so every pair is found exactly once.
+// level are found once (from the cell first in (z, y, x) order, or the earlier slot of one cell); a pair of
+// two levels is found by the finer sphere only, so every pair is found exactly once. The result does not
+// depend on the levels at all, only the cost does: measured on the peers' b2_44k start state (radii 2-10 mm)
+// and on random 4-60 mm beds (bench/neighbor), a ratio of 4 was close to the best everywhere, 2 (the
+// classic doubling) cost 15-20% more, and a single grid three times as much where small spheres dominate
+// by number.
+//
+// Cells are found without a table per cell: spheres are radix-sorted by a 64-bit key (level, z, y, x) of
+// their cell, so a row of cells (one level, y, z) is one run of the sorted arrays and the cells of a search
+// box within a row are one contiguous range. Rows are looked up in an open-addressing table per level.
 //
 // Build, in stages (each an index range split by OpenMP with a static schedule):
-//   1. levels and cell coordinates of every sphere                          parallel
-//   2. cells numbered in order of first appearance (open-addressing table), serial
-//      spheres sorted by cell (counting sort, stable)
-//   3. each thread searches a contiguous range of sorted spheres into its   parallel
+//   1. levels and cell keys of every sphere                                  parallel
+//   2. stable radix sort by key; cells and rows from the runs                serial
+//   3. each thread searches a contiguous range of sorted spheres into its    parallel
 //      own buffer
-//   4. the found pairs scattered into rows (smaller index owns the pair),   parallel, per-thread counts
+//   4. the found pairs scattered into rows (smaller index owns the pair),    parallel, per-thread counts
 //      each row sorted; the reverse index built the same way
 // No stage depends on the thread count for its result: the pair set is fixed by the geometry, rows are
 // sorted, and the reverse index lists pairs in ascending owner order by construction.
@@ -59,8 +66,9 @@ struct PairList {
 class NeighborGrid {
  public:
   /// `skin` [m] > 0: the list reaches this far beyond contact.
-  /// `level_limit` caps the number of levels (1: a plain grid sized by the largest sphere).
-  explicit NeighborGrid(double skin, int level_limit = 16);
+  /// `level_ratio`: the cell size ratio of neighbouring levels (a ratio above the size ratio of the spheres
+  /// gives a plain grid sized by the largest sphere).
+  explicit NeighborGrid(double skin, double level_ratio = 4.0);
 
   /// All pairs with |xi - xj| < ri + rj + skin, i < j. Deterministic: the same list for any thread count.
   /// Throws InputError for a radius that is not positive, RunError for a position that is not finite.
@@ -109,7 +117,7 @@ class NeighborGrid {
   void assemble_rows(std::size_t particle_count, PairList& out);
 
   double skin_;
-  int level_limit_;
+  double level_ratio_;
   // Geometry of the last build.
   Vec3 origin_ = Vec3::Zero();            // lower corner of the particles' bounding box
   std::vector<double> level_cell_size_;   // [m], per level

@@ -11,8 +11,8 @@
 #include <omp.h>
 #include <catch2/catch.hpp>
 
-#include "../../sim/src/neighbor_grid.hpp"
 #include "debrislab/sim/error.hpp"
+#include "neighbor_grid.hpp"
 
 namespace {
 
@@ -138,15 +138,19 @@ TEST_CASE("neighbour grid finds exactly the brute-force pairs", "[neighbor]") {
   for (const Case& c : cases) {
     SECTION(c.name) {
       const Spheres s = random_spheres(seed, c.count, c.r_min, c.r_max, c.solid_fraction);
-      NeighborGrid grid(skin);
-      PairList list;
-      grid.build(s.position, s.radius, list);
-      check_structure(list, c.count);
       const std::vector<Pair> expected = brute_force_pairs(s, skin);
       REQUIRE(!expected.empty());
-      CHECK(flatten(list) == expected);
-      CHECK(grid.level_count() == (c.r_min == c.r_max ? 1 : 4));
-      CHECK_FALSE(grid.needs_rebuild(s.position));
+      // The default level ratio 4 gives two levels for 2-30 mm (cells 62 and 15.5 mm), ratio 2 four
+      // (62, 31, 15.5, 7.75 mm) and 16 a single one: the same pairs whatever the levels.
+      for (const auto& [level_ratio, polydisperse_levels] : {std::pair{4.0, 2}, {2.0, 4}, {16.0, 1}}) {
+        NeighborGrid grid(skin, level_ratio);
+        PairList list;
+        grid.build(s.position, s.radius, list);
+        check_structure(list, c.count);
+        CHECK(flatten(list) == expected);
+        CHECK(grid.level_count() == (c.r_min == c.r_max ? 1 : polydisperse_levels));
+        CHECK_FALSE(grid.needs_rebuild(s.position));
+      }
     }
     ++seed;
   }
@@ -157,18 +161,21 @@ TEST_CASE("neighbour grid handles an unbounded domain and far outliers", "[neigh
   // A cluster far away (cell coordinates far from the bulk's) and a lone sphere near it.
   for (std::size_t i = 0; i < 50; ++i) s.position[i] += Vec3(3.0e4, -2.0e4, 5.0e3);
   s.position[60] = s.position[0] + Vec3(0.02, 0.0, 0.0);
-  NeighborGrid grid(0.002);
+  NeighborGrid grid(0.002, 2.0);
   PairList list;
   grid.build(s.position, s.radius, list);
   check_structure(list, s.position.size());
   CHECK(flatten(list) == brute_force_pairs(s, 0.002));
+  // Cells of 6 mm over 36 km do not fit the 64-bit cell key: the levels were coarsened, not dropped.
+  CHECK(grid.level_count() == 4);
+  CHECK(grid.finest_cell_size() > 0.0078);
 }
 
 TEST_CASE("Verlet list keeps every contact over many random-walk steps", "[neighbor]") {
   const double skin = 0.002;
   Spheres s = random_spheres(23, 2000, 0.002, 0.030, 0.45);
   std::mt19937_64 rng(99);
-  NeighborGrid grid(skin);
+  NeighborGrid grid(skin, 2.0);  // four levels: many cross-level pairs
   PairList list;
   grid.build(s.position, s.radius, list);
   int rebuilds = 0;
@@ -338,6 +345,7 @@ TEST_CASE("space-filling order is a Morton permutation that renumbers the pair l
 
 TEST_CASE("neighbour grid rejects bad input with the offending value", "[neighbor]") {
   CHECK_THROWS_AS(NeighborGrid(0.0), debrislab::InputError);
+  CHECK_THROWS_WITH(NeighborGrid(0.002, 1.0), Catch::Contains("level ratio 1"));
   NeighborGrid grid(0.002);
   PairList list;
   std::vector<Vec3> position = {Vec3(0, 0, 0), Vec3(0.01, 0, 0)};
