@@ -20,11 +20,34 @@ bool NumberRule::accepts(double value) const {
   return above && below;
 }
 
-std::string describe_value(const toml::node& value) {
+namespace {
+
+/// The shortest text that reads back as `value`, written as a TOML float ("0.2", "-1.0", "1e-05").
+std::string describe_float(double value) {
+  std::string text = fmt::format("{}", value);
+  if (text.find_first_of(".eEn") == std::string::npos) text += ".0";  // 'n': inf and nan
+  return text;
+}
+
+std::string describe_node(const toml::node& value) {
   if (value.is_table()) return "a table";
+  if (const auto* real = value.as_floating_point()) return describe_float(real->get());
+  if (const auto* array = value.as_array()) {
+    std::string text = "[";
+    for (std::size_t i = 0; i < array->size(); ++i) {
+      text += (i == 0 ? " " : ", ") + describe_node(*array->get(i));
+    }
+    return text + (array->empty() ? "]" : " ]");
+  }
   std::ostringstream out;
   value.visit([&out](const auto& node) { out << node; });
-  std::string text = out.str();
+  return out.str();
+}
+
+}  // namespace
+
+std::string describe_value(const toml::node& value) {
+  std::string text = describe_node(value);
   // A long array would drown the message; its start is enough to find it in the file.
   constexpr std::size_t max_length = 80;
   if (text.size() > max_length) text = text.substr(0, max_length) + " ...";

@@ -1,6 +1,7 @@
 debrislab_add_test(NAME test_sim LABEL sim
   SOURCES
     test_run_file.cpp
+    test_scene_file.cpp
     test_neighbor_grid.cpp
     test_contact_law.cpp
     test_engine_physics.cpp
