@@ -283,32 +283,63 @@ void NeighborGrid::assign_cells(std::span<const Vec3> position, std::span<const 
   }
 }
 
+void NeighborGrid::radix_sort_keys(std::size_t n) {
+  // Stable LSD radix sort of (key, index) on the bits in use: equal keys keep ascending index. Each thread
+  // counts and scatters its own block; blocks are placed in thread order within each digit, which is the
+  // order a serial pass would give, so the result does not depend on the thread count.
+  constexpr int digit_bits = 11;
+  constexpr std::size_t digit_values = std::size_t{1} << digit_bits;
+  const int thread = omp_get_thread_num();
+  const int threads = omp_get_num_threads();
+  const auto [begin, end] = thread_block(n, thread, threads);
+  const int key_bits = key_shift_level_ + std::bit_width(static_cast<unsigned>(level_cell_size_.size() - 1));
+#pragma omp single
+  {
+    sort_key_scratch_.resize(n);
+    index_scratch_.resize(n);
+    radix_bucket_.resize(static_cast<std::size_t>(threads) * digit_values);
+  }
+  for (std::size_t i = begin; i < end; ++i) sorted_index_[i] = static_cast<std::int32_t>(i);
+  std::uint64_t* key = sort_key_.data();
+  std::uint64_t* key_out = sort_key_scratch_.data();
+  std::int32_t* index = sorted_index_.data();
+  std::int32_t* index_out = index_scratch_.data();
+  std::size_t* bucket = radix_bucket_.data() + static_cast<std::size_t>(thread) * digit_values;
+  int passes = 0;
+  for (int shift = 0; shift < key_bits; shift += digit_bits, ++passes) {
+    std::fill(bucket, bucket + digit_values, 0);
+    for (std::size_t i = begin; i < end; ++i) ++bucket[(key[i] >> shift) & (digit_values - 1)];
+#pragma omp barrier
+#pragma omp single
+    {
+      std::size_t total = 0;
+      for (std::size_t d = 0; d < digit_values; ++d) {
+        for (std::size_t t = 0; t < static_cast<std::size_t>(threads); ++t) {
+          total += std::exchange(radix_bucket_[t * digit_values + d], total);
+        }
+      }
+    }
+    for (std::size_t i = begin; i < end; ++i) {
+      const std::size_t to = bucket[(key[i] >> shift) & (digit_values - 1)]++;
+      key_out[to] = key[i];
+      index_out[to] = index[i];
+    }
+    std::swap(key, key_out);
+    std::swap(index, index_out);
+#pragma omp barrier
+  }
+#pragma omp single
+  if (passes % 2 == 1) {
+    sort_key_.swap(sort_key_scratch_);
+    sorted_index_.swap(index_scratch_);
+  }
+}
+
 void NeighborGrid::sort_into_cells(std::span<const Vec3> position, std::span<const double> radius) {
   const std::size_t n = position.size();
   const std::size_t levels = level_cell_size_.size();
-  // Stable LSD radix sort of (key, index) on the bits in use: equal keys keep ascending index.
-  constexpr int digit_bits = 11;
-  constexpr std::size_t digit_values = std::size_t{1} << digit_bits;
-  const int key_bits = key_shift_level_ + std::bit_width(static_cast<unsigned>(levels - 1));
-  std::vector<std::uint64_t>& key = sort_key_;
-  std::vector<std::int32_t>& index = sorted_index_;
-  sort_key_scratch_.resize(n);
-  index_scratch_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) index[i] = static_cast<std::int32_t>(i);
-  std::vector<std::size_t> bucket(digit_values);
-  for (int shift = 0; shift < key_bits; shift += digit_bits) {
-    std::fill(bucket.begin(), bucket.end(), 0);
-    for (std::size_t i = 0; i < n; ++i) ++bucket[(key[i] >> shift) & (digit_values - 1)];
-    std::size_t total = 0;
-    for (std::size_t& b : bucket) total += std::exchange(b, total);
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t to = bucket[(key[i] >> shift) & (digit_values - 1)]++;
-      sort_key_scratch_[to] = key[i];
-      index_scratch_[to] = index[i];
-    }
-    key.swap(sort_key_scratch_);
-    index.swap(index_scratch_);
-  }
+  const std::vector<std::uint64_t>& key = sort_key_;
+  const std::vector<std::int32_t>& index = sorted_index_;
 
   // Cells are runs of one key; rows are runs of one (level, z, y), looked up through a table per level.
   const std::uint64_t x_mask = (std::uint64_t{1} << key_shift_y_) - 1;
@@ -348,12 +379,6 @@ void NeighborGrid::sort_into_cells(std::span<const Vec3> position, std::span<con
       cell_level_.push_back(static_cast<std::int8_t>(k >> key_shift_level_));
     }
     slot_cell_[slot] = static_cast<std::int32_t>(cell_x_.size() - 1);
-    const auto i = static_cast<std::size_t>(index[slot]);
-    const Vec3& p = position[i];
-    sorted_x_[slot] = p.x();
-    sorted_y_[slot] = p.y();
-    sorted_z_[slot] = p.z();
-    sorted_radius_[slot] = radius[i];
   }
   const CellKey& last = cell_key_.back();
   level_row_table_[static_cast<std::size_t>(cell_level_.back())].insert(
@@ -538,6 +563,16 @@ void NeighborGrid::build(std::span<const Vec3> position, std::span<const double>
 #pragma omp parallel
   {
     assign_cells(position, radius);
+    radix_sort_keys(n);
+#pragma omp for schedule(static) nowait
+    for (std::size_t slot = 0; slot < n; ++slot) {
+      const auto i = static_cast<std::size_t>(sorted_index_[slot]);
+      const Vec3& p = position[i];
+      sorted_x_[slot] = p.x();
+      sorted_y_[slot] = p.y();
+      sorted_z_[slot] = p.z();
+      sorted_radius_[slot] = radius[i];
+    }
 #pragma omp single
     sort_into_cells(position, radius);
     search_pairs(n);

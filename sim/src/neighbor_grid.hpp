@@ -25,7 +25,8 @@
 //
 // Build, in stages (each an index range split by OpenMP with a static schedule):
 //   1. levels and cell keys of every sphere                                  parallel
-//   2. stable radix sort by key; cells and rows from the runs                serial
+//   2. stable radix sort by key                                              parallel, per-thread counts
+//      cells and rows from the runs                                          serial
 //   3. each thread searches a contiguous range of sorted spheres into its    parallel
 //      own buffer
 //   4. the found pairs scattered into rows (smaller index owns the pair),    parallel, per-thread counts
@@ -109,9 +110,10 @@ class NeighborGrid {
     double radius;   // 8 bytes
   };
 
-  // Stages of build(); the last four run inside its parallel region, on every thread.
+  // Stages of build(); all but plan_levels run inside its parallel region, on every thread.
   void plan_levels(std::span<const Vec3> position, std::span<const double> radius);
   void assign_cells(std::span<const Vec3> position, std::span<const double> radius);
+  void radix_sort_keys(std::size_t particle_count);
   void sort_into_cells(std::span<const Vec3> position, std::span<const double> radius);
   void search_pairs(std::size_t particle_count);
   void assemble_rows(std::size_t particle_count, PairList& out);
@@ -129,6 +131,7 @@ class NeighborGrid {
   // Per particle, then (after the sort) per slot.
   std::vector<std::uint64_t> sort_key_, sort_key_scratch_;
   std::vector<std::int32_t> index_scratch_;
+  std::vector<std::size_t> radix_bucket_;  // per thread, per digit value
   // Per cell, in (level, z, y, x) order.
   std::vector<std::int32_t> cell_start_;  // cell_count + 1 starts into the sorted arrays
   std::vector<std::int32_t> cell_x_;      // x of each cell: a row is searched by x
