@@ -119,6 +119,40 @@ ChartScene new_chart_scene(Renderer::Impl& impl, const std::string& title, Image
   return scene;
 }
 
+/// Puts the legend in the corner of the plot where the fewest curve points fall (it hides the least).
+void place_legend(vtkChartXY* chart, const LineChart& spec, const double low[2], const double high[2]) {
+  const auto position = [&](double x, double y) {
+    const double u = spec.x_logarithmic
+                         ? (std::log10(x) - std::log10(low[0])) / (std::log10(high[0]) - std::log10(low[0]))
+                         : (x - low[0]) / (high[0] - low[0]);
+    return std::array<double, 2>{u, (y - low[1]) / (high[1] - low[1])};
+  };
+  // Corners: top right, top left, bottom right, bottom left; the legend covers about 40% x 30%.
+  std::array<int, 4> counts{};
+  for (const Curve& curve : spec.curves) {
+    // Along the segments, not only at the points: a straight line of two points still counts.
+    for (std::size_t i = 0; i < curve.x.size(); ++i) {
+      const std::size_t j = std::min(i + 1, curve.x.size() - 1);
+      for (int step = 0; step < 10; ++step) {
+        const double f = step / 10.0;
+        const auto [u, v] =
+            position(curve.x[i] + f * (curve.x[j] - curve.x[i]), curve.y[i] + f * (curve.y[j] - curve.y[i]));
+        const bool right = u > 0.6;
+        const bool left = u < 0.4;
+        const bool top = v > 0.7;
+        const bool bottom = v < 0.3;
+        if (top && right) ++counts[0];
+        if (top && left) ++counts[1];
+        if (bottom && right) ++counts[2];
+        if (bottom && left) ++counts[3];
+      }
+    }
+  }
+  const auto best = static_cast<int>(std::min_element(counts.begin(), counts.end()) - counts.begin());
+  chart->GetLegend()->SetHorizontalAlignment(best % 2 == 0 ? vtkChartLegend::RIGHT : vtkChartLegend::LEFT);
+  chart->GetLegend()->SetVerticalAlignment(best < 2 ? vtkChartLegend::TOP : vtkChartLegend::BOTTOM);
+}
+
 ChartScene build_line_chart(Renderer::Impl& impl, const LineChart& spec, ImageSize size) {
   ChartScene scene = new_chart_scene(impl, spec.title, size);
   const int font = detail::font_size_for(size.height) * 8 / 10;
@@ -158,6 +192,7 @@ ChartScene build_line_chart(Renderer::Impl& impl, const LineChart& spec, ImageSi
     plot->SetColor(colour[0], colour[1], colour[2], 255);
     plot->SetWidth(static_cast<float>(std::max(1.5, size.height / 400.0)));
   }
+  place_legend(scene.chart, spec, low, high);
   vtkAxis* bottom = scene.chart->GetAxis(vtkAxis::BOTTOM);
   vtkAxis* left = scene.chart->GetAxis(vtkAxis::LEFT);
   style_axis(bottom, spec.x_label, font);
