@@ -333,7 +333,8 @@ Image Renderer::render_contour_map(const ThicknessGrid& grid, const LabLayout& l
   thickness->SetName("thickness_mm");
   thickness->SetNumberOfValues(static_cast<vtkIdType>(grid.thickness.size()));
   for (std::size_t k = 0; k < grid.thickness.size(); ++k) {
-    const double mm = 1000.0 * grid.thickness[k];
+    // NaN (no deposit reaches the cell, as report::ThicknessGrid marks it) draws as bare ground.
+    const double mm = std::isfinite(grid.thickness[k]) ? 1000.0 * grid.thickness[k] : 0.0;
     peak_mm = std::max(peak_mm, mm);
     thickness->SetValue(static_cast<vtkIdType>(k), static_cast<float>(mm));
   }
@@ -426,7 +427,7 @@ Image Renderer::render_contour_map(const ThicknessGrid& grid, const LabLayout& l
   double deposit_high[2] = {d, layout.chute_centre_y + half};
   for (int j = 0; j < grid.ny; ++j) {
     for (int i = 0; i < grid.nx; ++i) {
-      if (grid.value(i, j) <= 0.0) continue;
+      if (!(grid.value(i, j) > 0.0)) continue;
       deposit_low[0] = std::min(deposit_low[0], grid.x0 + i * grid.dx);
       deposit_high[0] = std::max(deposit_high[0], grid.x0 + i * grid.dx);
       deposit_low[1] = std::min(deposit_low[1], grid.y0 + j * grid.dy);

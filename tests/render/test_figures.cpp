@@ -10,6 +10,7 @@
 
 #include "debrislab/render/figures.hpp"
 #include "debrislab/render/renderer.hpp"
+#include "debrislab/render/synthetic.hpp"
 #include "debrislab/sim/error.hpp"
 #include "golden_scenes.hpp"
 
@@ -85,4 +86,26 @@ TEST_CASE("charts are exported as SVG and PDF through GL2PS", "[render][chart]")
   CHECK_THROWS_AS(
       renderer.export_chart(golden::golden_bar_chart(), golden::golden_size, (dir / "x.png").string()),
       debrislab::InputError);
+}
+
+TEST_CASE("a contour map draws NaN cells as bare ground and refuses a broken grid", "[render][contour]") {
+  Renderer renderer(GlBackend::egl);
+  const LabLayout lab;
+  ThicknessGrid grid = synthetic::mound_thickness(lab, 0.02);
+  ThicknessGrid with_nan = grid;
+  std::size_t replaced = 0;
+  for (double& value : with_nan.thickness) {
+    if (value == 0.0) {
+      value = std::nan("");
+      ++replaced;
+    }
+  }
+  REQUIRE(replaced > 0);
+  const Image zeros = renderer.render_contour_map(grid, lab, ContourMapStyle{}, ImageSize{240, 135});
+  const Image nans = renderer.render_contour_map(with_nan, lab, ContourMapStyle{}, ImageSize{240, 135});
+  CHECK(compare_images(nans, zeros, 0).differing == 0);
+  ThicknessGrid broken = grid;
+  broken.thickness.pop_back();
+  CHECK_THROWS_AS(renderer.render_contour_map(broken, lab, ContourMapStyle{}, ImageSize{240, 135}),
+                  debrislab::InputError);
 }

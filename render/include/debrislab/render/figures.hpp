@@ -9,15 +9,17 @@
 namespace debrislab::render {
 
 /// A scalar field on a regular plan grid over the valley, e.g. the deposit thickness.
-/// value(i, j) lies at x = x0 + i dx, y = y0 + j dy (lab frame, metres).
+/// value(i, j) lies at x = x0 + i dx, y = y0 + j dy (lab frame, metres): for a cell-centred grid pass the
+/// centre of cell (0, 0) as (x0, y0). Zero or NaN means no deposit.
 struct ThicknessGrid {
   double x0 = 0.0;
   double y0 = 0.0;
-  double dx = 0.0;                ///< [m] > 0
-  double dy = 0.0;                ///< [m] > 0
-  int nx = 0;                     ///< cells along X
-  int ny = 0;                     ///< cells along Y
-  std::vector<double> thickness;  ///< [m], nx * ny values, index i + nx * j; 0 where there is no deposit
+  double dx = 0.0;  ///< [m] > 0
+  double dy = 0.0;  ///< [m] > 0
+  int nx = 0;       ///< values along X (at least 2)
+  int ny = 0;       ///< values along Y (at least 2)
+  std::vector<double>
+      thickness;  ///< [m], nx * ny values, index i + nx * j; 0 or NaN where there is no deposit
 
   double value(int i, int j) const {
     return thickness[static_cast<std::size_t>(i) + static_cast<std::size_t>(nx) * j];
