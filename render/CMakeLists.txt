@@ -29,3 +29,6 @@ target_link_libraries(debrislab_render
 # The run file (src/run_input.cpp) and the error types come from sim.
 target_link_libraries(debrislab_render PUBLIC debrislab_sim)
 vtk_module_autoinit(TARGETS debrislab_render MODULES ${VTK_LIBRARIES})
+# Every executable that links the renderer must export glxewInit, glXGetProcAddressARB and the GL
+# forwarders of src/gl_forward.cpp (README.md "Contexts"); this does what ENABLE_EXPORTS ON does, for all.
+target_link_options(debrislab_render INTERFACE "LINKER:--export-dynamic")
