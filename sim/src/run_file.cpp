@@ -3,8 +3,13 @@
 
 #include <fmt/format.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <string_view>
@@ -45,13 +50,28 @@ constexpr std::string_view format_name = "debrislab run file";
 constexpr std::array<const char*, 2> stream_names = {"regular", "highspeed"};
 constexpr std::array<const char*, 3> frame_array_names = {"position", "velocity", "angular_velocity"};
 
-// Frame arrays are stored uncompressed. Measured for 44,000 particles (tests/sim/test_run_file.cpp, "[.bench]",
-// a jittered settled bed): 1.1 to 2.2 ms a frame uncompressed; shuffle + deflate level 1 took 130 to 140 ms a
-// frame and saved 20% of the file: float32 coordinates with noisy low bits compress poorly.
+// Frame arrays are stored uncompressed. Measured for 44,000 particles (tests/sim/test_run_file.cpp,
+// "[.bench]", a jittered settled bed): 1.1 to 2.2 ms a frame uncompressed; shuffle + deflate level 1 took 130
+// to 140 ms a frame and saved 20% of the file: float32 coordinates with noisy low bits compress poorly.
 constexpr bool frame_deflate = false;
+// Frame arrays are chunked 16 frames a chunk and allocated a chunk at a time: one extent change (a metadata
+// flush) every 16 appends, one chunk-index entry each. A split of the chunk index rewrites several blocks at
+// once and is the one append a kill could still spoil. A frame is contiguous inside its chunk, so it is read
+// and written without touching the other frames of the chunk. Cost: up to 15 allocated, unused frames per
+// stream (24 MB at 44,000 particles), also in a closed file, since HDF5 does not shrink a chunk.
+constexpr hsize_t frames_per_chunk = 16;
+// Chunk-index B-tree nodes of 2 * 40 entries: 64 + 96 * 40 = 3904 bytes for the rank-3 keys of frame arrays,
+// still within one page; the first split comes after 80 chunks = 1280 frames (default: 64 entries).
+constexpr unsigned chunk_index_half_rank = 40;
 constexpr hsize_t time_rows_per_chunk = 512;
-constexpr unsigned chunk_index_half_rank = 256;
-constexpr hsize_t series_rows_per_chunk = 64;
+constexpr hsize_t series_rows_per_chunk = 1024;
+// Every object in the file starts on a 4 KiB page (H5Pset_alignment) and HDF5's metadata blocks (object
+// headers, chunk-index nodes) are smaller than a page: Linux copies a write page by page and a kill stops it
+// only between pages, so each block is on disk either old or new.
+constexpr hsize_t page_size = 4096;
+// Texts up to this size are fixed-length strings in the object header; longer ones (a long scene text) are
+// variable-length, whose bytes live in a global heap block.
+constexpr std::size_t max_fixed_text_bytes = 16384;
 
 static_assert(sizeof(std::array<float, 3>) == 3 * sizeof(float), "frame rows must be packed float triples");
 static_assert(sizeof(std::array<std::array<double, 3>, 3>) == 9 * sizeof(double), "facets must be packed");
@@ -92,6 +112,8 @@ Handle file_access_list(const Context& ctx) {
   Handle fapl = make_property_list(ctx, H5P_FILE_ACCESS);
   ctx.check_status(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18),
                    "cannot select the HDF5 1.8 file format");
+  ctx.check_status(H5Pset_alignment(fapl.get(), 1, page_size), "cannot set the allocation alignment");
+  ctx.check_status(H5Pset_meta_block_size(fapl.get(), page_size), "cannot set the metadata block size");
   return fapl;
 }
 
@@ -106,7 +128,7 @@ Handle open_group(const Context& ctx, hid_t location, const std::string& name) {
 }
 
 // Links and attributes stay in the group's object header ("compact" storage) up to this many. An object
-// header chunk is checksummed and written with one write, so renaming /checkpoint_new or replacing an event
+// header chunk is checksummed and written with one write, so swapping /checkpoint or replacing an event
 // changes one block; "dense" storage (a fractal heap plus a B-tree, the default beyond 8 entries) spreads one
 // change over several blocks, and a kill between their writes left the group unreadable in the kill test.
 constexpr unsigned max_compact_entries = 64;
@@ -234,16 +256,34 @@ void write_texts_attribute(const Context& ctx, hid_t object, const std::string& 
                                                : H5Screate_simple(1, &count, nullptr),
                                   "cannot create a dataspace"),
                      H5Sclose};
-  const Handle type = text_type(ctx);
+  std::size_t width = 1;
+  for (const std::string& value : values) width = std::max(width, value.size() + 1);
+  const bool fixed_length = width * std::max<std::size_t>(count, 1) <= max_fixed_text_bytes;
+  Handle type = fixed_length
+                    ? Handle{ctx.check_id(H5Tcopy(H5T_C_S1), "cannot create a string type"), H5Tclose}
+                    : text_type(ctx);
+  if (fixed_length) {
+    ctx.check_status(H5Tset_size(type.get(), width), "cannot create a string type");
+    ctx.check_status(H5Tset_strpad(type.get(), H5T_STR_NULLTERM), "cannot create a string type");
+    ctx.check_status(H5Tset_cset(type.get(), H5T_CSET_UTF8), "cannot create a string type");
+  }
   const Handle attribute{
       ctx.check_id(H5Acreate2(object, name.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
                    fmt::format("cannot create attribute {}", name)),
       H5Aclose};
   if (count == 0) return;
-  std::vector<const char*> pointers;
-  for (const std::string& value : values) pointers.push_back(value.c_str());
-  ctx.check_status(H5Awrite(attribute.get(), type.get(), pointers.data()),
-                   fmt::format("cannot write attribute {}", name));
+  herr_t status = 0;
+  if (fixed_length) {
+    std::vector<char> buffer(width * values.size(), '\0');
+    for (std::size_t i = 0; i < values.size(); ++i)
+      std::copy(values[i].begin(), values[i].end(), &buffer[i * width]);
+    status = H5Awrite(attribute.get(), type.get(), buffer.data());
+  } else {
+    std::vector<const char*> pointers;
+    for (const std::string& value : values) pointers.push_back(value.c_str());
+    status = H5Awrite(attribute.get(), type.get(), pointers.data());
+  }
+  ctx.check_status(status, fmt::format("cannot write attribute {}", name));
 }
 
 void write_text_attribute(const Context& ctx, hid_t object, const std::string& name,
@@ -289,8 +329,8 @@ std::vector<std::string> read_texts_attribute(const Context& ctx, hid_t object, 
     H5Dvlen_reclaim(type.get(), space.get(), H5P_DEFAULT, pointers.data());
   } else {
     const std::size_t width = H5Tget_size(file_type.get());
-    const Handle type{ctx.check_id(H5Tcopy(H5T_C_S1), "cannot create a string type"), H5Tclose};
-    ctx.check_status(H5Tset_size(type.get(), width), "cannot create a string type");
+    // The file's own type as memory type: HDF5 converts neither between character sets nor paddings here.
+    const Handle type{ctx.check_id(H5Tcopy(file_type.get()), "cannot create a string type"), H5Tclose};
     std::vector<char> buffer(width * count);
     ctx.check_status(H5Aread(attribute.get(), type.get(), buffer.data()),
                      fmt::format("cannot read attribute {}", name));
@@ -369,17 +409,21 @@ std::vector<T> read_array(const Context& ctx, hid_t location, const std::string&
   return values;
 }
 
-// A dataset extendible along its first axis, to which rows are appended.
+// A dataset extendible along its first axis. Its extent (the capacity) grows by blocks of rows whose chunks
+// are allocated at once (H5D_ALLOC_TIME_EARLY); appending a row then only writes raw data into space that is
+// already indexed, so an append changes no HDF5 metadata that a kill could leave half-written (measured: with
+// one extent change and chunk-index insertion per frame, about one kill in fifty left a torn chunk-index node
+// or object header). Rows past the committed ones hold the fill value: NaN in time columns, which is how a
+// reader tells them apart. Chunk caching is off, so every H5Dwrite reaches the file in program order.
 struct Appendable {
   std::string name;
   Handle dataset;
   std::vector<hsize_t> row_dims;  // every axis but the first
-  hsize_t rows = 0;
+  hsize_t capacity = 0;           // extent along the first axis
 };
 
 Appendable create_appendable(const Context& ctx, hid_t location, const std::string& name, hid_t file_type,
-                             const std::vector<hsize_t>& row_dims, hsize_t rows_per_chunk, bool compressed,
-                             bool cache_chunks) {
+                             const std::vector<hsize_t>& row_dims, hsize_t rows_per_chunk, bool nan_fill) {
   std::vector<hsize_t> dims{0};
   std::vector<hsize_t> max_dims{H5S_UNLIMITED};
   std::vector<hsize_t> chunk{rows_per_chunk};
@@ -395,102 +439,161 @@ Appendable create_appendable(const Context& ctx, hid_t location, const std::stri
   const Handle creation = make_property_list(ctx, H5P_DATASET_CREATE);
   ctx.check_status(H5Pset_chunk(creation.get(), static_cast<int>(chunk.size()), chunk.data()),
                    fmt::format("cannot set the chunk shape of {}", name));
-  if (compressed) {
+  ctx.check_status(H5Pset_alloc_time(creation.get(), H5D_ALLOC_TIME_EARLY),
+                   fmt::format("cannot set the allocation time of {}", name));
+  if (nan_fill) {
+    const double not_a_number = std::numeric_limits<double>::quiet_NaN();
+    ctx.check_status(H5Pset_fill_value(creation.get(), H5T_NATIVE_DOUBLE, &not_a_number),
+                     fmt::format("cannot set the fill value of {}", name));
+    ctx.check_status(H5Pset_fill_time(creation.get(), H5D_FILL_TIME_ALLOC),
+                     fmt::format("cannot set the fill time of {}", name));
+  } else {
+    // Frame arrays: uncommitted rows are never read, so they need not be filled.
+    ctx.check_status(H5Pset_fill_time(creation.get(), H5D_FILL_TIME_NEVER),
+                     fmt::format("cannot set the fill time of {}", name));
+  }
+  if (frame_deflate && !nan_fill) {
     ctx.check_status(H5Pset_shuffle(creation.get()), "cannot enable the shuffle filter");
     ctx.check_status(H5Pset_deflate(creation.get(), 1), "cannot enable deflate");
   }
   const Handle access = make_property_list(ctx, H5P_DATASET_ACCESS);
-  if (!cache_chunks) {
-    // A frame is written once as a whole chunk: caching it only delays the write and costs memory.
-    ctx.check_status(H5Pset_chunk_cache(access.get(), 0, 0, 1.0), "cannot set the chunk cache");
-  }
+  ctx.check_status(H5Pset_chunk_cache(access.get(), 0, 0, 1.0), "cannot set the chunk cache");
   Appendable appendable;
   appendable.name = name;
   appendable.row_dims = row_dims;
-  appendable.dataset = Handle{ctx.check_id(H5Dcreate2(location, name.c_str(), file_type, space.get(),
-                                                      H5P_DEFAULT, creation.get(), access.get()),
-                                           fmt::format("cannot create dataset {}", name)),
-                              H5Dclose};
+  // An empty name creates an anonymous dataset, to be linked by the caller.
+  appendable.dataset =
+      Handle{ctx.check_id(name.empty()
+                              ? H5Dcreate_anon(location, file_type, space.get(), creation.get(), access.get())
+                              : H5Dcreate2(location, name.c_str(), file_type, space.get(), H5P_DEFAULT,
+                                           creation.get(), access.get()),
+                          fmt::format("cannot create dataset {}", name)),
+             H5Dclose};
   return appendable;
 }
 
 Appendable open_appendable(const Context& ctx, hid_t location, const std::string& name) {
+  if (!link_exists(location, name)) ctx.fail(fmt::format("dataset {} is missing", name));
+  const Handle access = make_property_list(ctx, H5P_DATASET_ACCESS);
+  ctx.check_status(H5Pset_chunk_cache(access.get(), 0, 0, 1.0), "cannot set the chunk cache");
   Appendable appendable;
   appendable.name = name;
-  appendable.dataset = open_dataset(ctx, location, name);
+  appendable.dataset = Handle{ctx.check_id(H5Dopen2(location, name.c_str(), access.get()),
+                                           fmt::format("cannot open dataset {}", name)),
+                              H5Dclose};
   const std::vector<hsize_t> dims = dataset_dims(ctx, appendable.dataset.get());
   if (dims.empty()) ctx.fail(fmt::format("dataset {} is a scalar (expected rows)", name));
-  appendable.rows = dims[0];
+  appendable.capacity = dims[0];
   appendable.row_dims.assign(dims.begin() + 1, dims.end());
   return appendable;
 }
 
-hsize_t values_per_row(const Appendable& appendable) {
-  hsize_t count = 1;
-  for (const hsize_t dim : appendable.row_dims) count *= dim;
-  return count;
-}
-
-void resize(const Context& ctx, Appendable& io_appendable, hsize_t rows) {
+// Sets the extent; growing allocates (and fills) the new chunks, shrinking releases them.
+void set_capacity(const Context& ctx, Appendable& io_appendable, hsize_t rows) {
+  if (rows == io_appendable.capacity) return;
   std::vector<hsize_t> dims{rows};
   dims.insert(dims.end(), io_appendable.row_dims.begin(), io_appendable.row_dims.end());
   ctx.check_status(H5Dset_extent(io_appendable.dataset.get(), dims.data()),
                    fmt::format("cannot resize dataset {} to {} rows", io_appendable.name, rows));
-  io_appendable.rows = rows;
+  io_appendable.capacity = rows;
 }
 
-// Selects rows [first, first + count) of a dataset's file space.
-Handle select_rows(const Context& ctx, const Appendable& appendable, hsize_t first, hsize_t count) {
-  Handle space{ctx.check_id(H5Dget_space(appendable.dataset.get()), "cannot read a dataspace"), H5Sclose};
-  std::vector<hsize_t> start(appendable.row_dims.size() + 1, 0);
-  std::vector<hsize_t> counts{count};
-  start[0] = first;
-  counts.insert(counts.end(), appendable.row_dims.begin(), appendable.row_dims.end());
+// The file space of a dataset with the block [start, start + count) selected.
+Handle select_block(const Context& ctx, const Appendable& appendable, const std::vector<hsize_t>& start,
+                    const std::vector<hsize_t>& count) {
+  Handle file_space{ctx.check_id(H5Dget_space(appendable.dataset.get()), "cannot read a dataspace"),
+                    H5Sclose};
   ctx.check_status(
-      H5Sselect_hyperslab(space.get(), H5S_SELECT_SET, start.data(), nullptr, counts.data(), nullptr),
-      "cannot select rows");
-  return space;
+      H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr),
+      fmt::format("cannot select rows {}..{} of dataset {}", start[0], start[0] + count[0], appendable.name));
+  return file_space;
 }
 
-// The memory side of a transfer of `count` rows, shaped like the file selection: with equal shapes HDF5
-// copies whole blocks, while a flat memory space sends it through element-wise gather and scatter (measured:
-// 38 ms instead of 2 ms for a frame of 44,000 particles).
-Handle row_memory_space(const Context& ctx, const Appendable& appendable, hsize_t count) {
-  std::vector<hsize_t> dims{count};
-  dims.insert(dims.end(), appendable.row_dims.begin(), appendable.row_dims.end());
-  return {ctx.check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
+// The memory side of a block transfer, shaped like the block: with equal shapes HDF5 copies whole runs, while
+// a flat memory space sends a frame through element-wise gather and scatter (measured: 38 ms instead of 2 ms
+// for a frame of 44,000 particles).
+Handle block_memory_space(const Context& ctx, const std::vector<hsize_t>& count) {
+  return {ctx.check_id(H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr),
                        "cannot create a dataspace"),
           H5Sclose};
 }
 
-template <class T>
-void append_row(const Context& ctx, Appendable& io_appendable, const T* row) {
-  const hsize_t row_index = io_appendable.rows;
-  resize(ctx, io_appendable, row_index + 1);
-  const Handle file_space = select_rows(ctx, io_appendable, row_index, 1);
-  const Handle memory_space = row_memory_space(ctx, io_appendable, 1);
-  // The chunk index is a B-tree; when a node fills up, a right ratio of 1 keeps every existing entry in the
-  // old node and starts the new node with the new chunk, so a kill while the split is being flushed cannot
-  // lose the index entries of frames already committed (the default ratio 0.9 moves a tenth of them).
-  const Handle transfer = make_property_list(ctx, H5P_DATASET_XFER);
-  ctx.check_status(H5Pset_btree_ratios(transfer.get(), 0.1, 0.5, 1.0), "cannot set the B-tree split ratios");
-  ctx.check_status(H5Dwrite(io_appendable.dataset.get(), NumberType<T>::memory(), memory_space.get(),
-                            file_space.get(), transfer.get(), row),
-                   fmt::format("cannot append to dataset {}", io_appendable.name));
+std::size_t block_size(const std::vector<hsize_t>& count) {
+  hsize_t values = 1;
+  for (const hsize_t dim : count) values *= dim;
+  return static_cast<std::size_t>(values);
 }
 
 template <class T>
-std::vector<T> read_rows(const Context& ctx, const Appendable& appendable, hsize_t first, hsize_t count) {
-  const hsize_t values = count * values_per_row(appendable);
-  std::vector<T> buffer(values);
-  if (values == 0) return buffer;
-  const Handle file_space = select_rows(ctx, appendable, first, count);
-  const Handle memory_space = row_memory_space(ctx, appendable, count);
+void write_block(const Context& ctx, const Appendable& appendable, const std::vector<hsize_t>& start,
+                 const std::vector<hsize_t>& count, const T* values) {
+  if (block_size(count) == 0) return;
+  const Handle file_space = select_block(ctx, appendable, start, count);
+  const Handle memory_space = block_memory_space(ctx, count);
+  ctx.check_status(H5Dwrite(appendable.dataset.get(), NumberType<T>::memory(), memory_space.get(),
+                            file_space.get(), H5P_DEFAULT, values),
+                   fmt::format("cannot write row {} of dataset {}", start[0], appendable.name));
+}
+
+template <class T>
+void read_block(const Context& ctx, const Appendable& appendable, const std::vector<hsize_t>& start,
+                const std::vector<hsize_t>& count, T* out_values) {
+  if (block_size(count) == 0) return;
+  const Handle file_space = select_block(ctx, appendable, start, count);
+  const Handle memory_space = block_memory_space(ctx, count);
   ctx.check_status(
       H5Dread(appendable.dataset.get(), NumberType<T>::memory(), memory_space.get(), file_space.get(),
-              H5P_DEFAULT, buffer.data()),
-      fmt::format("cannot read rows {}..{} of dataset {}", first, first + count, appendable.name));
-  return buffer;
+              H5P_DEFAULT, out_values),
+      fmt::format("cannot read rows {}..{} of dataset {}", start[0], start[0] + count[0], appendable.name));
+}
+
+// Start and count of the whole rows [first, first + rows).
+std::pair<std::vector<hsize_t>, std::vector<hsize_t>> row_block(const Appendable& appendable, hsize_t first,
+                                                                hsize_t rows) {
+  std::vector<hsize_t> start(appendable.row_dims.size() + 1, 0);
+  std::vector<hsize_t> count{rows};
+  start[0] = first;
+  count.insert(count.end(), appendable.row_dims.begin(), appendable.row_dims.end());
+  return {start, count};
+}
+
+template <class T>
+void write_row(const Context& ctx, const Appendable& appendable, hsize_t row, const T* values) {
+  const auto [start, count] = row_block(appendable, row, 1);
+  write_block(ctx, appendable, start, count, values);
+}
+
+template <class T>
+std::vector<T> read_rows(const Context& ctx, const Appendable& appendable, hsize_t first, hsize_t rows) {
+  const auto [start, count] = row_block(appendable, first, rows);
+  std::vector<T> values(block_size(count));
+  read_block(ctx, appendable, start, count, values.data());
+  return values;
+}
+
+// Writes NaN into the time column (column 0 of a series, the only column of a frame time dataset) of rows
+// [first, capacity): those rows no longer count as written.
+void forget_rows(const Context& ctx, const Appendable& appendable, hsize_t first) {
+  if (first >= appendable.capacity) return;
+  std::vector<hsize_t> start(appendable.row_dims.size() + 1, 0);
+  std::vector<hsize_t> count(appendable.row_dims.size() + 1, 1);
+  start[0] = first;
+  count[0] = appendable.capacity - first;
+  std::vector<double> not_a_number(count[0], std::numeric_limits<double>::quiet_NaN());
+  write_block(ctx, appendable, start, count, not_a_number.data());
+}
+
+// The number of leading rows whose time (the first value of a row, read as `times`) is finite and, when
+// `increasing`, larger than the one before: the committed rows.
+std::size_t committed_rows(const std::vector<double>& times, std::size_t stride, bool increasing) {
+  std::size_t rows = 0;
+  const std::size_t available = stride == 0 ? 0 : times.size() / stride;
+  while (rows < available) {
+    const double time = times[rows * stride];
+    if (!std::isfinite(time) || (increasing && rows > 0 && !(time > times[(rows - 1) * stride]))) break;
+    ++rows;
+  }
+  return rows;
 }
 
 // ---------------------------------------------------------------------------------------------------------
@@ -499,14 +602,17 @@ std::vector<T> read_rows(const Context& ctx, const Appendable& appendable, hsize
 struct StreamDatasets {
   Appendable time;
   std::array<Appendable, 3> arrays;  // position, velocity, angular_velocity
+  hsize_t frames = 0;                // committed frames
   double last_time = -std::numeric_limits<double>::infinity();
 
-  // Complete frames: the time entry is written after the arrays, so it is the shortest unless a kill hit
-  // between the two flushes of an append; the minimum covers both.
-  hsize_t complete_frames() const {
-    hsize_t count = time.rows;
-    for (const Appendable& array : arrays) count = std::min(count, array.rows);
-    return count;
+  hsize_t capacity() const {
+    hsize_t rows = time.capacity;
+    for (const Appendable& array : arrays) rows = std::min(rows, array.capacity);
+    return rows;
+  }
+  void set_capacities(const Context& ctx, hsize_t rows) {
+    set_capacity(ctx, time, rows);
+    for (Appendable& array : arrays) set_capacity(ctx, array, rows);
   }
 };
 
@@ -524,15 +630,11 @@ StreamDatasets open_stream(const Context& ctx, hid_t file, Stream stream, hsize_
   return datasets;
 }
 
-// Frame times, cut at the first one that does not increase (a frame half-written when the writer died).
+// Times of the committed frames: a frame's time is written after its arrays, into a row that holds NaN until
+// then, so the leading increasing finite times are exactly the complete frames.
 std::vector<double> read_frame_times(const Context& ctx, const StreamDatasets& datasets) {
-  std::vector<double> times = read_rows<double>(ctx, datasets.time, 0, datasets.complete_frames());
-  for (std::size_t i = 0; i < times.size(); ++i) {
-    if (!std::isfinite(times[i]) || (i > 0 && !(times[i] > times[i - 1]))) {
-      times.resize(i);
-      break;
-    }
-  }
+  std::vector<double> times = read_rows<double>(ctx, datasets.time, 0, datasets.capacity());
+  times.resize(committed_rows(times, 1, true));
   return times;
 }
 
@@ -589,6 +691,7 @@ struct Writer::Impl {
   struct Series {
     Appendable data;
     std::vector<std::string> columns;
+    hsize_t rows = 0;  // committed rows
   };
 
   Context ctx;
@@ -597,7 +700,25 @@ struct Writer::Impl {
   std::array<StreamDatasets, 2> streams;
   std::map<std::string, Series> series;
 
-  void flush() const { ctx.check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush the file"); }
+  // H5Fflush writes the superblock, with the new end of allocated space, before it extends the file to
+  // that size; space allocated but not yet written (chunks allocated ahead) would then lie past the end of
+  // a killed run's file, which HDF5 refuses to open ("truncated file"). Extending the file first closes that
+  // gap.
+  void flush() const {
+    haddr_t allocated_end = 0;
+    int* descriptor = nullptr;
+    ctx.check_status(H5Fget_eoa(file.get(), &allocated_end), "cannot read the allocated size of the file");
+    ctx.check_status(H5Fget_vfd_handle(file.get(), H5P_DEFAULT, reinterpret_cast<void**>(&descriptor)),
+                     "cannot reach the file descriptor");
+    struct stat status {};
+    if (fstat(*descriptor, &status) != 0 ||
+        (static_cast<haddr_t>(status.st_size) < allocated_end &&
+         ftruncate(*descriptor, static_cast<off_t>(allocated_end)) != 0)) {
+      throw RunError(fmt::format("{}: cannot extend the file to {} bytes ({})", ctx.path, allocated_end,
+                                 std::strerror(errno)));
+    }
+    ctx.check_status(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "cannot flush the file");
+  }
 
   StreamDatasets& stream(Stream which) { return streams[static_cast<std::size_t>(which)]; }
 };
@@ -655,9 +776,8 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
   const Handle fapl = file_access_list(ctx);
   // The root holds nine links and briefly three checkpoints.
   const Handle fcpl = group_creation_list(ctx, H5P_FILE_CREATE, 16);
-  // Chunk-index B-tree nodes of 2 * 256 entries (default 64): the root, which is rewritten in place when it
-  // splits, splits for the first time after 512 frames instead of 64.
-  ctx.check_status(H5Pset_istore_k(fcpl.get(), chunk_index_half_rank), "cannot set the chunk index node size");
+  ctx.check_status(H5Pset_istore_k(fcpl.get(), chunk_index_half_rank),
+                   "cannot set the chunk index node size");
   const hid_t id = H5Fcreate(partial_path.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get());
   if (id < 0) {
     const std::string reason = detail::hdf5_error_text();
@@ -708,10 +828,10 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
       const Handle group = create_group(ctx, frames.get(), stream_name(stream));
       StreamDatasets& datasets = impl_->stream(stream);
       datasets.time =
-          create_appendable(ctx, group.get(), "time", H5T_IEEE_F64LE, {}, time_rows_per_chunk, false, true);
+          create_appendable(ctx, group.get(), "time", H5T_IEEE_F64LE, {}, time_rows_per_chunk, true);
       for (std::size_t i = 0; i < frame_array_names.size(); ++i) {
         datasets.arrays[i] = create_appendable(ctx, group.get(), frame_array_names[i], H5T_IEEE_F32LE, {n, 3},
-                                               1, frame_deflate, false);
+                                               frames_per_chunk, false);
       }
     }
   }
@@ -742,10 +862,9 @@ Writer Writer::reopen(const std::string& path, double time) {
     const std::vector<double> times = read_frame_times(ctx, datasets);
     const auto kept =
         static_cast<hsize_t>(std::upper_bound(times.begin(), times.end(), time) - times.begin());
-    // The time entry first: a kill between these resizes leaves fewer times than arrays, which reads as
-    // `kept` frames.
-    resize(ctx, datasets.time, kept);
-    for (Appendable& array : datasets.arrays) resize(ctx, array, kept);
+    // Rows past `kept` become unwritten rows (NaN time) that the next appends overwrite.
+    forget_rows(ctx, datasets.time, kept);
+    datasets.frames = kept;
     datasets.last_time = kept > 0 ? times[kept - 1] : -std::numeric_limits<double>::infinity();
   }
 
@@ -757,11 +876,16 @@ Writer Writer::reopen(const std::string& path, double time) {
                                               fmt::format("cannot open series {}", name)),
                                  H5Oclose};
     series.columns = read_texts_attribute(ctx, attribute_owner.get(), "columns");
-    const std::vector<double> rows = read_rows<double>(ctx, series.data, 0, series.data.rows);
     const std::size_t width = series.columns.size();
+    if (series.data.row_dims != std::vector<hsize_t>{width}) {
+      ctx.fail(fmt::format("series {} does not have one column a name in its attribute columns", name));
+    }
+    const std::vector<double> rows = read_rows<double>(ctx, series.data, 0, series.data.capacity);
+    const std::size_t written = committed_rows(rows, width, false);
     hsize_t kept = 0;
-    while (kept < series.data.rows && rows[kept * width] <= time) ++kept;
-    resize(ctx, series.data, kept);
+    while (kept < written && rows[kept * width] <= time) ++kept;
+    forget_rows(ctx, series.data, kept);
+    series.rows = kept;
     impl.series.emplace(name, std::move(series));
   }
 
@@ -770,9 +894,6 @@ Writer Writer::reopen(const std::string& path, double time) {
     if (read_number_attribute<double>(ctx, events.get(), name) > time) {
       ctx.check_status(H5Adelete(events.get(), name.c_str()), fmt::format("cannot drop event {}", name));
     }
-  }
-  if (link_exists(file, "checkpoint_new")) {
-    ctx.check_status(H5Ldelete(file, "checkpoint_new", H5P_DEFAULT), "cannot drop an incomplete checkpoint");
   }
   impl.flush();
   return writer;
@@ -797,16 +918,17 @@ void Writer::append_frame(Stream stream, const Frame& frame) {
         fmt::format("{}: frame time {} s of stream {} does not exceed the previous frame time {} s", ctx.path,
                     frame.time, stream_name(stream), datasets.last_time));
   }
-  // Two flushes commit the frame: arrays first, then the time entry that makes the frame count grow.
-  const hsize_t frame_index = datasets.complete_frames();
-  for (std::size_t i = 0; i < arrays.size(); ++i) {
-    Appendable& array = datasets.arrays[i];
-    if (array.rows != frame_index) resize(ctx, array, frame_index);
-    append_row(ctx, array, arrays[i]->front().data());
+  const hsize_t row = datasets.frames;
+  if (row >= datasets.capacity()) {
+    datasets.set_capacities(ctx, row + frames_per_chunk);
+    impl.flush();
   }
+  // The arrays first, then the time that commits the frame: raw writes in program order.
+  for (std::size_t i = 0; i < arrays.size(); ++i)
+    write_row(ctx, datasets.arrays[i], row, arrays[i]->front().data());
+  write_row(ctx, datasets.time, row, &frame.time);
   impl.flush();
-  append_row(ctx, datasets.time, &frame.time);
-  impl.flush();
+  datasets.frames = row + 1;
   datasets.last_time = frame.time;
 }
 
@@ -824,9 +946,16 @@ void Writer::append_series(const std::string& name, const std::vector<std::strin
     const Handle group = open_group(ctx, impl.file.get(), "series");
     Impl::Series series;
     series.columns = columns;
-    series.data = create_appendable(ctx, group.get(), name, H5T_IEEE_F64LE, {columns.size()},
-                                    series_rows_per_chunk, false, true);
+    // Anonymous until complete and flushed, then linked (see write_checkpoint).
+    series.data = create_appendable(ctx, impl.file.get(), "", H5T_IEEE_F64LE, {columns.size()},
+                                    series_rows_per_chunk, true);
+    series.data.name = name;
     write_texts_attribute(ctx, series.data.dataset.get(), "columns", columns, false);
+    set_capacity(ctx, series.data, series_rows_per_chunk);
+    impl.flush();
+    ctx.check_status(H5Olink(series.data.dataset.get(), group.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                     fmt::format("cannot link series {}", name));
+    impl.flush();
     found = impl.series.emplace(name, std::move(series)).first;
   } else if (columns != found->second.columns) {
     throw RunError(fmt::format(
@@ -836,8 +965,21 @@ void Writer::append_series(const std::string& name, const std::vector<std::strin
     throw RunError(fmt::format("{}: row of {} values for series {} with {} columns", ctx.path, row.size(),
                                name, found->second.columns.size()));
   }
-  append_row(ctx, found->second.data, row.data());
+  if (!std::isfinite(row.front())) {
+    throw RunError(
+        fmt::format("{}: series {} row has time {} (expected a finite time)", ctx.path, name, row.front()));
+  }
+  Impl::Series& series = found->second;
+  if (series.rows >= series.data.capacity) {
+    set_capacity(ctx, series.data, series.rows + series_rows_per_chunk);
+    impl.flush();
+  }
+  // The other columns first, then the time that commits the row.
+  const hsize_t width = series.columns.size();
+  write_block(ctx, series.data, {series.rows, 1}, {1, width - 1}, row.data() + 1);
+  write_block(ctx, series.data, {series.rows, 0}, {1, 1}, row.data());
   impl.flush();
+  ++series.rows;
 }
 
 void Writer::set_event(const std::string& name, double time) {
@@ -854,18 +996,20 @@ void Writer::write_checkpoint(const Checkpoint& checkpoint) {
   const Context& ctx = impl.ctx;
   if (!impl.file.valid()) throw RunError(fmt::format("{}: write_checkpoint after close", ctx.path));
   const hid_t file = impl.file.get();
-  // The previous checkpoint was renamed to checkpoint_old last time; it is no longer referenced once the new
-  // one is in place, so its space may be reused from here on.
-  bool dropped = false;
-  for (const char* stale : {"checkpoint_new", "checkpoint_old"}) {
-    if (link_exists(file, stale)) {
-      ctx.check_status(H5Ldelete(file, stale, H5P_DEFAULT), fmt::format("cannot delete {}", stale));
-      dropped = true;
-    }
+  // The previous checkpoint was renamed to checkpoint_old last time. Deleting it frees its space, which the
+  // new checkpoint may reuse only once the deletion is on disk: hence the flush.
+  if (link_exists(file, "checkpoint_old")) {
+    ctx.check_status(H5Ldelete(file, "checkpoint_old", H5P_DEFAULT), "cannot delete checkpoint_old");
+    impl.flush();
   }
-  if (dropped) impl.flush();
+  // The new checkpoint is built as an anonymous group and flushed before any link points to it: HDF5 writes
+  // the blocks of one flush in no particular order, and a link written before its target would leave a
+  // dangling link that h5dump cannot follow (seen in the kill test).
+  const Handle group{
+      ctx.check_id(H5Gcreate_anon(file, group_creation_list(ctx, H5P_GROUP_CREATE, 4).get(), H5P_DEFAULT),
+                   "cannot create the checkpoint group"),
+      H5Gclose};
   {
-    const Handle group = create_group(ctx, file, "checkpoint_new");
     write_number_attribute(ctx, group.get(), "time", checkpoint.time);
     write_number_attribute(ctx, group.get(), "step", checkpoint.step);
     const Handle reals = create_group(ctx, group.get(), "reals");
@@ -880,17 +1024,21 @@ void Writer::write_checkpoint(const Checkpoint& checkpoint) {
     }
   }
   impl.flush();
+  // Both link changes are in the root group's header, one page written at once: old or new, never half.
   if (link_exists(file, "checkpoint")) {
     ctx.check_status(H5Lmove(file, "checkpoint", file, "checkpoint_old", H5P_DEFAULT, H5P_DEFAULT),
                      "cannot retire the previous checkpoint");
   }
-  ctx.check_status(H5Lmove(file, "checkpoint_new", file, "checkpoint", H5P_DEFAULT, H5P_DEFAULT),
+  ctx.check_status(H5Olink(group.get(), file, "checkpoint", H5P_DEFAULT, H5P_DEFAULT),
                    "cannot install the new checkpoint");
   impl.flush();
 }
 
 void Writer::close() {
   if (!impl_ || !impl_->file.valid()) return;
+  // A closed file holds exactly its rows, without the allocated spare ones.
+  for (StreamDatasets& datasets : impl_->streams) datasets.set_capacities(impl_->ctx, datasets.frames);
+  for (auto& [name, series] : impl_->series) set_capacity(impl_->ctx, series.data, series.rows);
   impl_->flush();
   if (!impl_->file.reset()) impl_->ctx.fail("cannot close the file");
   write_xdmf(impl_->ctx.path);
@@ -1066,8 +1214,10 @@ std::vector<std::vector<double>> Reader::series(const std::string& name) const {
   const Context& ctx = impl_->ctx;
   const std::vector<std::string> columns = series_columns(name);
   const Handle group = open_group(ctx, impl_->file.get(), "series");
-  hsize_t rows = 0;
-  const std::vector<double> values = read_array<double>(ctx, group.get(), name, {columns.size()}, &rows);
+  hsize_t capacity = 0;
+  const std::vector<double> values = read_array<double>(ctx, group.get(), name, {columns.size()}, &capacity);
+  // Rows with a NaN time were allocated but not written (the file of a killed run).
+  const std::size_t rows = committed_rows(values, columns.size(), false);
   std::vector<std::vector<double>> result(rows);
   for (std::size_t row = 0; row < rows; ++row) {
     result[row].assign(values.begin() + static_cast<std::ptrdiff_t>(row * columns.size()),

@@ -393,8 +393,18 @@ void kill_and_check(const std::filesystem::path& dir, int trial, std::mt19937_64
             std::vector<std::int64_t>(killed_checkpoint_size / 2, checkpoint.step));
   }
   const std::string dump_log = path + ".h5dump.txt";
-  CHECK(run_shell(fmt::format("h5dump -H '{}' > '{}' 2>&1", path, dump_log)) == 0);
-  CHECK(run_shell(fmt::format("h5dump -d /frames/regular/time '{}' > /dev/null 2>&1", path)) == 0);
+  const int header_dump = run_shell(fmt::format("h5dump -H '{}' > '{}' 2>&1", path, dump_log));
+  const int time_dump =
+      run_shell(fmt::format("h5dump -d /frames/regular/time '{}' >> '{}' 2>&1", path, dump_log));
+  if (header_dump != 0 || time_dump != 0) {
+    // Kept for inspection: the trial directory is emptied before the next trial.
+    const auto kept = dir.parent_path() / fmt::format("{}_failed_{}.h5", dir.filename().string(), trial);
+    std::filesystem::copy_file(path, kept, std::filesystem::copy_options::overwrite_existing);
+    std::filesystem::copy_file(dump_log, kept.string() + ".h5dump.txt",
+                               std::filesystem::copy_options::overwrite_existing);
+  }
+  CHECK(header_dump == 0);
+  CHECK(time_dump == 0);
   // The sidecar can be written for a killed run too.
   const std::string xdmf = read_text_file(rf::write_xdmf(path));
   CHECK(count_occurrences(xdmf, "<Grid Name=\"frame_") == times.size());
@@ -553,8 +563,18 @@ TEST_CASE("frame append time at full scale (44000 particles)", "[.bench][run_fil
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   writer.close();
   const auto bytes = std::filesystem::file_size(path);
+  const rf::Reader reader(path);
+  const auto read_start = std::chrono::steady_clock::now();
+  for (std::size_t k = 0; k < frames; k += 3) {
+    CHECK(reader.frame(rf::Stream::regular, k).position.size() == particle_count);
+  }
+  const double read_ms =
+      1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - read_start).count() /
+      static_cast<double>((frames + 2) / 3);
   WARN(fmt::format(
-      "{} frames of {} particles: {:.2f} ms a frame, file {:.1f} MB ({:.1f} MB of raw frame data)", frames,
-      particle_count, 1e3 * seconds / frames, bytes / 1e6, frames * particle_count * 36 / 1e6));
-  CHECK(rf::Reader(path).frame_times(rf::Stream::regular).size() == frames);
+      "{} frames of {} particles: append {:.2f} ms a frame, read {:.2f} ms a frame; file {:.1f} MB "
+      "({:.1f} MB of raw frame data)",
+      frames, particle_count, 1e3 * seconds / frames, read_ms, static_cast<double>(bytes) / 1e6,
+      static_cast<double>(frames * particle_count * 36) / 1e6));
+  CHECK(reader.frame_times(rf::Stream::regular).size() == frames);
 }

@@ -2,8 +2,7 @@
 //
 // Layout (HDF5 1.8 file format, readable by h5dump, h5py and ParaView's HDF5):
 //   /                      attributes: format ("debrislab run file"), format_version, code_version,
-//   scene_text,
-//                          scene_hash, scene_path, seed, time_step, thread_count
+//                          scene_text, scene_hash, scene_path, seed, time_step, thread_count
 //   /parameters            attributes: named float64 scene parameters (Header::parameters)
 //   /labels                attributes: named text labels (Header::labels)
 //   /particles/radius      [N] float64      per-particle constants (contiguous)
@@ -15,7 +14,7 @@
 //   /facets/wall           [F] int32        index of the wall (surface) the facet belongs to
 //   /facets/removal_time   [F] float64      time the facet's wall is removed (+inf: never)
 //   /frames/<stream>/time      [K] float64  one entry a frame; <stream> is "regular" or "highspeed"
-//   /frames/<stream>/position  [K,N,3] float32   chunked one frame a chunk, extendible along K
+//   /frames/<stream>/position  [K,N,3] float32   chunked 16 frames a chunk, extendible along K
 //   /frames/<stream>/velocity  [K,N,3] float32
 //   /frames/<stream>/angular_velocity [K,N,3] float32
 //   /series/<name>         [K,C] float64    time series (energy budget), column names as attribute "columns";
@@ -25,12 +24,24 @@
 //                          datasets reals/<name> [n] float64 and integers/<name> [n] int64
 // An XDMF sidecar (RUN.xdmf beside RUN.h5) describes the frames so that ParaView opens them as a time series.
 //
-// Crash safety. The file is written without SWMR: a file left by a SWMR writer that was killed keeps its
-// "open for writing" flag and h5dump 1.10 refuses it until `h5clear -s`; a plain file does not. Instead every
-// append ends with H5Fflush, and a frame is committed in two flushes: first the three [K,N,3] arrays, then
-// the time entry. The frame count is the length of /frames/<stream>/time (capped by the arrays), so a kill
-// during an append leaves the previous frames intact and the half-written frame invisible. A checkpoint is
-// written to /checkpoint_new, flushed, and only then renamed to /checkpoint.
+// Crash safety (a run killed with SIGKILL). The file is written without SWMR: the file of a killed SWMR
+// writer keeps its "open for writing" superblock flag and h5dump 1.10 refuses it until `h5clear -s`; a file
+// in the HDF5 1.8 format has no such flag. Instead:
+//  - the file is created as RUN.h5.partial and renamed once its header, constants and empty datasets are on
+//    disk, so a run killed while starting leaves no broken RUN.h5;
+//  - frames and series rows go into chunks allocated ahead (16 frames, 1024 rows at a time) and filled with
+//    NaN in the time column: an append is plain raw writes, the arrays first and then the time that commits
+//    the frame, and changes no HDF5 metadata; the rows a reader counts are the leading ones with a finite
+//    (for frames: increasing) time, so a half-written frame stays invisible;
+//  - every object starts on a 4 KiB page and metadata blocks are smaller than a page: Linux stops a killed
+//    write only between pages, so a metadata block (rewritten when a chunk is allocated, an event set, a
+//    checkpoint swapped) is left old or new, not torn. What is left to chance: a chunk-index split (first
+//    after 1280 frames of a stream) rewrites several blocks at once;
+//  - new objects (a checkpoint, a series) are built unlinked and flushed before a link points to them; the
+//    new checkpoint replaces /checkpoint in one rewrite of the root group's header (the old one is kept as
+//    /checkpoint_old until the next checkpoint), so a kill while checkpointing leaves the previous one.
+// Every append ends with H5Fflush. Files of killed runs may hold up to 15 allocated, unused frames (extents
+// larger than the frame count, time NaN); a closed file holds exactly its frames.
 #pragma once
 
 #include <array>
