@@ -13,6 +13,7 @@ add_library(debrislab_sim
   src/engine.cpp
   src/facet_geometry.cpp
   src/wall_contacts.cpp
+  src/run.cpp
 )
 target_include_directories(debrislab_sim PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_sim

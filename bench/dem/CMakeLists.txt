@@ -1,1 +1,3 @@
-# DEM throughput benchmark
+# DEM throughput on the peers' start states; see bench/README.md.
+add_executable(bench_dem bench_dem.cpp)
+target_link_libraries(bench_dem PRIVATE debrislab_sim debrislab_options CLI11::CLI11 fmt::fmt)

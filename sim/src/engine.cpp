@@ -350,6 +350,24 @@ struct Engine::Impl {
     return contact::make_contact_law(params, stiffness, radius[i], mass[i]);
   }
 
+  /// The facets sphere i touches now, reduced to one consistent set of contacts (see choose_contacts).
+  void find_wall_contacts(std::size_t i, std::vector<FacetTouch>& touches) const {
+    touches.clear();
+    const auto begin = static_cast<std::size_t>(candidate_offset[i]);
+    const auto end = static_cast<std::size_t>(candidate_offset[i + 1]);
+    const Vec3 xi = position[i];
+    const double ri = radius[i];
+    for (std::size_t c = begin; c < end; ++c) {
+      const auto f = static_cast<std::size_t>(candidate_facet[c]);
+      if (facet_removed[f]) continue;
+      const ClosestPoint cp = closest_point(facets[f], xi);
+      if ((cp.point - xi).squaredNorm() < ri * ri) {
+        touches.push_back({static_cast<std::int32_t>(c - begin), static_cast<std::int32_t>(f), cp.point, cp.feature});
+      }
+    }
+    choose_contacts(touches, xi, ri);
+  }
+
   void wall_contacts() {
     const auto start = Clock::now();
     const std::size_t n = count();
@@ -367,16 +385,7 @@ struct Engine::Impl {
         if (begin == end) continue;
         const Vec3 xi = position[i];
         const double ri = radius[i];
-        touches.clear();
-        for (std::size_t c = begin; c < end; ++c) {
-          const auto f = static_cast<std::size_t>(candidate_facet[c]);
-          if (facet_removed[f]) continue;
-          const ClosestPoint cp = closest_point(facets[f], xi);
-          if ((cp.point - xi).squaredNorm() < ri * ri) {
-            touches.push_back({static_cast<std::int32_t>(c - begin), static_cast<std::int32_t>(f), cp.point, cp.feature});
-          }
-        }
-        choose_contacts(touches, xi, ri);
+        find_wall_contacts(i, touches);
         chosen.assign(end - begin, 0);
         for (const FacetTouch& t : touches) chosen[static_cast<std::size_t>(t.candidate)] = 1;
 
@@ -526,8 +535,10 @@ struct Engine::Impl {
     }
   }
 
+  /// The budget at the current positions (the contacts as the next force evaluation will see them).
   EnergyBudget budget() const {
     EnergyBudget e;
+    std::vector<FacetTouch> touches;
     for (std::size_t i = 0; i < count(); ++i) {
       e.kinetic_translational += 0.5 * mass[i] * velocity[i].squaredNorm();
       e.kinetic_rotational += 0.5 / inv_inertia[i] * spin[i].squaredNorm();
@@ -539,20 +550,21 @@ struct Engine::Impl {
     }
     for (std::size_t i = 0; i < count(); ++i) {
       for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
-        if (!pair_touching[k]) continue;
         const auto j = static_cast<std::size_t>(pairs.partner[k]);
         const double overlap = radius[i] + radius[j] - (position[j] - position[i]).norm();
+        if (overlap <= 0.0) continue;
         const ContactParams& params = *rules.ball(group[i], group[j]);
         const contact::Stiffness s = contact::ball_ball_stiffness(radius[i], radius[j], params.modulus, params.stiffness_ratio);
         const contact::ContactLaw law =
             contact::make_contact_law(params, s, radius[i] * radius[j] / (radius[i] + radius[j]), 1.0);
-        e.strain += contact::strain_energy(law, std::max(overlap, 0.0), pair_history[k]);
+        e.strain += contact::strain_energy(law, overlap, pair_history[k]);
       }
-      for (auto c = static_cast<std::size_t>(candidate_offset[i]); c < static_cast<std::size_t>(candidate_offset[i + 1]); ++c) {
-        if (!candidate_state[c].touching) continue;
-        const Facet& f = facets[static_cast<std::size_t>(candidate_facet[c])];
-        const double overlap = radius[i] - (closest_point(f, position[i]).point - position[i]).norm();
-        e.strain += contact::strain_energy(facet_law(i, f), std::max(overlap, 0.0), candidate_state[c].history);
+      find_wall_contacts(i, touches);
+      for (const FacetTouch& t : touches) {
+        const Facet& f = facets[static_cast<std::size_t>(t.facet)];
+        const auto c = static_cast<std::size_t>(candidate_offset[i] + t.candidate);
+        e.strain += contact::strain_energy(facet_law(i, f), radius[i] - (t.point - position[i]).norm(),
+                                           candidate_state[c].history);
       }
     }
     e.removed_with_walls = removed_with_walls;

@@ -1,0 +1,188 @@
+#include "debrislab/sim/run.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/scene_file.hpp"
+
+namespace debrislab::sim {
+
+namespace {
+
+runfile::Particles particle_constants(const Scene& scene) {
+  runfile::Particles p;
+  for (const ParticleSpec& s : scene.particles) {
+    p.radius.push_back(s.radius);
+    p.density.push_back(s.density);
+    p.group.push_back(s.group);
+    p.size_class.push_back(s.size_class);
+  }
+  p.group_names = scene.particle_groups;
+  return p;
+}
+
+runfile::Facets facet_geometry(const Scene& scene) {
+  runfile::Facets f;
+  for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+    for (const Triangle& t : scene.walls[w].triangles) {
+      f.vertices.push_back({{{t.a.x(), t.a.y(), t.a.z()}, {t.b.x(), t.b.y(), t.b.z()}, {t.c.x(), t.c.y(), t.c.z()}}});
+      f.group.push_back(scene.walls[w].facet_group);
+      f.wall.push_back(static_cast<std::int32_t>(w));
+      f.removal_time.push_back(scene.walls[w].removal_time);
+    }
+  }
+  f.group_names = scene.facet_groups;
+  return f;
+}
+
+runfile::Frame make_frame(const Engine& engine) {
+  runfile::Frame frame;
+  frame.time = engine.time();
+  const auto to_float = [](std::span<const Vec3> values, std::vector<std::array<float, 3>>& out) {
+    out.resize(values.size());
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      out[i] = {static_cast<float>(values[i].x()), static_cast<float>(values[i].y()), static_cast<float>(values[i].z())};
+    }
+  };
+  to_float(engine.positions(), frame.position);
+  to_float(engine.velocities(), frame.velocity);
+  to_float(engine.angular_velocities(), frame.angular_velocity);
+  return frame;
+}
+
+std::vector<double> energy_row(const Engine& engine) {
+  const EnergyBudget e = engine.energy();
+  return {engine.time(),        e.kinetic_translational, e.kinetic_rotational,  e.potential,
+          e.strain,             e.dissipated_damping,    e.dissipated_friction, e.dissipated_rolling,
+          e.dissipated_local,   e.removed_with_walls};
+}
+
+/// The frame schedule: regular frames at multiples of the output interval, high-speed frames at the camera
+/// rate inside its window. Frame k is due at the first step whose time reaches k * interval (half a step early
+/// so that rounding of the step count does not skip one).
+class Schedule {
+ public:
+  Schedule(const Scene& scene, double dt) : scene_(scene), dt_(dt) {}
+
+  /// The index of the first regular frame at or after `time`.
+  std::int64_t regular_index(double time) const {
+    if (scene_.output_interval <= 0.0) return time <= 0.5 * dt_ ? 0 : 1;
+    return static_cast<std::int64_t>(std::ceil((time - 0.5 * dt_) / scene_.output_interval));
+  }
+  double regular_time(std::int64_t k) const {
+    if (scene_.output_interval <= 0.0) return k == 0 ? 0.0 : scene_.duration;
+    return std::min(static_cast<double>(k) * scene_.output_interval, scene_.duration);
+  }
+  std::int64_t high_speed_index(double time) const {
+    if (!scene_.high_speed) return 0;
+    return std::max<std::int64_t>(
+        0, static_cast<std::int64_t>(std::ceil((time - scene_.high_speed->start - 0.5 * dt_) * scene_.high_speed->rate)));
+  }
+  double high_speed_time(std::int64_t k) const {
+    if (!scene_.high_speed) return std::numeric_limits<double>::infinity();
+    const double t = scene_.high_speed->start + static_cast<double>(k) / scene_.high_speed->rate;
+    return t <= scene_.high_speed->end + 0.5 * dt_ ? t : std::numeric_limits<double>::infinity();
+  }
+  bool due(double frame_time, double now) const { return now >= frame_time - 0.5 * dt_; }
+
+ private:
+  const Scene& scene_;
+  double dt_;
+};
+
+RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, const RunOptions& options,
+                 bool resuming) {
+  const auto start = std::chrono::steady_clock::now();
+  const Schedule schedule(scene, engine.time_step());
+  const std::int64_t first_step = engine.step_count();
+  // A resumed run already has the frames due at its checkpoint.
+  const double first_due = resuming ? engine.time() + engine.time_step() : engine.time();
+  std::int64_t next_regular = schedule.regular_index(first_due);
+  std::int64_t next_high_speed = schedule.high_speed_index(first_due);
+  const auto write_due_frames = [&] {
+    bool wrote_regular = false;
+    while (schedule.due(schedule.regular_time(next_regular), engine.time()) &&
+           schedule.regular_time(next_regular) <= scene.duration + 0.5 * engine.time_step() &&
+           (next_regular == 0 || schedule.regular_time(next_regular) > schedule.regular_time(next_regular - 1))) {
+      writer.append_frame(runfile::Stream::regular, make_frame(engine));
+      writer.append_series("energy", energy_columns(), energy_row(engine));
+      ++next_regular;
+      wrote_regular = true;
+    }
+    while (schedule.due(schedule.high_speed_time(next_high_speed), engine.time())) {
+      writer.append_frame(runfile::Stream::highspeed, make_frame(engine));
+      ++next_high_speed;
+    }
+    // The checkpoint goes with each regular frame: a resumed run restarts from the last one.
+    if (wrote_regular) writer.write_checkpoint(engine.checkpoint());
+  };
+
+  write_due_frames();
+  while (engine.time() < scene.duration - 0.5 * engine.time_step()) {
+    engine.step();
+    write_due_frames();
+    if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0) options.on_progress(engine);
+  }
+  writer.set_event("end", engine.time());
+  writer.close();
+  runfile::write_xdmf(options.output_path);
+
+  RunSummary summary;
+  summary.steps = engine.step_count() - first_step;
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  summary.end_time = engine.time();
+  summary.state_hash = engine.state_hash();
+  summary.stage_times = engine.stage_times();
+  summary.energy = engine.energy();
+  return summary;
+}
+
+}  // namespace
+
+const std::vector<std::string>& energy_columns() {
+  static const std::vector<std::string> columns = {
+      "time",         "kinetic_translational", "kinetic_rotational", "potential",        "strain",
+      "dissipated_damping", "dissipated_friction",   "dissipated_rolling", "dissipated_local", "removed_with_walls"};
+  return columns;
+}
+
+RunSummary run_scene(const Scene& scene, const RunOptions& options) {
+  Engine engine(scene);
+  runfile::Header header;
+  header.scene_path = scene.source_path;
+  header.scene_text = scene.source_text;
+  header.seed = scene.seed;
+  header.time_step = engine.time_step();
+  header.thread_count = options.thread_count;
+  header.parameters = options.parameters;
+  header.labels = options.labels;
+  runfile::Writer writer(options.output_path, header, particle_constants(scene), facet_geometry(scene));
+  return drive(scene, engine, writer, options, false);
+}
+
+RunSummary resume_run(const std::string& path, const RunOptions& options) {
+  runfile::Checkpoint checkpoint;
+  Scene scene;
+  {
+    const runfile::Reader reader(path);
+    if (!reader.has_checkpoint()) {
+      throw InputError(fmt::format("{}: the run file has no checkpoint to resume from (it was killed before its "
+                                   "first regular frame): run it again from the start",
+                                   path));
+    }
+    checkpoint = reader.checkpoint();
+    scene = parse_scene(reader.header().scene_text, reader.header().scene_path);
+  }
+  Engine engine(scene);
+  engine.restore(checkpoint);
+  runfile::Writer writer = runfile::Writer::reopen(path, checkpoint.time);
+  RunOptions resumed = options;
+  resumed.output_path = path;
+  return drive(scene, engine, writer, resumed, true);
+}
+
+}  // namespace debrislab::sim
