@@ -26,14 +26,14 @@ double LabGeometry::surface_z(double x) const {
 double LabGeometry::release_x() const {
   if (!std::isnan(release_top_x)) return release_top_x;
   const double start = radians(start_angle_deg);
-  return outlet_x - sliding_length * std::cos(radians(sliding_angle_deg)) - start_length * std::cos(start) +
+  return outlet_x - slide_length * std::cos(radians(slide_angle_deg)) - startup_length * std::cos(start) +
          bin_height * std::sin(start);
 }
 
 double LabGeometry::release_z() const {
   if (!std::isnan(release_top_z)) return release_top_z;
   const double start = radians(start_angle_deg);
-  return outlet_z + sliding_length * std::sin(radians(sliding_angle_deg)) + start_length * std::sin(start) +
+  return outlet_z + slide_length * std::sin(radians(slide_angle_deg)) + startup_length * std::sin(start) +
          bin_height * std::cos(start);
 }
 
@@ -47,10 +47,10 @@ LabGeometry LabGeometry::from_parameters(const std::map<std::string, double>& pa
       {"outlet_z", &geometry.outlet_z},
       {"chute_centre_y", &geometry.chute_centre_y},
       {"chute_width", &geometry.chute_width},
-      {"sliding_angle_deg", &geometry.sliding_angle_deg},
-      {"sliding_length", &geometry.sliding_length},
+      {"slide_angle_deg", &geometry.slide_angle_deg},
+      {"slide_length", &geometry.slide_length},
       {"start_angle_deg", &geometry.start_angle_deg},
-      {"start_length", &geometry.start_length},
+      {"startup_length", &geometry.startup_length},
       {"bin_height", &geometry.bin_height},
       {"release_top_x", &geometry.release_top_x},
       {"release_top_z", &geometry.release_top_z},
@@ -62,6 +62,9 @@ LabGeometry LabGeometry::from_parameters(const std::map<std::string, double>& pa
   for (const auto& [key, value] : parameters) {
     if (const auto field = fields.find(key); field != fields.end()) *field->second = value;
   }
+  // The chute outlet is the near crest unless the run says otherwise.
+  if (!parameters.contains("outlet_x")) geometry.outlet_x = -geometry.crest_half_width();
+  if (!parameters.contains("outlet_z")) geometry.outlet_z = geometry.valley_depth;
   // A scaled scene multiplies every diameter: the size classes follow.
   if (const auto scale = parameters.find("scale"); scale != parameters.end() && scale->second > 0.0) {
     if (!parameters.contains("fine_max_diameter")) geometry.fine_max_diameter *= scale->second;

@@ -24,6 +24,8 @@ TEST_CASE("lab geometry: the paper's valley and the release top", "[report][metr
       LabGeometry::from_parameters({{"valley_depth", 0.2}, {"scale", 2.0}, {"unknown", 1}});
   CHECK(filled.valley_depth == 0.2);
   CHECK(filled.crest_half_width() == Approx(0.2));
+  CHECK(filled.outlet_x == Approx(-0.2));  // the near crest
+  CHECK(filled.outlet_z == Approx(0.2));
   CHECK(filled.coarse_min_diameter == Approx(0.040));
 }
 

@@ -15,18 +15,18 @@ namespace debrislab::report {
 /// The lab geometry and the thresholds of the metrics. Defaults are the paper's; the command line fills it
 /// from the run file's Header::parameters (keys as the field names).
 struct LabGeometry {
-  double valley_depth = 0.32;       ///< m, crest above the bottom line
-  double bank_angle_deg = 45.0;     ///< deg, both banks
-  double valley_length = 2.5;       ///< m, between the end walls at y = 0 and y = valley_length
-  double outlet_x = -0.32;          ///< m, chute outlet edge (top of the landslide bank)
-  double outlet_z = 0.32;           ///< m
-  double chute_centre_y = 1.25;     ///< m, centre line of the sliding zone
-  double chute_width = 0.5;         ///< m
-  double sliding_angle_deg = 40.0;  ///< deg
-  double sliding_length = 2.0;      ///< m, along the slope
-  double start_angle_deg = 60.0;    ///< deg, start-up zone
-  double start_length = 0.6;        ///< m, along the slope
-  double bin_height = 0.3;          ///< m, normal to the start-up zone
+  double valley_depth = 0.32;     ///< m, crest above the bottom line
+  double bank_angle_deg = 45.0;   ///< deg, both banks
+  double valley_length = 2.5;     ///< m, between the end walls at y = 0 and y = valley_length
+  double outlet_x = -0.32;        ///< m, chute outlet edge (top of the landslide bank)
+  double outlet_z = 0.32;         ///< m
+  double chute_centre_y = 1.25;   ///< m, centre line of the sliding zone
+  double chute_width = 0.5;       ///< m
+  double slide_angle_deg = 40.0;  ///< deg
+  double slide_length = 2.0;      ///< m, along the slope
+  double start_angle_deg = 60.0;  ///< deg, start-up zone
+  double startup_length = 0.6;    ///< m, along the slope
+  double bin_height = 0.3;        ///< m, normal to the start-up zone
   /// Top of the release (highest point of the debris at t = 0). NaN: derived from the slopes above
   /// (top of the bin's back wall at the upper end of the start-up zone).
   double release_top_x = kUnset;

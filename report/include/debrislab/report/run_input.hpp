@@ -68,8 +68,10 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
   identity.label = input.name;
   if (const auto title = header.labels.find("title"); title != header.labels.end())
     identity.label = title->second;
-  if (const auto group = header.parameters.find("group"); group != header.parameters.end()) {
-    identity.group = static_cast<int>(group->second);
+  for (const char* key : {"group", "test_group"}) {  // the lab scene's name for it is test_group
+    if (const auto group = header.parameters.find(key); group != header.parameters.end()) {
+      identity.group = static_cast<int>(group->second);
+    }
   }
   identity.start_angle_deg = input.geometry.start_angle_deg;
   if (const auto gradation = header.labels.find("gradation"); gradation != header.labels.end()) {
