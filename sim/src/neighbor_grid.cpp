@@ -18,12 +18,11 @@
 namespace debrislab::sim {
 namespace {
 
-// Levels beyond this would mean a size ratio above 2^15: no granular scene comes near it.
+// More levels would mean a size ratio above level_ratio^15: no granular scene comes near it, and the
+// coarsest levels would hold nearly nothing.
 constexpr int max_levels = 16;
-// Cell coordinates are 32-bit; a box search may step one cell below zero or past the top.
-constexpr double max_cells_per_axis = 2.0e9;
 // The search reach is widened by this many cells so that rounding in the box and gap tests never drops a
-// pair the distance test keeps: it exceeds the rounding of a cell coordinate below max_cells_per_axis.
+// pair the distance test keeps: it exceeds the rounding of a cell coordinate (below 2^30, see plan_levels).
 constexpr double reach_widening_cells = 1.0e-6;
 
 /// floor() for values well inside the int32 range; std::floor is a library call on baseline x86-64.

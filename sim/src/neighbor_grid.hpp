@@ -82,7 +82,8 @@ class NeighborGrid {
   double skin() const { return skin_; }
   /// Levels of the last build.
   int level_count() const { return static_cast<int>(level_cell_size_.size()); }
-  /// Cell size [m] of the finest level of the last build (2 r_min + skin).
+  /// Cell size [m] of the finest level of the last build: 1 to level_ratio times 2 r_min + skin (more if
+  /// the particles spread too far for the cell key, see plan_levels).
   double finest_cell_size() const { return level_cell_size_.empty() ? 0.0 : level_cell_size_.front(); }
 
  private:
