@@ -38,6 +38,72 @@ double polygon_area(const std::vector<CgalPoint>& polygon) {
   return std::abs(twice) / 2.0;
 }
 
+// Keeps every point that an empty disc of radius alpha could touch, and one point per cell elsewhere.
+// An empty alpha disc holds a whole empty cell of edge alpha / 2 within 2 alpha of the point it touches, so a
+// point whose cell has no empty cell within that reach can only lie inside the shape: there one point per
+// cell keeps the interior triangulated with triangles far smaller than alpha, and the outline and area stay
+// the same while a deposit of 100,000 particles costs a fraction of the triangulation.
+std::vector<CgalPoint> thin_interior(const std::vector<CgalPoint>& points, double alpha_radius) {
+  const double cell = alpha_radius / 2.0;
+  const long reach = static_cast<long>(std::ceil(2.0 * alpha_radius / cell)) + 1;
+  double min_x = points.front().x(), min_y = points.front().y(), max_x = min_x, max_y = min_y;
+  for (const CgalPoint& p : points) {
+    min_x = std::min(min_x, p.x()), max_x = std::max(max_x, p.x());
+    min_y = std::min(min_y, p.y()), max_y = std::max(max_y, p.y());
+  }
+  // Grid padded by `reach` empty cells on every side: outside the points counts as empty.
+  const long nx = static_cast<long>((max_x - min_x) / cell) + 1 + 2 * reach;
+  const long ny = static_cast<long>((max_y - min_y) / cell) + 1 + 2 * reach;
+  auto cell_of = [&](const CgalPoint& p) {
+    const long ix = static_cast<long>((p.x() - min_x) / cell) + reach;
+    const long iy = static_cast<long>((p.y() - min_y) / cell) + reach;
+    return iy * nx + ix;
+  };
+  std::vector<char> occupied(static_cast<std::size_t>(nx * ny), 0);
+  for (const CgalPoint& p : points) occupied[static_cast<std::size_t>(cell_of(p))] = 1;
+  // Near-empty cells: within `reach` cells of an empty one (a separable dilation of the empty set).
+  std::vector<char> row_near(occupied.size(), 0);
+  for (long iy = 0; iy < ny; ++iy) {
+    long last_empty = -(1L << 40);
+    for (long ix = 0; ix < nx; ++ix) {
+      if (occupied[static_cast<std::size_t>(iy * nx + ix)] == 0) last_empty = ix;
+      if (ix - last_empty <= reach) row_near[static_cast<std::size_t>(iy * nx + ix)] = 1;
+    }
+    last_empty = 1L << 40;
+    for (long ix = nx - 1; ix >= 0; --ix) {
+      if (occupied[static_cast<std::size_t>(iy * nx + ix)] == 0) last_empty = ix;
+      if (last_empty - ix <= reach) row_near[static_cast<std::size_t>(iy * nx + ix)] = 1;
+    }
+  }
+  std::vector<char> near(occupied.size(), 0);
+  for (long ix = 0; ix < nx; ++ix) {
+    long last = -(1L << 40);
+    for (long iy = 0; iy < ny; ++iy) {
+      if (row_near[static_cast<std::size_t>(iy * nx + ix)] != 0) last = iy;
+      if (iy - last <= reach) near[static_cast<std::size_t>(iy * nx + ix)] = 1;
+    }
+    last = 1L << 40;
+    for (long iy = ny - 1; iy >= 0; --iy) {
+      if (row_near[static_cast<std::size_t>(iy * nx + ix)] != 0) last = iy;
+      if (last - iy <= reach) near[static_cast<std::size_t>(iy * nx + ix)] = 1;
+    }
+  }
+  std::vector<CgalPoint> kept;
+  std::vector<char> represented(occupied.size(), 0);
+  for (const CgalPoint& p : points) {
+    const auto k = static_cast<std::size_t>(cell_of(p));
+    if (near[k] != 0) {
+      kept.push_back(p);
+    } else if (represented[k] == 0) {
+      represented[k] = 1;
+      const long ix = static_cast<long>(k) % nx;
+      const long iy = static_cast<long>(k) / nx;
+      kept.emplace_back(min_x + (ix - reach + 0.5) * cell, min_y + (iy - reach + 0.5) * cell);
+    }
+  }
+  return kept;
+}
+
 std::size_t find_root(std::vector<std::size_t>& parent, std::size_t k) {
   while (parent[k] != k) k = parent[k] = parent[parent[k]];
   return k;
@@ -65,6 +131,7 @@ PlanOutline plan_outline(const ParticleConstants& particles, const ParticleState
   CGAL::convex_hull_2(points.begin(), points.end(), std::back_inserter(hull));
   outline.convex_hull_area = polygon_area(hull);
 
+  points = thin_interior(points, alpha_radius);
   AlphaShape shape(points.begin(), points.end(), Kernel::FT(alpha_radius * alpha_radius),
                    AlphaShape::REGULARIZED);
 
