@@ -296,3 +296,15 @@ TEST_CASE("Heim ratio from the release top to the toe and between centres of mas
   // Release centroid (-1.7, 1.8), deposit centroid (0, 0.25): H = 1.55, L = 1.7.
   CHECK(m.value("heim_ratio_com") == Approx(1.55 / 1.7).epsilon(1e-12));
 }
+
+TEST_CASE("plan outline of a deposit large enough to be thinned inside", "[report][metrics]") {
+  // 0.5 x 0.9 m of touching discs (r = 5 mm): cells more than 2 alpha (0.08 m) from the edge keep one point.
+  const double r = 0.005;
+  RunInput big = empty_run();
+  fill_lattice(big, {-0.25, 0.8, 0.3}, {0.25, 1.7, 0.31}, 0.01, [&](const Vec3&) { return r; });
+  const RunMetrics m = compute_metrics(big);
+  CHECK(m.value("deposit_length_m") == Approx(0.5).epsilon(1e-9));
+  CHECK(m.value("deposit_width_m") == Approx(0.9 - 2 * r * (1 - std::sqrt(3.0) / 2)).epsilon(1e-9));
+  CHECK(m.value("plan_area_m2") == Approx(0.45).epsilon(0.01));  // 1%: the rim polygon cuts the corners
+  CHECK(m.outline.loops.size() == 1);                            // no hole where the interior was thinned
+}
