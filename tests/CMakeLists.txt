@@ -13,7 +13,9 @@ function(debrislab_add_test)
   target_link_libraries(${T_NAME} PRIVATE debrislab_catch_main debrislab_options ${T_LIBS})
   target_compile_definitions(${T_NAME} PRIVATE
     DEBRISLAB_SOURCE_DIR="${DEBRISLAB_SOURCE_DIR}" DEBRISLAB_BINARY_DIR="${CMAKE_BINARY_DIR}")
-  catch_discover_tests(${T_NAME} PROPERTIES LABELS ${T_LABEL})
+  # ctest runs two tests at once on two cores: OpenMP threads that spin while waiting would starve each
+  # other, so tests wait passively.
+  catch_discover_tests(${T_NAME} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 add_subdirectory(sim)

@@ -7,6 +7,7 @@ debrislab_add_test(NAME test_sim LABEL sim
     test_engine_physics.cpp
     test_wall_contacts.cpp
     test_engine_determinism.cpp
+    test_run.cpp
   LIBS debrislab_sim hdf5::hdf5 fmt::fmt)
 # Verification tests exercise the parts of the contact law, which are private to the library.
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)

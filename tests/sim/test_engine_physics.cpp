@@ -111,7 +111,7 @@ Incline make_incline(double angle_deg, double friction, double rolling_friction,
   incline.normal = Vec3(std::sin(a), 0.0, std::cos(a));
   incline.downslope = Vec3(std::cos(a), 0.0, -std::sin(a));
   const auto wall = test::law(0.4, friction, DashpotMode::no_tension_no_sliding_dashpot, rolling_friction);
-  incline.scene = test::make_world(wall, wall, 2.0e-6);
+  incline.scene = test::make_world(wall, wall, 1.0e-5);
   incline.scene.gravity = Vec3(0.0, 0.0, -kG);
   test::add_square(incline.scene, Vec3::Zero(), incline.normal, 2.0);
   // Start at the equilibrium overlap m g cos / kn, so that the sphere does not bounce.
@@ -184,4 +184,42 @@ TEST_CASE("the time step is checked against the critical step of the smallest sp
   CHECK_THROWS_WITH(sim::Engine(scene), Catch::Contains("exceeds safety_factor") && Catch::Contains("r = 2 mm"));
   scene.time_step = 0.0;
   CHECK(sim::checked_time_step(scene) == Approx(0.5 * critical.seconds));
+}
+
+TEST_CASE("local damping settles a bouncing sphere and books its work", "[physics]") {
+  auto scene = test::make_world(test::law(0.0, 0.5, DashpotMode::full), test::law(0.0, 0.5, DashpotMode::full), 1.0e-5);
+  scene.gravity = Vec3(0.0, 0.0, -kG);
+  scene.local_damping = 0.7;
+  test::add_square(scene, Vec3::Zero(), Vec3::UnitZ(), 0.5);
+  test::add_sphere(scene, Vec3(0.0, 0.0, 0.05), 0.01);
+  sim::Engine engine(scene);
+  const double start = engine.energy().total();
+  engine.advance_to(0.5);
+  const auto e = engine.energy();
+  // No dashpots: everything the sphere lost went through local damping.
+  CHECK(e.kinetic() < 1e-6);
+  CHECK(e.dissipated_damping == 0.0);
+  CHECK(e.dissipated_local > 0.9 * test::sphere_mass(0.01) * kG * 0.04);
+  // 2 %: the budget is booked with half-step velocities.
+  CHECK(e.total() == Approx(start).epsilon(0.02));
+}
+
+TEST_CASE("a blow-up stops the run with the particle, the time and the likely cause", "[physics]") {
+  // A time step far above the critical one, allowed by a careless safety factor.
+  auto scene = test::make_world(test::law(0.0, 0.5, DashpotMode::full), test::law(0.0, 0.5, DashpotMode::full), 1.0e-3);
+  scene.safety_factor = 100.0;
+  scene.gravity = Vec3(0.0, 0.0, -kG);
+  scene.domain.lower = Vec3::Constant(-1.0);
+  scene.domain.upper = Vec3::Constant(1.0);
+  test::add_square(scene, Vec3::Zero(), Vec3::UnitZ(), 0.5);
+  for (int k = 0; k < 20; ++k) test::add_sphere(scene, Vec3(0.0, 0.0, 0.0095 + 0.0195 * k), 0.01);
+  sim::Engine engine(scene);
+  try {
+    engine.advance_to(1.0);
+    FAIL("the unstable run was not stopped");
+  } catch (const RunError& e) {
+    const std::string message = e.what();
+    CHECK_THAT(message, Catch::Contains("particle") && Catch::Contains("t = "));
+    CHECK_THAT(message, Catch::Contains("time step") || Catch::Contains("left the domain"));
+  }
 }

@@ -46,7 +46,7 @@ TEST_CASE("a sphere over a facet's edge or corner is pushed radially from the cl
 TEST_CASE("a sphere resting on the seam of two coplanar triangles feels one contact", "[walls]") {
   const double r = 0.01;
   const auto wall = test::law(0.7, 0.5, DashpotMode::no_tension_no_sliding_dashpot);
-  auto scene = test::make_world(wall, wall, 2.0e-6);
+  auto scene = test::make_world(wall, wall, 1.0e-5);
   scene.gravity = Vec3(0.0, 0.0, -9.81);
   test::add_square(scene, Vec3::Zero(), Vec3::UnitZ(), 0.5);  // its diagonal runs through the origin
   // Put the sphere on the diagonal seam between the two triangles.
@@ -62,7 +62,7 @@ TEST_CASE("a sphere resting on the seam of two coplanar triangles feels one cont
 TEST_CASE("a sphere rolling across a seam between coplanar triangles feels no bump", "[walls]") {
   const double r = 0.01;
   const auto wall = test::law(0.4, 0.5, DashpotMode::no_tension_no_sliding_dashpot);
-  auto scene = test::make_world(wall, wall, 2.0e-6);
+  auto scene = test::make_world(wall, wall, 1.0e-5);
   scene.gravity = Vec3(0.0, 0.0, -9.81);
   test::add_square(scene, Vec3::Zero(), Vec3::UnitZ(), 0.5);
   const double kn = M_PI * r * 1.0e7;
@@ -80,4 +80,22 @@ TEST_CASE("a sphere rolling across a seam between coplanar triangles feels no bu
   // The height stays within 1 % of the static overlap throughout.
   CHECK(highest - lowest < 0.01 * overlap);
   CHECK(std::abs(engine.velocities()[0].z()) < 1e-4);
+}
+
+TEST_CASE("a wall removed at a given time lets the sphere resting on it fall", "[walls]") {
+  const double r = 0.01;
+  const auto wall = test::law(0.7, 0.5, DashpotMode::no_tension_no_sliding_dashpot);
+  auto scene = test::make_world(wall, wall, 1.0e-5);
+  scene.gravity = Vec3(0.0, 0.0, -9.81);
+  test::add_square(scene, Vec3::Zero(), Vec3::UnitZ(), 0.5);
+  scene.walls.back().removal_time = 0.02;
+  test::add_sphere(scene, Vec3(0.1, 0.1, r), r);
+  sim::Engine engine(scene);
+  engine.advance_to(0.019);
+  const double resting = engine.positions()[0].z();
+  CHECK(resting == Approx(r).margin(1e-4));
+  engine.advance_to(0.12);
+  // Free fall for 0.1 s after the removal: 9.81 * 0.1^2 / 2 = 49 mm (1 % for the step at which it goes).
+  CHECK(resting - engine.positions()[0].z() == Approx(0.5 * 9.81 * 0.1 * 0.1).epsilon(0.01));
+  CHECK(engine.contact_count() == 0);
 }

@@ -1,0 +1,103 @@
+// Running a scene to a run file: frames on schedule, and a resumed run that ends bitwise identical.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "debrislab/sim/run.hpp"
+#include "debrislab/sim/run_file.hpp"
+#include "debrislab/sim/scene_file.hpp"
+
+using namespace debrislab;
+
+namespace {
+
+/// A scene file text: a 6 x 6 x 5 lattice of spheres of three sizes falling into a box, 0.12 s.
+std::string pile_scene_text() {
+  std::ostringstream s;
+  s << "[simulation]\nduration = 0.12\ntime_step = 1e-5\noutput_interval = 0.02\nseed = 3\n"
+       "[simulation.high_speed]\nstart = 0.0\nend = 0.05\nrate = 179\n"
+       "[groups]\nparticles = [\"grain\"]\nfacets = [\"box\"]\n"
+       "[[contact]]\nbetween = [\"grain\", \"grain\"]\nfriction = 0.4\nrolling_friction = 0.1\n"
+       "[[contact]]\nbetween = [\"grain\", \"box\"]\nfriction = 0.15\nrolling_friction = 0.1\n"
+       "[[wall]]\ntype = \"box\"\nlower = [0.0, 0.0, 0.0]\nupper = [0.2, 0.2, 0.3]\ngroup = \"box\"\n";
+  const double radii[3] = {0.004, 0.007, 0.011};
+  for (int k = 0; k < 180; ++k) {
+    const int ix = k % 6, iy = (k / 6) % 6, iz = k / 36;
+    s << "[[particle]]\nposition = [" << 0.025 + 0.03 * ix << ", " << 0.025 + 0.03 * iy << ", " << 0.02 + 0.03 * iz
+      << "]\nvelocity = [" << 0.01 * (k % 7) << ", 0.0, 0.0]\nradius = " << radii[k % 3] << "\ngroup = \"grain\"\n";
+  }
+  return s.str();
+}
+
+std::string write_scene(const std::string& name) {
+  const auto dir = std::filesystem::path(DEBRISLAB_BINARY_DIR) / "test_run";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / name;
+  std::ofstream(path) << pile_scene_text();
+  return path.string();
+}
+
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+
+}  // namespace
+
+TEST_CASE("a run writes regular and high-speed frames on schedule and an energy series", "[run]") {
+  const std::string scene_path = write_scene("pile.toml");
+  const sim::Scene scene = sim::read_scene_file(scene_path);
+  sim::RunOptions options;
+  options.output_path = scene_path + ".h5";
+  const sim::RunSummary summary = sim::run_scene(scene, options);
+  CHECK(summary.steps == 12000);
+  const runfile::Reader reader(options.output_path);
+  const auto regular = reader.frame_times(runfile::Stream::regular);
+  REQUIRE(regular.size() == 7);  // t = 0, 0.02, ..., 0.12
+  for (std::size_t k = 0; k < regular.size(); ++k) CHECK(regular[k] == Approx(0.02 * k).margin(1e-5));
+  const auto fast = reader.frame_times(runfile::Stream::highspeed);
+  REQUIRE(fast.size() == 9);  // 179 per second over 0.05 s: frames 0 .. 8
+  CHECK(fast[1] == Approx(1.0 / 179.0).margin(1e-5));
+  CHECK(reader.series("energy").size() == regular.size());
+  CHECK(reader.header().scene_text == scene.source_text);
+  CHECK(reader.events().at("end") == Approx(0.12));
+  CHECK(std::filesystem::exists(std::filesystem::path(options.output_path).replace_extension(".xdmf")));
+}
+
+TEST_CASE("a run interrupted after a checkpoint resumes to the same final state, bit for bit", "[run]") {
+  const std::string scene_path = write_scene("pile_resume.toml");
+  const sim::Scene scene = sim::read_scene_file(scene_path);
+
+  sim::RunOptions whole;
+  whole.output_path = scene_path + ".whole.h5";
+  const sim::RunSummary reference = sim::run_scene(scene, whole);
+
+  sim::RunOptions broken;
+  broken.output_path = scene_path + ".broken.h5";
+  broken.progress_interval_steps = 100;
+  // Stop between two checkpoints, as a crash would: t = 0.0713 s, after the frame at 0.06.
+  broken.on_progress = [](const sim::Engine& engine) {
+    if (engine.step_count() == 7100) throw Interrupted();
+  };
+  CHECK_THROWS_AS(sim::run_scene(scene, broken), Interrupted);
+  {
+    const runfile::Reader reader(broken.output_path);
+    REQUIRE(reader.has_checkpoint());
+    CHECK(reader.checkpoint().time == Approx(0.06));
+  }
+  sim::RunOptions resume;
+  const sim::RunSummary resumed = sim::resume_run(broken.output_path, resume);
+  CHECK(resumed.steps == 6000);
+  CHECK(resumed.state_hash == reference.state_hash);
+
+  const runfile::Reader a(whole.output_path), b(broken.output_path);
+  CHECK(a.frame_times(runfile::Stream::regular) == b.frame_times(runfile::Stream::regular));
+  CHECK(a.frame_times(runfile::Stream::highspeed) == b.frame_times(runfile::Stream::highspeed));
+  const auto last_a = a.frame(runfile::Stream::regular, 6);
+  const auto last_b = b.frame(runfile::Stream::regular, 6);
+  CHECK(last_a.position == last_b.position);
+  CHECK(last_a.velocity == last_b.velocity);
+  CHECK(a.checkpoint().reals == b.checkpoint().reals);
+}
