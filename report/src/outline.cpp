@@ -1,9 +1,7 @@
 // Plan outline and area of the deposit with CGAL's 2D alpha shapes (CGAL stays out of sim, see DESIGN.md).
-#include <CGAL/Alpha_shape_2.h>
-#include <CGAL/Alpha_shape_face_base_2.h>
-#include <CGAL/Alpha_shape_vertex_base_2.h>
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/convex_hull_2.h>
 
 #include <algorithm>
@@ -19,11 +17,11 @@ namespace debrislab::report {
 namespace {
 
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using VertexBase = CGAL::Alpha_shape_vertex_base_2<Kernel>;
-using FaceBase = CGAL::Alpha_shape_face_base_2<Kernel>;
+using VertexBase = CGAL::Triangulation_vertex_base_2<Kernel>;
+// Face info: index among the interior faces, -1 outside the shape.
+using FaceBase = CGAL::Triangulation_face_base_with_info_2<long, Kernel>;
 using DataStructure = CGAL::Triangulation_data_structure_2<VertexBase, FaceBase>;
 using Delaunay = CGAL::Delaunay_triangulation_2<Kernel, DataStructure>;
-using AlphaShape = CGAL::Alpha_shape_2<Delaunay>;
 using CgalPoint = Kernel::Point_2;
 
 constexpr int kRimPoints = 6;
@@ -132,25 +130,31 @@ PlanOutline plan_outline(const ParticleConstants& particles, const ParticleState
   outline.convex_hull_area = polygon_area(hull);
 
   points = thin_interior(points, alpha_radius);
-  AlphaShape shape(points.begin(), points.end(), Kernel::FT(alpha_radius * alpha_radius),
-                   AlphaShape::REGULARIZED);
-
+  // The regularized alpha shape straight from the Delaunay triangulation (Edelsbrunner, Kirkpatrick and
+  // Seidel 1983, "On the shape of a set of points in the plane", IEEE Trans. Inf. Theory 29): a triangle
+  // belongs to it when its circumradius is at most alpha; its boundary is the edges between a triangle in and
+  // one out. The same classification as CGAL::Alpha_shape_2 in REGULARIZED mode, without building the whole
+  // alpha spectrum, which took ten times as long as the triangulation.
+  Delaunay triangulation(points.begin(), points.end());
+  const double alpha_squared = alpha_radius * alpha_radius;
+  for (auto f = triangulation.all_faces_begin(); f != triangulation.all_faces_end(); ++f) f->info() = -1;
   // Interior faces in the triangulation's own (deterministic) order; components by union-find over shared
   // edges.
-  std::vector<AlphaShape::Face_handle> faces;
-  std::map<AlphaShape::Face_handle, std::size_t> face_index;
-  for (auto f = shape.finite_faces_begin(); f != shape.finite_faces_end(); ++f) {
-    if (shape.classify(f) != AlphaShape::INTERIOR) continue;
-    face_index.emplace(f, faces.size());
+  std::vector<Delaunay::Face_handle> faces;
+  for (auto f = triangulation.finite_faces_begin(); f != triangulation.finite_faces_end(); ++f) {
+    const double radius_squared =
+        CGAL::squared_radius(f->vertex(0)->point(), f->vertex(1)->point(), f->vertex(2)->point());
+    if (radius_squared > alpha_squared) continue;
+    f->info() = static_cast<long>(faces.size());
     faces.push_back(f);
   }
   std::vector<std::size_t> parent(faces.size());
   std::iota(parent.begin(), parent.end(), std::size_t{0});
   for (std::size_t k = 0; k < faces.size(); ++k) {
     for (int side = 0; side < 3; ++side) {
-      const auto neighbour = face_index.find(faces[k]->neighbor(side));
-      if (neighbour == face_index.end()) continue;
-      parent[find_root(parent, k)] = find_root(parent, neighbour->second);
+      const long neighbour = faces[k]->neighbor(side)->info();
+      if (neighbour < 0) continue;
+      parent[find_root(parent, k)] = find_root(parent, static_cast<std::size_t>(neighbour));
     }
   }
   struct Component {
@@ -160,7 +164,7 @@ PlanOutline plan_outline(const ParticleConstants& particles, const ParticleState
   };
   std::map<std::size_t, Component> components;
   for (std::size_t k = 0; k < faces.size(); ++k) {
-    const auto triangle = shape.triangle(faces[k]);
+    const auto triangle = triangulation.triangle(faces[k]);
     const double area = std::abs(triangle.area());
     outline.area += area;
     Component& c = components[find_root(parent, k)];
@@ -190,17 +194,18 @@ PlanOutline plan_outline(const ParticleConstants& particles, const ParticleState
   }
 
   // Boundary edges chained into loops (a pinch vertex of degree 4 is passed through once per loop).
-  std::map<AlphaShape::Vertex_handle, std::vector<AlphaShape::Vertex_handle>> neighbours;
-  std::vector<AlphaShape::Vertex_handle> order;
-  for (auto e = shape.alpha_shape_edges_begin(); e != shape.alpha_shape_edges_end(); ++e) {
-    const auto face = e->first;
-    const int side = e->second;
-    const auto a = face->vertex(AlphaShape::cw(side));
-    const auto b = face->vertex(AlphaShape::ccw(side));
-    if (neighbours[a].empty()) order.push_back(a);
-    if (neighbours[b].empty()) order.push_back(b);
-    neighbours[a].push_back(b);
-    neighbours[b].push_back(a);
+  std::map<Delaunay::Vertex_handle, std::vector<Delaunay::Vertex_handle>> neighbours;
+  std::vector<Delaunay::Vertex_handle> order;
+  for (const auto& face : faces) {
+    for (int side = 0; side < 3; ++side) {
+      if (face->neighbor(side)->info() >= 0) continue;  // an inner edge
+      const auto a = face->vertex(Delaunay::cw(side));
+      const auto b = face->vertex(Delaunay::ccw(side));
+      if (neighbours[a].empty()) order.push_back(a);
+      if (neighbours[b].empty()) order.push_back(b);
+      neighbours[a].push_back(b);
+      neighbours[b].push_back(a);
+    }
   }
   for (const auto start : order) {
     if (neighbours[start].empty()) continue;

@@ -140,8 +140,9 @@ ThicknessGrid thickness_grid(const LabGeometry& geometry, const ParticleConstant
 Profile centreline_profile(const LabGeometry& geometry, const ParticleConstants& particles,
                            const ParticleState& state, const std::vector<std::size_t>& selection);
 
-/// Plan outline: alpha shape (radius alpha_radius, CGAL, regularized) of each particle's centre and six
-/// points on its rim, so that the area approaches the area of the union of the particles' plan discs.
+/// Plan outline: regularized alpha shape (radius alpha_radius, on CGAL's Delaunay triangulation) of each
+/// particle's centre and six points on its rim, so that the area approaches the area of the union of the
+/// particles' plan discs.
 PlanOutline plan_outline(const ParticleConstants& particles, const ParticleState& state,
                          const std::vector<std::size_t>& selection, double alpha_radius);
 
