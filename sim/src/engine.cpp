@@ -37,6 +37,8 @@ constexpr std::int64_t kEnergyCheckInterval = 500;
 // A total energy that grew by more than this share of (peak kinetic energy + energy dissipated so far)
 // has a source that is not physical: the integration is unstable.
 constexpr double kEnergyGrowthTolerance = 0.5;
+// Below this many particles a step is too short to pay for waking threads (the result is the same).
+constexpr std::size_t kParallelThreshold = 1024;
 // Most facets a sphere can touch at once (a corner of a box touches three).
 constexpr std::size_t kMaxTouchesPerSphere = 32;
 
@@ -295,7 +297,7 @@ struct Engine::Impl {
   void ball_contacts() {
     const auto start = Clock::now();
     const std::size_t n = count();
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 xi = position[i];
       const double ri = radius[i];
@@ -371,7 +373,7 @@ struct Engine::Impl {
   void wall_contacts() {
     const auto start = Clock::now();
     const std::size_t n = count();
-#pragma omp parallel
+#pragma omp parallel if (n >= kParallelThreshold)
     {
       std::vector<FacetTouch> touches;
       touches.reserve(kMaxTouchesPerSphere);
@@ -440,7 +442,7 @@ struct Engine::Impl {
     const std::size_t n = count();
     const double alpha = local_damping;
     int bad = 0;
-#pragma omp parallel for schedule(static) reduction(| : bad)
+#pragma omp parallel for schedule(static) reduction(| : bad) if (n >= kParallelThreshold)
     for (std::size_t i = 0; i < n; ++i) {
       Vec3 f = force[i];
       Vec3 t = torque[i];

@@ -589,7 +589,7 @@ bool NeighborGrid::needs_rebuild(std::span<const Vec3> position) const {
   const double limit_squared = 0.25 * skin_ * skin_;
   bool moved = false;
   const std::size_t n = position.size();
-#pragma omp parallel for schedule(static) reduction(|| : moved)
+#pragma omp parallel for schedule(static) reduction(|| : moved) if (n >= 4096)  // cheaper than waking threads below
   for (std::size_t i = 0; i < n; ++i) {
     // A NaN displacement compares false, so test "not within" rather than "beyond".
     if (!((position[i] - build_position_[i]).squaredNorm() <= limit_squared)) moved = true;
