@@ -114,8 +114,8 @@ ScenePlan plan_generic(const std::string& text, const std::string& path) {
   }
   plan.lines.emplace_back(
       "walls",
-      fmt::format("{} walls, {} facets in {} facet groups{}", scene.walls.size(), facets,
-                  scene.facet_groups.size(),
+      fmt::format("{}, {} in {}{}", plural(scene.walls.size(), "wall"), plural(facets, "facet"),
+                  plural(scene.facet_groups.size(), "facet group"),
                   removable > 0 ? fmt::format(", {} removed during the run", removable) : std::string()));
   plan.lines.emplace_back("contacts", plural(scene.contacts.size(), "contact rule"));
 

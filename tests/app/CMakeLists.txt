@@ -1,1 +1,8 @@
-# tests for app/
+# tests for app/: the progress display as a library, the command line by running the built executable.
+debrislab_add_test(NAME test_app LABEL app
+  SOURCES
+    test_progress.cpp
+    test_cli.cpp
+  LIBS debrislab_progress fmt::fmt)
+target_compile_definitions(test_app PRIVATE DEBRISLAB_EXECUTABLE="$<TARGET_FILE:debrislab>")
+add_dependencies(test_app debrislab)

@@ -1,0 +1,192 @@
+// The debrislab executable, run as a user runs it: exit codes, --help and --version, check on every shipped
+// scene, and malformed scenes that must give a clear message and exit code 2, never a crash.
+#include <catch2/catch.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace fs = std::filesystem;
+using Catch::Matchers::Contains;
+
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  std::string output;  ///< stdout and stderr together
+};
+
+/// Runs debrislab with `arguments` (a shell fragment) and collects its output and exit code.
+Result run(const std::string& arguments) {
+  const std::string command = std::string("'") + DEBRISLAB_EXECUTABLE + "' " + arguments + " 2>&1";
+  Result result;
+  std::FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr)
+    result.output += buffer.data();
+  const int status = pclose(pipe);
+  // A signal (a crash) is not an exit code: report it as -1 so that no expected code matches.
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+fs::path scratch_folder(const std::string& name) {
+  const fs::path folder =
+      fs::temp_directory_path() / ("debrislab_test_cli_" + std::to_string(getpid())) / name;
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  return folder;
+}
+
+std::string write_scene(const fs::path& folder, const std::string& name, const std::string& text) {
+  const fs::path path = folder / name;
+  std::ofstream(path) << text;
+  return path.string();
+}
+
+const std::string valid_scene = R"([simulation]
+duration = 0.1
+[groups]
+particles = ["grain"]
+facets = ["floor"]
+[[particle]]
+position = [0.0, 0.0, 0.02]
+radius = 0.01
+[[wall]]
+type = "plane"
+point = [0.0, 0.0, 0.0]
+normal = [0.0, 0.0, 1.0]
+size = [1.0, 1.0]
+[[contact]]
+between = ["grain", "floor"]
+)";
+
+}  // namespace
+
+TEST_CASE("--version prints the version and the git revision", "[cli]") {
+  const Result result = run("--version");
+  CHECK(result.exit_code == 0);
+  CHECK_THAT(result.output, Contains("debrislab 0."));
+  CHECK_THAT(result.output, Contains("(git "));
+}
+
+TEST_CASE("--help works on the program and on every subcommand", "[cli]") {
+  const Result top = run("--help");
+  CHECK(top.exit_code == 0);
+  for (const char* name : {"check", "simulate", "render", "report", "lab", "demo"}) {
+    CHECK_THAT(top.output, Contains(name));
+    const Result sub = run(std::string(name) + " --help");
+    INFO(name << ":\n" << sub.output);
+    CHECK(sub.exit_code == 0);
+    CHECK_THAT(sub.output, Contains("Usage"));
+  }
+  CHECK_THAT(top.output, Contains("--threads"));
+}
+
+TEST_CASE("command-line mistakes exit with code 2", "[cli]") {
+  CHECK(run("").exit_code == 2);            // no subcommand
+  CHECK(run("frobnicate").exit_code == 2);  // unknown subcommand
+  CHECK(run("check --no-such-option x.toml").exit_code == 2);
+  CHECK(run("check").exit_code == 2);  // missing scene
+  const Result threads = run("--threads -1 check x.toml");
+  CHECK(threads.exit_code == 2);
+  CHECK_THAT(threads.output, Contains("--threads"));
+}
+
+TEST_CASE("check prints a plan for every shipped scene", "[cli]") {
+  int scenes = 0;
+  for (const auto& entry : fs::directory_iterator(DEBRISLAB_SOURCE_DIR "/scenes")) {
+    if (entry.path().extension() != ".toml") continue;
+    const Result result = run("--threads 1 check '" + entry.path().string() + "'");
+    INFO(entry.path().string() << ":\n" << result.output);
+    CHECK(result.exit_code == 0);
+    CHECK_THAT(result.output, Contains("particles"));
+    CHECK_THAT(result.output, Contains("critical step"));
+    CHECK_THAT(result.output, Contains("time step"));
+    CHECK_THAT(result.output, Contains("steps"));
+    CHECK_THAT(result.output, Contains("run time"));
+    ++scenes;
+  }
+  CHECK(scenes >= 11);
+  const Result group = run("check '" DEBRISLAB_SOURCE_DIR "/scenes/group2.toml'");
+  CHECK_THAT(group.output, Contains("about 44,000"));
+  CHECK_THAT(group.output, Contains("r = 2 mm"));
+}
+
+TEST_CASE("check of a valid scene gives the plan's numbers", "[cli]") {
+  const fs::path folder = scratch_folder("valid");
+  const Result result = run("check '" + write_scene(folder, "one.toml", valid_scene + "\n") + "'");
+  CHECK(result.exit_code == 0);
+  CHECK_THAT(result.output, Contains("1 (grain 1)"));
+  CHECK_THAT(result.output, Contains("1 wall, 2 facets in 1 facet group"));
+  CHECK_THAT(result.output, Contains("set by the sphere r = 10 mm"));
+}
+
+TEST_CASE("malformed scenes exit with code 2 and say what is wrong", "[cli]") {
+  const fs::path folder = scratch_folder("malformed");
+  struct Case {
+    const char* name;
+    std::string text;
+    const char* expected;
+  };
+  std::string wrong_type = valid_scene;
+  wrong_type.replace(wrong_type.find("radius = 0.01"), 13, "radius = \"big\"");
+  std::string out_of_range = valid_scene;
+  out_of_range.replace(out_of_range.find("radius = 0.01"), 13, "radius = -0.01");
+  std::string unknown_group = valid_scene;
+  unknown_group.replace(unknown_group.find("type = \"plane\""), 14, "type = \"plane\"\ngroup = \"flor\"");
+  std::string no_rule = valid_scene;
+  no_rule.replace(no_rule.find("between = [\"grain\", \"floor\"]"), 28, "between = [\"grain\", \"grain\"]");
+  const Case cases[] = {
+      {"syntax.toml", "[simulation\nduration = 1\n", "syntax.toml:1: TOML syntax error"},
+      {"unknown_key.toml", valid_scene + "frcition = 0.3\n",
+       "unknown_key.toml:16: [[contact]] #1: unknown key 'frcition'"},
+      {"wrong_type.toml", wrong_type, "wrong_type.toml:8: [[particle]] #1 key 'radius' = 'big'"},
+      {"out_of_range.toml", out_of_range,
+       "out_of_range.toml:8: [[particle]] #1 key 'radius' = -0.01: expected a positive length in metres"},
+      {"empty.toml", "", "empty.toml:1: the scene file is empty"},
+      {"unknown_group.toml", unknown_group, "key 'group' = 'flor'"},
+      {"no_rule.toml", no_rule, "no [[contact]] rule for groups \"grain\" and \"floor\""},
+      {"bad_stl.toml", valid_scene + "\n[[wall]]\ntype = \"stl\"\npath = \"absent.stl\"\n",
+       "absent.stl: cannot open STL file"},
+      {"big_step.toml", "[simulation]\nduration = 0.1\ntime_step = 0.01\n" + valid_scene.substr(28),
+       "exceeds safety_factor"},
+      {"lab.toml", "[lab]\ngradation = \"medium\"\n", "lab.toml:2: [lab] key 'gradation' = 'medium'"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = write_scene(folder, c.name, c.text);
+    for (const char* command : {"check", "simulate"}) {
+      const Result result = run(std::string(command) + " '" + path + "'");
+      INFO(command << " " << c.name << ":\n" << result.output);
+      CHECK(result.exit_code == 2);
+      CHECK_THAT(result.output, Contains(c.expected));
+    }
+  }
+}
+
+TEST_CASE("a missing scene file exits with code 2 and names the file", "[cli]") {
+  for (const char* command : {"check", "simulate", "lab"}) {
+    const Result result = run(std::string(command) + " /no/such/scene.toml");
+    INFO(command << ":\n" << result.output);
+    CHECK(result.exit_code == 2);
+    CHECK_THAT(result.output, Contains("/no/such/scene.toml: cannot open scene file"));
+  }
+}
+
+TEST_CASE("check reports every bad scene of a list, then exits with code 2", "[cli]") {
+  const fs::path folder = scratch_folder("list");
+  const std::string good = write_scene(folder, "good.toml", valid_scene);
+  const std::string bad = write_scene(folder, "bad.toml", "[simulation]\n");
+  const Result result = run("check '" + bad + "' '" + good + "' /no/such.toml");
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.output, Contains("bad.toml"));
+  CHECK_THAT(result.output, Contains("/no/such.toml"));
+  CHECK_THAT(result.output, Contains("critical step"));  // the good one's plan
+  CHECK_THAT(result.output, Contains("2 of 3 scene files are invalid"));
+}
