@@ -10,6 +10,8 @@ add_library(debrislab_sim
   src/scene_stl.cpp
   src/scene_lammps.cpp
   src/lab.cpp
+  src/gradation.cpp
+  src/flume.cpp
   src/engine.cpp
   src/facet_geometry.cpp
   src/wall_contacts.cpp
@@ -20,3 +22,4 @@ target_link_libraries(debrislab_sim
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX debrislab_options
   PRIVATE hdf5::hdf5 fmt::fmt tomlplusplus::tomlplusplus)
 target_compile_definitions(debrislab_sim PRIVATE DEBRISLAB_GIT_REVISION="${DEBRISLAB_GIT_REVISION}")
+target_compile_definitions(debrislab_sim PRIVATE DEBRISLAB_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")

@@ -8,6 +8,8 @@ debrislab_add_test(NAME test_sim LABEL sim
     test_wall_contacts.cpp
     test_engine_determinism.cpp
     test_run.cpp
+    test_gradation.cpp
+    test_flume.cpp
   LIBS debrislab_sim hdf5::hdf5 fmt::fmt)
 # Verification tests exercise the parts of the contact law, which are private to the library.
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)

@@ -1,0 +1,63 @@
+// The lab flume as walls (DESIGN.md "The lab scene", paper section 2.2) and the placement of the bin's fill.
+//
+// Paper coordinates: origin at the left end of the valley-bottom axis, X towards the opposite bank, Y along
+// the valley, Z up. The sliding zone rises from the near crest (the chute outlet) towards -X, the start-up
+// zone continues it at its own angle, and the bin sits at the upper end of the start-up zone. Every facet's
+// normal (b - a) x (c - a) points to the side where the debris is. Walls that touch share their vertices
+// exactly, so the engine sees one surface across their seams.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "debrislab/sim/lab.hpp"
+#include "debrislab/sim/scene.hpp"
+
+namespace debrislab::sim {
+
+/// Solid fraction at which place_in_bin() fills the bin's column (random sequential placement, largest
+/// first, stays well below its jamming limit there).
+inline constexpr double placement_solid_fraction = 0.35;
+
+/// The bin in its own frame: a point is origin + s * along + w * across + h * normal with s in
+/// [0, length], w in [0, width], h >= 0. `origin` is the bed point at the gate's lower corner on the low-Y
+/// side; `along` points up the start-up zone (from the gate to the back wall); `normal` is the bed normal.
+struct BinFrame {
+  Vec3 origin = Vec3::Zero();
+  Vec3 along = Vec3::UnitX();
+  Vec3 across = Vec3::UnitY();
+  Vec3 normal = Vec3::UnitZ();
+  double length = 0.0;         ///< along the slope [m]
+  double width = 0.0;          ///< across [m]
+  double height = 0.0;         ///< the bin proper, normal to the bed [m]
+  double column_height = 0.0;  ///< the bin's walls and gate reach this far from the bed [m]
+};
+
+/// The bin's frame. Its walls (back, two sides) and the gate are as high as column_height =
+/// max(height, fill_fraction * height / placement_solid_fraction): the bin proper with the filling column
+/// above it, in the same planes, so the fill can settle into the bin before the gate opens.
+BinFrame bin_frame(const LabScene& lab);
+
+/// The flume's walls, groups and contact rules (no particles): facet groups 0 "landslide" (bin, gate,
+/// start-up and sliding zones, side walls) and 1 "valley" (banks, end walls, ground), particle group 0
+/// "debris", the rules of lab_contact_rules(). The gate is the wall "bin_gate", removed at t = 0.
+/// Run settings (time step, duration, output, seed) are copied from the lab scene.
+Scene build_flume(const LabScene& lab);
+
+/// The geometry numbers later stages need, by name (metres, degrees where the name says so): valley_depth,
+/// bank_angle_deg, valley_length, crest_half_width, chute_width, chute_centre_y, outlet_x, outlet_z,
+/// knee_x, knee_z, top_x, top_z, start_angle_deg, slide_angle_deg, release_top_z (highest bed point of the
+/// bin), bin_length, bin_width, bin_height, bin_column_height, bin_volume, and the bin's eight corners
+/// bin_corner_<i>_{x,y,z} (i = 0..7: bit 0 along, bit 1 across, bit 2 normal at bin_height).
+std::map<std::string, double> flume_parameters(const LabScene& lab);
+
+/// Non-overlapping spheres for `diameters` [m] inside the bin's column (clear of its walls, the gate and
+/// the bed), placed largest first at random positions (random sequential placement on a cell grid),
+/// spread over the height the fill needs at placement_solid_fraction. Size classes are left at -1 for the
+/// caller. Deterministic for a seed. RunError when a sphere finds no free place.
+std::vector<ParticleSpec> place_in_bin(const LabScene& lab, const std::vector<double>& diameters,
+                                       std::uint64_t seed);
+
+}  // namespace debrislab::sim

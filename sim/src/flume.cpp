@@ -1,0 +1,371 @@
+#include "debrislab/sim/flume.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <fmt/format.h>
+
+#include "debrislab/sim/error.hpp"
+
+namespace debrislab::sim {
+namespace {
+
+constexpr int landslide_group = 0;
+constexpr int valley_group = 1;
+
+double radians(double degrees) {
+  return degrees * std::numbers::pi / 180.0;
+}
+
+/// The flume's key points and directions, computed once so that every wall uses the same vertex bits.
+struct FlumeFrame {
+  double depth = 0.0;
+  double crest = 0.0;  ///< half width of the trench at the ground: depth / tan(bank angle)
+  Vec3 slide_up, slide_normal, start_up, start_normal;
+  Vec3 outlet_xz, knee_xz;  ///< y = 0; points along the chute get their y set separately
+  double chute_low_y = 0.0, chute_high_y = 0.0, bin_low_y = 0.0, bin_high_y = 0.0;
+  double gate_s = 0.0;  ///< start-up coordinate of the gate (the bin's downslope side)
+  BinFrame bin;
+
+  explicit FlumeFrame(const LabScene& lab) {
+    if (lab.bin_length > lab.startup_length || lab.bin_width > lab.chute_width) {
+      throw InputError(
+          fmt::format("{}: bin_length {} m and bin_width {} m: expected the bin to fit on the "
+                      "start-up zone ({} m long, {} m wide)",
+                      lab.source_path, lab.bin_length, lab.bin_width, lab.startup_length, lab.chute_width));
+    }
+    depth = lab.valley_depth;
+    crest = depth / std::tan(radians(lab.bank_angle_deg));
+    const double slide = radians(lab.slide_angle_deg);
+    const double start = radians(lab.start_angle_deg);
+    slide_up = Vec3(-std::cos(slide), 0.0, std::sin(slide));
+    slide_normal = Vec3(std::sin(slide), 0.0, std::cos(slide));
+    start_up = Vec3(-std::cos(start), 0.0, std::sin(start));
+    start_normal = Vec3(std::sin(start), 0.0, std::cos(start));
+    outlet_xz = Vec3(-crest, 0.0, depth);
+    knee_xz = outlet_xz + lab.slide_length * slide_up;
+    const double centre = 0.5 * lab.valley_length;
+    chute_low_y = centre - 0.5 * lab.chute_width;
+    chute_high_y = centre + 0.5 * lab.chute_width;
+    bin_low_y = centre - 0.5 * lab.bin_width;
+    bin_high_y = centre + 0.5 * lab.bin_width;
+    gate_s = lab.startup_length - lab.bin_length;
+
+    bin.origin = startup_point(gate_s, bin_low_y, 0.0);
+    bin.along = start_up;
+    bin.across = Vec3::UnitY();
+    bin.normal = start_normal;
+    bin.length = lab.bin_length;
+    bin.width = lab.bin_width;
+    bin.height = lab.bin_height;
+    bin.column_height =
+        std::max(lab.bin_height, lab.fill_fraction * lab.bin_height / placement_solid_fraction);
+  }
+
+  static Vec3 at_y(Vec3 point, double y) {
+    point.y() = y;
+    return point;
+  }
+  /// A point `s` up the start-up zone from the knee, `h` off its bed, at `y`.
+  Vec3 startup_point(double s, double y, double h) const {
+    return at_y(knee_xz + s * start_up + h * start_normal, y);
+  }
+};
+
+/// Adds a triangle wound so that its normal points to `inward` (the debris side).
+void add_triangle(WallSpec& wall, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& inward) {
+  if ((b - a).cross(c - a).dot(inward) >= 0.0) {
+    wall.triangles.push_back({a, b, c});
+  } else {
+    wall.triangles.push_back({a, c, b});
+  }
+}
+
+/// Adds the planar quad p0 p1 p2 p3 (in order round its edge) as two triangles facing `inward`.
+void add_quad(WallSpec& wall, const Vec3& p0, const Vec3& p1, const Vec3& p2, const Vec3& p3,
+              const Vec3& inward) {
+  add_triangle(wall, p0, p1, p2, inward);
+  add_triangle(wall, p0, p2, p3, inward);
+}
+
+/// A strip between two lines running along Y, split at every y in `ys` so neighbours share vertices.
+template <class PointAt>
+WallSpec strip(const std::string& name, int group, const std::vector<double>& ys, PointAt point_at,
+               const Vec3& inward) {
+  WallSpec wall;
+  wall.name = name;
+  wall.facet_group = group;
+  for (std::size_t i = 0; i + 1 < ys.size(); ++i) {
+    add_quad(wall, point_at(0, ys[i]), point_at(1, ys[i]), point_at(1, ys[i + 1]), point_at(0, ys[i + 1]),
+             inward);
+  }
+  return wall;
+}
+
+}  // namespace
+
+BinFrame bin_frame(const LabScene& lab) {
+  return FlumeFrame(lab).bin;
+}
+
+Scene build_flume(const LabScene& lab) {
+  const FlumeFrame f(lab);
+  Scene scene;
+  scene.source_path = lab.source_path;
+  scene.source_text = lab.source_text;
+  scene.particle_groups = {"debris"};
+  scene.facet_groups = {"landslide", "valley"};
+  scene.contacts = lab_contact_rules(lab);
+  scene.time_step = lab.time_step;
+  scene.safety_factor = lab.safety_factor;
+  scene.duration = lab.duration;
+  scene.output_interval = lab.output_interval;
+  scene.high_speed = lab.high_speed;
+  scene.seed = lab.seed;
+
+  const double length = lab.valley_length;
+  // The valley and ground are split at every y where the chute has a vertex, so the outlet edge has no
+  // T-junctions.
+  const std::vector<double> valley_ys = {0.0,          f.chute_low_y,  f.bin_low_y,
+                                         f.bin_high_y, f.chute_high_y, length};
+  const std::vector<double> chute_ys = {f.chute_low_y, f.bin_low_y, f.bin_high_y, f.chute_high_y};
+  const Vec3 bottom(0.0, 0.0, 0.0);
+  const Vec3 near_crest(-f.crest, 0.0, f.depth);
+  const Vec3 far_crest(f.crest, 0.0, f.depth);
+  const double bank = radians(lab.bank_angle_deg);
+
+  // Valley: both banks, the end walls closing the trench's cross-section, the level ground.
+  const auto line = [](const Vec3& first, const Vec3& second) {
+    return [first, second](int which, double y) { return FlumeFrame::at_y(which == 0 ? first : second, y); };
+  };
+  scene.walls.push_back(strip("valley_near_bank", valley_group, valley_ys, line(bottom, near_crest),
+                              Vec3(std::sin(bank), 0.0, std::cos(bank))));
+  scene.walls.push_back(strip("valley_far_bank", valley_group, valley_ys, line(bottom, far_crest),
+                              Vec3(-std::sin(bank), 0.0, std::cos(bank))));
+  for (const double y : {0.0, length}) {
+    WallSpec wall;
+    wall.name = y == 0.0 ? "valley_end_y0" : "valley_end_y1";
+    wall.facet_group = valley_group;
+    add_triangle(wall, FlumeFrame::at_y(near_crest, y), FlumeFrame::at_y(bottom, y),
+                 FlumeFrame::at_y(far_crest, y), Vec3(0.0, y == 0.0 ? 1.0 : -1.0, 0.0));
+    scene.walls.push_back(wall);
+  }
+  scene.walls.push_back(strip("ground_far", valley_group, valley_ys,
+                              line(far_crest, Vec3(lab.ground_far_x, 0.0, f.depth)), Vec3::UnitZ()));
+  scene.walls.push_back(strip("ground_near", valley_group, valley_ys,
+                              line(Vec3(lab.ground_near_x, 0.0, f.depth), near_crest), Vec3::UnitZ()));
+
+  // Chute: the sliding zone from the outlet up to the knee, the start-up zone split where the bin stands.
+  scene.walls.push_back(
+      strip("sliding_zone", landslide_group, chute_ys, line(f.outlet_xz, f.knee_xz), f.slide_normal));
+  {
+    WallSpec wall;
+    wall.name = "startup_zone";
+    wall.facet_group = landslide_group;
+    const std::vector<double> rows = {0.0, f.gate_s, lab.startup_length};
+    for (std::size_t r = 0; r + 1 < rows.size(); ++r) {
+      for (std::size_t i = 0; i + 1 < chute_ys.size(); ++i) {
+        const Vec3 p0 =
+            r == 0 ? FlumeFrame::at_y(f.knee_xz, chute_ys[i]) : f.startup_point(rows[r], chute_ys[i], 0);
+        const Vec3 p3 = r == 0 ? FlumeFrame::at_y(f.knee_xz, chute_ys[i + 1])
+                               : f.startup_point(rows[r], chute_ys[i + 1], 0);
+        add_quad(wall, p0, f.startup_point(rows[r + 1], chute_ys[i], 0.0),
+                 f.startup_point(rows[r + 1], chute_ys[i + 1], 0.0), p3, f.start_normal);
+      }
+    }
+    scene.walls.push_back(wall);
+  }
+
+  // Side walls along both chute edges, side_wall_height normal to the bed; above the knee the two offsets
+  // meet at their mitre point m with m . n_slide = m . n_start = height.
+  const double wall_height = lab.side_wall_height;
+  const Vec3 mitre =
+      wall_height * (f.slide_normal + f.start_normal) / (1.0 + f.slide_normal.dot(f.start_normal));
+  for (const double y : {f.chute_low_y, f.chute_high_y}) {
+    WallSpec wall;
+    wall.name = y == f.chute_low_y ? "side_wall_low_y" : "side_wall_high_y";
+    wall.facet_group = landslide_group;
+    const Vec3 inward(0.0, y == f.chute_low_y ? 1.0 : -1.0, 0.0);
+    const Vec3 outlet = FlumeFrame::at_y(f.outlet_xz, y);
+    const Vec3 knee = FlumeFrame::at_y(f.knee_xz, y);
+    const Vec3 top = f.startup_point(lab.startup_length, y, 0.0);
+    const Vec3 outlet_top = outlet + wall_height * f.slide_normal;
+    const Vec3 knee_top = knee + mitre;
+    const Vec3 top_top = f.startup_point(lab.startup_length, y, wall_height);
+    add_quad(wall, outlet, knee, knee_top, outlet_top, inward);
+    add_quad(wall, knee, top, top_top, knee_top, inward);
+    scene.walls.push_back(wall);
+  }
+
+  // Bin: back wall at the upper end of the start-up zone, two sides, the gate downslope (removed at t = 0).
+  const double column = f.bin.column_height;
+  const auto bin_point = [&](double s, double y, double h) { return f.startup_point(s, y, h); };
+  const double back_s = lab.startup_length;
+  const auto bin_wall = [&](const std::string& name, double s0, double y0, double s1, double y1,
+                            const Vec3& inward) {
+    WallSpec wall;
+    wall.name = name;
+    wall.facet_group = landslide_group;
+    add_quad(wall, bin_point(s0, y0, 0.0), bin_point(s1, y1, 0.0), bin_point(s1, y1, column),
+             bin_point(s0, y0, column), inward);
+    return wall;
+  };
+  scene.walls.push_back(bin_wall("bin_back", back_s, f.bin_low_y, back_s, f.bin_high_y, -f.start_up));
+  scene.walls.push_back(
+      bin_wall("bin_side_low_y", f.gate_s, f.bin_low_y, back_s, f.bin_low_y, Vec3::UnitY()));
+  scene.walls.push_back(
+      bin_wall("bin_side_high_y", f.gate_s, f.bin_high_y, back_s, f.bin_high_y, -Vec3::UnitY()));
+  WallSpec gate = bin_wall("bin_gate", f.gate_s, f.bin_low_y, f.gate_s, f.bin_high_y, f.start_up);
+  gate.removal_time = 0.0;
+  scene.walls.push_back(gate);
+
+  const double top_z = f.startup_point(lab.startup_length, 0.0, 0.0).z();
+  scene.domain.lower =
+      Vec3(std::min(lab.ground_near_x, f.startup_point(lab.startup_length, 0, 0).x()) - 1.0, -1.0, -1.0);
+  scene.domain.upper = Vec3(lab.ground_far_x + 1.0, length + 1.0, top_z + column + 1.0);
+  return scene;
+}
+
+std::map<std::string, double> flume_parameters(const LabScene& lab) {
+  const FlumeFrame f(lab);
+  std::map<std::string, double> p;
+  p["valley_depth"] = lab.valley_depth;
+  p["bank_angle_deg"] = lab.bank_angle_deg;
+  p["valley_length"] = lab.valley_length;
+  p["crest_half_width"] = f.crest;
+  p["ground_far_x"] = lab.ground_far_x;
+  p["ground_near_x"] = lab.ground_near_x;
+  p["chute_width"] = lab.chute_width;
+  p["chute_centre_y"] = 0.5 * lab.valley_length;
+  p["outlet_x"] = f.outlet_xz.x();
+  p["outlet_z"] = f.outlet_xz.z();
+  p["knee_x"] = f.knee_xz.x();
+  p["knee_z"] = f.knee_xz.z();
+  const Vec3 top = f.startup_point(lab.startup_length, 0.0, 0.0);
+  p["top_x"] = top.x();
+  p["top_z"] = top.z();
+  p["start_angle_deg"] = lab.start_angle_deg;
+  p["slide_angle_deg"] = lab.slide_angle_deg;
+  p["slide_length"] = lab.slide_length;
+  p["startup_length"] = lab.startup_length;
+  p["side_wall_height"] = lab.side_wall_height;
+  p["release_top_z"] = top.z();
+  p["bin_length"] = lab.bin_length;
+  p["bin_width"] = lab.bin_width;
+  p["bin_height"] = lab.bin_height;
+  p["bin_column_height"] = f.bin.column_height;
+  p["bin_volume"] = lab.bin_length * lab.bin_width * lab.bin_height;
+  for (int corner = 0; corner < 8; ++corner) {
+    const Vec3 point = f.bin.origin + ((corner & 1) ? lab.bin_length : 0.0) * f.bin.along +
+                       ((corner & 2) ? lab.bin_width : 0.0) * f.bin.across +
+                       ((corner & 4) ? lab.bin_height : 0.0) * f.bin.normal;
+    p[fmt::format("bin_corner_{}_x", corner)] = point.x();
+    p[fmt::format("bin_corner_{}_y", corner)] = point.y();
+    p[fmt::format("bin_corner_{}_z", corner)] = point.z();
+  }
+  return p;
+}
+
+std::vector<ParticleSpec> place_in_bin(const LabScene& lab, const std::vector<double>& diameters,
+                                       std::uint64_t seed) {
+  const BinFrame bin = bin_frame(lab);
+  if (diameters.empty()) return {};
+  std::vector<std::size_t> order(diameters.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(),
+                   [&](std::size_t a, std::size_t b) { return diameters[a] > diameters[b]; });
+  const double smallest_radius = 0.5 * diameters[order.back()];
+  const double largest_radius = 0.5 * diameters[order.front()];
+  const double gap = 0.01 * smallest_radius;  // clearance to walls and between spheres
+
+  double solid = 0.0;
+  for (const double d : diameters) solid += std::numbers::pi / 6.0 * d * d * d;
+  const double fill_height =
+      std::min(bin.column_height, std::max(2.0 * largest_radius + 2.0 * gap,
+                                           solid / (placement_solid_fraction * bin.length * bin.width)));
+  if (2.0 * (largest_radius + gap) > std::min({bin.length, bin.width, fill_height})) {
+    throw RunError(
+        fmt::format("{}: a sphere of {} m diameter does not fit in the bin's column ({} x {} x {} m)",
+                    lab.source_path, 2.0 * largest_radius, bin.length, bin.width, fill_height));
+  }
+
+  // Cell grid in the bin frame; a sphere is listed in every cell its bounding box touches.
+  const Vec3 extent(bin.length, bin.width, fill_height);
+  const double cell = std::max(2.0 * smallest_radius, std::cbrt(extent.prod() / 4.0e6));
+  const Eigen::Vector3i cells = (extent / cell).array().ceil().cast<int>().max(1);
+  std::vector<std::vector<int>> grid(static_cast<std::size_t>(cells.prod()));
+  const auto cell_range = [&](const Vec3& centre, double radius, Eigen::Vector3i& low,
+                              Eigen::Vector3i& high) {
+    for (int k = 0; k < 3; ++k) {
+      low[k] = std::clamp(static_cast<int>(std::floor((centre[k] - radius) / cell)), 0, cells[k] - 1);
+      high[k] = std::clamp(static_cast<int>(std::floor((centre[k] + radius) / cell)), 0, cells[k] - 1);
+    }
+  };
+  const auto cell_index = [&](int i, int j, int k) {
+    return static_cast<std::size_t>((k * cells[1] + j) * cells[0] + i);
+  };
+
+  std::mt19937_64 generator(seed);
+  const auto uniform = [&]() { return static_cast<double>(generator() >> 11) * 0x1.0p-53; };
+  constexpr int attempts_per_sphere = 20000;
+  std::vector<Vec3> local(diameters.size());
+  std::vector<double> radius(diameters.size());
+  for (const std::size_t index : order) {
+    const double r = 0.5 * diameters[index];
+    const double margin = r + gap;
+    bool placed = false;
+    for (int attempt = 0; attempt < attempts_per_sphere && !placed; ++attempt) {
+      const Vec3 candidate(margin + uniform() * (extent.x() - 2.0 * margin),
+                           margin + uniform() * (extent.y() - 2.0 * margin),
+                           margin + uniform() * (extent.z() - 2.0 * margin));
+      Eigen::Vector3i low, high;
+      cell_range(candidate, r, low, high);
+      bool free = true;
+      for (int k = low.z(); k <= high.z() && free; ++k) {
+        for (int j = low.y(); j <= high.y() && free; ++j) {
+          for (int i = low.x(); i <= high.x() && free; ++i) {
+            for (const int other : grid[cell_index(i, j, k)]) {
+              const auto o = static_cast<std::size_t>(other);
+              const double reach = r + radius[o] + gap;
+              if ((candidate - local[o]).squaredNorm() < reach * reach) {
+                free = false;
+                break;
+              }
+            }
+          }
+        }
+      }
+      if (!free) continue;
+      local[index] = candidate;
+      radius[index] = r;
+      cell_range(candidate, r, low, high);
+      for (int k = low.z(); k <= high.z(); ++k)
+        for (int j = low.y(); j <= high.y(); ++j)
+          for (int i = low.x(); i <= high.x(); ++i)
+            grid[cell_index(i, j, k)].push_back(static_cast<int>(index));
+      placed = true;
+    }
+    if (!placed) {
+      throw RunError(
+          fmt::format("{}: no free place for a sphere of {} m diameter in the bin's column after {} "
+                      "attempts ({} spheres, {} m^3 solid in {} x {} x {} m)",
+                      lab.source_path, 2.0 * r, attempts_per_sphere, diameters.size(), solid, bin.length,
+                      bin.width, fill_height));
+    }
+  }
+
+  std::vector<ParticleSpec> particles(diameters.size());
+  for (std::size_t i = 0; i < diameters.size(); ++i) {
+    ParticleSpec& particle = particles[i];
+    particle.position =
+        bin.origin + local[i].x() * bin.along + local[i].y() * bin.across + local[i].z() * bin.normal;
+    particle.radius = radius[i];
+    particle.density = lab.density;
+    particle.group = 0;
+  }
+  return particles;
+}
+
+}  // namespace debrislab::sim
