@@ -368,4 +368,13 @@ std::vector<ParticleSpec> place_in_bin(const LabScene& lab, const std::vector<do
   return particles;
 }
 
+std::vector<ParticleSpec> fill_bin(const LabScene& lab, const GradationCurve& curve, std::uint64_t seed) {
+  const double solid = lab.fill_fraction * lab.bin_length * lab.bin_width * lab.bin_height;
+  std::vector<ParticleSpec> particles =
+      place_in_bin(lab, sample_diameters(curve, solid, lab.scale, seed), seed + 1);
+  for (ParticleSpec& particle : particles)
+    particle.size_class = size_class(curve, 2.0 * particle.radius, lab.scale);
+  return particles;
+}
+
 }  // namespace debrislab::sim

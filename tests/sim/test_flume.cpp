@@ -326,11 +326,13 @@ TEST_CASE("no particle leaves the closed bin while settling", "[flume][engine]")
   lab.fill_fraction = 0.2;  // a few hundred spheres
   const GradationCurve curve = load_gradation(lab);
   Scene scene = build_flume(lab);
-  const double solid = lab.fill_fraction * lab.bin_length * lab.bin_width * lab.bin_height;
-  const auto diameters = sample_diameters(curve, solid, lab.scale, 2);
-  scene.particles = place_in_bin(lab, diameters, 2);
-  for (ParticleSpec& particle : scene.particles)
-    particle.size_class = size_class(curve, 2.0 * particle.radius, lab.scale);
+  scene.particles = fill_bin(lab, curve, 2);
+  for (const ParticleSpec& particle : scene.particles) {
+    CHECK(particle.size_class >= 0);
+    CHECK(particle.size_class < curve.segment_count());
+    CHECK(particle.radius >=
+          0.5 * lab.scale * curve.diameters[static_cast<std::size_t>(particle.size_class)] * (1 - 1e-12));
+  }
   for (WallSpec& wall : scene.walls)
     if (wall.name == "bin_gate") wall.removal_time = std::numeric_limits<double>::infinity();  // settling
   INFO(scene.particles.size() << " particles");

@@ -92,18 +92,21 @@ TEST_CASE("the curves' expected counts are within 10% of the paper's", "[gradati
 TEST_CASE("sampled diameters follow the curve and give the paper's counts at full scale", "[gradation]") {
   for (const Gradation gradation : {Gradation::fine, Gradation::even, Gradation::coarse}) {
     const GradationCurve curve = curve_for(gradation);
-    const std::vector<double> diameters = sample_diameters(curve, paper_solid, 1.0, 17);
-    const double count = static_cast<double>(diameters.size());
-    const double gap = largest_curve_gap(curve, diameters, 1.0);
-    INFO(gradation_name(gradation) << ": " << diameters.size() << " particles, largest gap " << gap);
-    CHECK(std::abs(count / paper_particle_count(gradation) - 1.0) <= 0.10);
-    CHECK(count == Approx(expected_particle_count(curve, paper_solid, 1.0)).epsilon(0.03));
-    CHECK(gap <= 0.03);
-    // Every segment stops within one particle of its share: the total is within one 60 mm sphere.
-    CHECK(std::abs(total_volume(diameters) - paper_solid) <= std::numbers::pi / 6.0 * std::pow(0.06, 3));
-    const auto [smallest, largest] = std::minmax_element(diameters.begin(), diameters.end());
-    CHECK(*smallest >= gradation_min_diameter);
-    CHECK(*largest <= gradation_max_diameter);
+    for (const std::uint64_t seed : {1u, 17u, 99u}) {
+      const std::vector<double> diameters = sample_diameters(curve, paper_solid, 1.0, seed);
+      const double count = static_cast<double>(diameters.size());
+      const double gap = largest_curve_gap(curve, diameters, 1.0);
+      INFO(gradation_name(gradation) << " seed " << seed << ": " << diameters.size()
+                                     << " particles, largest gap " << gap);
+      CHECK(std::abs(count / paper_particle_count(gradation) - 1.0) <= 0.10);
+      CHECK(count == Approx(expected_particle_count(curve, paper_solid, 1.0)).epsilon(0.03));
+      CHECK(gap <= 0.03);
+      // Every segment stops within one particle of its share: the total is within one 60 mm sphere.
+      CHECK(std::abs(total_volume(diameters) - paper_solid) <= std::numbers::pi / 6.0 * std::pow(0.06, 3));
+      const auto [smallest, largest] = std::minmax_element(diameters.begin(), diameters.end());
+      CHECK(*smallest >= gradation_min_diameter);
+      CHECK(*largest <= gradation_max_diameter);
+    }
   }
 }
 

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "debrislab/sim/gradation.hpp"
 #include "debrislab/sim/lab.hpp"
 #include "debrislab/sim/scene.hpp"
 
@@ -59,5 +60,10 @@ std::map<std::string, double> flume_parameters(const LabScene& lab);
 /// caller. Deterministic for a seed. RunError when a sphere finds no free place.
 std::vector<ParticleSpec> place_in_bin(const LabScene& lab, const std::vector<double>& diameters,
                                        std::uint64_t seed);
+
+/// The lab's bin fill: diameters from `curve` for fill_fraction of the bin volume at the lab's scale
+/// (sample_diameters), placed by place_in_bin, each with its size class (the curve segment). One seed
+/// drives both: the sampler gets `seed`, the placement `seed + 1`.
+std::vector<ParticleSpec> fill_bin(const LabScene& lab, const GradationCurve& curve, std::uint64_t seed);
 
 }  // namespace debrislab::sim
