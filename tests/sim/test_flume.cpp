@@ -354,3 +354,32 @@ TEST_CASE("no particle leaves the closed bin while settling", "[flume][engine]")
   CHECK(outside == 0);
   CHECK(largest_speed < 2.0);  // 0.1 s of free fall is 1 m/s: anything faster is an explosion
 }
+
+TEST_CASE("with the gate removed the fill leaves the bin downslope, through the gate only",
+          "[flume][engine]") {
+  LabScene lab = paper_lab(Gradation::coarse);
+  lab.scale = 2.0;
+  lab.fill_fraction = 0.2;
+  Scene scene = build_flume(lab);
+  scene.particles = fill_bin(lab, load_gradation(lab), 2);
+  Engine engine(scene);  // the gate's removal_time is 0: open from the start
+  engine.advance_to(0.15);
+  const BinFrame bin = bin_frame(lab);
+  std::size_t through_gate = 0, elsewhere = 0;
+  for (std::size_t i = 0; i < engine.particle_count(); ++i) {
+    const Vec3 local = to_bin(bin, engine.positions()[i]);
+    // Downslope of the gate's plane and on the chute bed: out through the gate (it may then spread
+    // across the chute, which is wider than the bin). Anywhere else outside the bin's column: a leak.
+    const bool on_chute = local.z() > 0.0 && local.y() > -0.05 && local.y() < bin.width + 0.05;
+    const bool in_column = local.x() >= 0.0 && local.x() <= bin.length && local.y() > 0.0 &&
+                           local.y() < bin.width && local.z() > 0.0 && local.z() < bin.column_height;
+    if (local.x() < 0.0 && on_chute) {
+      ++through_gate;
+    } else if (!in_column) {
+      ++elsewhere;
+    }
+  }
+  INFO(engine.particle_count() << " particles, " << through_gate << " through the gate");
+  CHECK(through_gate > 0);
+  CHECK(elsewhere == 0);
+}
