@@ -103,6 +103,7 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
   const double first_due = resuming ? engine.time() + engine.time_step() : engine.time();
   std::int64_t next_regular = schedule.regular_index(first_due);
   std::int64_t next_high_speed = schedule.high_speed_index(first_due);
+  auto last_checkpoint = std::chrono::steady_clock::now() - std::chrono::hours(1);
   const auto write_due_frames = [&] {
     bool wrote_regular = false;
     while (schedule.due(schedule.regular_time(next_regular), engine.time()) &&
@@ -117,15 +118,29 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
       writer.append_frame(runfile::Stream::highspeed, make_frame(engine));
       ++next_high_speed;
     }
-    // The checkpoint goes with each regular frame: a resumed run restarts from the last one.
-    if (wrote_regular) writer.write_checkpoint(engine.checkpoint());
+    // Checkpoints go with regular frames (a resumed run restarts from the last one), spaced in wall time
+    // because each costs the whole engine state.
+    const bool last = engine.time() >= scene.duration - 0.5 * engine.time_step();
+    const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count();
+    if (wrote_regular && (last || since >= options.checkpoint_interval_seconds)) {
+      writer.write_checkpoint(engine.checkpoint());
+      last_checkpoint = std::chrono::steady_clock::now();
+    }
   };
 
-  write_due_frames();
-  while (engine.time() < scene.duration - 0.5 * engine.time_step()) {
-    engine.step();
+  try {
     write_due_frames();
-    if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0) options.on_progress(engine);
+    while (engine.time() < scene.duration - 0.5 * engine.time_step()) {
+      engine.step();
+      write_due_frames();
+      if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0) options.on_progress(engine);
+    }
+  } catch (const RunError&) {
+    // A blow-up keeps what was written: the frames so far, the time it stopped, and a sidecar to view them.
+    writer.set_event("failed", engine.time());
+    writer.close();
+    runfile::write_xdmf(options.output_path);
+    throw;
   }
   writer.set_event("end", engine.time());
   writer.close();

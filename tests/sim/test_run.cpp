@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "debrislab/sim/error.hpp"
 #include "debrislab/sim/run.hpp"
 #include "debrislab/sim/run_file.hpp"
 #include "debrislab/sim/scene_file.hpp"
@@ -77,6 +78,7 @@ TEST_CASE("a run interrupted after a checkpoint resumes to the same final state,
   sim::RunOptions broken;
   broken.output_path = scene_path + ".broken.h5";
   broken.progress_interval_steps = 100;
+  broken.checkpoint_interval_seconds = 0.0;
   // Stop between two checkpoints, as a crash would: t = 0.0713 s, after the frame at 0.06.
   broken.on_progress = [](const sim::Engine& engine) {
     if (engine.step_count() == 7100) throw Interrupted();
@@ -100,4 +102,21 @@ TEST_CASE("a run interrupted after a checkpoint resumes to the same final state,
   CHECK(last_a.position == last_b.position);
   CHECK(last_a.velocity == last_b.velocity);
   CHECK(a.checkpoint().reals == b.checkpoint().reals);
+}
+
+TEST_CASE("a run that blows up keeps its frames and records when it failed", "[run]") {
+  const std::string scene_path = write_scene("unstable.toml");
+  sim::Scene scene = sim::read_scene_file(scene_path);
+  // About twenty times the critical step of the 4 mm spheres; a scene file cannot ask for this (its safety
+  // factor is at most 1), a program building its own scene can.
+  scene.time_step = 1.0e-3;
+  scene.safety_factor = 100.0;
+  scene.domain.lower = sim::Vec3::Constant(-1.0);
+  scene.domain.upper = sim::Vec3::Constant(1.0);
+  sim::RunOptions options;
+  options.output_path = scene_path + ".h5";
+  CHECK_THROWS_AS(sim::run_scene(scene, options), RunError);
+  const runfile::Reader reader(options.output_path);
+  CHECK(reader.frame_times(runfile::Stream::regular).size() >= 1);
+  CHECK(reader.events().count("failed") == 1);
 }

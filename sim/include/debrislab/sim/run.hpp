@@ -19,6 +19,9 @@ struct RunOptions {
   /// Called every `progress_interval_steps` steps with the engine, for a progress display.
   std::function<void(const Engine&)> on_progress;
   std::int64_t progress_interval_steps = 200;
+  /// Least wall time between two checkpoints [s]; a checkpoint goes with a regular frame once this much
+  /// time has passed since the last one (0: with every regular frame), and with the last frame.
+  double checkpoint_interval_seconds = 30.0;
   /// Extra numeric parameters and labels recorded in the run file (the lab geometry, for instance).
   std::map<std::string, double> parameters;
   std::map<std::string, std::string> labels;
