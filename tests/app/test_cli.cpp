@@ -69,14 +69,14 @@ between = ["grain", "floor"]
 
 }  // namespace
 
-TEST_CASE("--version prints the version and the git revision", "[cli]") {
+TEST_CASE("the version flag prints the version and the git revision", "[cli]") {
   const Result result = run("--version");
   CHECK(result.exit_code == 0);
   CHECK_THAT(result.output, Contains("debrislab 0."));
   CHECK_THAT(result.output, Contains("(git "));
 }
 
-TEST_CASE("--help works on the program and on every subcommand", "[cli]") {
+TEST_CASE("the help flag works on the program and on every subcommand", "[cli]") {
   const Result top = run("--help");
   CHECK(top.exit_code == 0);
   for (const char* name : {"check", "simulate", "render", "report", "lab", "demo"}) {
