@@ -317,12 +317,7 @@ struct Engine::Impl {
         const Vec3 arm_j = -(radius[j] - 0.5 * overlap) * normal;
         const Vec3 vc = (velocity[j] + spin[j].cross(arm_j)) - (velocity[i] + spin[i].cross(arm_i));
         const Vec3 wr = spin[j] - spin[i];
-        const ContactParams& params = *rules.ball(group[i], group[j]);
-        const contact::Stiffness stiffness =
-            contact::ball_ball_stiffness(ri, radius[j], params.modulus, params.stiffness_ratio);
-        const double effective_mass = mass[i] * mass[j] / (mass[i] + mass[j]);
-        const double effective_radius = ri * radius[j] / reach;
-        const contact::ContactLaw law = contact::make_contact_law(params, stiffness, effective_radius, effective_mass);
+        const contact::ContactLaw law = ball_law(i, j);
         const contact::ContactForce f =
             contact::evaluate(law, overlap, normal, vc, wr, dt, pair_history[k], dissipated[i]);
         pair_touching[k] = 1;
@@ -336,14 +331,19 @@ struct Engine::Impl {
 
   // A contact that ends loses the energy left in its shear and rolling springs (PFC drops the contact).
   void release_pair(std::size_t i, std::size_t j, std::size_t k) {
+    dissipated[i].friction += contact::strain_energy(ball_law(i, j), 0.0, pair_history[k]);
+    pair_history[k] = {};
+    pair_touching[k] = 0;
+  }
+
+  /// The law of the contact between balls i and j: effective radius ri rj / (ri + rj), effective mass
+  /// mi mj / (mi + mj) (PFC 5.0, "Linear Model").
+  contact::ContactLaw ball_law(std::size_t i, std::size_t j) const {
     const ContactParams& params = *rules.ball(group[i], group[j]);
     const contact::Stiffness stiffness =
         contact::ball_ball_stiffness(radius[i], radius[j], params.modulus, params.stiffness_ratio);
-    const double effective_radius = radius[i] * radius[j] / (radius[i] + radius[j]);
-    const contact::ContactLaw law = contact::make_contact_law(params, stiffness, effective_radius, 1.0);
-    dissipated[i].friction += contact::strain_energy(law, 0.0, pair_history[k]);
-    pair_history[k] = {};
-    pair_touching[k] = 0;
+    return contact::make_contact_law(params, stiffness, radius[i] * radius[j] / (radius[i] + radius[j]),
+                                     mass[i] * mass[j] / (mass[i] + mass[j]));
   }
 
   contact::ContactLaw facet_law(std::size_t i, const Facet& f) const {
@@ -555,11 +555,7 @@ struct Engine::Impl {
         const auto j = static_cast<std::size_t>(pairs.partner[k]);
         const double overlap = radius[i] + radius[j] - (position[j] - position[i]).norm();
         if (overlap <= 0.0) continue;
-        const ContactParams& params = *rules.ball(group[i], group[j]);
-        const contact::Stiffness s = contact::ball_ball_stiffness(radius[i], radius[j], params.modulus, params.stiffness_ratio);
-        const contact::ContactLaw law =
-            contact::make_contact_law(params, s, radius[i] * radius[j] / (radius[i] + radius[j]), 1.0);
-        e.strain += contact::strain_energy(law, overlap, pair_history[k]);
+        e.strain += contact::strain_energy(ball_law(i, j), overlap, pair_history[k]);
       }
       find_wall_contacts(i, touches);
       for (const FacetTouch& t : touches) {
