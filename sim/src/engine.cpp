@@ -39,7 +39,7 @@ constexpr std::int64_t kEnergyCheckInterval = 500;
 constexpr double kEnergyGrowthTolerance = 0.5;
 // Below this many particles a step is too short to pay for waking threads (the result is the same).
 constexpr std::size_t kParallelThreshold = 1024;
-// Most facets a sphere can touch at once (a corner of a box touches three).
+// Room reserved for the facets one sphere touches at once (a corner of a box touches three).
 constexpr std::size_t kMaxTouchesPerSphere = 32;
 
 /// State of one candidate facet of one sphere, kept with the candidate list (history survives rebuilds).
@@ -212,8 +212,6 @@ struct Engine::Impl {
   std::vector<WallContactState> candidate_state;
 
   RuleTable rules;
-  const Scene* scene = nullptr;
-  std::string source_path;
   Vec3 gravity = Vec3::Zero();
   Domain domain;
   double dt = 0.0;
@@ -223,7 +221,6 @@ struct Engine::Impl {
   double removed_with_walls = 0.0;
   double peak_kinetic = 0.0;
   double initial_total = 0.0;
-  bool rebuild_forced = true;
   StageTimes stage_times;
 
   explicit Impl(const Scene& s) : grid(default_skin(s)) {}
@@ -257,7 +254,6 @@ struct Engine::Impl {
     pair_moment_i.resize(pairs.size());
     pair_moment_j.resize(pairs.size());
     rebuild_wall_candidates();
-    rebuild_forced = false;
     stage_times.neighbor_build += seconds_since(start);
   }
 
@@ -571,7 +567,7 @@ struct Engine::Impl {
 
   void step() {
     remove_walls_due();
-    if (rebuild_forced || grid.needs_rebuild(position)) rebuild();
+    if (grid.needs_rebuild(position)) rebuild();
     ball_contacts();
     wall_contacts();
     gather_and_integrate();
@@ -583,7 +579,6 @@ struct Engine::Impl {
 
 Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   Impl& m = *impl_;
-  m.source_path = scene.source_path;
   m.rules.assign(scene, scene.contacts);
   check_rules_cover_scene(scene, m.rules);
   m.dt = checked_time_step(scene);
