@@ -24,7 +24,10 @@ if(DEBRISLAB_WERROR)
 endif()
 if(DEBRISLAB_SANITIZE)
   target_compile_options(debrislab_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
-    -fno-sanitize-recover=undefined)
+    -fno-sanitize-recover=undefined
+    # GCC 12 reports false maybe-uninitialized warnings inside libstdc++ (std::regex) when the sanitizers
+    # instrument the code; the warning stays on in every other build.
+    -Wno-maybe-uninitialized)
   target_link_options(debrislab_options INTERFACE -fsanitize=address,undefined)
 endif()
 
