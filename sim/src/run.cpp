@@ -105,18 +105,20 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
   std::int64_t next_high_speed = schedule.high_speed_index(first_due);
   auto last_checkpoint = std::chrono::steady_clock::now() - std::chrono::hours(1);
   const auto write_due_frames = [&] {
-    bool wrote_regular = false;
-    while (schedule.due(schedule.regular_time(next_regular), engine.time()) &&
-           schedule.regular_time(next_regular) <= scene.duration + 0.5 * engine.time_step() &&
-           (next_regular == 0 || schedule.regular_time(next_regular) > schedule.regular_time(next_regular - 1))) {
+    // One frame a step at most, even when several frame times fall within it (an interval below the step).
+    const auto regular_due = [&] {
+      return schedule.due(schedule.regular_time(next_regular), engine.time()) &&
+             (next_regular == 0 || schedule.regular_time(next_regular) > schedule.regular_time(next_regular - 1));
+    };
+    const bool wrote_regular = regular_due();
+    if (wrote_regular) {
       writer.append_frame(runfile::Stream::regular, make_frame(engine));
       writer.append_series("energy", energy_columns(), energy_row(engine));
-      ++next_regular;
-      wrote_regular = true;
+      while (regular_due()) ++next_regular;
     }
-    while (schedule.due(schedule.high_speed_time(next_high_speed), engine.time())) {
+    if (schedule.due(schedule.high_speed_time(next_high_speed), engine.time())) {
       writer.append_frame(runfile::Stream::highspeed, make_frame(engine));
-      ++next_high_speed;
+      while (schedule.due(schedule.high_speed_time(next_high_speed), engine.time())) ++next_high_speed;
     }
     // Checkpoints go with regular frames (a resumed run restarts from the last one), spaced in wall time
     // because each costs the whole engine state.
