@@ -13,6 +13,7 @@ add_executable(debrislab
   cmd_lab.cpp
   cmd_demo.cpp
   scene_plan.cpp
+  run_stage.cpp
 )
 target_link_libraries(debrislab PRIVATE debrislab_sim debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt)
 target_compile_definitions(debrislab PRIVATE

@@ -15,6 +15,7 @@ add_library(debrislab_sim
   src/engine.cpp
   src/facet_geometry.cpp
   src/wall_contacts.cpp
+  src/lab_run.cpp
   src/run.cpp
 )
 target_include_directories(debrislab_sim PUBLIC include PRIVATE src)

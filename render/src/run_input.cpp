@@ -112,9 +112,16 @@ FacetSet RunInput::facets_at(double time) const {
   const runfile::Facets& facets = impl_->reader.facets();
   FacetSet set;
   set.group_names = facets.group_names;
+  // Walls named boundary_* only keep debris inside the domain (runfile::Facets::wall_names): not drawn.
+  const auto boundary = [&](std::size_t t) {
+    if (t >= facets.wall.size()) return false;
+    const auto wall = static_cast<std::size_t>(facets.wall[t]);
+    return wall < facets.wall_names.size() && facets.wall_names[wall].starts_with("boundary_");
+  };
   for (std::size_t t = 0; t < facets.vertices.size(); ++t) {
     const double removal = t < facets.removal_time.size() ? facets.removal_time[t] : HUGE_VAL;
     if (removal <= time) continue;
+    if (boundary(t)) continue;
     set.triangles.push_back(facets.vertices[t]);
     set.group.push_back(t < facets.group.size() ? facets.group[t] : 0);
   }

@@ -650,6 +650,32 @@ std::span<const Vec3> Engine::angular_velocities() const { return impl_->spin; }
 std::span<const double> Engine::radii() const { return impl_->radius; }
 std::span<const double> Engine::masses() const { return impl_->mass; }
 EnergyBudget Engine::energy() const { return impl_->budget(); }
+double Engine::kinetic_energy() const {
+  const Impl& m = *impl_;
+  double kinetic = 0.0;
+  for (std::size_t i = 0; i < m.count(); ++i) {
+    kinetic += 0.5 * m.mass[i] * m.velocity[i].squaredNorm() + 0.5 / m.inv_inertia[i] * m.spin[i].squaredNorm();
+  }
+  return kinetic;
+}
+
+void Engine::set_wall_removal_time(std::size_t wall, double time) {
+  for (Facet& facet : impl_->facets) {
+    if (static_cast<std::size_t>(facet.wall) == wall) facet.removal_time = time;
+  }
+}
+
+void Engine::restart_clock() {
+  Impl& m = *impl_;
+  m.time = 0.0;
+  m.steps = 0;
+  m.dissipated.assign(m.count(), {});
+  m.dissipated_local.assign(m.count(), 0.0);
+  m.removed_with_walls = 0.0;
+  m.peak_kinetic = 0.0;
+  m.initial_total = m.budget().total();
+}
+
 StageTimes Engine::stage_times() const { return impl_->stage_times; }
 void Engine::set_local_damping(double alpha) { impl_->local_damping = alpha; }
 

@@ -157,6 +157,38 @@ Scene build_flume(const LabScene& lab) {
   scene.walls.push_back(strip("ground_near", valley_group, valley_ys,
                               line(Vec3(lab.ground_near_x, 0.0, f.depth), near_crest), Vec3::UnitZ()));
 
+  // A fence round the ground, so that debris that overshoots the trench or leaves it along the valley stays
+  // on the floor of the lab and is counted, never lost: along the valley's ends (above the end walls and the
+  // ground on both sides) and across the far and near ends of the ground. Where the chute passes over the
+  // near end, that end stops 1 mm under the chute's bed.
+  {
+    WallSpec wall;
+    wall.name = "boundary_fence";
+    wall.facet_group = valley_group;
+    const double top = f.depth + lab.ground_fence_height;
+    const auto bed_z = [&](double x) {
+      const Vec3 top_of_chute = f.startup_point(lab.startup_length, 0.0, 0.0);
+      if (x >= f.knee_xz.x()) return f.outlet_xz.z() + (f.outlet_xz.x() - x) * std::tan(radians(lab.slide_angle_deg));
+      if (x >= top_of_chute.x()) return f.knee_xz.z() + (f.knee_xz.x() - x) * std::tan(radians(lab.start_angle_deg));
+      return std::numeric_limits<double>::infinity();
+    };
+    const double near_top = std::min(top, bed_z(lab.ground_near_x) - 0.001);
+    const std::vector<double> xs = {lab.ground_near_x, -f.crest, f.crest, lab.ground_far_x};
+    for (const double y : {0.0, length}) {
+      const Vec3 inward(0.0, y == 0.0 ? 1.0 : -1.0, 0.0);
+      for (std::size_t i = 0; i + 1 < xs.size(); ++i) {
+        add_quad(wall, Vec3(xs[i], y, f.depth), Vec3(xs[i + 1], y, f.depth), Vec3(xs[i + 1], y, top),
+                 Vec3(xs[i], y, top), inward);
+      }
+    }
+    for (const double x : {lab.ground_near_x, lab.ground_far_x}) {
+      const Vec3 inward(x == lab.ground_far_x ? -1.0 : 1.0, 0.0, 0.0);
+      const double z = x == lab.ground_far_x ? top : near_top;
+      add_quad(wall, Vec3(x, 0.0, f.depth), Vec3(x, length, f.depth), Vec3(x, length, z), Vec3(x, 0.0, z), inward);
+    }
+    scene.walls.push_back(wall);
+  }
+
   // Chute: the sliding zone from the outlet up to the knee, the start-up zone split where the bin stands.
   scene.walls.push_back(
       strip("sliding_zone", landslide_group, chute_ys, line(f.outlet_xz, f.knee_xz), f.slide_normal));
@@ -224,7 +256,8 @@ Scene build_flume(const LabScene& lab) {
   const double top_z = f.startup_point(lab.startup_length, 0.0, 0.0).z();
   scene.domain.lower =
       Vec3(std::min(lab.ground_near_x, f.startup_point(lab.startup_length, 0, 0).x()) - 1.0, -1.0, -1.0);
-  scene.domain.upper = Vec3(lab.ground_far_x + 1.0, length + 1.0, top_z + column + 1.0);
+  scene.domain.upper =
+      Vec3(lab.ground_far_x + 1.0, length + 1.0, std::max(top_z + column, f.depth + lab.ground_fence_height) + 1.0);
   return scene;
 }
 

@@ -21,6 +21,8 @@ namespace rules = detail::rules;
 
 constexpr NumberRule inclination{0.0, 90.0, false, false, "an inclination in degrees, in (0, 90)"};
 constexpr NumberRule solid_fraction{0.0, 1.0, false, false, "a solid volume fraction in (0, 1)"};
+constexpr NumberRule positive_speed{0.0, std::numeric_limits<double>::infinity(), false, false, "a speed in m/s, above 0"};
+constexpr NumberRule energy_share{0.0, 1.0, false, false, "a share of the peak kinetic energy in (0, 1)"};
 
 /// Paper Table 1: the start-up angle and gradation of test groups 1-6 (sliding zone 40 deg in all).
 struct TestGroup {
@@ -168,6 +170,8 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
     scene.bank_angle_deg = valley->number_or("bank_angle_deg", scene.bank_angle_deg, inclination);
     scene.ground_far_x = valley->number_or("ground_far_x", scene.ground_far_x, rules::any_number);
     scene.ground_near_x = valley->number_or("ground_near_x", scene.ground_near_x, rules::any_number);
+    scene.ground_fence_height =
+        valley->number_or("ground_fence_height", scene.ground_fence_height, rules::positive_length);
     valley->reject_unknown_keys();
   }
   // The crests of the V lie at x = -/+ depth / tan(bank angle); the ground must reach beyond them.
@@ -233,6 +237,19 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
                          fmt::format("an end time after high_speed_start = {} s", scene.high_speed.start));
     }
     output->reject_unknown_keys();
+  }
+  if (auto settle = lab.table("settle")) {
+    LabSettling& s = scene.settle;
+    s.local_damping = settle->number_or("local_damping", s.local_damping, rules::local_damping);
+    s.rms_speed = settle->number_or("rms_speed", s.rms_speed, positive_speed);
+    s.hold_time = settle->number_or("hold_time", s.hold_time, rules::positive_time);
+    s.max_time = settle->number_or("max_time", s.max_time, rules::positive_time);
+    settle->reject_unknown_keys();
+  }
+  if (auto rest = lab.table("rest")) {
+    scene.rest.energy_share = rest->number_or("energy_share", scene.rest.energy_share, energy_share);
+    scene.rest.hold_time = rest->number_or("hold_time", scene.rest.hold_time, rules::positive_time);
+    rest->reject_unknown_keys();
   }
   lab.reject_unknown_keys();
   return scene;

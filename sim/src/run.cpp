@@ -7,11 +7,14 @@
 #include <fmt/format.h>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/lab.hpp"
 #include "debrislab/sim/scene_file.hpp"
+#include "lab_run.hpp"
+#include "run_driver.hpp"
 
 namespace debrislab::sim {
 
-namespace {
+namespace detail {
 
 runfile::Particles particle_constants(const Scene& scene) {
   runfile::Particles p;
@@ -36,8 +39,14 @@ runfile::Facets facet_geometry(const Scene& scene) {
     }
   }
   f.group_names = scene.facet_groups;
+  for (const WallSpec& wall : scene.walls) f.wall_names.push_back(wall.name);
   return f;
 }
+
+namespace {
+
+/// Checkpoint entry with the wall-clock seconds the run has taken so far (resumed runs add up).
+constexpr const char* kWallSecondsKey = "run_wall_seconds";
 
 runfile::Frame make_frame(const Engine& engine) {
   runfile::Frame frame;
@@ -94,16 +103,57 @@ class Schedule {
   double dt_;
 };
 
+}  // namespace
+
+runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options) {
+  runfile::Header header;
+  header.scene_path = scene.source_path;
+  header.scene_text = scene.source_text;
+  header.seed = scene.seed;
+  header.time_step = engine.time_step();
+  header.thread_count = options.thread_count;
+  header.parameters = options.parameters;
+  header.labels = options.labels;
+  return header;
+}
+
 RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, const RunOptions& options,
-                 bool resuming) {
+                 const runfile::Checkpoint* resumed_from, RunWatch* watch) {
+  const bool resuming = resumed_from != nullptr;
   const auto start = std::chrono::steady_clock::now();
   const Schedule schedule(scene, engine.time_step());
   const std::int64_t first_step = engine.step_count();
-  // A resumed run already has the frames due at its checkpoint.
+  // A resumed run already has the frames due at its checkpoint, and the wall time spent before it.
   const double first_due = resuming ? engine.time() + engine.time_step() : engine.time();
   std::int64_t next_regular = schedule.regular_index(first_due);
   std::int64_t next_high_speed = schedule.high_speed_index(first_due);
+  double last_regular_time = resuming ? engine.time() : -std::numeric_limits<double>::infinity();
+  double earlier_wall_seconds = 0.0;
+  if (resuming) {
+    if (const auto wall = resumed_from->reals.find(kWallSecondsKey); wall != resumed_from->reals.end() && wall->second.size() == 1) {
+      earlier_wall_seconds = wall->second[0];
+    }
+  }
+  const auto wall_seconds = [&] {
+    return earlier_wall_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
+  const auto at_end = [&] {
+    return engine.time() >= scene.duration - 0.5 * engine.time_step() || (watch != nullptr && watch->finished());
+  };
+
   auto last_checkpoint = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  const auto write_regular = [&] {
+    writer.append_frame(runfile::Stream::regular, make_frame(engine));
+    writer.append_series("energy", energy_columns(), energy_row(engine));
+    last_regular_time = engine.time();
+  };
+  const auto write_checkpoint = [&] {
+    runfile::Checkpoint checkpoint = engine.checkpoint();
+    if (watch != nullptr) watch->save(checkpoint);
+    checkpoint.reals[kWallSecondsKey] = {wall_seconds()};
+    writer.write_checkpoint(checkpoint);
+    last_checkpoint = std::chrono::steady_clock::now();
+  };
   const auto write_due_frames = [&] {
     // One frame a step at most, even when several frame times fall within it (an interval below the step).
     const auto regular_due = [&] {
@@ -112,8 +162,7 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     };
     const bool wrote_regular = regular_due();
     if (wrote_regular) {
-      writer.append_frame(runfile::Stream::regular, make_frame(engine));
-      writer.append_series("energy", energy_columns(), energy_row(engine));
+      write_regular();
       while (regular_due()) ++next_regular;
     }
     if (schedule.due(schedule.high_speed_time(next_high_speed), engine.time())) {
@@ -122,20 +171,25 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     }
     // Checkpoints go with regular frames (a resumed run restarts from the last one), spaced in wall time
     // because each costs the whole engine state.
-    const bool last = engine.time() >= scene.duration - 0.5 * engine.time_step();
     const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count();
-    if (wrote_regular && (last || since >= options.checkpoint_interval_seconds)) {
-      writer.write_checkpoint(engine.checkpoint());
-      last_checkpoint = std::chrono::steady_clock::now();
-    }
+    if (wrote_regular && (at_end() || since >= options.checkpoint_interval_seconds)) write_checkpoint();
   };
 
   try {
-    write_due_frames();
-    while (engine.time() < scene.duration - 0.5 * engine.time_step()) {
+    if (!resuming) {
+      if (watch != nullptr) watch->observe(engine, writer);
+      write_due_frames();
+    }
+    while (!at_end()) {
       engine.step();
+      if (watch != nullptr) watch->observe(engine, writer);
       write_due_frames();
       if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0) options.on_progress(engine);
+    }
+    // A run the watch ended between two regular frames still ends with one, and with its checkpoint.
+    if (last_regular_time < engine.time()) {
+      write_regular();
+      write_checkpoint();
     }
   } catch (const RunError&) {
     // A blow-up keeps what was written: the frames so far, the time it stopped, and a sidecar to view them.
@@ -145,6 +199,7 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     throw;
   }
   writer.set_event("end", engine.time());
+  writer.set_event("wall_time_s", wall_seconds());
   writer.close();
   runfile::write_xdmf(options.output_path);
 
@@ -158,7 +213,7 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
   return summary;
 }
 
-}  // namespace
+}  // namespace detail
 
 const std::vector<std::string>& energy_columns() {
   static const std::vector<std::string> columns = {
@@ -169,21 +224,14 @@ const std::vector<std::string>& energy_columns() {
 
 RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   Engine engine(scene);
-  runfile::Header header;
-  header.scene_path = scene.source_path;
-  header.scene_text = scene.source_text;
-  header.seed = scene.seed;
-  header.time_step = engine.time_step();
-  header.thread_count = options.thread_count;
-  header.parameters = options.parameters;
-  header.labels = options.labels;
-  runfile::Writer writer(options.output_path, header, particle_constants(scene), facet_geometry(scene));
-  return drive(scene, engine, writer, options, false);
+  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, options),
+                         detail::particle_constants(scene), detail::facet_geometry(scene));
+  return detail::drive(scene, engine, writer, options, nullptr, nullptr);
 }
 
 RunSummary resume_run(const std::string& path, const RunOptions& options) {
   runfile::Checkpoint checkpoint;
-  Scene scene;
+  std::string scene_text, scene_path;
   {
     const runfile::Reader reader(path);
     if (!reader.has_checkpoint()) {
@@ -192,14 +240,17 @@ RunSummary resume_run(const std::string& path, const RunOptions& options) {
                                    path));
     }
     checkpoint = reader.checkpoint();
-    scene = parse_scene(reader.header().scene_text, reader.header().scene_path);
+    scene_text = reader.header().scene_text;
+    scene_path = reader.header().scene_path;
   }
+  RunOptions resumed = options;
+  resumed.output_path = path;
+  if (is_lab_scene(scene_text)) return detail::resume_lab(parse_lab_scene(scene_text, scene_path), checkpoint, resumed);
+  const Scene scene = parse_scene(scene_text, scene_path);
   Engine engine(scene);
   engine.restore(checkpoint);
   runfile::Writer writer = runfile::Writer::reopen(path, checkpoint.time);
-  RunOptions resumed = options;
-  resumed.output_path = path;
-  return drive(scene, engine, writer, resumed, true);
+  return detail::drive(scene, engine, writer, resumed, &checkpoint, nullptr);
 }
 
 }  // namespace debrislab::sim

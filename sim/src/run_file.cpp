@@ -821,6 +821,7 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
     write_array(ctx, group.get(), "wall", {f}, facets.wall.data());
     write_array(ctx, group.get(), "removal_time", {f}, facets.removal_time.data());
     write_texts_attribute(ctx, group.get(), "group_names", facets.group_names, false);
+    write_texts_attribute(ctx, group.get(), "wall_names", facets.wall_names, false);
   }
   {
     const Handle frames = create_group(ctx, file, "frames");
@@ -1122,6 +1123,7 @@ Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
                            count));
     }
     facets.group_names = read_texts_attribute(ctx, group.get(), "group_names");
+    if (H5Aexists(group.get(), "wall_names") > 0) facets.wall_names = read_texts_attribute(ctx, group.get(), "wall_names");
   }
   for (const Stream stream : {Stream::regular, Stream::highspeed}) {
     const auto index = static_cast<std::size_t>(stream);

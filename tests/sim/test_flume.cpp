@@ -93,7 +93,7 @@ TEST_CASE("every flume facet faces the debris side", "[flume]") {
       {"bin_side_high_y", 0, -Vec3::UnitY()},
       {"bin_gate", 0, start_up},
   };
-  CHECK(scene.walls.size() == expected.size());
+  CHECK(scene.walls.size() == expected.size() + 1);  // and the boundary fence (next test)
   for (const auto& [name, group, normal] : expected) {
     const WallSpec& wall = wall_named(scene, name);
     INFO(name);
@@ -109,6 +109,36 @@ TEST_CASE("every flume facet faces the debris side", "[flume]") {
   REQUIRE(scene.contacts.size() == 3);
   CHECK(scene.contacts[1].params.friction == lab.friction.ball_landslide);
   CHECK(scene.contacts[2].params.friction == lab.friction.ball_valley);
+}
+
+TEST_CASE("a fence round the ground keeps overshooting debris in the lab, under the chute's bed", "[flume]") {
+  const LabScene lab = paper_lab();
+  const Scene scene = build_flume(lab);
+  const WallSpec& fence = wall_named(scene, "boundary_fence");
+  CHECK(fence.facet_group == 1);
+  const double ground = lab.valley_depth;
+  // The chute's bed above the near end of the ground (x = -1 lies under the 40 deg sliding zone).
+  const double bed_at_near_end = ground + (1.0 - 0.32) * std::tan(radians(40.0));
+  for (const Triangle& t : fence.triangles) {
+    const Vec3 n = unit_normal(t);
+    CHECK(n.z() == Approx(0.0).margin(1e-12));  // vertical
+    for (const Vec3& v : {t.a, t.b, t.c}) {
+      CHECK(v.z() >= ground - 1e-12);
+      CHECK(v.x() >= lab.ground_near_x - 1e-12);
+      CHECK(v.x() <= lab.ground_far_x + 1e-12);
+      CHECK(v.y() >= -1e-12);
+      CHECK(v.y() <= lab.valley_length + 1e-12);
+      const bool x_end = std::abs(n.x()) == 1.0;
+      if (x_end && v.x() == lab.ground_near_x && v.z() > ground) CHECK(v.z() == Approx(bed_at_near_end - 0.001));
+      if (x_end && v.x() == lab.ground_far_x && v.z() > ground) CHECK(v.z() == Approx(ground + lab.ground_fence_height));
+    }
+    // Every facet faces the inside of the ground's rectangle.
+    const Vec3 centroid = (t.a + t.b + t.c) / 3.0;
+    const Vec3 inside(0.5 * (lab.ground_near_x + lab.ground_far_x), 0.5 * lab.valley_length, centroid.z());
+    CHECK(n.dot(inside - centroid) > 0.0);
+  }
+  CHECK(fence.triangles.size() == 2 * (2 * 3 + 2));  // both valley ends in three pieces, the two x ends
+  CHECK(scene.domain.upper.z() > ground + lab.ground_fence_height);
 }
 
 TEST_CASE("the valley is a 90 degree V, 0.32 m deep, closed at both ends, in level ground", "[flume]") {

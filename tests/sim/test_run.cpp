@@ -101,7 +101,11 @@ TEST_CASE("a run interrupted after a checkpoint resumes to the same final state,
   const auto last_b = b.frame(runfile::Stream::regular, 6);
   CHECK(last_a.position == last_b.position);
   CHECK(last_a.velocity == last_b.velocity);
-  CHECK(a.checkpoint().reals == b.checkpoint().reals);
+  // The checkpoints agree but for the wall-clock time the runs took.
+  auto reals_a = a.checkpoint().reals, reals_b = b.checkpoint().reals;
+  CHECK(reals_a.erase("run_wall_seconds") == 1);
+  CHECK(reals_b.erase("run_wall_seconds") == 1);
+  CHECK(reals_a == reals_b);
 }
 
 TEST_CASE("a run that blows up keeps its frames and records when it failed", "[run]") {

@@ -96,12 +96,21 @@ class Engine {
   std::span<const double> masses() const;
 
   EnergyBudget energy() const;
+  /// Translational plus rotational kinetic energy [J] (cheaper than energy(): no contact terms).
+  double kinetic_energy() const;
   StageTimes stage_times() const;
 
   /// PFC local damping coefficient (0 switches it off), e.g. for settling before release.
   void set_local_damping(double alpha);
   /// Replaces the contact rules (e.g. the flow parameters after settling). Same groups as the scene.
   void set_contact_rules(const std::vector<ContactRule>& rules);
+  /// Moves the time at which wall `wall` (an index into the scene's walls) is removed; +inf keeps it.
+  /// A wall already removed stays removed.
+  void set_wall_removal_time(std::size_t wall, double time);
+  /// Starts a new phase at the current state: time and step count back to zero, the energy bookkeeping
+  /// restarted (dissipation so far is forgotten, the current total is the new reference). Positions,
+  /// velocities and contact history are kept. The lab calls this at the release of its settled fill.
+  void restart_clock();
 
   /// The full state, for a bitwise-identical restart.
   runfile::Checkpoint checkpoint() const;

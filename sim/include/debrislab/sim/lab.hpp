@@ -41,6 +41,25 @@ LabFrictionTable paper_friction(Gradation gradation);
 /// paper's timeline (scenes/CALIBRATION.md) fixes it; 0.1 is what the peer engines' reference inputs use.
 inline constexpr double provisional_rolling_friction = 0.1;
 
+/// Settling of the bin's fill before release: a phase of its own, with the gate closed and PFC local
+/// damping on, before the paper's time axis starts. Its time does not count in the run's duration.
+struct LabSettling {
+  double local_damping = 0.5;  ///< PFC local damping coefficient while settling
+  /// [m/s] the fill is settled once its rms speed sqrt(2 KE / M) (kinetic energy per unit mass) has stayed
+  /// below this for hold_time
+  double rms_speed = 0.01;
+  double hold_time = 0.05;  ///< [s]
+  double max_time = 5.0;    ///< [s] of settling; a fill still moving then stops the run with an error
+};
+
+/// When the run ends before its duration: accumulation is complete once the kinetic energy has stayed below
+/// energy_share of its peak (after release) for hold_time; the run stops at the end of that interval and the
+/// event accumulation_complete is the time the energy first fell below.
+struct LabRest {
+  double energy_share = 0.01;
+  double hold_time = 0.25;  ///< [s]
+};
+
 struct LabScene {
   std::string source_path;  ///< the scene file, for messages and provenance
   std::string source_text;  ///< its full text, stored in the run file
@@ -62,6 +81,7 @@ struct LabScene {
   double bank_angle_deg = 45.0;  ///< both banks
   double ground_far_x = 2.0;     ///< level ground beyond the opposite crest reaches this x [m]
   double ground_near_x = -1.0;   ///< level ground beside the chute on the near side starts at this x [m]
+  double ground_fence_height = 3.0;  ///< fence round the ground (valley ends, far and near x), above it [m]
 
   // Debris bin on the start-up zone, closed downslope by a gate removed at t = 0
   double bin_length = 0.5;      ///< along the slope [m]
@@ -86,6 +106,8 @@ struct LabScene {
   double output_interval =
       0.05;  ///< [s] between regular frames (covers the paper's 0.3, 0.5, 0.8, 1.0, 1.5, 2.0 s)
   HighSpeedWindow high_speed{0.0, 2.0, 179.0};  ///< the paper's 179 Hz camera over the flow
+  LabSettling settle;
+  LabRest rest;
   std::uint64_t seed = 0;
 };
 

@@ -5,9 +5,13 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
+#include <string_view>
+#include <vector>
 
 #include "debrislab/sim/engine.hpp"
+#include "debrislab/sim/lab.hpp"
 #include "debrislab/sim/run_file.hpp"
 #include "debrislab/sim/scene.hpp"
 
@@ -19,6 +23,9 @@ struct RunOptions {
   /// Called every `progress_interval_steps` steps with the engine, for a progress display.
   std::function<void(const Engine&)> on_progress;
   std::int64_t progress_interval_steps = 200;
+  /// Called when a phase starts: "settling" (a lab run's fill, before release) or "flow", with the
+  /// simulated time at which it ends at the latest.
+  std::function<void(std::string_view phase, double end_time)> on_phase;
   /// Least wall time between two checkpoints [s]; a checkpoint goes with a regular frame once this much
   /// time has passed since the last one (0: with every regular frame), and with the last frame.
   double checkpoint_interval_seconds = 30.0;
@@ -34,12 +41,21 @@ struct RunSummary {
   std::uint64_t state_hash = 0;   ///< Engine::state_hash() at the end
   StageTimes stage_times;
   EnergyBudget energy;
+  double settle_time = 0.0;          ///< [s] simulated settling before release (lab runs)
+  double settle_wall_seconds = 0.0;
 };
 
 /// Runs `scene` from its start to its duration, writing `options.output_path`.
 RunSummary run_scene(const Scene& scene, const RunOptions& options);
 
-/// Continues the run file `path` from its last checkpoint to the end of the scene stored in it.
+/// Runs a lab scene: the flume and the bin's fill (flume.hpp), the fill settled with the gate closed and
+/// local damping on (LabSettling; a phase of its own, before t = 0), released at t = 0 with the flow
+/// parameters, and run until accumulation is complete (LabRest) or the duration is reached. Events:
+/// release, front_at_outlet, accumulation_complete, end; the header carries flume_parameters() and the
+/// settling (settle_time_s, settle_rms_speed, settle_wall_s), the labels gradation and title.
+RunSummary run_lab(const LabScene& lab, const RunOptions& options);
+
+/// Continues the run file `path` (of a generic or a lab scene) from its last checkpoint to its end.
 /// Frames written after the checkpoint are dropped and written again.
 RunSummary resume_run(const std::string& path, const RunOptions& options);
 

@@ -13,6 +13,7 @@
 //   /facets/group          [F] int32        index into /facets attribute group_names
 //   /facets/wall           [F] int32        index of the wall (surface) the facet belongs to
 //   /facets/removal_time   [F] float64      time the facet's wall is removed (+inf: never)
+//                          attributes group_names, wall_names (one a wall; boundary_* walls are not drawn)
 //   /frames/<stream>/time      [K] float64  one entry a frame; <stream> is "regular" or "highspeed"
 //   /frames/<stream>/position  [K,N,3] float32   chunked 16 frames a chunk, extendible along K
 //   /frames/<stream>/velocity  [K,N,3] float32
@@ -95,6 +96,9 @@ struct Facets {
   std::vector<std::int32_t> wall;
   std::vector<double> removal_time;
   std::vector<std::string> group_names;
+  /// Name of every wall (index = Facets::wall). Walls named boundary_* bound the lab (a fence that keeps
+  /// debris in the domain) and are no part of the model's geometry: the renderer leaves them out.
+  std::vector<std::string> wall_names;
 };
 
 /// One frame: positions and velocities of every particle, float32 (frames are for viewing and metrics).

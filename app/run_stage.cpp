@@ -1,0 +1,115 @@
+#include "run_stage.hpp"
+
+#include <omp.h>
+
+#include <cstdio>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "debrislab/sim/lab.hpp"
+#include "debrislab/sim/scene_file.hpp"
+#include "progress.hpp"
+
+namespace debrislab::app {
+
+namespace {
+
+/// Options that show the progress of every phase of a run on stderr.
+class RunProgress {
+ public:
+  explicit RunProgress(sim::RunOptions& options, int threads) {
+    options.thread_count = threads > 0 ? threads : omp_get_max_threads();
+    options.on_phase = [this](std::string_view phase, double end_time) {
+      if (display_) display_->finish(last_time_, last_steps_);
+      if (phase == "settling") {
+        std::fprintf(stderr, "settling the bin's fill with the gate closed (at most %.3g s)\n", end_time);
+      } else {
+        std::fprintf(stderr, "flow from the release at t = 0\n");
+      }
+      start(end_time, 0.0);
+    };
+    options.on_progress = [this](const sim::Engine& engine) {
+      last_time_ = engine.time();
+      last_steps_ = engine.step_count();
+      if (display_) display_->update(last_time_, last_steps_);
+    };
+  }
+
+  void start(double end_time, double start_time) {
+    display_ = std::make_unique<ProgressDisplay>(stderr, end_time, ProgressDisplay::detect_mode(stderr), 10.0,
+                                                 start_time);
+  }
+
+  void finish(const sim::RunSummary& summary) {
+    if (display_) display_->finish(summary.end_time, summary.steps);
+  }
+
+ private:
+  std::unique_ptr<ProgressDisplay> display_;
+  double last_time_ = 0.0;
+  std::int64_t last_steps_ = 0;
+};
+
+void print_summary(const sim::RunSummary& summary, const std::string& path) {
+  const std::size_t particles = runfile::Reader(path).particles().radius.size();
+  const sim::StageTimes& t = summary.stage_times;
+  const double rate = summary.wall_seconds > 0.0
+                          ? static_cast<double>(summary.steps) * static_cast<double>(particles) / summary.wall_seconds
+                          : 0.0;
+  fmt::print("run file        {}\n", path);
+  if (summary.settle_time > 0.0) {
+    fmt::print("settling        {:.4g} s simulated, {:.1f} s wall\n", summary.settle_time, summary.settle_wall_seconds);
+  }
+  fmt::print("simulated       {:.4g} s in {} steps of {} particles, {:.1f} s wall, {:.3g} particle-steps/s\n",
+             summary.end_time, summary.steps, particles, summary.wall_seconds, rate);
+  fmt::print("stages          neighbours {:.1f} s, ball contacts {:.1f} s, wall contacts {:.1f} s, integration {:.1f} s\n",
+             t.neighbor_build, t.ball_contacts, t.wall_contacts, t.integration);
+  const sim::EnergyBudget& e = summary.energy;
+  fmt::print("energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling {:.3g})\n",
+             e.kinetic(), e.dissipated(), e.dissipated_damping, e.dissipated_friction, e.dissipated_rolling);
+  for (const auto& [name, time] : runfile::Reader(path).events()) {
+    if (name != "wall_time_s") fmt::print("event           {} at t = {:.4g} s\n", name, time);
+  }
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads) {
+  sim::RunOptions options;
+  options.output_path = output;
+  RunProgress progress(options, threads);
+  sim::RunSummary summary;
+  if (plan.is_lab) {
+    summary = sim::run_lab(sim::read_lab_scene_file(plan.path), options);
+  } else {
+    const sim::Scene parsed = sim::read_scene_file(plan.path);
+    progress.start(parsed.duration, 0.0);
+    summary = sim::run_scene(parsed, options);
+  }
+  progress.finish(summary);
+  print_summary(summary, output);
+  return summary;
+}
+
+sim::RunSummary resume_run_file(const std::string& path, int threads) {
+  sim::RunOptions options;
+  options.output_path = path;
+  RunProgress progress(options, threads);
+  double start = 0.0, end = 0.0;
+  {
+    const runfile::Reader reader(path);
+    if (reader.has_checkpoint()) start = reader.checkpoint().time;
+    const std::string& text = reader.header().scene_text;
+    end = sim::is_lab_scene(text) ? sim::parse_lab_scene(text, reader.header().scene_path).duration
+                                  : sim::parse_scene(text, reader.header().scene_path).duration;
+  }
+  progress.start(end, start);
+  const sim::RunSummary summary = sim::resume_run(path, options);
+  progress.finish(summary);
+  print_summary(summary, path);
+  return summary;
+}
+
+}  // namespace debrislab::app

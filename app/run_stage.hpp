@@ -1,0 +1,19 @@
+// The simulate stage as the subcommands share it: one scene file (generic or lab) to a run file, with a
+// progress display on stderr and a summary on stdout.
+#pragma once
+
+#include <string>
+
+#include "debrislab/sim/run.hpp"
+#include "scene_plan.hpp"
+
+namespace debrislab::app {
+
+/// Runs the planned (validated) scene file into the run file `output` on `threads` threads (0: OpenMP's
+/// default) and prints the summary.
+sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads);
+
+/// Continues the run file `path` from its last checkpoint and prints the summary.
+sim::RunSummary resume_run_file(const std::string& path, int threads);
+
+}  // namespace debrislab::app

@@ -1,0 +1,222 @@
+// A lab run: the flume and the bin's fill, the settling phase, the release at t = 0 and the flow to rest.
+#include "lab_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/flume.hpp"
+#include "debrislab/sim/gradation.hpp"
+#include "run_driver.hpp"
+
+namespace debrislab::sim {
+
+namespace detail {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kNever = std::numeric_limits<double>::infinity();
+
+/// How often the settling and rest criteria look at the kinetic energy [s of simulated time].
+constexpr double kCheckInterval = 0.005;
+
+std::int64_t steps_per_check(const Engine& engine) {
+  return std::max<std::int64_t>(1, std::llround(kCheckInterval / engine.time_step()));
+}
+
+std::size_t gate_wall(const Scene& scene) {
+  for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+    if (scene.walls[w].name == "bin_gate") return w;
+  }
+  throw RunError("the lab flume has no wall named bin_gate");
+}
+
+double total_mass(const Engine& engine) {
+  double mass = 0.0;
+  for (double m : engine.masses()) mass += m;
+  return mass;
+}
+
+/// Events of the flow phase and the end of the run: the front crossing the chute outlet (the largest x of
+/// any particle passing outlet_x, looked at every step) and accumulation complete (LabRest).
+class LabWatch final : public RunWatch {
+ public:
+  LabWatch(const LabScene& lab, double outlet_x) : rest_(lab.rest), outlet_x_(outlet_x) {}
+
+  void observe(const Engine& engine, runfile::Writer& writer) override {
+    const double t = engine.time();
+    if (engine.step_count() == 0) writer.set_event("release", t);
+    if (!front_passed_) {
+      for (const Vec3& x : engine.positions()) {
+        if (x.x() > outlet_x_) {
+          front_passed_ = true;
+          writer.set_event("front_at_outlet", t);
+          break;
+        }
+      }
+    }
+    if (engine.step_count() % steps_per_check(engine) != 0) return;
+    const double kinetic = engine.kinetic_energy();
+    peak_ = std::max(peak_, kinetic);
+    if (peak_ > 0.0 && kinetic < rest_.energy_share * peak_) {
+      if (std::isnan(below_since_)) below_since_ = t;
+      if (t - below_since_ >= rest_.hold_time - 0.5 * engine.time_step()) {
+        finished_ = true;
+        writer.set_event("accumulation_complete", below_since_);
+      }
+    } else {
+      below_since_ = kNaN;
+    }
+  }
+
+  bool finished() const override { return finished_; }
+
+  void save(runfile::Checkpoint& checkpoint) const override {
+    checkpoint.reals[kKey] = {peak_, below_since_, front_passed_ ? 1.0 : 0.0, finished_ ? 1.0 : 0.0};
+  }
+
+  void load(const runfile::Checkpoint& checkpoint) override {
+    const auto found = checkpoint.reals.find(kKey);
+    if (found == checkpoint.reals.end() || found->second.size() != 4) {
+      throw InputError(fmt::format("checkpoint: array '{}' is missing or has the wrong size", kKey));
+    }
+    const std::vector<double>& v = found->second;
+    peak_ = v[0];
+    below_since_ = v[1];
+    front_passed_ = v[2] != 0.0;
+    finished_ = v[3] != 0.0;
+  }
+
+ private:
+  static constexpr const char* kKey = "lab_watch";
+  LabRest rest_;
+  double outlet_x_;
+  double peak_ = 0.0;
+  double below_since_ = kNaN;
+  bool front_passed_ = false;
+  bool finished_ = false;
+};
+
+struct Settling {
+  double time = 0.0;  ///< [s] simulated
+  double rms_speed = 0.0;
+  double wall_seconds = 0.0;
+};
+
+/// Settles the fill with the gate closed and local damping on, then starts the flow phase: gate removed at
+/// t = 0, local damping off, clock and energy bookkeeping restarted.
+Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const RunOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t gate = gate_wall(scene);
+  const LabSettling& rule = lab.settle;
+  engine.set_wall_removal_time(gate, kNever);
+  engine.set_local_damping(rule.local_damping);
+  if (options.on_phase) options.on_phase("settling", rule.max_time);
+
+  const double mass = total_mass(engine);
+  const std::int64_t every = steps_per_check(engine);
+  double below_since = kNaN;
+  double rms = kNaN;
+  while (true) {
+    engine.step();
+    if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0) options.on_progress(engine);
+    if (engine.step_count() % every != 0) continue;
+    rms = std::sqrt(2.0 * engine.kinetic_energy() / mass);
+    const double t = engine.time();
+    if (rms < rule.rms_speed) {
+      if (std::isnan(below_since)) below_since = t;
+      if (t - below_since >= rule.hold_time - 0.5 * engine.time_step()) break;
+    } else {
+      below_since = kNaN;
+    }
+    if (t >= rule.max_time) {
+      throw RunError(fmt::format(
+          "{}: the bin's fill has not settled after {} s of settling (rms speed {:.3g} m/s, above [lab.settle] "
+          "rms_speed = {} m/s for {} s): raise [lab.settle] max_time or rms_speed",
+          lab.source_path, rule.max_time, rms, rule.rms_speed, rule.hold_time));
+    }
+  }
+  Settling result{engine.time(), rms, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
+  engine.set_wall_removal_time(gate, 0.0);
+  engine.set_local_damping(scene.local_damping);
+  engine.restart_clock();
+  return result;
+}
+
+std::map<std::string, double> lab_parameters(const LabScene& lab, const RunOptions& options) {
+  std::map<std::string, double> p = flume_parameters(lab);
+  p["test_group"] = lab.test_group;
+  p["scale"] = lab.scale;
+  p["density"] = lab.density;
+  p["friction_ball_ball"] = lab.friction.ball_ball;
+  p["friction_ball_landslide"] = lab.friction.ball_landslide;
+  p["friction_ball_valley"] = lab.friction.ball_valley;
+  p["rolling_friction_ball_ball"] = lab.rolling_friction.ball_ball;
+  p["rolling_friction_ball_landslide"] = lab.rolling_friction.ball_landslide;
+  p["rolling_friction_ball_valley"] = lab.rolling_friction.ball_valley;
+  p["rest_energy_share"] = lab.rest.energy_share;
+  for (const auto& [key, value] : options.parameters) p[key] = value;
+  return p;
+}
+
+}  // namespace
+
+Scene lab_scene(const LabScene& lab) {
+  Scene scene = build_flume(lab);
+  scene.particles = fill_bin(lab, load_gradation(lab), lab.seed);
+  return scene;
+}
+
+RunSummary resume_lab(const LabScene& lab, const runfile::Checkpoint& checkpoint, const RunOptions& options) {
+  const Scene scene = lab_scene(lab);
+  Engine engine(scene);
+  engine.restore(checkpoint);
+  LabWatch watch(lab, flume_parameters(lab).at("outlet_x"));
+  watch.load(checkpoint);
+  runfile::Writer writer = runfile::Writer::reopen(options.output_path, checkpoint.time);
+  return drive(scene, engine, writer, options, &checkpoint, &watch);
+}
+
+}  // namespace detail
+
+RunSummary run_lab(const LabScene& lab, const RunOptions& options) {
+  const Scene scene = detail::lab_scene(lab);
+  Engine engine(scene);
+  const detail::Settling settled = detail::settle(engine, scene, lab, options);
+
+  RunOptions flow = options;
+  flow.parameters = detail::lab_parameters(lab, options);
+  flow.parameters["settle_time_s"] = settled.time;
+  flow.parameters["settle_rms_speed"] = settled.rms_speed;
+  flow.parameters["settle_wall_s"] = settled.wall_seconds;
+  // The top of the release is the settled fill's highest point, not the bin's rim.
+  const auto positions = engine.positions();
+  const auto radii = engine.radii();
+  std::size_t top = 0;
+  for (std::size_t i = 1; i < positions.size(); ++i) {
+    if (positions[i].z() + radii[i] > positions[top].z() + radii[top]) top = i;
+  }
+  if (!positions.empty()) {
+    flow.parameters["release_top_x"] = positions[top].x();
+    flow.parameters["release_top_z"] = positions[top].z() + radii[top];
+  }
+  flow.labels["gradation"] = std::string(gradation_name(lab.gradation));
+  if (!lab.title.empty()) flow.labels["title"] = lab.title;
+  for (const auto& [key, value] : options.labels) flow.labels[key] = value;
+
+  detail::LabWatch watch(lab, flow.parameters.at("outlet_x"));
+  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, flow), detail::particle_constants(scene),
+                         detail::facet_geometry(scene));
+  if (options.on_phase) options.on_phase("flow", scene.duration);
+  RunSummary summary = detail::drive(scene, engine, writer, flow, nullptr, &watch);
+  summary.settle_time = settled.time;
+  summary.settle_wall_seconds = settled.wall_seconds;
+  return summary;
+}
+
+}  // namespace debrislab::sim

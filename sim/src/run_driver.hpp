@@ -1,0 +1,36 @@
+// The loop shared by generic and lab runs: step the engine, write the frames and series as they fall due,
+// checkpoint, and let a watch record events and end the run early.
+#pragma once
+
+#include "debrislab/sim/engine.hpp"
+#include "debrislab/sim/run.hpp"
+#include "debrislab/sim/run_file.hpp"
+#include "debrislab/sim/scene.hpp"
+
+namespace debrislab::sim::detail {
+
+/// Follows a run step by step. Its state travels in the checkpoint, so a resumed run watches on exactly
+/// as the uninterrupted one would.
+class RunWatch {
+ public:
+  virtual ~RunWatch() = default;
+  /// Called once before the first step and after every step; records events through `writer`.
+  virtual void observe(const Engine& engine, runfile::Writer& writer) = 0;
+  /// True once the run should stop before the scene's duration.
+  virtual bool finished() const = 0;
+  virtual void save(runfile::Checkpoint& checkpoint) const = 0;
+  virtual void load(const runfile::Checkpoint& checkpoint) = 0;
+};
+
+/// What the run file stores of a scene.
+runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options);
+runfile::Particles particle_constants(const Scene& scene);
+runfile::Facets facet_geometry(const Scene& scene);
+
+/// Steps `engine` to the scene's duration (or until `watch` says so), writing into `writer`; closes it and
+/// writes the XDMF sidecar, also when the run fails (RunError is rethrown after the event "failed").
+/// `resumed_from`: the checkpoint a resumed run was restored from (null for a fresh run).
+RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, const RunOptions& options,
+                 const runfile::Checkpoint* resumed_from, RunWatch* watch);
+
+}  // namespace debrislab::sim::detail

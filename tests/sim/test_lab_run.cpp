@@ -1,0 +1,219 @@
+// A lab run at reduced scale: settling, release, the events, no leaks through the walls, resume.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/flume.hpp"
+#include "debrislab/sim/lab.hpp"
+#include "debrislab/sim/run.hpp"
+#include "debrislab/sim/run_file.hpp"
+
+using namespace debrislab;
+using namespace debrislab::sim;
+
+namespace {
+
+/// A small bin of the coarse gradation at scale 2.5: about 360 spheres, a run of seconds.
+const char* small_lab_text = R"([lab]
+title = "small lab"
+gradation = "coarse"
+scale = 2.5
+seed = 5
+duration = 2.5
+
+[lab.bin]
+length = 0.3
+width = 0.3
+height = 0.25
+
+[lab.output]
+interval = 0.05
+high_speed_end = 0.5
+)";
+
+std::filesystem::path scratch(const std::string& name) {
+  const auto dir = std::filesystem::path(DEBRISLAB_BINARY_DIR) / "test_lab_run";
+  std::filesystem::create_directories(dir);
+  return dir / name;
+}
+
+LabScene small_lab() {
+  const std::string path = scratch("small_lab.toml").string();
+  std::ofstream(path) << small_lab_text;
+  return read_lab_scene_file(path);
+}
+
+struct Interrupted : std::runtime_error {
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+
+double radians(double degrees) { return degrees * M_PI / 180.0; }
+
+/// How far a sphere centre at `p` lies inside the lab's walls [m] (negative: through one): the smallest of
+/// its heights above the chute bed or the valley surface and its distances to the side walls or the fence.
+double clearance(const LabScene& lab, const std::map<std::string, double>& g, const std::array<float, 3>& p) {
+  const double x = p[0], y = p[1], z = p[2];
+  const double fence = std::min({x - lab.ground_near_x, lab.ground_far_x - x, y, lab.valley_length - y});
+  if (x < g.at("outlet_x") && z > lab.valley_depth + 0.01) {
+    // Above the chute: the bed (sliding zone up to the knee, then the start-up zone) and the side walls.
+    const double slide = radians(lab.slide_angle_deg), start = radians(lab.start_angle_deg);
+    const double bed = x >= g.at("knee_x") ? (z - g.at("outlet_z")) * std::cos(slide) + (x - g.at("outlet_x")) * std::sin(slide)
+                                           : (z - g.at("knee_z")) * std::cos(start) + (x - g.at("knee_x")) * std::sin(start);
+    const double side = 0.5 * lab.chute_width - std::abs(y - g.at("chute_centre_y"));
+    return std::min(bed, side);
+  }
+  const double crest = g.at("crest_half_width");
+  const double surface = std::abs(x) < crest ? std::abs(x) * std::tan(radians(lab.bank_angle_deg)) : lab.valley_depth;
+  // Height above a 45 deg bank, measured along its normal; above the ground, vertically.
+  const double above = std::abs(x) < crest ? (z - surface) * std::cos(radians(lab.bank_angle_deg)) : z - surface;
+  return std::min(above, fence);
+}
+
+}  // namespace
+
+TEST_CASE("a lab run settles the fill, releases it at t = 0 and stops once accumulation is complete", "[lab]") {
+  const LabScene lab = small_lab();
+  RunOptions options;
+  options.output_path = scratch("small.h5").string();
+  std::vector<std::string> phases;
+  options.on_phase = [&](std::string_view phase, double) { phases.emplace_back(phase); };
+  const RunSummary summary = run_lab(lab, options);
+  CHECK(phases == std::vector<std::string>{"settling", "flow"});
+  CHECK(summary.settle_time > 0.2);
+  CHECK(summary.settle_time < lab.settle.max_time);
+
+  const runfile::Reader reader(options.output_path);
+  const auto events = reader.events();
+  CHECK(events.at("release") == 0.0);
+  REQUIRE(events.contains("front_at_outlet"));
+  REQUIRE(events.contains("accumulation_complete"));
+  CHECK(events.at("front_at_outlet") > 0.2);
+  CHECK(events.at("accumulation_complete") > events.at("front_at_outlet"));
+  // The run stops hold_time after the energy fell below its share, well before the duration.
+  CHECK(events.at("end") == Approx(events.at("accumulation_complete") + lab.rest.hold_time).margin(0.006));
+  CHECK(events.at("end") < lab.duration);
+
+  const auto& p = reader.header().parameters;
+  CHECK(p.at("settle_rms_speed") < lab.settle.rms_speed);
+  CHECK(p.at("test_group") == 0.0);
+  CHECK(p.at("scale") == 2.5);
+  CHECK(reader.header().labels.at("gradation") == "coarse");
+  CHECK(reader.header().labels.at("title") == "small lab");
+
+  // At release the settled fill lies in the bin: between its walls, above the bed, below the column top.
+  const BinFrame bin = bin_frame(lab);
+  const runfile::Frame first = reader.frame(runfile::Stream::regular, 0);
+  CHECK(first.time == 0.0);
+  for (std::size_t i = 0; i < first.position.size(); ++i) {
+    const Vec3 x(first.position[i][0], first.position[i][1], first.position[i][2]);
+    const Vec3 d = x - bin.origin;
+    const double r = reader.particles().radius[i];
+    INFO("particle " << i);
+    CHECK(d.dot(bin.along) > r * 0.9);
+    CHECK(d.dot(bin.along) < bin.length - r * 0.9);
+    CHECK(d.dot(bin.across) > r * 0.9);
+    CHECK(d.dot(bin.across) < bin.width - r * 0.9);
+    CHECK(d.dot(bin.normal) > r * 0.9);
+  }
+  // The gate is gone after t = 0 and the debris went down the chute.
+  const runfile::Frame last = reader.frame(runfile::Stream::regular, reader.frame_times(runfile::Stream::regular).size() - 1);
+  std::size_t beyond_outlet = 0;
+  for (const auto& x : last.position) beyond_outlet += x[0] > p.at("outlet_x") ? 1 : 0;
+  CHECK(beyond_outlet > last.position.size() / 2);
+}
+
+TEST_CASE("no sphere of a lab run passes through a wall while settling or flowing", "[lab]") {
+  const LabScene lab = small_lab();
+  RunOptions options;
+  options.output_path = scratch("small_leaks.h5").string();
+  run_lab(lab, options);
+  const runfile::Reader reader(options.output_path);
+  const auto g = flume_parameters(lab);
+  const auto& radius = reader.particles().radius;
+  for (const runfile::Stream stream : {runfile::Stream::regular, runfile::Stream::highspeed}) {
+    const auto times = reader.frame_times(stream);
+    REQUIRE(!times.empty());
+    for (std::size_t k = 0; k < times.size(); ++k) {
+      const runfile::Frame frame = reader.frame(stream, k);
+      double worst = 1.0;
+      std::size_t worst_particle = 0;
+      for (std::size_t i = 0; i < frame.position.size(); ++i) {
+        // A centre closer to a wall than half its radius would mean the wall was crossed or badly overlapped.
+        const double c = clearance(lab, g, frame.position[i]) / radius[i];
+        if (c < worst) worst = c, worst_particle = i;
+      }
+      INFO("t = " << frame.time << " s, particle " << worst_particle);
+      CHECK(worst > 0.5);
+    }
+  }
+}
+
+TEST_CASE("an interrupted lab run resumes to the same final state, bit for bit", "[lab]") {
+  const LabScene lab = small_lab();
+  RunOptions whole;
+  whole.output_path = scratch("small_whole.h5").string();
+  const RunSummary reference = run_lab(lab, whole);
+
+  RunOptions broken;
+  broken.output_path = scratch("small_broken.h5").string();
+  broken.checkpoint_interval_seconds = 0.0;
+  broken.progress_interval_steps = 100;
+  bool flowing = false;
+  broken.on_phase = [&](std::string_view phase, double) { flowing = phase == "flow"; };
+  // Stop in the flow phase between two frames, as a crash would.
+  broken.on_progress = [&](const Engine& engine) {
+    if (flowing && engine.time() > 0.73) throw Interrupted();
+  };
+  CHECK_THROWS_AS(run_lab(lab, broken), Interrupted);
+  {
+    const runfile::Reader reader(broken.output_path);
+    REQUIRE(reader.has_checkpoint());
+    CHECK(reader.checkpoint().time == Approx(0.70).margin(1e-4));
+  }
+  const RunSummary resumed = resume_run(broken.output_path, RunOptions{});
+  CHECK(resumed.state_hash == reference.state_hash);
+  CHECK(resumed.end_time == reference.end_time);
+
+  const runfile::Reader a(whole.output_path), b(broken.output_path);
+  CHECK(a.events() .size() == b.events().size());
+  for (const char* event : {"release", "front_at_outlet", "accumulation_complete", "end"}) {
+    INFO(event);
+    CHECK(a.events().at(event) == b.events().at(event));
+  }
+  const auto times = a.frame_times(runfile::Stream::regular);
+  REQUIRE(times == b.frame_times(runfile::Stream::regular));
+  CHECK(a.frame(runfile::Stream::regular, times.size() - 1).position ==
+        b.frame(runfile::Stream::regular, times.size() - 1).position);
+  CHECK(a.header().parameters.at("settle_time_s") == b.header().parameters.at("settle_time_s"));
+}
+
+TEST_CASE("lab scene settling and rest keys are read and checked", "[lab]") {
+  const std::string text = std::string(small_lab_text) +
+                           "\n[lab.settle]\nlocal_damping = 0.6\nrms_speed = 0.02\nhold_time = 0.1\nmax_time = 2.0\n"
+                           "[lab.rest]\nenergy_share = 0.02\nhold_time = 0.3\n";
+  const LabScene lab = parse_lab_scene(text, "settle.toml");
+  CHECK(lab.settle.local_damping == 0.6);
+  CHECK(lab.settle.rms_speed == 0.02);
+  CHECK(lab.settle.hold_time == 0.1);
+  CHECK(lab.settle.max_time == 2.0);
+  CHECK(lab.rest.energy_share == 0.02);
+  CHECK(lab.rest.hold_time == 0.3);
+  CHECK_THROWS_WITH(parse_lab_scene(std::string(small_lab_text) + "\n[lab.rest]\nenergy_share = 1.5\n", "bad.toml"),
+                    Catch::Contains("bad.toml") && Catch::Contains("energy_share") && Catch::Contains("1.5") &&
+                        Catch::Contains("(0, 1)"));
+  CHECK_THROWS_WITH(parse_lab_scene(std::string(small_lab_text) + "\n[lab.settle]\nrms_sped = 0.01\n", "typo.toml"),
+                    Catch::Contains("typo.toml") && Catch::Contains("rms_sped"));
+}
+
+TEST_CASE("a fill that cannot settle in max_time stops the run with a message saying what to change", "[lab]") {
+  const LabScene lab = parse_lab_scene(std::string(small_lab_text) + "\n[lab.settle]\nmax_time = 0.05\n",
+                                       scratch("unsettled.toml").string());
+  RunOptions options;
+  options.output_path = scratch("unsettled.h5").string();
+  CHECK_THROWS_WITH(run_lab(lab, options), Catch::Contains("has not settled after 0.05 s") &&
+                                               Catch::Contains("max_time") && Catch::Contains("unsettled.toml"));
+}
