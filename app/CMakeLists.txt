@@ -1,5 +1,4 @@
-# The debrislab command line. The render and report subcommands live in their own files, written with their
-# libraries; until those exist the executable registers placeholders that say so, and the build still works.
+# The debrislab command line: one file per subcommand, and the stages that `lab` and `demo` chain.
 
 # The progress display is a library of its own so that tests/app can test it without the executable.
 add_library(debrislab_progress STATIC progress.cpp)
@@ -10,30 +9,21 @@ add_executable(debrislab
   main.cpp
   cmd_check.cpp
   cmd_simulate.cpp
+  cmd_render.cpp
+  cmd_report.cpp
   cmd_lab.cpp
   cmd_demo.cpp
   scene_plan.cpp
   run_stage.cpp
+  render_stage.cpp
+  report_stage.cpp
+  lab_pipeline.cpp
 )
-target_link_libraries(debrislab PRIVATE debrislab_sim debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt)
+target_link_libraries(debrislab PRIVATE
+  debrislab_sim debrislab_render debrislab_report debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt)
 target_compile_definitions(debrislab PRIVATE
   DEBRISLAB_VERSION="${PROJECT_VERSION}"
   DEBRISLAB_GIT_REVISION="${DEBRISLAB_GIT_REVISION}"
   DEBRISLAB_SCENES_DIR="${DEBRISLAB_SOURCE_DIR}/scenes")
 # RENDERING.md: the executable must export a no-op glxewInit() so that GLEW's GLX lookup finds it.
 set_target_properties(debrislab PROPERTIES ENABLE_EXPORTS ON)
-
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_render.cpp)
-  target_sources(debrislab PRIVATE cmd_render.cpp)
-  target_compile_definitions(debrislab PRIVATE DEBRISLAB_HAVE_RENDER_COMMAND=1)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_report.cpp)
-  target_sources(debrislab PRIVATE cmd_report.cpp)
-  target_compile_definitions(debrislab PRIVATE DEBRISLAB_HAVE_REPORT_COMMAND=1)
-endif()
-if(TARGET debrislab_render)
-  target_link_libraries(debrislab PRIVATE debrislab_render)
-endif()
-if(TARGET debrislab_report)
-  target_link_libraries(debrislab PRIVATE debrislab_report)
-endif()

@@ -1,16 +1,16 @@
 // debrislab demo: one test group at reduced scale through simulate, render and report.
+#include <cstdio>
 #include <memory>
 #include <string>
 
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "debrislab/sim/error.hpp"
-#include "scene_plan.hpp"
+#include "lab_pipeline.hpp"
 
 namespace debrislab::app {
 
-void add_demo_command(CLI::App& parent, const GlobalOptions& /*global*/) {
+void add_demo_command(CLI::App& parent, const GlobalOptions& global) {
   CLI::App* command = parent.add_subcommand(
       "demo", "Run the demo: test group 2 of the paper at reduced scale through simulate, render and report");
   auto scene = std::make_shared<std::string>(DEBRISLAB_SCENES_DIR "/demo.toml");
@@ -18,14 +18,16 @@ void add_demo_command(CLI::App& parent, const GlobalOptions& /*global*/) {
   command->add_option("--scene", *scene, "the demo scene")->capture_default_str();
   command->add_option("-o,--output", *output, "folder for the run file, figures and the report")
       ->capture_default_str();
-  command->callback([scene, output] {
+  command->callback([scene, output, &global] {
     const ScenePlan plan = plan_scene_file(*scene);
     fmt::print("{}", format_plan(plan));
     std::fflush(stdout);
-    throw RunError(
-        fmt::format("demo: the demo scene is valid, but running it into {} is not built yet: it needs "
-                    "the simulate, render and report stages",
-                    *output));
+    LabPipelineOptions options;
+    options.output = *output;
+    options.threads = global.threads;
+    options.title = "debrislab demo: test group 2 at reduced scale";
+    const std::string index = run_lab_pipeline({plan}, options);
+    fmt::print("demo done: open {}\n", index);
   });
 }
 

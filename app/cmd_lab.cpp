@@ -3,32 +3,28 @@
 #include <string>
 #include <vector>
 
-#include <fmt/format.h>
-
 #include "commands.hpp"
-#include "debrislab/sim/error.hpp"
-#include "scene_plan.hpp"
+#include "lab_pipeline.hpp"
 
 namespace debrislab::app {
 
-void add_lab_command(CLI::App& parent, const GlobalOptions& /*global*/) {
+void add_lab_command(CLI::App& parent, const GlobalOptions& global) {
   CLI::App* command = parent.add_subcommand(
       "lab", "Run every stage for a set of scenes: simulate each, render its figures, and write one report");
   auto scenes = std::make_shared<std::vector<std::string>>();
-  auto output = std::make_shared<std::string>("lab-output");
+  auto options = std::make_shared<LabPipelineOptions>();
+  options->output = "lab-output";
+  options->title = "debrislab experiment report";
   command->add_option("scenes", *scenes, "scene files (.toml), e.g. scenes/group*.toml")->required();
-  command->add_option("-o,--output", *output, "folder for run files, figures and the report")
+  command->add_option("-o,--output", options->output, "folder for run files, figures and the report")
       ->capture_default_str();
-  command->callback([scenes, output] {
-    double particle_steps = 0.0;
-    for (const std::string& scene : *scenes) {
-      const ScenePlan plan = plan_scene_file(scene);  // validate them all before any long work
-      particle_steps += plan.particle_count * static_cast<double>(plan.steps);
-    }
-    throw RunError(
-        fmt::format("lab: {} scenes are valid (about {:.3g} particle-steps), but running them into "
-                    "{} is not built yet: it needs the simulate, render and report stages",
-                    scenes->size(), particle_steps, *output));
+  command->add_option("--title", options->title, "title of the report")->capture_default_str();
+  command->callback([scenes, options, &global] {
+    std::vector<ScenePlan> plans;
+    for (const std::string& scene : *scenes) plans.push_back(plan_scene_file(scene));  // all valid first
+    LabPipelineOptions run = *options;
+    run.threads = global.threads;
+    run_lab_pipeline(plans, run);
   });
 }
 

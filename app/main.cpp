@@ -17,18 +17,6 @@ namespace {
 constexpr int exit_run_failed = 1;
 constexpr int exit_bad_input = 2;
 
-/// A subcommand whose implementation is not part of this build yet: it accepts any arguments and says so.
-[[maybe_unused]] void add_pending_command(CLI::App& parent, const char* name, const char* description,
-                                          const char* needs) {
-  CLI::App* command = parent.add_subcommand(name, fmt::format("{} (not built yet)", description));
-  // Accept whatever arguments the real command will take, without handing them to the parent.
-  command->allow_extras();
-  command->fallthrough(false);
-  command->callback([name, needs] {
-    throw debrislab::RunError(fmt::format("{}: not built yet: {} is not part of this build", name, needs));
-  });
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -51,17 +39,8 @@ int main(int argc, char** argv) {
 
   app::add_check_command(app, global);
   app::add_simulate_command(app, global);
-#ifdef DEBRISLAB_HAVE_RENDER_COMMAND
   app::add_render_command(app, global);
-#else
-  add_pending_command(app, "render", "Render the paper's figures from a run file", "the renderer (render/)");
-#endif
-#ifdef DEBRISLAB_HAVE_REPORT_COMMAND
   app::add_report_command(app, global);
-#else
-  add_pending_command(app, "report", "Compute the metrics and write the HTML and PDF report",
-                      "the report (report/)");
-#endif
   app::add_lab_command(app, global);
   app::add_demo_command(app, global);
 

@@ -85,8 +85,10 @@ RunFigures collect_figures(const std::string& figures_directory, const std::stri
   if (figures_directory.empty()) return figures;
   const fs::path run_directory = fs::path(figures_directory) / run_name;
   for (const fs::path& png : pngs_in(run_directory)) figures.figures.push_back(figure_for(png));
-  for (const fs::path& png : pngs_in(run_directory / "highspeed"))
-    figures.highspeed_frames.push_back(png.string());
+  for (const fs::path& png : pngs_in(run_directory / "highspeed")) {
+    // The renderer's own animation (*.apng.png) sits beside the frames: not a frame.
+    if (!png.stem().string().ends_with(".apng")) figures.highspeed_frames.push_back(png.string());
+  }
   return figures;
 }
 

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include "debrislab/sim/error.hpp"
@@ -17,23 +18,15 @@ using namespace debrislab::sim;
 
 namespace {
 
-/// A small bin of the coarse gradation at scale 2.5: about 360 spheres, a run of seconds.
-const char* small_lab_text = R"([lab]
-title = "small lab"
-gradation = "coarse"
-scale = 2.5
-seed = 5
-duration = 2.5
+/// tests/data/small_lab.toml: a small bin of the coarse gradation at scale 2.5, about 360 spheres.
+const std::string small_lab_path = DEBRISLAB_SOURCE_DIR "/tests/data/small_lab.toml";
 
-[lab.bin]
-length = 0.3
-width = 0.3
-height = 0.25
-
-[lab.output]
-interval = 0.05
-high_speed_end = 0.5
-)";
+std::string small_lab_text() {
+  std::ifstream in(small_lab_path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 std::filesystem::path scratch(const std::string& name) {
   const auto dir = std::filesystem::path(DEBRISLAB_BINARY_DIR) / "test_lab_run";
@@ -41,11 +34,7 @@ std::filesystem::path scratch(const std::string& name) {
   return dir / name;
 }
 
-LabScene small_lab() {
-  const std::string path = scratch("small_lab.toml").string();
-  std::ofstream(path) << small_lab_text;
-  return read_lab_scene_file(path);
-}
+LabScene small_lab() { return read_lab_scene_file(small_lab_path); }
 
 struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}
@@ -192,7 +181,7 @@ TEST_CASE("an interrupted lab run resumes to the same final state, bit for bit",
 }
 
 TEST_CASE("lab scene settling and rest keys are read and checked", "[lab]") {
-  const std::string text = std::string(small_lab_text) +
+  const std::string text = small_lab_text() +
                            "\n[lab.settle]\nlocal_damping = 0.6\nrms_speed = 0.02\nhold_time = 0.1\nmax_time = 2.0\n"
                            "[lab.rest]\nenergy_share = 0.02\nhold_time = 0.3\n";
   const LabScene lab = parse_lab_scene(text, "settle.toml");
@@ -202,15 +191,15 @@ TEST_CASE("lab scene settling and rest keys are read and checked", "[lab]") {
   CHECK(lab.settle.max_time == 2.0);
   CHECK(lab.rest.energy_share == 0.02);
   CHECK(lab.rest.hold_time == 0.3);
-  CHECK_THROWS_WITH(parse_lab_scene(std::string(small_lab_text) + "\n[lab.rest]\nenergy_share = 1.5\n", "bad.toml"),
+  CHECK_THROWS_WITH(parse_lab_scene(small_lab_text() + "\n[lab.rest]\nenergy_share = 1.5\n", "bad.toml"),
                     Catch::Contains("bad.toml") && Catch::Contains("energy_share") && Catch::Contains("1.5") &&
                         Catch::Contains("(0, 1)"));
-  CHECK_THROWS_WITH(parse_lab_scene(std::string(small_lab_text) + "\n[lab.settle]\nrms_sped = 0.01\n", "typo.toml"),
+  CHECK_THROWS_WITH(parse_lab_scene(small_lab_text() + "\n[lab.settle]\nrms_sped = 0.01\n", "typo.toml"),
                     Catch::Contains("typo.toml") && Catch::Contains("rms_sped"));
 }
 
 TEST_CASE("a fill that cannot settle in max_time stops the run with a message saying what to change", "[lab]") {
-  const LabScene lab = parse_lab_scene(std::string(small_lab_text) + "\n[lab.settle]\nmax_time = 0.05\n",
+  const LabScene lab = parse_lab_scene(small_lab_text() + "\n[lab.settle]\nmax_time = 0.05\n",
                                        scratch("unsettled.toml").string());
   RunOptions options;
   options.output_path = scratch("unsettled.h5").string();

@@ -1,0 +1,29 @@
+// `debrislab lab` and `debrislab demo`: every stage for a set of scenes, into one folder.
+//
+//   OUTPUT/runs/<scene>.h5 (+ .xdmf)   the run files
+//   OUTPUT/figures/<scene>/...          each run's figure set (render_stage.hpp)
+//   OUTPUT/report/index.html, report.pdf, metrics.json, metrics.csv
+//
+// A run file that is already complete for the same scene text (its SHA-256) is kept, one with a checkpoint
+// is resumed, anything else is run again: an interrupted `lab` picks up where it stopped.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "render_stage.hpp"
+#include "scene_plan.hpp"
+
+namespace debrislab::app {
+
+struct LabPipelineOptions {
+  std::string output;
+  int threads = 0;
+  std::string title;
+  FigureSetOptions figures;
+};
+
+/// Runs, renders and reports `scenes` (validated plans); returns the report's index.html.
+std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipelineOptions& options);
+
+}  // namespace debrislab::app

@@ -1,0 +1,55 @@
+#include "report_stage.hpp"
+
+#include <algorithm>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "debrislab/report/report.hpp"
+#include "debrislab/report/run_input.hpp"
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/run_file.hpp"
+
+namespace debrislab::app {
+
+namespace fs = std::filesystem;
+
+void write_report_stage(const std::vector<std::string>& runs, const std::string& output, const std::string& figures,
+                        const std::string& title) {
+  report::ReportInput input;
+  input.title = title;
+  for (const std::string& path : runs) {
+    if (!fs::is_regular_file(path)) {
+      throw InputError(
+          fmt::format("run file '{}': not found; expected a run file written by debrislab simulate", path));
+    }
+    fmt::print("reading {}\n", path);
+    const runfile::Reader reader(path);
+    report::RunReport run = report::read_run_report(reader, path);
+    run.figures = report::collect_figures(figures, fs::path(path).stem().string());
+    input.runs.push_back(std::move(run));
+  }
+  // Group order, as the paper's tables; runs without a group number keep their command-line order at the end.
+  std::stable_sort(input.runs.begin(), input.runs.end(),
+                   [](const report::RunReport& a, const report::RunReport& b) {
+                     const int ga = a.identity.group > 0 ? a.identity.group : 1 << 30;
+                     const int gb = b.identity.group > 0 ? b.identity.group : 1 << 30;
+                     return ga < gb;
+                   });
+  input.comparison_figures = report::collect_comparison_figures(figures);
+  const report::ReportFiles files = report::write_report(input, output);
+
+  int agrees = 0, disagrees = 0, untested = 0;
+  for (const auto& claim : report::check_claims(report::group_metrics(input))) {
+    (claim.verdict == report::Verdict::agrees      ? agrees
+     : claim.verdict == report::Verdict::disagrees ? disagrees
+                                                   : untested)++;
+  }
+  fmt::print("claims: {} agree, {} disagree, {} not tested\n", agrees, disagrees, untested);
+  if (figures.empty())
+    fmt::print("no figures folder: the report holds tables and charts only (render first, or --figures)\n");
+  fmt::print("report: {}\n        {} ({} pages)\nmetrics: {}\n         {}\n", files.html_index, files.pdf,
+             files.pdf_pages, files.metrics_json, files.metrics_csv);
+}
+
+}  // namespace debrislab::app

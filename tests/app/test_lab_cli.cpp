@@ -1,0 +1,138 @@
+// debrislab lab and simulate on a lab scene, run as a user runs them: every stage into one folder, a run
+// killed with SIGKILL that h5dump and the renderer still read and that --resume finishes bit for bit.
+#include <catch2/catch.hpp>
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <thread>
+
+#include "debrislab/sim/run_file.hpp"
+
+namespace fs = std::filesystem;
+using Catch::Matchers::Contains;
+using namespace debrislab;
+
+namespace {
+
+const std::string small_lab = DEBRISLAB_SOURCE_DIR "/tests/data/small_lab.toml";
+
+struct Result {
+  int exit_code = -1;
+  std::string output;
+};
+
+Result run_shell(const std::string& command) {
+  Result result;
+  std::FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  REQUIRE(pipe != nullptr);
+  std::array<char, 4096> buffer{};
+  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) result.output += buffer.data();
+  const int status = pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+Result run(const std::string& arguments) {
+  return run_shell(std::string("'") + DEBRISLAB_EXECUTABLE + "' " + arguments);
+}
+
+fs::path scratch_folder(const std::string& name) {
+  const fs::path folder = fs::temp_directory_path() / ("debrislab_test_lab_" + std::to_string(getpid())) / name;
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  return folder;
+}
+
+}  // namespace
+
+TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a complete run", "[cli][lab]") {
+  const fs::path out = scratch_folder("lab");
+  const Result first = run("--threads 1 lab '" + small_lab + "' -o '" + out.string() + "'");
+  INFO(first.output);
+  REQUIRE(first.exit_code == 0);
+  CHECK(fs::is_regular_file(out / "runs" / "small_lab.h5"));
+  CHECK(fs::is_regular_file(out / "runs" / "small_lab.xdmf"));
+  for (const char* figure : {"1-side_t0300ms.png", "2-top_t0800ms.png", "3-highspeed_t0500ms.png",
+                             "bin_before_release.png", "geometry.png", "deposit_side.png", "deposit_top.png",
+                             "highspeed/highspeed.apng.png", "highspeed/highspeed_00000.png"}) {
+    INFO(figure);
+    CHECK(fs::is_regular_file(out / "figures" / "small_lab" / figure));
+  }
+  for (const char* file : {"index.html", "report.pdf", "metrics.json", "metrics.csv"}) {
+    INFO(file);
+    CHECK(fs::is_regular_file(out / "report" / file));
+  }
+  CHECK_THAT(first.output, Contains("event           front_at_outlet"));
+  CHECK_THAT(first.output, Contains("claims:"));
+
+  // Again: the run file is complete for the same scene and is kept, the figures and report are rebuilt.
+  const auto written = fs::last_write_time(out / "runs" / "small_lab.h5");
+  const Result second = run("--threads 1 lab '" + small_lab + "' -o '" + out.string() + "'");
+  INFO(second.output);
+  REQUIRE(second.exit_code == 0);
+  CHECK_THAT(second.output, Contains("is complete for this scene: kept"));
+  CHECK(fs::last_write_time(out / "runs" / "small_lab.h5") == written);
+}
+
+TEST_CASE("a lab run killed with SIGKILL is readable up to its last frame and resumes bit for bit", "[cli][lab]") {
+  const fs::path out = scratch_folder("kill");
+  const std::string whole = (out / "whole.h5").string();
+  const std::string killed = (out / "killed.h5").string();
+  REQUIRE(run("--threads 1 simulate '" + small_lab + "' -o '" + whole + "'").exit_code == 0);
+
+  const pid_t child = fork();
+  REQUIRE(child >= 0);
+  if (child == 0) {
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execl(DEBRISLAB_EXECUTABLE, DEBRISLAB_EXECUTABLE, "--threads", "1", "simulate", small_lab.c_str(), "-o",
+          killed.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // The run file appears once the fill has settled (with its first frame and checkpoint at t = 0); let the
+  // flow go on for a while, then kill it mid-write.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+  while (!fs::exists(killed) && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  REQUIRE(kill(child, SIGKILL) == 0);
+  int status = 0;
+  REQUIRE(waitpid(child, &status, 0) == child);
+  REQUIRE(WIFSIGNALED(status));
+  REQUIRE(fs::exists(killed));
+
+  std::size_t frames_left = 0;
+  {
+    const runfile::Reader reader(killed);
+    frames_left = reader.frame_times(runfile::Stream::regular).size();
+    CHECK(frames_left >= 1);
+    CHECK(reader.has_checkpoint());
+    CHECK_FALSE(reader.events().contains("end"));
+  }
+  const Result dump = run_shell("h5dump -H '" + killed + "'");
+  CHECK(dump.exit_code == 0);
+  const Result render =
+      run("render '" + killed + "' --size 320x180 --times 10 -o '" + (out / "figures").string() + "'");
+  INFO(render.output);
+  CHECK(render.exit_code == 0);  // the latest frame it has, for a time beyond its end
+
+  const Result resumed = run("--threads 1 simulate --resume '" + killed + "'");
+  INFO(resumed.output);
+  REQUIRE(resumed.exit_code == 0);
+  const runfile::Reader a(whole), b(killed);
+  const auto times = a.frame_times(runfile::Stream::regular);
+  REQUIRE(b.frame_times(runfile::Stream::regular) == times);
+  REQUIRE(b.frame_times(runfile::Stream::highspeed) == a.frame_times(runfile::Stream::highspeed));
+  CHECK(a.frame(runfile::Stream::regular, times.size() - 1).position ==
+        b.frame(runfile::Stream::regular, times.size() - 1).position);
+  CHECK(a.events().at("accumulation_complete") == b.events().at("accumulation_complete"));
+  CHECK(a.events().at("front_at_outlet") == b.events().at("front_at_outlet"));
+}
