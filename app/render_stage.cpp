@@ -2,15 +2,51 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 
 #include <fmt/format.h>
 
+#include "debrislab/render/figures.hpp"
+#include "debrislab/render/image.hpp"
 #include "debrislab/render/run_input.hpp"
 #include "debrislab/render/sequences.hpp"
+#include "debrislab/report/metrics.hpp"
+#include "debrislab/report/run_input.hpp"
 #include "debrislab/sim/run_file.hpp"
 
 namespace debrislab::app {
+
+namespace {
+
+/// The deposit thickness of the last frame (the report's metrics: its selection and grid) as a contour map
+/// with labelled isolines, `contour_map.png`; nothing when the run left no deposit in the valley.
+render::WrittenFiles render_contour_map(render::Renderer& renderer, const std::string& run_path,
+                                        const render::RunInput& run, const std::string& directory,
+                                        render::ImageSize size) {
+  const runfile::Reader reader(run_path);
+  const report::RunMetrics metrics = report::compute_metrics(report::read_run_input(reader, run_path));
+  const report::ThicknessGrid& cells = metrics.thickness;
+  double thickest = 0.0;
+  for (double t : cells.thickness) thickest = std::isnan(t) ? thickest : std::max(thickest, t);
+  if (cells.nx < 2 || cells.ny < 2 || !(thickest > 0.0)) return {};
+  render::ThicknessGrid grid;  // point values at the cell centres
+  grid.x0 = cells.x_centre(0);
+  grid.y0 = cells.y_centre(0);
+  grid.dx = grid.dy = cells.cell;
+  grid.nx = cells.nx;
+  grid.ny = cells.ny;
+  grid.thickness = cells.thickness;  // both index i + nx j
+  render::ContourMapStyle style;
+  style.title = run.caption() + ": deposit thickness (mm)";
+  // Ten to twenty isolines over a deposit thicker than 0.1 m, at a round step (5, 10 or 20 mm).
+  style.isoline_step = thickest > 0.2 ? 0.02 : thickest > 0.1 ? 0.01 : 0.005;
+  const std::string path = (std::filesystem::path(directory) / "contour_map.png").string();
+  render::write_png(renderer.render_contour_map(grid, run.layout(), style, size), path);
+  return {{path}, 0.0};
+}
+
+}  // namespace
 
 std::size_t render_figure_set(const std::string& run_path, const std::string& directory,
                               const FigureSetOptions& options) {
@@ -38,6 +74,7 @@ std::size_t render_figure_set(const std::string& run_path, const std::string& di
   count(render::write_frame_set(renderer, run, render::View::highspeed, render::paper_frame_times, directory,
                                 "3-highspeed", style, options.size));
   count(render::write_final_deposit(renderer, run, directory, style, options.size));
+  count(render_contour_map(renderer, run_path, run, directory, options.size));
   if (!run.frame_times(render::FrameStream::highspeed).empty()) {
     count(render::write_highspeed_sequence(renderer, run, (std::filesystem::path(directory) / "highspeed").string(),
                                            style, options.highspeed_size));

@@ -15,7 +15,8 @@ struct FigureSetOptions {
 };
 
 /// Renders into `directory`: the side, top and high-speed views at the paper's times (Fig. 3, 4, 11), the
-/// bin before release and the geometry (Fig. 9, 10), the final deposit side and top (Fig. 4, 12), and the
+/// bin before release and the geometry (Fig. 9, 10), the final deposit side and top (Fig. 4, 12), the
+/// deposit thickness as a contour map (Fig. 7a, from the report's metrics), and the
 /// high-speed sequence with its animation in `directory`/highspeed. Returns the number of files written.
 std::size_t render_figure_set(const std::string& run_path, const std::string& directory,
                               const FigureSetOptions& options);

@@ -61,7 +61,7 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
   CHECK(fs::is_regular_file(out / "runs" / "small_lab.xdmf"));
   for (const char* figure : {"1-side_t0300ms.png", "2-top_t0800ms.png", "3-highspeed_t0500ms.png",
                              "bin_before_release.png", "geometry.png", "deposit_side.png", "deposit_top.png",
-                             "highspeed/highspeed.apng.png", "highspeed/highspeed_00000.png"}) {
+                             "highspeed/highspeed.apng.png", "highspeed/highspeed_00000.png", "contour_map.png"}) {
     INFO(figure);
     CHECK(fs::is_regular_file(out / "figures" / "small_lab" / figure));
   }
