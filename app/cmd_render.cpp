@@ -4,10 +4,11 @@
 //   debrislab render RUN.h5 --figure highspeed -o DIR        numbered high-speed frames + animated PNG
 //   debrislab render RUN.h5 --figure setup -o DIR            the bin before release, the geometry
 //   debrislab render RUN.h5 --figure deposit -o DIR          the final deposit, side and top
+//   debrislab render RUN.h5 --figure contour -o DIR          the deposit thickness as a contour map
 //   debrislab render A.h5 B.h5 C.h5 --figure outlines -o DIR plan outlines overlaid (PNG and SVG)
 //   debrislab render A.h5 B.h5 C.h5 --figure profiles -o DIR side profiles overlaid (PNG and SVG)
-// Contour maps, gradation curves and timing bars need the report's metrics: the report draws them with
-// the same renderer.
+// The contour map takes the deposit and its thickness grid from the report's metrics; gradation curves and
+// timing bars are drawn by the report.
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -19,6 +20,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "render_stage.hpp"
 #include "debrislab/render/figures.hpp"
 #include "debrislab/render/renderer.hpp"
 #include "debrislab/render/run_input.hpp"
@@ -162,6 +164,8 @@ void run_render(const RenderOptions& options) {
     report(render::write_highspeed_sequence(renderer, runs.front(), options.output, style, size));
   } else if (options.figure == "setup") {
     report(render::write_setup_figures(renderer, runs.front(), options.output, style, size));
+  } else if (options.figure == "contour") {
+    report(write_contour_map(renderer, runs.front(), options.output, size));
   } else if (options.figure == "deposit") {
     style.caption = runs.front().caption();
     report(render::write_final_deposit(renderer, runs.front(), options.output, style, size));
@@ -172,7 +176,7 @@ void run_render(const RenderOptions& options) {
     report(write_chart(renderer, profile_chart(runs), size, options.output, "profiles"));
   } else {
     throw InputError(fmt::format(
-        "--figure {}: expected frames, highspeed, setup, deposit, outlines or profiles", options.figure));
+        "--figure {}: expected frames, highspeed, setup, deposit, contour, outlines or profiles", options.figure));
   }
   for (const auto& file : files) fmt::print("{}\n", file);
   fmt::print(stderr, "debrislab render: {} files in {:.2f} s ({}, {})\n", files.size(),
@@ -192,7 +196,7 @@ void add_render_command(CLI::App& parent, const GlobalOptions& /*global*/) {
   command->add_option("runs", options->runs, "run files (.h5)")->required()->check(CLI::ExistingFile);
   command->add_option("-o,--output", options->output, "output folder (created if missing)")->required();
   command->add_option("--figure", options->figure,
-                      "frames (default), highspeed, setup, deposit, outlines, profiles");
+                      "frames (default), highspeed, setup, deposit, contour, outlines, profiles");
   command->add_option("--view", options->view,
                       "for --figure frames: side (default), top, highspeed, bin, geometry");
   command

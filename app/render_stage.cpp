@@ -17,13 +17,9 @@
 
 namespace debrislab::app {
 
-namespace {
-
-/// The deposit thickness of the last frame (the report's metrics: its selection and grid) as a contour map
-/// with labelled isolines, `contour_map.png`; nothing when the run left no deposit in the valley.
-render::WrittenFiles render_contour_map(render::Renderer& renderer, const std::string& run_path,
-                                        const render::RunInput& run, const std::string& directory,
-                                        render::ImageSize size) {
+render::WrittenFiles write_contour_map(render::Renderer& renderer, const render::RunInput& run,
+                                       const std::string& directory, render::ImageSize size) {
+  const std::string& run_path = run.path();
   const runfile::Reader reader(run_path);
   const report::RunMetrics metrics = report::compute_metrics(report::read_run_input(reader, run_path));
   const report::ThicknessGrid& cells = metrics.thickness;
@@ -42,11 +38,10 @@ render::WrittenFiles render_contour_map(render::Renderer& renderer, const std::s
   // Ten to twenty isolines over a deposit thicker than 0.1 m, at a round step (5, 10 or 20 mm).
   style.isoline_step = thickest > 0.2 ? 0.02 : thickest > 0.1 ? 0.01 : 0.005;
   const std::string path = (std::filesystem::path(directory) / "contour_map.png").string();
+  std::filesystem::create_directories(directory);
   render::write_png(renderer.render_contour_map(grid, run.layout(), style, size), path);
   return {{path}, 0.0};
 }
-
-}  // namespace
 
 std::size_t render_figure_set(const std::string& run_path, const std::string& directory,
                               const FigureSetOptions& options) {
@@ -74,7 +69,7 @@ std::size_t render_figure_set(const std::string& run_path, const std::string& di
   count(render::write_frame_set(renderer, run, render::View::highspeed, render::paper_frame_times, directory,
                                 "3-highspeed", style, options.size));
   count(render::write_final_deposit(renderer, run, directory, style, options.size));
-  count(render_contour_map(renderer, run_path, run, directory, options.size));
+  count(write_contour_map(renderer, run, directory, options.size));
   if (!run.frame_times(render::FrameStream::highspeed).empty()) {
     count(render::write_highspeed_sequence(renderer, run, (std::filesystem::path(directory) / "highspeed").string(),
                                            style, options.highspeed_size));

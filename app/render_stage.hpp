@@ -5,6 +5,8 @@
 #include <string>
 
 #include "debrislab/render/renderer.hpp"
+#include "debrislab/render/run_input.hpp"
+#include "debrislab/render/sequences.hpp"
 
 namespace debrislab::app {
 
@@ -20,5 +22,10 @@ struct FigureSetOptions {
 /// high-speed sequence with its animation in `directory`/highspeed. Returns the number of files written.
 std::size_t render_figure_set(const std::string& run_path, const std::string& directory,
                               const FigureSetOptions& options);
+
+/// The deposit thickness of the run's last frame (the report's deposit selection and grid) as a contour map
+/// with labelled isolines, `directory`/contour_map.png (Fig. 7a); nothing when no deposit lies in the valley.
+render::WrittenFiles write_contour_map(render::Renderer& renderer, const render::RunInput& run,
+                                       const std::string& directory, render::ImageSize size);
 
 }  // namespace debrislab::app
