@@ -58,6 +58,7 @@ LabGeometry LabGeometry::from_parameters(const std::map<std::string, double>& pa
       {"fine_max_diameter", &geometry.fine_max_diameter},
       {"coarse_min_diameter", &geometry.coarse_min_diameter},
       {"rest_energy_share", &geometry.rest_energy_share},
+      {"front_mass_share", &geometry.front_mass_share},
   };
   for (const auto& [key, value] : parameters) {
     if (const auto field = fields.find(key); field != fields.end()) *field->second = value;

@@ -137,7 +137,8 @@ std::vector<Metric> metric_definitions() {
       {"apparent_friction_com_deg", "Apparent friction angle (centres of mass)", "deg",
        "atan(H/L centres of mass)", kNaN},
       {"time_enter_valley_s", "Time of entering the valley", "s",
-       "time the front (largest x) crosses the chute outlet: run event front_at_outlet, else from the frames",
+       "time the flow front (the x beyond which front_mass_share = 1% of the mass lies) crosses the chute "
+       "outlet: run event front_at_outlet (every step), else from the frames",
        kNaN},
       {"time_accumulation_complete_s", "Time of completing accumulation", "s",
        "run event accumulation_complete, else first time after the peak that kinetic energy < rest share x "
@@ -190,14 +191,14 @@ FrameSummary summarize_frame(const LabGeometry& geometry, const ParticleConstant
                              const ParticleState& state) {
   FrameSummary summary;
   summary.time = state.time;
-  summary.front_x = -std::numeric_limits<double>::infinity();
-  std::vector<WeightedValue> valley_y;
+  std::vector<WeightedValue> all_x, valley_y;
+  all_x.reserve(state.position.size());
   double valley_y_moment = 0.0;
   for (std::size_t i = 0; i < state.position.size(); ++i) {
     const Vec3& p = state.position[i];
     const double m = particle_mass(particles, i);
     const double v = speed(state.velocity[i]);
-    summary.front_x = std::max(summary.front_x, p[0]);
+    all_x.push_back({p[0], m, i});
     summary.kinetic_energy += 0.5 * m * v * v;
     if (over_valley(geometry, p)) {
       summary.valley_mass += m;
@@ -209,6 +210,9 @@ FrameSummary summarize_frame(const LabGeometry& geometry, const ParticleConstant
     summary.valley_centroid_y = valley_y_moment / summary.valley_mass;
     summary.valley_width = weighted_quantile(valley_y, 0.95) - weighted_quantile(valley_y, 0.05);
   }
+  // The front: the x beyond which front_mass_share of the mass lies (a lone particle ahead is not the front).
+  summary.front_x = all_x.empty() ? -std::numeric_limits<double>::infinity()
+                                  : weighted_quantile(std::move(all_x), 1.0 - geometry.front_mass_share);
   return summary;
 }
 

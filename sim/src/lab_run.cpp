@@ -42,8 +42,8 @@ double total_mass(const Engine& engine) {
   return mass;
 }
 
-/// Events of the flow phase and the end of the run: the front crossing the chute outlet (the largest x of
-/// any particle passing outlet_x, looked at every step) and accumulation complete (LabRest).
+/// Events of the flow phase and the end of the run: the flow front crossing the chute outlet (front_mass_share
+/// of the mass past outlet_x, looked at every step) and accumulation complete (LabRest).
 class LabWatch final : public RunWatch {
  public:
   LabWatch(const LabScene& lab, double outlet_x) : rest_(lab.rest), outlet_x_(outlet_x) {}
@@ -52,12 +52,16 @@ class LabWatch final : public RunWatch {
     const double t = engine.time();
     if (engine.step_count() == 0) writer.set_event("release", t);
     if (!front_passed_) {
-      for (const Vec3& x : engine.positions()) {
-        if (x.x() > outlet_x_) {
-          front_passed_ = true;
-          writer.set_event("front_at_outlet", t);
-          break;
-        }
+      const auto positions = engine.positions();
+      const auto masses = engine.masses();
+      double total = 0.0, past = 0.0;
+      for (std::size_t i = 0; i < positions.size(); ++i) {
+        total += masses[i];
+        if (positions[i].x() > outlet_x_) past += masses[i];
+      }
+      if (total > 0.0 && past >= rest_.front_mass_share * total) {
+        front_passed_ = true;
+        writer.set_event("front_at_outlet", t);
       }
     }
     if (engine.step_count() % steps_per_check(engine) != 0) return;
@@ -160,6 +164,7 @@ std::map<std::string, double> lab_parameters(const LabScene& lab, const RunOptio
   p["rolling_friction_ball_landslide"] = lab.rolling_friction.ball_landslide;
   p["rolling_friction_ball_valley"] = lab.rolling_friction.ball_valley;
   p["rest_energy_share"] = lab.rest.energy_share;
+  p["front_mass_share"] = lab.rest.front_mass_share;
   for (const auto& [key, value] : options.parameters) p[key] = value;
   return p;
 }

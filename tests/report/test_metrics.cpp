@@ -258,6 +258,27 @@ TEST_CASE("timing from the frame history and from the run's events", "[report][m
   CHECK(e.value("time_accumulation_complete_s") == 2.0);
 }
 
+TEST_CASE("frame summary: the front is where the leading 1% of the mass begins, not a lone particle", "[report][metrics]") {
+  ParticleConstants particles;
+  ParticleState state;
+  const auto add = [&](double x) {
+    particles.radius.push_back(0.01);
+    particles.density.push_back(2650.0);
+    state.position.push_back({x, 1.25, 0.5});
+    state.velocity.push_back({0.0, 0.0, 0.0});
+  };
+  for (int k = 0; k < 198; ++k) add(-1.0 + 0.001 * k);  // the bulk, up to x = -0.803
+  add(0.5);                                             // one sphere far ahead: 0.5% of the mass
+  CHECK(summarize_frame(LabGeometry{}, particles, state).front_x == Approx(-0.803));
+  add(0.4);  // two ahead: exactly 1% of the mass lies beyond the bulk, which is still the front
+  CHECK(summarize_frame(LabGeometry{}, particles, state).front_x == Approx(-0.803));
+  add(0.3);  // three ahead, 1.5%: the front is the last of them
+  CHECK(summarize_frame(LabGeometry{}, particles, state).front_x == Approx(0.3));
+  LabGeometry lone;
+  lone.front_mass_share = 0.001;  // a share below one sphere: the front is the leading sphere
+  CHECK(summarize_frame(lone, particles, state).front_x == Approx(0.5));
+}
+
 TEST_CASE("frame summary: front, kinetic energy, width in the valley", "[report][metrics]") {
   ParticleConstants particles;
   ParticleState state;

@@ -34,6 +34,7 @@ struct LabGeometry {
 
   // Thresholds of the metrics.
   double rest_speed = 0.05;            ///< m/s, a particle slower than this is at rest
+  double front_mass_share = 0.01;      ///< the flow front is the x beyond which this share of the mass lies
   double fine_max_diameter = 0.010;    ///< m, "fine" class: diameter at most this
   double coarse_min_diameter = 0.020;  ///< m, "coarse" class: diameter at least this
   double grid_cell = 0.02;             ///< m, cell of the thickness grid

@@ -41,7 +41,7 @@ struct ParticleState {
 /// What the metrics keep of one regular frame (computed by summarize_frame while frames are streamed).
 struct FrameSummary {
   double time = 0.0;
-  double front_x = 0.0;            ///< m, largest x of any particle centre
+  double front_x = 0.0;            ///< m, the flow front: x beyond which front_mass_share of the mass lies
   double kinetic_energy = 0.0;     ///< J, translational, all particles
   double valley_mass = 0.0;        ///< kg, particles whose centre lies over the valley (moving or not)
   double valley_width = 0.0;       ///< m, span along Y between the 5% and 95% mass quantiles of those

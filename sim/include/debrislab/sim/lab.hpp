@@ -58,6 +58,9 @@ struct LabSettling {
 struct LabRest {
   double energy_share = 0.01;
   double hold_time = 0.25;  ///< [s]
+  /// The flow front is the x beyond which this share of the mass lies (a lone particle ahead is not the
+  /// front); the event front_at_outlet is the first step at which the front is past the chute outlet.
+  double front_mass_share = 0.01;
 };
 
 struct LabScene {
