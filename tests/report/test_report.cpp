@@ -27,7 +27,8 @@ class SyntheticReader {
     header_.seed = 42;
     header_.time_step = 1e-5;
     header_.thread_count = 2;
-    header_.parameters = {{"group", group}, {"start_angle_deg", start_angle}, {"wall_time_s", 12.5}};
+    header_.parameters = {
+        {"group", group}, {"start_angle_deg", start_angle}, {"wall_time_s", 12.5}, {"front_mass_share", 0.01}};
     header_.labels = {{"gradation", gradation}};
     for (double x = -0.1; x <= 0.1; x += 0.02) {
       for (double y = 1.0; y <= 1.5; y += 0.02) {
@@ -52,6 +53,8 @@ class SyntheticReader {
     return f;
   }
   std::map<std::string, double> events() const { return {{"front_at_outlet", 0.2}}; }
+  /// As a run file written before the front was defined by its mass share.
+  void drop_front_mass_share() { header_.parameters.erase("front_mass_share"); }
 
  private:
   runfile::Header header_;
@@ -84,6 +87,14 @@ TEST_CASE("reading a run through a reader: history, events, identity, provenance
   CHECK(report.metrics.value("time_enter_valley_s") == 0.2);  // the run's event
   CHECK(report.metrics.value("deposit_mass_share") == Approx(1.0));
   CHECK(report.metrics.value("front_back_diameter_ratio") == Approx(3.0));
+
+  // Without front_mass_share the run followed another front: its event is left out, the frames decide.
+  SyntheticReader older = reader;
+  older.drop_front_mass_share();
+  const double from_frames = read_run_report(older, "/runs/group2.h5").metrics.value("time_enter_valley_s");
+  CHECK(from_frames != 0.2);
+  CHECK(from_frames > 0.0);
+  CHECK(from_frames < 0.5);
 }
 
 TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agree", "[report][writers]") {

@@ -51,6 +51,9 @@ RunInput read_run_input(const RunReader& reader, const std::string& path) {
     if (k + 1 == times.size()) run.final = std::move(state);
   }
   run.events = reader.events();
+  // A run file that does not record front_mass_share followed a different front (its leading particle):
+  // its front_at_outlet event is left out and the time is taken from the frames.
+  if (!reader.header().parameters.contains("front_mass_share")) run.events.erase("front_at_outlet");
   return run;
 }
 
