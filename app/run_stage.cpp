@@ -1,6 +1,7 @@
 #include "run_stage.hpp"
 
 #include <omp.h>
+#include <sys/resource.h>
 
 #include <cstdio>
 #include <memory>
@@ -63,8 +64,13 @@ void print_summary(const sim::RunSummary& summary, const std::string& path) {
   }
   fmt::print("simulated       {:.4g} s in {} steps of {} particles, {:.1f} s wall, {:.3g} particle-steps/s\n",
              summary.end_time, summary.steps, particles, summary.wall_seconds, rate);
-  fmt::print("stages          neighbours {:.1f} s, ball contacts {:.1f} s, wall contacts {:.1f} s, integration {:.1f} s\n",
-             t.neighbor_build, t.ball_contacts, t.wall_contacts, t.integration);
+  fmt::print("stages          neighbours {:.1f} s, ball contacts {:.1f} s, wall contacts {:.1f} s, integration {:.1f} s{}\n",
+             t.neighbor_build, t.ball_contacts, t.wall_contacts, t.integration,
+             summary.settle_time > 0.0 ? " (settling and flow)" : "");
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);  // ru_maxrss in KiB on Linux
+  fmt::print("output          {:.1f} s writing frames and checkpoints; peak memory {:.0f} MiB\n", summary.output_seconds,
+             static_cast<double>(usage.ru_maxrss) / 1024.0);
   const sim::EnergyBudget& e = summary.energy;
   fmt::print("energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling {:.3g})\n",
              e.kinetic(), e.dissipated(), e.dissipated_damping, e.dissipated_friction, e.dissipated_rolling);

@@ -142,16 +142,24 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
   };
 
   auto last_checkpoint = std::chrono::steady_clock::now() - std::chrono::hours(1);
+  double output_seconds = 0.0;  // frames, series and checkpoints, written on this thread
+  const auto timed = [&](auto&& write) {
+    const auto begin = std::chrono::steady_clock::now();
+    write();
+    output_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  };
   const auto write_regular = [&] {
-    writer.append_frame(runfile::Stream::regular, make_frame(engine));
-    writer.append_series("energy", energy_columns(), energy_row(engine));
+    timed([&] {
+      writer.append_frame(runfile::Stream::regular, make_frame(engine));
+      writer.append_series("energy", energy_columns(), energy_row(engine));
+    });
     last_regular_time = engine.time();
   };
   const auto write_checkpoint = [&] {
     runfile::Checkpoint checkpoint = engine.checkpoint();
     if (watch != nullptr) watch->save(checkpoint);
     checkpoint.reals[kWallSecondsKey] = {wall_seconds()};
-    writer.write_checkpoint(checkpoint);
+    timed([&] { writer.write_checkpoint(checkpoint); });
     last_checkpoint = std::chrono::steady_clock::now();
   };
   const auto write_due_frames = [&] {
@@ -166,7 +174,7 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
       while (regular_due()) ++next_regular;
     }
     if (schedule.due(schedule.high_speed_time(next_high_speed), engine.time())) {
-      writer.append_frame(runfile::Stream::highspeed, make_frame(engine));
+      timed([&] { writer.append_frame(runfile::Stream::highspeed, make_frame(engine)); });
       while (schedule.due(schedule.high_speed_time(next_high_speed), engine.time())) ++next_high_speed;
     }
     // Checkpoints go with regular frames (a resumed run restarts from the last one), spaced in wall time
@@ -209,6 +217,7 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
   summary.end_time = engine.time();
   summary.state_hash = engine.state_hash();
   summary.stage_times = engine.stage_times();
+  summary.output_seconds = output_seconds;
   summary.energy = engine.energy();
   return summary;
 }

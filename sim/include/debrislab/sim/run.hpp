@@ -40,6 +40,7 @@ struct RunSummary {
   double end_time = 0.0;
   std::uint64_t state_hash = 0;   ///< Engine::state_hash() at the end
   StageTimes stage_times;
+  double output_seconds = 0.0;  ///< wall time spent writing frames, series and checkpoints
   EnergyBudget energy;
   double settle_time = 0.0;          ///< [s] simulated settling before release (lab runs)
   double settle_wall_seconds = 0.0;

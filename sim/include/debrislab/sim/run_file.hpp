@@ -20,7 +20,8 @@
 //   /frames/<stream>/angular_velocity [K,N,3] float32
 //   /series/<name>         [K,C] float64    time series (energy budget), column names as attribute "columns";
 //                                           the first column is the time
-//   /events                attributes: named times (release, front_at_outlet, accumulation_complete, ...)
+//   /events                attributes: named times (release, front_at_outlet, accumulation_complete, end,
+//                          failed) and wall_time_s, the wall-clock seconds the run took (resumes included)
 //   /checkpoint            the last complete engine state in float64, for --resume: attributes time, step;
 //                          datasets reals/<name> [n] float64 and integers/<name> [n] int64
 // An XDMF sidecar (RUN.xdmf beside RUN.h5) describes the frames so that ParaView opens them as a time series.
