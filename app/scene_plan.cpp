@@ -71,16 +71,17 @@ void add_run_lines(ScenePlan& plan, const std::string& critical_source) {
                         plan.safety_factor, plan.safety_factor * plan.critical_step));
   plan.lines.emplace_back("duration", fmt::format("{} s: {} steps", plan.duration,
                                                   format_count(static_cast<double>(plan.steps))));
-  plan.estimated_run_seconds =
-      plan.particle_count * static_cast<double>(plan.steps) / assumed_particle_steps_per_second;
+  const double particle_steps = plan.particle_count * static_cast<double>(plan.steps + plan.settle_steps);
+  plan.estimated_run_seconds = particle_steps / assumed_particle_steps_per_second;
   plan.lines.emplace_back(
       "frames", fmt::format("{} regular, {} high-speed", plan.regular_frames, plan.high_speed_frames));
   plan.lines.emplace_back(
       "run time",
-      fmt::format("about {} (estimate: {} particle-steps at an assumed {:.1f} M particle-steps/s, "
-                  "not measured)",
-                  format_time_estimate(plan.estimated_run_seconds),
-                  format_count(plan.particle_count * static_cast<double>(plan.steps)),
+      fmt::format("about {} (estimate: {} particle-steps{}, at an assumed {:.1f} M particle-steps/s on one thread)",
+                  format_time_estimate(plan.estimated_run_seconds), format_count(particle_steps),
+                  plan.settle_steps > 0
+                      ? fmt::format(" with {:g} s of settling", assumed_settling_seconds)
+                      : std::string(),
                   assumed_particle_steps_per_second / 1e6));
 }
 
@@ -169,8 +170,13 @@ ScenePlan plan_lab(const std::string& text, const std::string& path) {
                               lab.friction.ball_ball, lab.friction.ball_landslide, lab.friction.ball_valley,
                               lab.rolling_friction.ball_ball, lab.rolling_friction.ball_landslide,
                               lab.rolling_friction.ball_valley));
-  plan.lines.emplace_back("walls",
-                          "the flume geometry (facet groups landslide and valley); built by the lab builder");
+  plan.lines.emplace_back("walls", "the flume (facet groups landslide and valley), the bin and its gate, a fence round the ground");
+  plan.lines.emplace_back(
+      "phases", fmt::format("settling with the gate closed (local damping {}, until the rms speed stays below {} m/s "
+                            "for {} s, at most {} s), then flow from t = 0 until the kinetic energy stays below "
+                            "{:g}% of its peak for {} s",
+                            lab.settle.local_damping, lab.settle.rms_speed, lab.settle.hold_time, lab.settle.max_time,
+                            100.0 * lab.rest.energy_share, lab.rest.hold_time));
 
   const sim::Scene probe = sim::lab_probe_scene(lab);
   const sim::CriticalStep critical = sim::critical_time_step(probe);
@@ -191,6 +197,7 @@ ScenePlan plan_lab(const std::string& text, const std::string& path) {
   plan.critical_radius = critical.radius;
   plan.duration = lab.duration;
   plan.steps = step_count(lab.duration, plan.time_step);
+  plan.settle_steps = step_count(assumed_settling_seconds, plan.time_step);
   sim::Scene output;
   output.duration = lab.duration;
   output.output_interval = lab.output_interval;

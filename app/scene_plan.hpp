@@ -9,10 +9,13 @@
 
 namespace debrislab::app {
 
-/// Particle-steps per second assumed for the run-time estimate, until the engine's speed is measured on
-/// the flume (bench/): the order of the peer engines on 2 cores (../shared/peers/README.md: LIGGGHTS ran
-/// the real flume workload at 1.7 M on 2 ranks, the settled hopper case at 9 M).
-inline constexpr double assumed_particle_steps_per_second = 2.0e6;
+/// Particle-steps per second assumed for the run-time estimate: what the engine did on one thread of a
+/// shared 2-core machine (bench/README.md: 3.5 to 4.2 M on b2_44k; the full-scale group 2 lab run 4.5 to 6 M
+/// while settling), rounded down.
+inline constexpr double assumed_particle_steps_per_second = 4.0e6;
+
+/// Simulated settling assumed for the estimate of a lab run [s] (measured: 1.1 to 2.1 s at demo scale).
+inline constexpr double assumed_settling_seconds = 1.5;
 
 struct ScenePlan {
   std::string path;
@@ -25,6 +28,7 @@ struct ScenePlan {
   double safety_factor = 0.0;
   double duration = 0.0;  ///< [s]
   std::int64_t steps = 0;
+  std::int64_t settle_steps = 0;  ///< lab scenes: the assumed settling before release, in steps
   std::int64_t regular_frames = 0;
   std::int64_t high_speed_frames = 0;
   double estimated_run_seconds = 0.0;
