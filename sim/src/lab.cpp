@@ -224,8 +224,8 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
   }
   scene.friction = paper_friction(scene.gradation);
   read_friction_table(lab.table("friction"), scene.friction);
-  scene.rolling_friction = {provisional_rolling_friction, provisional_rolling_friction,
-                            provisional_rolling_friction};
+  scene.rolling_friction = {calibrated_rolling_friction, calibrated_rolling_friction,
+                            calibrated_rolling_friction};
   read_friction_table(lab.table("rolling_friction"), scene.rolling_friction);
   if (auto output = lab.table("output")) {
     scene.output_interval = output->number_or("interval", scene.output_interval, rules::non_negative_time);

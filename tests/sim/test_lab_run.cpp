@@ -42,18 +42,31 @@ struct Interrupted : std::runtime_error {
 
 double radians(double degrees) { return degrees * M_PI / 180.0; }
 
-/// How far a sphere centre at `p` lies inside the lab's walls [m] (negative: through one): the smallest of
-/// its heights above the chute bed or the valley surface and its distances to the side walls or the fence.
+/// Height of a centre above the chute's bed (the sliding zone up to the knee, then the start-up zone), along
+/// the bed's normal [m].
+double bed_height(const LabScene& lab, const std::map<std::string, double>& g, double x, double z) {
+  const double slide = radians(lab.slide_angle_deg), start = radians(lab.start_angle_deg);
+  return x >= g.at("knee_x") ? (z - g.at("outlet_z")) * std::cos(slide) + (x - g.at("outlet_x")) * std::sin(slide)
+                             : (z - g.at("knee_z")) * std::cos(start) + (x - g.at("knee_x")) * std::sin(start);
+}
+
+/// Distance of a centre inside the chute's side walls [m] (negative: beside the chute).
+double inside_side_walls(const LabScene& lab, const std::map<std::string, double>& g, double y) {
+  return 0.5 * lab.chute_width - std::abs(y - g.at("chute_centre_y"));
+}
+
+/// How far a sphere centre at `p` lies inside the lab's walls [m] (negative: through one). Upslope of the
+/// outlet, within the chute's width: its height above the bed and, below their top, its distance to the
+/// side walls; beside the chute (a sphere that flew over a side wall): its height above the floor of the
+/// lab. Over the valley and the ground: its height above the surface and its distance to the fence.
 double clearance(const LabScene& lab, const std::map<std::string, double>& g, const std::array<float, 3>& p) {
   const double x = p[0], y = p[1], z = p[2];
   const double fence = std::min({x - lab.ground_near_x, lab.ground_far_x - x, y, lab.valley_length - y});
   if (x < g.at("outlet_x") && z > lab.valley_depth + 0.01) {
-    // Above the chute: the bed (sliding zone up to the knee, then the start-up zone) and the side walls.
-    const double slide = radians(lab.slide_angle_deg), start = radians(lab.start_angle_deg);
-    const double bed = x >= g.at("knee_x") ? (z - g.at("outlet_z")) * std::cos(slide) + (x - g.at("outlet_x")) * std::sin(slide)
-                                           : (z - g.at("knee_z")) * std::cos(start) + (x - g.at("knee_x")) * std::sin(start);
-    const double side = 0.5 * lab.chute_width - std::abs(y - g.at("chute_centre_y"));
-    return std::min(bed, side);
+    const double side = inside_side_walls(lab, g, y);
+    const double bed = bed_height(lab, g, x, z);
+    if (side < 0.0) return z - lab.valley_depth;
+    return bed < lab.side_wall_height ? std::min(bed, side) : bed;  // above the walls' top: the bed only
   }
   const double crest = g.at("crest_half_width");
   const double surface = std::abs(x) < crest ? std::abs(x) * std::tan(radians(lab.bank_angle_deg)) : lab.valley_depth;
@@ -126,17 +139,29 @@ TEST_CASE("no sphere of a lab run passes through a wall while settling or flowin
   for (const runfile::Stream stream : {runfile::Stream::regular, runfile::Stream::highspeed}) {
     const auto times = reader.frame_times(stream);
     REQUIRE(!times.empty());
+    runfile::Frame previous;
     for (std::size_t k = 0; k < times.size(); ++k) {
       const runfile::Frame frame = reader.frame(stream, k);
       double worst = 1.0;
-      std::size_t worst_particle = 0;
+      std::size_t worst_particle = 0, through_side_wall = 0;
       for (std::size_t i = 0; i < frame.position.size(); ++i) {
         // A centre closer to a wall than half its radius would mean the wall was crossed or badly overlapped.
         const double c = clearance(lab, g, frame.position[i]) / radius[i];
         if (c < worst) worst = c, worst_particle = i;
+        // Leaving the chute sideways is flying over a side wall, never passing below its top.
+        if (k > 0) {
+          const auto& a = previous.position[i];
+          const auto& b = frame.position[i];
+          const bool left = inside_side_walls(lab, g, a[1]) >= 0.0 && inside_side_walls(lab, g, b[1]) < 0.0;
+          const bool below_top = bed_height(lab, g, a[0], a[2]) < lab.side_wall_height &&
+                                 bed_height(lab, g, b[0], b[2]) < lab.side_wall_height;
+          if (left && below_top && b[0] < g.at("outlet_x")) ++through_side_wall;
+        }
       }
       INFO("t = " << frame.time << " s, particle " << worst_particle);
       CHECK(worst > 0.5);
+      CHECK(through_side_wall == 0);
+      previous = frame;
     }
   }
 }

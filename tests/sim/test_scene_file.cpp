@@ -622,7 +622,7 @@ TEST_CASE("lab scene: the paper's defaults, test groups and overrides", "[scene_
   CHECK(custom.friction.ball_ball == Approx(0.35));
   CHECK(custom.friction.ball_valley == Approx(0.2));
   CHECK(custom.rolling_friction.ball_ball == Approx(0.05));
-  CHECK(custom.rolling_friction.ball_valley == Approx(provisional_rolling_friction));
+  CHECK(custom.rolling_friction.ball_valley == Approx(calibrated_rolling_friction));
   CHECK(custom.start_angle_deg == 55.0);
 
   const LabEstimate estimate = estimate_lab_scene(custom);

@@ -37,9 +37,9 @@ struct LabFrictionTable {
 /// Table 3 of the paper.
 LabFrictionTable paper_friction(Gradation gradation);
 
-/// The rolling-resistance coefficient the paper does not give. Provisional until the calibration against the
-/// paper's timeline (scenes/CALIBRATION.md) fixes it; 0.1 is what the peer engines' reference inputs use.
-inline constexpr double provisional_rolling_friction = 0.1;
+/// The rolling-resistance coefficient the paper does not give, ball-ball and ball-facet: calibrated on test
+/// group 2 at full scale against the paper's timeline and deposit (scenes/CALIBRATION.md).
+inline constexpr double calibrated_rolling_friction = 0.3;
 
 /// Settling of the bin's fill before release: a phase of its own, with the gate closed and PFC local
 /// damping on, before the paper's time axis starts. Its time does not count in the run's duration.
