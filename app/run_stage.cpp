@@ -53,7 +53,8 @@ class RunProgress {
 };
 
 void print_summary(const sim::RunSummary& summary, const std::string& path) {
-  const std::size_t particles = runfile::Reader(path).particles().radius.size();
+  const runfile::Reader reader(path);
+  const std::size_t particles = reader.particles().radius.size();
   const sim::StageTimes& t = summary.stage_times;
   const double rate = summary.wall_seconds > 0.0
                           ? static_cast<double>(summary.steps) * static_cast<double>(particles) / summary.wall_seconds
@@ -74,7 +75,7 @@ void print_summary(const sim::RunSummary& summary, const std::string& path) {
   const sim::EnergyBudget& e = summary.energy;
   fmt::print("energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling {:.3g})\n",
              e.kinetic(), e.dissipated(), e.dissipated_damping, e.dissipated_friction, e.dissipated_rolling);
-  for (const auto& [name, time] : runfile::Reader(path).events()) {
+  for (const auto& [name, time] : reader.events()) {
     if (name != "wall_time_s") fmt::print("event           {} at t = {:.4g} s\n", name, time);
   }
   std::fflush(stdout);

@@ -46,7 +46,8 @@ double total_mass(const Engine& engine) {
 /// of the mass past outlet_x, looked at every step) and accumulation complete (LabRest).
 class LabWatch final : public RunWatch {
  public:
-  LabWatch(const LabScene& lab, double outlet_x) : rest_(lab.rest), outlet_x_(outlet_x) {}
+  LabWatch(const LabScene& lab, double outlet_x, double total_mass)
+      : rest_(lab.rest), outlet_x_(outlet_x), total_mass_(total_mass) {}
 
   void observe(const Engine& engine, runfile::Writer& writer) override {
     const double t = engine.time();
@@ -54,12 +55,11 @@ class LabWatch final : public RunWatch {
     if (!front_passed_) {
       const auto positions = engine.positions();
       const auto masses = engine.masses();
-      double total = 0.0, past = 0.0;
+      double past = 0.0;
       for (std::size_t i = 0; i < positions.size(); ++i) {
-        total += masses[i];
         if (positions[i].x() > outlet_x_) past += masses[i];
       }
-      if (total > 0.0 && past >= rest_.front_mass_share * total) {
+      if (total_mass_ > 0.0 && past >= rest_.front_mass_share * total_mass_) {
         front_passed_ = true;
         writer.set_event("front_at_outlet", t);
       }
@@ -100,6 +100,7 @@ class LabWatch final : public RunWatch {
   static constexpr const char* kKey = "lab_watch";
   LabRest rest_;
   double outlet_x_;
+  double total_mass_;
   double peak_ = 0.0;
   double below_since_ = kNaN;
   bool front_passed_ = false;
@@ -181,7 +182,7 @@ RunSummary resume_lab(const LabScene& lab, const runfile::Checkpoint& checkpoint
   const Scene scene = lab_scene(lab);
   Engine engine(scene);
   engine.restore(checkpoint);
-  LabWatch watch(lab, flume_parameters(lab).at("outlet_x"));
+  LabWatch watch(lab, flume_parameters(lab).at("outlet_x"), total_mass(engine));
   watch.load(checkpoint);
   runfile::Writer writer = runfile::Writer::reopen(options.output_path, checkpoint.time);
   return drive(scene, engine, writer, options, &checkpoint, &watch);
@@ -214,7 +215,7 @@ RunSummary run_lab(const LabScene& lab, const RunOptions& options) {
   if (!lab.title.empty()) flow.labels["title"] = lab.title;
   for (const auto& [key, value] : options.labels) flow.labels[key] = value;
 
-  detail::LabWatch watch(lab, flow.parameters.at("outlet_x"));
+  detail::LabWatch watch(lab, flow.parameters.at("outlet_x"), detail::total_mass(engine));
   runfile::Writer writer(options.output_path, detail::run_header(scene, engine, flow), detail::particle_constants(scene),
                          detail::facet_geometry(scene));
   if (options.on_phase) options.on_phase("flow", scene.duration);
