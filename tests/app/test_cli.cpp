@@ -2,47 +2,17 @@
 // scene, and malformed scenes that must give a clear message and exit code 2, never a crash.
 #include <catch2/catch.hpp>
 
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <string>
 
+#include "cli.hpp"
+
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
+using namespace debrislab::test;
 
 namespace {
-
-struct Result {
-  int exit_code = -1;
-  std::string output;  ///< stdout and stderr together
-};
-
-/// Runs debrislab with `arguments` (a shell fragment) and collects its output and exit code.
-Result run(const std::string& arguments) {
-  const std::string command = std::string("'") + DEBRISLAB_EXECUTABLE + "' " + arguments + " 2>&1";
-  Result result;
-  std::FILE* pipe = popen(command.c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr)
-    result.output += buffer.data();
-  const int status = pclose(pipe);
-  // A signal (a crash) is not an exit code: report it as -1 so that no expected code matches.
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
-
-fs::path scratch_folder(const std::string& name) {
-  const fs::path folder =
-      fs::temp_directory_path() / ("debrislab_test_cli_" + std::to_string(getpid())) / name;
-  fs::remove_all(folder);
-  fs::create_directories(folder);
-  return folder;
-}
 
 std::string write_scene(const fs::path& folder, const std::string& name, const std::string& text) {
   const fs::path path = folder / name;

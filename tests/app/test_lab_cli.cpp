@@ -6,49 +6,23 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <string>
 #include <thread>
 
+#include "cli.hpp"
 #include "debrislab/sim/run_file.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
 using namespace debrislab;
+using namespace debrislab::test;
 
 namespace {
 
 const std::string small_lab = DEBRISLAB_SOURCE_DIR "/tests/data/small_lab.toml";
-
-struct Result {
-  int exit_code = -1;
-  std::string output;
-};
-
-Result run_shell(const std::string& command) {
-  Result result;
-  std::FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  REQUIRE(pipe != nullptr);
-  std::array<char, 4096> buffer{};
-  while (std::fgets(buffer.data(), static_cast<int>(buffer.size()), pipe) != nullptr) result.output += buffer.data();
-  const int status = pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
-
-Result run(const std::string& arguments) {
-  return run_shell(std::string("'") + DEBRISLAB_EXECUTABLE + "' " + arguments);
-}
-
-fs::path scratch_folder(const std::string& name) {
-  const fs::path folder = fs::temp_directory_path() / ("debrislab_test_lab_" + std::to_string(getpid())) / name;
-  fs::remove_all(folder);
-  fs::create_directories(folder);
-  return folder;
-}
 
 }  // namespace
 
