@@ -299,7 +299,10 @@ std::string Renderer::gl_renderer() const {
 }
 
 vtkSmartPointer<vtkRenderer> Renderer::Impl::new_renderer() {
-  auto renderer = vtkSmartPointer<vtkRenderer>::New();
+  if (!renderer) renderer = vtkSmartPointer<vtkRenderer>::New();
+  renderer->RemoveAllViewProps();
+  renderer->RemoveAllLights();  // the default headlight is made again for the new camera
+  renderer->SetActiveCamera(vtkSmartPointer<vtkCamera>::New());
   renderer->SetBackground(detail::background_colour[0], detail::background_colour[1],
                           detail::background_colour[2]);
   renderer->UseFXAAOn();

@@ -79,8 +79,8 @@ OffscreenWindow::OffscreenWindow(GlBackend backend) : context_(create_gl_context
 
 OffscreenWindow::~OffscreenWindow() {
   context_->make_current(std::max(width_, 1), std::max(height_, 1));
+  window_->ReleaseGraphicsResources(window_);  // the last renderer's buffers too, while it is attached
   window_->GetRenderers()->RemoveAllItems();
-  window_->ReleaseGraphicsResources(window_);
   window_ = nullptr;
 }
 
