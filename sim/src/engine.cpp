@@ -42,6 +42,50 @@ constexpr std::size_t kParallelThreshold = 1024;
 // Room reserved for the facets one sphere touches at once (a corner of a box touches three).
 constexpr std::size_t kMaxTouchesPerSphere = 32;
 
+/// Contiguous particle ranges of about equal work, one a thread, for the loops whose work per particle is
+/// uneven: in the half pair list the lower index owns each pair (so the first half of the particles owns
+/// about three quarters of the pairs), and only particles near walls have wall candidates. The split decides
+/// which thread computes a particle, never what is computed, so results do not depend on it.
+class WorkSplit {
+ public:
+  /// Splits particles [0, n) into `parts` ranges; `cost(i)` is the work of particles [0, i): non-decreasing,
+  /// cost(0) = 0.
+  template <class Cost>
+  void assign(std::size_t n, int parts, Cost cost) {
+    bound_.assign(static_cast<std::size_t>(parts) + 1, n);
+    bound_[0] = 0;
+    const double total = cost(n);
+    for (int p = 1; p < parts; ++p) {
+      const double target = total * p / parts;
+      std::size_t low = bound_[static_cast<std::size_t>(p) - 1], high = n;
+      while (low < high) {  // the first i whose cost reaches the target
+        const std::size_t mid = low + (high - low) / 2;
+        if (cost(mid) < target) low = mid + 1;
+        else high = mid;
+      }
+      bound_[static_cast<std::size_t>(p)] = low;
+    }
+  }
+  /// The range [first, second) of thread `thread` in a team of `team` (a team of another size than the
+  /// split was made for gets whole parts, evenly).
+  std::pair<std::size_t, std::size_t> range(int thread, int team) const {
+    const auto parts = static_cast<int>(bound_.size()) - 1;
+    if (team == parts) return {bound_[static_cast<std::size_t>(thread)], bound_[static_cast<std::size_t>(thread) + 1]};
+    const auto first = static_cast<std::size_t>(thread * parts / team);
+    const auto last = static_cast<std::size_t>((thread + 1) * parts / team);
+    return {bound_[first], bound_[last]};
+  }
+
+ private:
+  std::vector<std::size_t> bound_{0, 0};
+};
+
+// Work of one particle and of one pair or wall candidate in each loop, in the same unit (measured loosely
+// on b2_44k; only the balance between threads depends on them).
+constexpr double kBallCostPerParticle = 0.5, kBallCostPerPair = 1.0;
+constexpr double kWallCostPerParticle = 0.5, kWallCostPerCandidate = 4.0;
+constexpr double kGatherCostPerParticle = 4.0, kGatherCostPerPair = 1.0;
+
 /// State of one candidate facet of one sphere, kept with the candidate list (history survives rebuilds).
 struct WallContactState {
   contact::History history;
@@ -203,6 +247,7 @@ struct Engine::Impl {
   std::vector<contact::History> pair_history;
   std::vector<std::uint8_t> pair_touching;
   std::vector<Vec3> pair_force, pair_moment_i, pair_moment_j;
+  WorkSplit ball_split, wall_split, gather_split;  // per thread, made at each rebuild
 
   // Walls.
   std::vector<Facet> facets;
@@ -254,7 +299,24 @@ struct Engine::Impl {
     pair_moment_i.resize(pairs.size());
     pair_moment_j.resize(pairs.size());
     rebuild_wall_candidates();
+    split_work();
     stage_times.neighbor_build += seconds_since(start);
+  }
+
+  void split_work() {
+    const std::size_t n = count();
+    const int parts = omp_get_max_threads();
+    const auto pair_prefix = [&](std::size_t i) { return static_cast<double>(pairs.offset[i]); };
+    ball_split.assign(n, parts, [&](std::size_t i) {
+      return kBallCostPerParticle * static_cast<double>(i) + kBallCostPerPair * pair_prefix(i);
+    });
+    wall_split.assign(n, parts, [&](std::size_t i) {
+      return kWallCostPerParticle * static_cast<double>(i) + kWallCostPerCandidate * candidate_offset[i];
+    });
+    gather_split.assign(n, parts, [&](std::size_t i) {
+      return kGatherCostPerParticle * static_cast<double>(i) +
+             kGatherCostPerPair * (pair_prefix(i) + pairs.reverse_offset[i]);
+    });
   }
 
   void rebuild_wall_candidates() {
@@ -293,33 +355,36 @@ struct Engine::Impl {
   void ball_contacts() {
     const auto start = Clock::now();
     const std::size_t n = count();
-#pragma omp parallel for schedule(static) if (n >= kParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec3 xi = position[i];
-      const double ri = radius[i];
-      for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
-        const auto j = static_cast<std::size_t>(pairs.partner[k]);
-        const Vec3 d = position[j] - xi;
-        const double reach = ri + radius[j];
-        const double distance2 = d.squaredNorm();
-        if (distance2 >= reach * reach) {
-          if (pair_touching[k]) release_pair(i, j, k);
-          continue;
+#pragma omp parallel if (n >= kParallelThreshold)
+    {
+      const auto [first, last] = ball_split.range(omp_get_thread_num(), omp_get_num_threads());
+      for (std::size_t i = first; i < last; ++i) {
+        const Vec3 xi = position[i];
+        const double ri = radius[i];
+        for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
+          const auto j = static_cast<std::size_t>(pairs.partner[k]);
+          const Vec3 d = position[j] - xi;
+          const double reach = ri + radius[j];
+          const double distance2 = d.squaredNorm();
+          if (distance2 >= reach * reach) {
+            if (pair_touching[k]) release_pair(i, j, k);
+            continue;
+          }
+          const double distance = std::sqrt(distance2);
+          const double overlap = reach - distance;
+          const Vec3 normal = d / distance;
+          const Vec3 arm_i = (ri - 0.5 * overlap) * normal;
+          const Vec3 arm_j = -(radius[j] - 0.5 * overlap) * normal;
+          const Vec3 vc = (velocity[j] + spin[j].cross(arm_j)) - (velocity[i] + spin[i].cross(arm_i));
+          const Vec3 wr = spin[j] - spin[i];
+          const contact::ContactLaw law = ball_law(i, j);
+          const contact::ContactForce f =
+              contact::evaluate(law, overlap, normal, vc, wr, dt, pair_history[k], dissipated[i]);
+          pair_touching[k] = 1;
+          pair_force[k] = f.force;
+          pair_moment_i[k] = arm_i.cross(f.force) + f.rolling_moment;
+          pair_moment_j[k] = arm_j.cross(-f.force) - f.rolling_moment;
         }
-        const double distance = std::sqrt(distance2);
-        const double overlap = reach - distance;
-        const Vec3 normal = d / distance;
-        const Vec3 arm_i = (ri - 0.5 * overlap) * normal;
-        const Vec3 arm_j = -(radius[j] - 0.5 * overlap) * normal;
-        const Vec3 vc = (velocity[j] + spin[j].cross(arm_j)) - (velocity[i] + spin[i].cross(arm_i));
-        const Vec3 wr = spin[j] - spin[i];
-        const contact::ContactLaw law = ball_law(i, j);
-        const contact::ContactForce f =
-            contact::evaluate(law, overlap, normal, vc, wr, dt, pair_history[k], dissipated[i]);
-        pair_touching[k] = 1;
-        pair_force[k] = f.force;
-        pair_moment_i[k] = arm_i.cross(f.force) + f.rolling_moment;
-        pair_moment_j[k] = arm_j.cross(-f.force) - f.rolling_moment;
       }
     }
     stage_times.ball_contacts += seconds_since(start);
@@ -374,8 +439,8 @@ struct Engine::Impl {
       std::vector<FacetTouch> touches;
       touches.reserve(kMaxTouchesPerSphere);
       std::vector<std::uint8_t> chosen;
-#pragma omp for schedule(static)
-      for (std::size_t i = 0; i < n; ++i) {
+      const auto [first, last] = wall_split.range(omp_get_thread_num(), omp_get_num_threads());
+      for (std::size_t i = first; i < last; ++i) {
         force[i] = mass[i] * gravity;
         torque[i].setZero();
         const auto begin = static_cast<std::size_t>(candidate_offset[i]);
@@ -438,40 +503,43 @@ struct Engine::Impl {
     const std::size_t n = count();
     const double alpha = local_damping;
     int bad = 0;
-#pragma omp parallel for schedule(static) reduction(| : bad) if (n >= kParallelThreshold)
-    for (std::size_t i = 0; i < n; ++i) {
-      Vec3 f = force[i];
-      Vec3 t = torque[i];
-      for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
-        if (!pair_touching[k]) continue;
-        f += pair_force[k];
-        t += pair_moment_i[k];
-      }
-      for (auto r = static_cast<std::size_t>(pairs.reverse_offset[i]);
-           r < static_cast<std::size_t>(pairs.reverse_offset[i + 1]); ++r) {
-        const auto k = static_cast<std::size_t>(pairs.reverse_pair[r]);
-        if (!pair_touching[k]) continue;
-        f -= pair_force[k];
-        t += pair_moment_j[k];
-      }
-      if (alpha > 0.0) {
-        // PFC local damping: each component of the unbalanced force and moment is reduced by alpha times
-        // its magnitude, against the velocity (PFC 5.0, "Local Damping").
-        for (int c = 0; c < 3; ++c) {
-          const double fd = alpha * std::abs(f[c]) * (velocity[i][c] > 0.0 ? 1.0 : velocity[i][c] < 0.0 ? -1.0 : 0.0);
-          const double td = alpha * std::abs(t[c]) * (spin[i][c] > 0.0 ? 1.0 : spin[i][c] < 0.0 ? -1.0 : 0.0);
-          dissipated_local[i] += (fd * velocity[i][c] + td * spin[i][c]) * dt;
-          f[c] -= fd;
-          t[c] -= td;
+#pragma omp parallel reduction(| : bad) if (n >= kParallelThreshold)
+    {
+      const auto [first, last] = gather_split.range(omp_get_thread_num(), omp_get_num_threads());
+      for (std::size_t i = first; i < last; ++i) {
+        Vec3 f = force[i];
+        Vec3 t = torque[i];
+        for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
+          if (!pair_touching[k]) continue;
+          f += pair_force[k];
+          t += pair_moment_i[k];
         }
-      }
-      velocity[i] += f * (inv_mass[i] * dt);
-      spin[i] += t * (inv_inertia[i] * dt);
-      position[i] += velocity[i] * dt;
-      const Vec3& x = position[i];
-      if (!x.allFinite() || !velocity[i].allFinite() || (x.array() < domain.lower.array()).any() ||
-          (x.array() > domain.upper.array()).any()) {
-        bad = 1;
+        for (auto r = static_cast<std::size_t>(pairs.reverse_offset[i]);
+             r < static_cast<std::size_t>(pairs.reverse_offset[i + 1]); ++r) {
+          const auto k = static_cast<std::size_t>(pairs.reverse_pair[r]);
+          if (!pair_touching[k]) continue;
+          f -= pair_force[k];
+          t += pair_moment_j[k];
+        }
+        if (alpha > 0.0) {
+          // PFC local damping: each component of the unbalanced force and moment is reduced by alpha times
+          // its magnitude, against the velocity (PFC 5.0, "Local Damping").
+          for (int c = 0; c < 3; ++c) {
+            const double fd = alpha * std::abs(f[c]) * (velocity[i][c] > 0.0 ? 1.0 : velocity[i][c] < 0.0 ? -1.0 : 0.0);
+            const double td = alpha * std::abs(t[c]) * (spin[i][c] > 0.0 ? 1.0 : spin[i][c] < 0.0 ? -1.0 : 0.0);
+            dissipated_local[i] += (fd * velocity[i][c] + td * spin[i][c]) * dt;
+            f[c] -= fd;
+            t[c] -= td;
+          }
+        }
+        velocity[i] += f * (inv_mass[i] * dt);
+        spin[i] += t * (inv_inertia[i] * dt);
+        position[i] += velocity[i] * dt;
+        const Vec3& x = position[i];
+        if (!x.allFinite() || !velocity[i].allFinite() || (x.array() < domain.lower.array()).any() ||
+            (x.array() > domain.upper.array()).any()) {
+          bad = 1;
+        }
       }
     }
     stage_times.integration += seconds_since(start);
