@@ -37,54 +37,50 @@ constexpr std::int64_t kEnergyCheckInterval = 500;
 // A total energy that grew by more than this share of (peak kinetic energy + energy dissipated so far)
 // has a source that is not physical: the integration is unstable.
 constexpr double kEnergyGrowthTolerance = 0.5;
+// Steps between two re-sorts of the particles along a space-filling curve (LIGGGHTS sorts every 1000).
+constexpr std::int64_t kSpaceSortInterval = 1000;
 // Below this many particles a step is too short to pay for waking threads (the result is the same).
 constexpr std::size_t kParallelThreshold = 1024;
 // Room reserved for the facets one sphere touches at once (a corner of a box touches three).
 constexpr std::size_t kMaxTouchesPerSphere = 32;
 
-/// Contiguous particle ranges of about equal work, one a thread, for the loops whose work per particle is
-/// uneven: in the half pair list the lower index owns each pair (so the first half of the particles owns
-/// about three quarters of the pairs), and only particles near walls have wall candidates. The split decides
-/// which thread computes a particle, never what is computed, so results do not depend on it.
-class WorkSplit {
- public:
-  /// Splits particles [0, n) into `parts` ranges; `cost(i)` is the work of particles [0, i): non-decreasing,
-  /// cost(0) = 0.
-  template <class Cost>
-  void assign(std::size_t n, int parts, Cost cost) {
-    bound_.assign(static_cast<std::size_t>(parts) + 1, n);
-    bound_[0] = 0;
-    const double total = cost(n);
-    for (int p = 1; p < parts; ++p) {
-      const double target = total * p / parts;
-      std::size_t low = bound_[static_cast<std::size_t>(p) - 1], high = n;
-      while (low < high) {  // the first i whose cost reaches the target
-        const std::size_t mid = low + (high - low) / 2;
-        if (cost(mid) < target) low = mid + 1;
-        else high = mid;
+/// Splits particles [0, n) into `parts` contiguous ranges of about equal work; `cost(i)` is the work of
+/// particles [0, i), non-decreasing with cost(0) = 0. Returns the parts + 1 range bounds. The work per
+/// particle is uneven: in the half pair list the lower index owns each pair (the first half of the particles
+/// owns about three quarters of the pairs), and only particles near walls have wall candidates.
+template <class Cost>
+std::vector<std::size_t> split_by_cost(std::size_t n, int parts, Cost cost) {
+  std::vector<std::size_t> bound(static_cast<std::size_t>(parts) + 1, n);
+  bound[0] = 0;
+  const double total = cost(n);
+  for (std::size_t p = 1; p < bound.size() - 1; ++p) {
+    const double target = total * static_cast<double>(p) / parts;
+    std::size_t low = bound[p - 1], high = n;
+    while (low < high) {  // the first i whose cost reaches the target
+      const std::size_t mid = low + (high - low) / 2;
+      if (cost(mid) < target) {
+        low = mid + 1;
+      } else {
+        high = mid;
       }
-      bound_[static_cast<std::size_t>(p)] = low;
     }
+    bound[p] = low;
   }
-  /// The range [first, second) of thread `thread` in a team of `team` (a team of another size than the
-  /// split was made for gets whole parts, evenly).
-  std::pair<std::size_t, std::size_t> range(int thread, int team) const {
-    const auto parts = static_cast<int>(bound_.size()) - 1;
-    if (team == parts) return {bound_[static_cast<std::size_t>(thread)], bound_[static_cast<std::size_t>(thread) + 1]};
-    const auto first = static_cast<std::size_t>(thread * parts / team);
-    const auto last = static_cast<std::size_t>((thread + 1) * parts / team);
-    return {bound_[first], bound_[last]};
-  }
+  return bound;
+}
 
- private:
-  std::vector<std::size_t> bound_{0, 0};
+// Work of one particle (gravity, integration), one pair and one wall candidate in a step, in one unit
+// (measured loosely on b2_44k; only the balance between threads depends on them).
+constexpr double kCostPerParticle = 3.0, kCostPerPair = 1.0, kCostPerWallCandidate = 4.0;
+
+/// One ball-ball contact in one step: what it applies to its owner i and its partner j.
+struct PairContact {
+  Vec3 force = Vec3::Zero();           ///< on i, at the contact point (j gets the opposite)
+  Vec3 moment_owner = Vec3::Zero();    ///< on i
+  Vec3 moment_partner = Vec3::Zero();  ///< on j
+  contact::Dissipation dissipated;     ///< booked on i; a contact that ended leaves its spring energy here
+  bool acts = false;                   ///< the spheres touch: force and moments apply
 };
-
-// Work of one particle and of one pair or wall candidate in each loop, in the same unit (measured loosely
-// on b2_44k; only the balance between threads depends on them).
-constexpr double kBallCostPerParticle = 0.5, kBallCostPerPair = 1.0;
-constexpr double kWallCostPerParticle = 0.5, kWallCostPerCandidate = 4.0;
-constexpr double kGatherCostPerParticle = 4.0, kGatherCostPerPair = 1.0;
 
 /// State of one candidate facet of one sphere, kept with the candidate list (history survives rebuilds).
 struct WallContactState {
@@ -238,16 +234,23 @@ struct Engine::Impl {
   std::vector<double> radius, mass, inv_mass, inv_inertia;
   // Cold per-particle data.
   std::vector<int> group;
+  std::vector<std::int32_t> id;  // the scene's index of each particle (they are stored in space order)
   std::vector<contact::Dissipation> dissipated;  // accumulated per particle, summed in index order
   std::vector<double> dissipated_local;
 
-  // Ball-ball pairs, with history and this step's results stored per pair.
+  // Ball-ball pairs, with history.
   NeighborGrid grid;
   PairList pairs;
   std::vector<contact::History> pair_history;
   std::vector<std::uint8_t> pair_touching;
-  std::vector<Vec3> pair_force, pair_moment_i, pair_moment_j;
-  WorkSplit ball_split, wall_split, gather_split;  // per thread, made at each rebuild
+
+  // A step's parts (see contacts_and_integration): contiguous particle ranges of about equal work, made
+  // again after each neighbour build and whenever the thread count changes.
+  std::vector<std::size_t> part_bound;           // part p is particles [part_bound[p], part_bound[p + 1])
+  std::vector<std::size_t> part_boundary_begin;  // part p owns the boundary pairs of slots [begin[p], begin[p + 1])
+  std::vector<std::int32_t> boundary_pair;       // per slot: a pair whose partner lies in a later part
+  std::vector<std::int32_t> boundary_slot;       // per pair: its slot, or -1
+  std::vector<PairContact> boundary_contact;     // per slot: this step's contact
 
   // Walls.
   std::vector<Facet> facets;
@@ -268,6 +271,27 @@ struct Engine::Impl {
   double initial_total = 0.0;
   StageTimes stage_times;
 
+  // The public arrays in the scene's order, copied on demand from the stored (space) order.
+  template <class T>
+  struct SceneOrderCopy {
+    std::vector<T> values;
+    std::uint64_t version = ~std::uint64_t{0};
+  };
+  std::uint64_t state_version = 0;  // bumped by every change of the dynamic state
+  std::uint64_t order_version = 0;  // bumped by every change of the order
+  mutable SceneOrderCopy<Vec3> scene_position, scene_velocity, scene_spin;
+  mutable SceneOrderCopy<double> scene_radius, scene_mass;
+
+  template <class T>
+  std::span<const T> in_scene_order(const std::vector<T>& stored, SceneOrderCopy<T>& copy, std::uint64_t version) const {
+    if (copy.version != version) {
+      copy.values.resize(stored.size());
+      for (std::size_t k = 0; k < stored.size(); ++k) copy.values[static_cast<std::size_t>(id[k])] = stored[k];
+      copy.version = version;
+    }
+    return copy.values;
+  }
+
   explicit Impl(const Scene& s) : grid(default_skin(s)) {}
 
   static double default_skin(const Scene& s) {
@@ -278,6 +302,65 @@ struct Engine::Impl {
   }
 
   std::size_t count() const { return position.size(); }
+
+  /// Stores the particles in the order `order` (element k: the current slot of the particle that goes to
+  /// slot k), carrying every per-particle array, the pair list with its history and the wall candidates.
+  void apply_order(std::span<const std::int32_t> order) {
+    const std::size_t n = count();
+    const auto permute = [&](auto& values) {
+      std::remove_reference_t<decltype(values)> out(values.size());
+      for (std::size_t k = 0; k < n; ++k) out[k] = values[static_cast<std::size_t>(order[k])];
+      values = std::move(out);
+    };
+    permute(position), permute(velocity), permute(spin), permute(radius), permute(mass), permute(inv_mass);
+    permute(inv_inertia), permute(group), permute(dissipated), permute(dissipated_local), permute(id);
+    std::vector<std::int32_t> new_index_of_old(n);
+    for (std::size_t k = 0; k < n; ++k) new_index_of_old[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
+    if (pairs.particle_count() == n) {
+      PairList renumbered;
+      const std::vector<std::int32_t> origin = renumber_pairs(pairs, new_index_of_old, renumbered);
+      std::vector<contact::History> history(origin.size());
+      std::vector<std::uint8_t> touching(origin.size());
+      for (std::size_t k = 0; k < origin.size(); ++k) {
+        history[k] = pair_history[static_cast<std::size_t>(origin[k])];
+        touching[k] = pair_touching[static_cast<std::size_t>(origin[k])];
+      }
+      pairs = std::move(renumbered);
+      pair_history = std::move(history);
+      pair_touching = std::move(touching);
+    }
+    if (candidate_offset.size() == n + 1) {
+      std::vector<std::int32_t> offset(n + 1, 0), facet_ids;
+      std::vector<WallContactState> state;
+      facet_ids.reserve(candidate_facet.size());
+      state.reserve(candidate_state.size());
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto old = static_cast<std::size_t>(order[k]);
+        for (auto c = static_cast<std::size_t>(candidate_offset[old]); c < static_cast<std::size_t>(candidate_offset[old + 1]); ++c) {
+          facet_ids.push_back(candidate_facet[c]);
+          state.push_back(candidate_state[c]);
+        }
+        offset[k + 1] = static_cast<std::int32_t>(facet_ids.size());
+      }
+      candidate_offset = std::move(offset);
+      candidate_facet = std::move(facet_ids);
+      candidate_state = std::move(state);
+    }
+    ++state_version;
+    ++order_version;
+    part_bound.clear();
+  }
+
+  /// Re-sorts the particles along a space-filling curve and rebuilds the lists. Spheres near in space are
+  /// then near in memory: the pair loops stay in cache, and the parts of a step (contiguous index ranges)
+  /// share few pairs. The order depends on the positions alone, so it is the same for any thread count.
+  void sort_in_space() {
+    if (count() < 2) return;
+    const auto start = Clock::now();
+    apply_order(space_filling_order(position, grid.finest_cell_size()));
+    stage_times.neighbor_build += seconds_since(start);
+    rebuild();
+  }
 
   void rebuild() {
     const auto start = Clock::now();
@@ -295,28 +378,33 @@ struct Engine::Impl {
     pairs = std::move(fresh);
     pair_history = std::move(history);
     pair_touching = std::move(touching);
-    pair_force.resize(pairs.size());
-    pair_moment_i.resize(pairs.size());
-    pair_moment_j.resize(pairs.size());
     rebuild_wall_candidates();
-    split_work();
+    part_bound.clear();  // parts are made again for the new lists
     stage_times.neighbor_build += seconds_since(start);
   }
 
-  void split_work() {
+  /// Splits the particles into `parts` ranges of about equal work and lists the boundary pairs: those
+  /// whose partner lies in a later part than their owner.
+  void plan_parts(int parts) {
     const std::size_t n = count();
-    const int parts = omp_get_max_threads();
-    const auto pair_prefix = [&](std::size_t i) { return static_cast<double>(pairs.offset[i]); };
-    ball_split.assign(n, parts, [&](std::size_t i) {
-      return kBallCostPerParticle * static_cast<double>(i) + kBallCostPerPair * pair_prefix(i);
+    part_bound = split_by_cost(n, parts, [&](std::size_t i) {
+      return kCostPerParticle * static_cast<double>(i) + kCostPerPair * pairs.offset[i] +
+             kCostPerWallCandidate * candidate_offset[i];
     });
-    wall_split.assign(n, parts, [&](std::size_t i) {
-      return kWallCostPerParticle * static_cast<double>(i) + kWallCostPerCandidate * candidate_offset[i];
-    });
-    gather_split.assign(n, parts, [&](std::size_t i) {
-      return kGatherCostPerParticle * static_cast<double>(i) +
-             kGatherCostPerPair * (pair_prefix(i) + pairs.reverse_offset[i]);
-    });
+    boundary_slot.assign(pairs.size(), -1);
+    boundary_pair.clear();
+    part_boundary_begin.assign(1, 0);
+    for (std::size_t p = 0; p + 1 < part_bound.size(); ++p) {
+      for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) {
+        for (auto k = pairs.offset[i]; k < pairs.offset[i + 1]; ++k) {
+          if (static_cast<std::size_t>(pairs.partner[static_cast<std::size_t>(k)]) < part_bound[p + 1]) continue;
+          boundary_slot[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(boundary_pair.size());
+          boundary_pair.push_back(k);
+        }
+      }
+      part_boundary_begin.push_back(boundary_pair.size());
+    }
+    boundary_contact.resize(boundary_pair.size());
   }
 
   void rebuild_wall_candidates() {
@@ -352,49 +440,158 @@ struct Engine::Impl {
     candidate_state = std::move(state);
   }
 
-  void ball_contacts() {
-    const auto start = Clock::now();
+  /// Contacts and integration of one step. The particles are split into contiguous parts of about equal
+  /// work, one or more a thread (plan_parts). A pair whose spheres lie in one part is evaluated by that
+  /// part's thread, which adds the contact to both spheres at once (no per-pair results in memory, no
+  /// gathering pass). A boundary pair, between two parts, is evaluated first and kept, so that afterwards
+  /// each thread writes only its own particles: no atomics, no locks. Each sphere's force and moment are
+  /// summed in one order whatever the parts (see part_pair_forces), so results are bitwise the same for
+  /// any thread count. Boundary pairs are few when neighbours are near in index (particles stored in
+  /// space order); any order gives the same result.
+  void contacts_and_integration() {
     const std::size_t n = count();
-#pragma omp parallel if (n >= kParallelThreshold)
+    const int team = n >= kParallelThreshold ? omp_get_max_threads() : 1;
+    if (part_bound.size() != static_cast<std::size_t>(team) + 1) plan_parts(team);
+    const auto start = Clock::now();
+    double wall_seconds = 0.0, integration_seconds = 0.0;  // as the first thread spent them
+    int bad = 0;
+#pragma omp parallel num_threads(team) reduction(| : bad)
     {
-      const auto [first, last] = ball_split.range(omp_get_thread_num(), omp_get_num_threads());
-      for (std::size_t i = first; i < last; ++i) {
-        const Vec3 xi = position[i];
-        const double ri = radius[i];
-        for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
-          const auto j = static_cast<std::size_t>(pairs.partner[k]);
-          const Vec3 d = position[j] - xi;
-          const double reach = ri + radius[j];
-          const double distance2 = d.squaredNorm();
-          if (distance2 >= reach * reach) {
-            if (pair_touching[k]) release_pair(i, j, k);
-            continue;
-          }
-          const double distance = std::sqrt(distance2);
-          const double overlap = reach - distance;
-          const Vec3 normal = d / distance;
-          const Vec3 arm_i = (ri - 0.5 * overlap) * normal;
-          const Vec3 arm_j = -(radius[j] - 0.5 * overlap) * normal;
-          const Vec3 vc = (velocity[j] + spin[j].cross(arm_j)) - (velocity[i] + spin[i].cross(arm_i));
-          const Vec3 wr = spin[j] - spin[i];
-          const contact::ContactLaw law = ball_law(i, j);
-          const contact::ContactForce f =
-              contact::evaluate(law, overlap, normal, vc, wr, dt, pair_history[k], dissipated[i]);
-          pair_touching[k] = 1;
-          pair_force[k] = f.force;
-          pair_moment_i[k] = arm_i.cross(f.force) + f.rolling_moment;
-          pair_moment_j[k] = arm_j.cross(-f.force) - f.rolling_moment;
+      const auto threads = static_cast<std::size_t>(omp_get_num_threads());
+      const auto thread = static_cast<std::size_t>(omp_get_thread_num());
+      const std::size_t parts = part_bound.size() - 1;
+      const std::size_t first_part = thread * parts / threads, last_part = (thread + 1) * parts / threads;
+      std::vector<FacetTouch> touches;
+      touches.reserve(kMaxTouchesPerSphere);
+      std::vector<std::uint8_t> chosen;
+      for (std::size_t p = first_part; p < last_part; ++p) boundary_contacts(p);
+#pragma omp barrier
+      for (std::size_t p = first_part; p < last_part; ++p) {
+        const auto walls_start = Clock::now();
+        for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) gravity_and_walls(i, touches, chosen);
+        const auto walls_end = Clock::now();
+        part_pair_forces(p);
+        const auto integration_start = Clock::now();
+        bad |= integrate(part_bound[p], part_bound[p + 1]);
+        if (thread == 0) {
+          wall_seconds += std::chrono::duration<double>(walls_end - walls_start).count();
+          integration_seconds += seconds_since(integration_start);
         }
       }
     }
-    stage_times.ball_contacts += seconds_since(start);
+    stage_times.wall_contacts += wall_seconds;
+    stage_times.integration += integration_seconds;
+    stage_times.ball_contacts += seconds_since(start) - wall_seconds - integration_seconds;
+    if (bad) report_escape();
   }
 
-  // A contact that ends loses the energy left in its shear and rolling springs (PFC drops the contact).
-  void release_pair(std::size_t i, std::size_t j, std::size_t k) {
-    dissipated[i].friction += contact::strain_energy(ball_law(i, j), 0.0, pair_history[k]);
+  /// The contact of pair k (owner i, partner j), whose spheres overlap: `d` = xj - xi, `distance2` = |d|^2.
+  /// Advances the pair's history.
+  PairContact touching_pair(std::size_t i, std::size_t j, std::size_t k, const Vec3& d, double distance2) {
+    const double ri = radius[i];
+    const double rj = radius[j];
+    const double distance = std::sqrt(distance2);
+    const double overlap = ri + rj - distance;
+    const Vec3 normal = d / distance;
+    const Vec3 arm_i = (ri - 0.5 * overlap) * normal;
+    const Vec3 arm_j = -(rj - 0.5 * overlap) * normal;
+    const Vec3 vc = (velocity[j] + spin[j].cross(arm_j)) - (velocity[i] + spin[i].cross(arm_i));
+    const Vec3 wr = spin[j] - spin[i];
+    PairContact c;
+    const contact::ContactForce f =
+        contact::evaluate(ball_law(i, j), overlap, normal, vc, wr, dt, pair_history[k], c.dissipated);
+    pair_touching[k] = 1;
+    c.force = f.force;
+    c.moment_owner = arm_i.cross(f.force) + f.rolling_moment;
+    c.moment_partner = arm_j.cross(-f.force) - f.rolling_moment;
+    c.acts = true;
+    return c;
+  }
+
+  /// A contact that ends loses the energy left in its shear and rolling springs (PFC drops the contact);
+  /// returns that energy.
+  double release_pair(std::size_t i, std::size_t j, std::size_t k) {
+    const double energy = contact::strain_energy(ball_law(i, j), 0.0, pair_history[k]);
     pair_history[k] = {};
     pair_touching[k] = 0;
+    return energy;
+  }
+
+  /// The contacts of part p's boundary pairs, kept for the parts of both spheres.
+  void boundary_contacts(std::size_t p) {
+    for (std::size_t slot = part_boundary_begin[p]; slot < part_boundary_begin[p + 1]; ++slot) {
+      const auto k = static_cast<std::size_t>(boundary_pair[slot]);
+      const auto i = static_cast<std::size_t>(pairs.owner[k]);
+      const auto j = static_cast<std::size_t>(pairs.partner[k]);
+      const Vec3 d = position[j] - position[i];
+      const double reach = radius[i] + radius[j];
+      const double distance2 = d.squaredNorm();
+      PairContact& c = boundary_contact[slot];
+      if (distance2 < reach * reach) {
+        c = touching_pair(i, j, k, d, distance2);
+      } else {
+        c = {};
+        if (pair_touching[k]) c.dissipated.friction = release_pair(i, j, k);
+      }
+    }
+  }
+
+  /// Adds contact c of a pair owned by i to i: force, moment and dissipated energy.
+  void book_on_owner(std::size_t i, const PairContact& c, Vec3& f, Vec3& t) {
+    if (c.acts) {
+      f += c.force;
+      t += c.moment_owner;
+      dissipated[i].damping += c.dissipated.damping;
+      dissipated[i].rolling += c.dissipated.rolling;
+    }
+    dissipated[i].friction += c.dissipated.friction;
+  }
+
+  /// The ball-ball forces on part p's spheres, after gravity and walls. A sphere's sum runs in the order a
+  /// serial loop over owners that adds each contact to both spheres gives: the pairs it is partner of
+  /// (ascending owner: first the boundary pairs of earlier parts, whose owners are the lowest), then the
+  /// pairs it owns (ascending partner), so the parts decide nothing.
+  void part_pair_forces(std::size_t p) {
+    const std::size_t first = part_bound[p];
+    const std::size_t last = part_bound[p + 1];
+    for (std::size_t j = first; j < last; ++j) {
+      for (auto r = static_cast<std::size_t>(pairs.reverse_offset[j]);
+           r < static_cast<std::size_t>(pairs.reverse_offset[j + 1]); ++r) {
+        const auto k = static_cast<std::size_t>(pairs.reverse_pair[r]);
+        if (static_cast<std::size_t>(pairs.owner[k]) >= first) break;
+        const PairContact& c = boundary_contact[static_cast<std::size_t>(boundary_slot[k])];
+        if (!c.acts) continue;
+        force[j] -= c.force;
+        torque[j] += c.moment_partner;
+      }
+    }
+    std::size_t slot = part_boundary_begin[p];
+    for (std::size_t i = first; i < last; ++i) {
+      const Vec3 xi = position[i];
+      const double ri = radius[i];
+      Vec3 f = Vec3::Zero();
+      Vec3 t = Vec3::Zero();
+      for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
+        const auto j = static_cast<std::size_t>(pairs.partner[k]);
+        if (j >= last) {  // a boundary pair (its slots run in row order)
+          book_on_owner(i, boundary_contact[slot++], f, t);
+          continue;
+        }
+        const Vec3 d = position[j] - xi;
+        const double reach = ri + radius[j];
+        const double distance2 = d.squaredNorm();
+        if (distance2 >= reach * reach) {
+          if (pair_touching[k]) dissipated[i].friction += release_pair(i, j, k);
+          continue;
+        }
+        const PairContact c = touching_pair(i, j, k, d, distance2);
+        book_on_owner(i, c, f, t);
+        force[j] -= c.force;
+        torque[j] += c.moment_partner;
+      }
+      force[i] += f;
+      torque[i] += t;
+    }
   }
 
   /// The law of the contact between balls i and j: effective radius ri rj / (ri + rj), effective mass
@@ -431,54 +628,43 @@ struct Engine::Impl {
     choose_contacts(touches, xi, ri);
   }
 
-  void wall_contacts() {
-    const auto start = Clock::now();
-    const std::size_t n = count();
-#pragma omp parallel if (n >= kParallelThreshold)
-    {
-      std::vector<FacetTouch> touches;
-      touches.reserve(kMaxTouchesPerSphere);
-      std::vector<std::uint8_t> chosen;
-      const auto [first, last] = wall_split.range(omp_get_thread_num(), omp_get_num_threads());
-      for (std::size_t i = first; i < last; ++i) {
-        force[i] = mass[i] * gravity;
-        torque[i].setZero();
-        const auto begin = static_cast<std::size_t>(candidate_offset[i]);
-        const auto end = static_cast<std::size_t>(candidate_offset[i + 1]);
-        if (begin == end) continue;
-        const Vec3 xi = position[i];
-        const double ri = radius[i];
-        find_wall_contacts(i, touches);
-        chosen.assign(end - begin, 0);
-        for (const FacetTouch& t : touches) chosen[static_cast<std::size_t>(t.candidate)] = 1;
+  /// Sets sphere i's force and moment to gravity and its wall contacts.
+  void gravity_and_walls(std::size_t i, std::vector<FacetTouch>& touches, std::vector<std::uint8_t>& chosen) {
+    force[i] = mass[i] * gravity;
+    torque[i].setZero();
+    const auto begin = static_cast<std::size_t>(candidate_offset[i]);
+    const auto end = static_cast<std::size_t>(candidate_offset[i + 1]);
+    if (begin == end) return;
+    const Vec3 xi = position[i];
+    const double ri = radius[i];
+    find_wall_contacts(i, touches);
+    chosen.assign(end - begin, 0);
+    for (const FacetTouch& t : touches) chosen[static_cast<std::size_t>(t.candidate)] = 1;
 
-        for (const FacetTouch& t : touches) {
-          WallContactState& state = candidate_state[begin + static_cast<std::size_t>(t.candidate)];
-          const Vec3 d = t.point - xi;
-          const double distance = d.norm();
-          const Vec3 normal = distance > 0.0 ? Vec3(d / distance) : Vec3(-facets[static_cast<std::size_t>(t.facet)].unit_normal);
-          if (!state.touching) inherit_history(begin, end, chosen, normal, state);
-          const contact::ContactLaw law = facet_law(i, facets[static_cast<std::size_t>(t.facet)]);
-          const Vec3 arm = d;
-          const Vec3 vc = -(velocity[i] + spin[i].cross(arm));
-          const contact::ContactForce cf =
-              contact::evaluate(law, ri - distance, normal, vc, -spin[i], dt, state.history, dissipated[i]);
-          state.touching = true;
-          state.normal = normal;
-          force[i] += cf.force;
-          torque[i] += arm.cross(cf.force) + cf.rolling_moment;
-        }
-        for (std::size_t c = begin; c < end; ++c) {
-          WallContactState& state = candidate_state[c];
-          if (state.touching && !chosen[c - begin]) {
-            const contact::ContactLaw law = facet_law(i, facets[static_cast<std::size_t>(candidate_facet[c])]);
-            dissipated[i].friction += contact::strain_energy(law, 0.0, state.history);
-            state = {};
-          }
-        }
+    for (const FacetTouch& t : touches) {
+      WallContactState& state = candidate_state[begin + static_cast<std::size_t>(t.candidate)];
+      const Vec3 d = t.point - xi;
+      const double distance = d.norm();
+      const Vec3 normal = distance > 0.0 ? Vec3(d / distance) : Vec3(-facets[static_cast<std::size_t>(t.facet)].unit_normal);
+      if (!state.touching) inherit_history(begin, end, chosen, normal, state);
+      const contact::ContactLaw law = facet_law(i, facets[static_cast<std::size_t>(t.facet)]);
+      const Vec3 arm = d;
+      const Vec3 vc = -(velocity[i] + spin[i].cross(arm));
+      const contact::ContactForce cf =
+          contact::evaluate(law, ri - distance, normal, vc, -spin[i], dt, state.history, dissipated[i]);
+      state.touching = true;
+      state.normal = normal;
+      force[i] += cf.force;
+      torque[i] += arm.cross(cf.force) + cf.rolling_moment;
+    }
+    for (std::size_t c = begin; c < end; ++c) {
+      WallContactState& state = candidate_state[c];
+      if (state.touching && !chosen[c - begin]) {
+        const contact::ContactLaw law = facet_law(i, facets[static_cast<std::size_t>(candidate_facet[c])]);
+        dissipated[i].friction += contact::strain_energy(law, 0.0, state.history);
+        state = {};
       }
     }
-    stage_times.wall_contacts += seconds_since(start);
   }
 
   // A sphere rolling from one facet onto the next (a seam of coplanar triangles, a gentle fold) keeps its
@@ -498,52 +684,35 @@ struct Engine::Impl {
     }
   }
 
-  void gather_and_integrate() {
-    const auto start = Clock::now();
-    const std::size_t n = count();
+  /// Central differences (PFC): velocities at half steps from this step's forces, then positions, for
+  /// particles [first, last). Returns whether one became non-finite or left the domain.
+  bool integrate(std::size_t first, std::size_t last) {
     const double alpha = local_damping;
-    int bad = 0;
-#pragma omp parallel reduction(| : bad) if (n >= kParallelThreshold)
-    {
-      const auto [first, last] = gather_split.range(omp_get_thread_num(), omp_get_num_threads());
-      for (std::size_t i = first; i < last; ++i) {
-        Vec3 f = force[i];
-        Vec3 t = torque[i];
-        for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
-          if (!pair_touching[k]) continue;
-          f += pair_force[k];
-          t += pair_moment_i[k];
-        }
-        for (auto r = static_cast<std::size_t>(pairs.reverse_offset[i]);
-             r < static_cast<std::size_t>(pairs.reverse_offset[i + 1]); ++r) {
-          const auto k = static_cast<std::size_t>(pairs.reverse_pair[r]);
-          if (!pair_touching[k]) continue;
-          f -= pair_force[k];
-          t += pair_moment_j[k];
-        }
-        if (alpha > 0.0) {
-          // PFC local damping: each component of the unbalanced force and moment is reduced by alpha times
-          // its magnitude, against the velocity (PFC 5.0, "Local Damping").
-          for (int c = 0; c < 3; ++c) {
-            const double fd = alpha * std::abs(f[c]) * (velocity[i][c] > 0.0 ? 1.0 : velocity[i][c] < 0.0 ? -1.0 : 0.0);
-            const double td = alpha * std::abs(t[c]) * (spin[i][c] > 0.0 ? 1.0 : spin[i][c] < 0.0 ? -1.0 : 0.0);
-            dissipated_local[i] += (fd * velocity[i][c] + td * spin[i][c]) * dt;
-            f[c] -= fd;
-            t[c] -= td;
-          }
-        }
-        velocity[i] += f * (inv_mass[i] * dt);
-        spin[i] += t * (inv_inertia[i] * dt);
-        position[i] += velocity[i] * dt;
-        const Vec3& x = position[i];
-        if (!x.allFinite() || !velocity[i].allFinite() || (x.array() < domain.lower.array()).any() ||
-            (x.array() > domain.upper.array()).any()) {
-          bad = 1;
+    bool bad = false;
+    for (std::size_t i = first; i < last; ++i) {
+      Vec3 f = force[i];
+      Vec3 t = torque[i];
+      if (alpha > 0.0) {
+        // PFC local damping: each component of the unbalanced force and moment is reduced by alpha times
+        // its magnitude, against the velocity (PFC 5.0, "Local Damping").
+        for (int c = 0; c < 3; ++c) {
+          const double fd = alpha * std::abs(f[c]) * (velocity[i][c] > 0.0 ? 1.0 : velocity[i][c] < 0.0 ? -1.0 : 0.0);
+          const double td = alpha * std::abs(t[c]) * (spin[i][c] > 0.0 ? 1.0 : spin[i][c] < 0.0 ? -1.0 : 0.0);
+          dissipated_local[i] += (fd * velocity[i][c] + td * spin[i][c]) * dt;
+          f[c] -= fd;
+          t[c] -= td;
         }
       }
+      velocity[i] += f * (inv_mass[i] * dt);
+      spin[i] += t * (inv_inertia[i] * dt);
+      position[i] += velocity[i] * dt;
+      const Vec3& x = position[i];
+      if (!x.allFinite() || !velocity[i].allFinite() || (x.array() < domain.lower.array()).any() ||
+          (x.array() > domain.upper.array()).any()) {
+        bad = true;
+      }
     }
-    stage_times.integration += seconds_since(start);
-    if (bad) report_escape();
+    return bad;
   }
 
   [[noreturn]] void report_escape() const {
@@ -552,13 +721,13 @@ struct Engine::Impl {
       if (!x.allFinite() || !velocity[i].allFinite()) {
         throw RunError(fmt::format("particle {} (r = {:.3g} mm) has a non-finite position or velocity at t = {:.6g} s "
                                    "(step {}): the time step is probably too large for the contact stiffness",
-                                   i, radius[i] * 1e3, time, steps));
+                                   id[i], radius[i] * 1e3, time, steps));
       }
       if ((x.array() < domain.lower.array()).any() || (x.array() > domain.upper.array()).any()) {
         throw RunError(fmt::format(
             "particle {} (r = {:.3g} mm) left the domain at t = {:.6g} s (step {}), at ({:.4g}, {:.4g}, {:.4g}) m "
             "moving at {:.3g} m/s: a wall is probably missing or too thin for the speed, or the domain is too small",
-            i, radius[i] * 1e3, time, steps, x.x(), x.y(), x.z(), velocity[i].norm()));
+            id[i], radius[i] * 1e3, time, steps, x.x(), x.y(), x.z(), velocity[i].norm()));
       }
     }
     throw RunError("a particle left the domain (not found again)");
@@ -597,7 +766,7 @@ struct Engine::Impl {
           "the total energy grew by {:.3g} J with no source (peak kinetic {:.3g} J, dissipated {:.3g} J) at t = {:.6g} s; "
           "fastest particle {} (r = {:.3g} mm, {:.3g} m/s): the time step is probably too large, lower time_step or "
           "safety_factor",
-          growth, peak_kinetic, e.dissipated(), time, worst, radius[worst] * 1e3, velocity[worst].norm()));
+          growth, peak_kinetic, e.dissipated(), time, id[worst], radius[worst] * 1e3, velocity[worst].norm()));
     }
   }
 
@@ -635,10 +804,13 @@ struct Engine::Impl {
 
   void step() {
     remove_walls_due();
-    if (grid.needs_rebuild(position)) rebuild();
-    ball_contacts();
-    wall_contacts();
-    gather_and_integrate();
+    if (steps > 0 && steps % kSpaceSortInterval == 0) {
+      sort_in_space();
+    } else if (grid.needs_rebuild(position)) {
+      rebuild();
+    }
+    contacts_and_integration();
+    ++state_version;
     time = static_cast<double>(steps + 1) * dt;
     ++steps;
     if (steps % kEnergyCheckInterval == 0) check_energy();
@@ -665,6 +837,7 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   m.inv_mass.resize(n);
   m.inv_inertia.resize(n);
   m.group.resize(n);
+  m.id.resize(n);
   m.dissipated.assign(n, {});
   m.dissipated_local.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
@@ -677,6 +850,7 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
     m.inv_mass[i] = 1.0 / m.mass[i];
     m.inv_inertia[i] = 1.0 / (0.4 * m.mass[i] * p.radius * p.radius);
     m.group[i] = p.group;
+    m.id[i] = static_cast<std::int32_t>(i);
   }
 
   double largest = 0.0;
@@ -689,6 +863,7 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   m.facet_removed.assign(m.facets.size(), 0);
   m.facet_grid = std::make_unique<FacetGrid>(m.facets, largest + m.grid.skin());
   m.rebuild();
+  m.sort_in_space();
   m.initial_total = m.budget().total();
 }
 
@@ -712,11 +887,21 @@ std::size_t Engine::contact_count() const {
   return n;
 }
 
-std::span<const Vec3> Engine::positions() const { return impl_->position; }
-std::span<const Vec3> Engine::velocities() const { return impl_->velocity; }
-std::span<const Vec3> Engine::angular_velocities() const { return impl_->spin; }
-std::span<const double> Engine::radii() const { return impl_->radius; }
-std::span<const double> Engine::masses() const { return impl_->mass; }
+std::span<const Vec3> Engine::positions() const {
+  return impl_->in_scene_order(impl_->position, impl_->scene_position, impl_->state_version);
+}
+std::span<const Vec3> Engine::velocities() const {
+  return impl_->in_scene_order(impl_->velocity, impl_->scene_velocity, impl_->state_version);
+}
+std::span<const Vec3> Engine::angular_velocities() const {
+  return impl_->in_scene_order(impl_->spin, impl_->scene_spin, impl_->state_version);
+}
+std::span<const double> Engine::radii() const {
+  return impl_->in_scene_order(impl_->radius, impl_->scene_radius, impl_->order_version);
+}
+std::span<const double> Engine::masses() const {
+  return impl_->in_scene_order(impl_->mass, impl_->scene_mass, impl_->order_version);
+}
 EnergyBudget Engine::energy() const { return impl_->budget(); }
 double Engine::kinetic_energy() const {
   const Impl& m = *impl_;
@@ -761,6 +946,9 @@ runfile::Checkpoint Engine::checkpoint() const {
   runfile::Checkpoint cp;
   cp.time = m.time;
   cp.step = m.steps;
+  // Particles in the engine's stored (space) order; particle_order gives each slot's scene index. The order
+  // is part of the state: sums run in it.
+  cp.integers["particle_order"].assign(m.id.begin(), m.id.end());
   put_vectors(cp.reals["position"], m.position);
   put_vectors(cp.reals["velocity"], m.velocity);
   put_vectors(cp.reals["angular_velocity"], m.spin);
@@ -806,11 +994,6 @@ runfile::Checkpoint Engine::checkpoint() const {
 void Engine::restore(const runfile::Checkpoint& cp) {
   Impl& m = *impl_;
   const std::size_t n = m.count();
-  get_vectors(cp, "position", m.position, n);
-  get_vectors(cp, "velocity", m.velocity, n);
-  get_vectors(cp, "angular_velocity", m.spin, n);
-  m.time = cp.time;
-  m.steps = cp.step;
   const auto integers = [&](const std::string& name) -> const std::vector<std::int64_t>& {
     const auto it = cp.integers.find(name);
     if (it == cp.integers.end()) throw InputError(fmt::format("checkpoint: array '{}' is missing", name));
@@ -821,6 +1004,36 @@ void Engine::restore(const runfile::Checkpoint& cp) {
     if (it == cp.reals.end()) throw InputError(fmt::format("checkpoint: array '{}' is missing", name));
     return it->second;
   };
+  // The lists are rebuilt for the restored positions; first the particles go into the checkpoint's order.
+  m.pairs = {};
+  m.pair_history.clear();
+  m.pair_touching.clear();
+  m.candidate_offset.clear();
+  m.candidate_facet.clear();
+  m.candidate_state.clear();
+  const auto order_entry = cp.integers.find("particle_order");
+  if (order_entry != cp.integers.end() && order_entry->second.size() != n) {
+    throw InputError(fmt::format("checkpoint: array 'particle_order' has {} entries for the scene's {} particles",
+                                 order_entry->second.size(), n));
+  }
+  std::vector<std::int32_t> slot_of(n), order(n);
+  for (std::size_t k = 0; k < n; ++k) slot_of[static_cast<std::size_t>(m.id[k])] = static_cast<std::int32_t>(k);
+  std::vector<std::uint8_t> seen(n, 0);
+  for (std::size_t k = 0; k < n; ++k) {
+    // A checkpoint without the key is in scene order.
+    const std::int64_t scene_index = order_entry == cp.integers.end() ? static_cast<std::int64_t>(k) : order_entry->second[k];
+    if (scene_index < 0 || static_cast<std::size_t>(scene_index) >= n || seen[static_cast<std::size_t>(scene_index)]) {
+      throw InputError(fmt::format("checkpoint: array 'particle_order' is not an order of the scene's {} particles", n));
+    }
+    seen[static_cast<std::size_t>(scene_index)] = 1;
+    order[k] = slot_of[static_cast<std::size_t>(scene_index)];
+  }
+  m.apply_order(order);
+  get_vectors(cp, "position", m.position, n);
+  get_vectors(cp, "velocity", m.velocity, n);
+  get_vectors(cp, "angular_velocity", m.spin, n);
+  m.time = cp.time;
+  m.steps = cp.step;
   const auto& removed = integers("facet_removed");
   if (removed.size() != m.facets.size()) throw InputError("checkpoint: facet count differs from the scene");
   for (std::size_t f = 0; f < removed.size(); ++f) m.facet_removed[f] = static_cast<std::uint8_t>(removed[f]);
@@ -837,13 +1050,7 @@ void Engine::restore(const runfile::Checkpoint& cp) {
     m.dissipated_local[i] = energy[4 * i + 3];
   }
 
-  // Rebuild the lists for the restored positions, then put the touching contacts' history back.
-  m.pairs = {};
-  m.pair_history.clear();
-  m.pair_touching.clear();
-  m.candidate_offset.clear();
-  m.candidate_facet.clear();
-  m.candidate_state.clear();
+  // The touching contacts' history goes back into the rebuilt lists.
   m.rebuild();
   const auto& pair_ids = integers("pair_ij");
   std::vector<Vec3> shear, rolling;
@@ -877,20 +1084,25 @@ void Engine::restore(const runfile::Checkpoint& cp) {
     state.normal = wall_normal[p];
     state.touching = true;
   }
+  ++m.state_version;
 }
 
 std::uint64_t Engine::state_hash() const {
   const Impl& m = *impl_;
   Hasher h;
+  const auto x = positions();
+  const auto v = velocities();
+  const auto w = angular_velocities();
   for (std::size_t i = 0; i < m.count(); ++i) {
-    h.vec(m.position[i]);
-    h.vec(m.velocity[i]);
-    h.vec(m.spin[i]);
+    h.vec(x[i]);
+    h.vec(v[i]);
+    h.vec(w[i]);
   }
+  // Touching pairs in the stored order, named by scene index.
   for (std::size_t i = 0; i < m.count(); ++i) {
     for (auto k = static_cast<std::size_t>(m.pairs.offset[i]); k < static_cast<std::size_t>(m.pairs.offset[i + 1]); ++k) {
       if (!m.pair_touching[k]) continue;
-      const std::int64_t ij[2] = {static_cast<std::int64_t>(i), m.pairs.partner[k]};
+      const std::int64_t ij[2] = {m.id[i], m.id[static_cast<std::size_t>(m.pairs.partner[k])]};
       h.bytes(ij, sizeof ij);
       h.vec(m.pair_history[k].shear_spring);
       h.vec(m.pair_history[k].rolling_moment);

@@ -111,3 +111,38 @@ TEST_CASE("a checkpoint restored into a new engine continues bitwise identically
   CHECK(resumed.step_count() == reference.step_count());
   CHECK(resumed.state_hash() == reference.state_hash());
 }
+
+TEST_CASE("particles keep their scene index while the engine re-sorts them in space", "[determinism]") {
+  // The engine stores particles along a space-filling curve, re-sorted every 1000 steps; positions(),
+  // radii() and the rest stay in the scene's order.
+  const auto scene = falling_pile(1280, 0.4);
+  sim::Engine engine(scene);
+  for (int s = 0; s < 1000; ++s) engine.step();
+  const std::vector<Vec3> before(engine.positions().begin(), engine.positions().end());
+  engine.step();  // re-sorts, then moves every sphere by less than a millimetre
+  const auto after = engine.positions();
+  const auto radii = engine.radii();
+  REQUIRE(after.size() == scene.particles.size());
+  int moved_far = 0;
+  int wrong_radius = 0;
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    if ((after[i] - before[i]).norm() > 1.0e-3) ++moved_far;
+    if (radii[i] != scene.particles[i].radius) ++wrong_radius;
+  }
+  CHECK(moved_far == 0);
+  CHECK(wrong_radius == 0);
+}
+
+TEST_CASE("a checkpoint whose particle order is not an order of the scene's particles is refused", "[determinism]") {
+  const auto scene = falling_pile(64, 0.4);
+  sim::Engine engine(scene);
+  for (int s = 0; s < 10; ++s) engine.step();
+  auto checkpoint = engine.checkpoint();
+  auto& order = checkpoint.integers["particle_order"];
+  REQUIRE(order.size() == 64);
+  order[1] = order[0];
+  sim::Engine other(scene);
+  CHECK_THROWS_WITH(other.restore(checkpoint), Catch::Contains("'particle_order' is not an order"));
+  order.pop_back();
+  CHECK_THROWS_WITH(other.restore(checkpoint), Catch::Contains("'particle_order' has 63 entries"));
+}

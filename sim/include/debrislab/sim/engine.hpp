@@ -1,18 +1,20 @@
 // The DEM engine: rigid spheres and triangle walls with PFC's linear contact model and rolling resistance.
 //
-// One step is a short list of stages, each a loop over an index range that OpenMP splits statically:
+// Particles are stored along a space-filling curve (re-sorted every 1000 steps), so that spheres near in
+// space are near in memory; the public arrays stay in the scene's order. One step:
 //
-//   rebuild neighbours   (only when a particle moved more than skin/2: hierarchical grid -> pair list,
-//         |               contact history carried over by merging the sorted old and new lists)
-//   ball contacts        loop over pairs (rows of i): force on i and the moments on i and j, stored per pair
-//   wall contacts        loop over particles: candidate facets near each particle, one consistent contact
-//         |               per touching surface point (shared edges and vertices are not counted twice)
-//   gather               loop over particles: gravity + its pair forces in a fixed order (pairs where it is
-//         |               i, then pairs where it is j, both ascending) + its wall forces
-//   integrate            loop over particles: central differences (velocities at half steps), local damping
+//   rebuild neighbours   (only when a particle moved more than skin/2, or after a re-sort: hierarchical grid
+//         |               -> half pair list, contact history carried over by merging the sorted old and new lists)
+//   boundary pairs       the particles are split into contiguous parts of about equal work, one or more a
+//         |               thread; the contacts of pairs between two parts are evaluated first and kept
+//   per part             gravity and wall contacts (one consistent contact per touching surface point:
+//                        shared edges and vertices are not counted twice), then every pair of the part's
+//                        spheres, each contact added to both spheres at once, then central differences
+//                        (velocities at half steps) with optional local damping
 //
-// Nothing is summed across threads with atomics, and every sum runs in an order fixed by the particle and
-// pair indices, so the state is bitwise identical for any number of threads.
+// Nothing is summed across threads with atomics, and each sphere's force is summed in one order fixed by
+// the stored indices (the pairs it is partner of by ascending owner, then the pairs it owns by ascending
+// partner), which the parts do not change: the state is bitwise identical for any number of threads.
 #pragma once
 
 #include <cstdint>
@@ -88,6 +90,7 @@ class Engine {
   /// Number of touching ball-ball and ball-facet contacts at the last step.
   std::size_t contact_count() const;
 
+  /// Per-particle state in the scene's particle order, valid until the next step or restore.
   std::span<const Vec3> positions() const;
   /// Velocities at the last half step (central differences).
   std::span<const Vec3> velocities() const;
