@@ -7,10 +7,13 @@
 //
 // Prints one line per thread count: particles, timed steps, loop seconds, particle-steps per second and where
 // the time went. b1 cases are periodic in x and y for the peers; here the box is closed by four frictionless
-// side walls instead.
+// side walls at the spheres' extent instead.
 #include <omp.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -47,27 +50,6 @@ void add_rectangle(debrislab::sim::Scene& scene, const Vec3& a, const Vec3& b, c
   scene.walls.push_back(wall);
 }
 
-/// Box edges from the data file's header (`lo hi xlo xhi` lines).
-std::array<double, 6> data_box(const std::string& path) {
-  std::array<double, 6> box{};
-  std::FILE* f = std::fopen(path.c_str(), "r");
-  if (!f) throw debrislab::InputError(fmt::format("{}: cannot open", path));
-  char line[256];
-  int found = 0;
-  while (found < 3 && std::fgets(line, sizeof line, f)) {
-    double lo = 0, hi = 0;
-    char axis[8];
-    if (std::sscanf(line, "%lf %lf %1s", &lo, &hi, axis) == 3 && std::string(line).find("lo ") != std::string::npos) {
-      const int k = axis[0] - 'x';
-      box[static_cast<std::size_t>(2 * k)] = lo;
-      box[static_cast<std::size_t>(2 * k + 1)] = hi;
-      ++found;
-    }
-  }
-  std::fclose(f);
-  return box;
-}
-
 debrislab::sim::Scene make_scene(const std::string& peers, const std::string& name, Case& out) {
   debrislab::sim::Scene scene;
   scene.source_path = peers + "/" + name;
@@ -81,6 +63,7 @@ debrislab::sim::Scene make_scene(const std::string& peers, const std::string& na
   scene.contacts.push_back({0, 1, true, paper_law(0.0)});
   if (name == "b2_44k") {
     out = {peers + "/b2_44k.data", 200, 1000};
+    scene.particles = debrislab::sim::read_lammps_data_file(out.data_file, 0);
     for (const char* mesh : {"planes", "sidewalls", "valley", "hopper_back"}) {
       debrislab::sim::WallSpec wall;
       wall.name = mesh;
@@ -89,7 +72,14 @@ debrislab::sim::Scene make_scene(const std::string& peers, const std::string& na
     }
   } else if (name == "b1_20k" || name == "b1_100k") {
     out = {peers + "/" + name + ".data", 400, name == "b1_20k" ? 1000 : 500};
-    const auto b = data_box(out.data_file);
+    // The peers' box is periodic in x and y, so spheres straddle its edges; side walls there would cut into
+    // them and blast them out. The walls stand at the spheres' own extent instead.
+    scene.particles = debrislab::sim::read_lammps_data_file(out.data_file, 0);
+    std::array<double, 4> b = {HUGE_VAL, -HUGE_VAL, HUGE_VAL, -HUGE_VAL};
+    for (const auto& p : scene.particles) {
+      b[0] = std::min(b[0], p.position.x() - p.radius), b[1] = std::max(b[1], p.position.x() + p.radius);
+      b[2] = std::min(b[2], p.position.y() - p.radius), b[3] = std::max(b[3], p.position.y() + p.radius);
+    }
     const double top = 1.0;
     add_rectangle(scene, Vec3(b[0], b[2], 0), Vec3(b[1], b[2], 0), Vec3(b[1], b[3], 0), Vec3(b[0], b[3], 0), 0);
     add_rectangle(scene, Vec3(b[0], b[2], 0), Vec3(b[0], b[3], 0), Vec3(b[0], b[3], top), Vec3(b[0], b[2], top), 1);
@@ -99,7 +89,6 @@ debrislab::sim::Scene make_scene(const std::string& peers, const std::string& na
   } else {
     throw debrislab::InputError(fmt::format("--case {}: expected b1_20k, b1_100k or b2_44k", name));
   }
-  scene.particles = debrislab::sim::read_lammps_data_file(out.data_file, 0);
   return scene;
 }
 
