@@ -56,6 +56,15 @@ struct NormalSpringDashpot {
   }
 };
 
+/// Turns `v` into the plane normal to the unit vector `normal`, keeping its length.
+inline void rotate_into_plane(Vec3& v, const Vec3& normal) {
+  const double before = v.squaredNorm();
+  if (before == 0.0) return;
+  v -= v.dot(normal) * normal;
+  const double projected = v.squaredNorm();
+  if (projected > 0.0) v *= std::sqrt(before / projected);
+}
+
 /// The shear part: an incremental spring with Coulomb slider, and a dashpot in parallel.
 struct ShearSpringSlider {
   double stiffness = 0.0;  ///< ks [N/m]
@@ -75,10 +84,7 @@ struct ShearSpringSlider {
   Result update(Vec3& spring, const Vec3& normal, const Vec3& vs, double dt, double normal_spring_force) const {
     // Rotate the stored force into the current contact plane, keeping its magnitude (the contact plane
     // turns as the particles roll past each other; PFC and LIGGGHTS do the same).
-    const double before = spring.norm();
-    spring -= spring.dot(normal) * normal;
-    const double projected = spring.norm();
-    if (projected > 0.0) spring *= before / projected;
+    rotate_into_plane(spring, normal);
 
     spring += stiffness * dt * vs;
     Result result;
@@ -116,10 +122,7 @@ struct RollingResistance {
                 double normal_spring_force) const {
     Result result;
     if (stiffness <= 0.0) return result;
-    const double before = moment.norm();
-    moment -= moment.dot(normal) * normal;
-    const double projected = moment.norm();
-    if (projected > 0.0) moment *= before / projected;
+    rotate_into_plane(moment, normal);
 
     const Vec3 bending = relative_angular_velocity - relative_angular_velocity.dot(normal) * normal;
     moment += stiffness * dt * bending;
