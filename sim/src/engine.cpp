@@ -69,8 +69,9 @@ std::vector<std::size_t> split_by_cost(std::size_t n, int parts, Cost cost) {
   return bound;
 }
 
-// Work of one particle (gravity, integration), one pair and one wall candidate in a step, in one unit
-// (measured loosely on b2_44k; only the balance between threads depends on them).
+// Work of one particle (gravity, integration), one pair and one wall candidate in a step, in one unit:
+// rough weights, only the balance between threads depends on them (with them the two threads' busy times
+// differed by 3% on the peers' b1_100k and 7% on b2_44k).
 constexpr double kCostPerParticle = 3.0, kCostPerPair = 1.0, kCostPerWallCandidate = 4.0;
 
 /// One ball-ball contact in one step: what it applies to its owner i and its partner j.
@@ -235,6 +236,8 @@ struct Engine::Impl {
   // Cold per-particle data.
   std::vector<int> group;
   std::vector<std::int32_t> id;  // the scene's index of each particle (they are stored in space order)
+  double sort_cell = 0.0;        // cell of the space-filling curve [m]: the smallest diameter (not the skin, so
+                                 // that the order, and with it every sum, is the same for any skin)
   std::vector<contact::Dissipation> dissipated;  // accumulated per particle, summed in index order
   std::vector<double> dissipated_local;
 
@@ -294,11 +297,13 @@ struct Engine::Impl {
 
   explicit Impl(const Scene& s) : grid(default_skin(s)) {}
 
+  /// The scene's skin, or the smallest diameter: on the full-scale group 3 fill (4-60 mm, settling on one
+  /// thread, run side by side) 4 mm ran 10% faster than the smallest radius, 2 mm. Speed only.
   static double default_skin(const Scene& s) {
     if (s.neighbor_skin > 0.0) return s.neighbor_skin;
     double smallest = std::numeric_limits<double>::infinity();
     for (const ParticleSpec& p : s.particles) smallest = std::min(smallest, p.radius);
-    return std::isfinite(smallest) ? smallest : 1.0e-3;
+    return std::isfinite(smallest) ? 2.0 * smallest : 1.0e-3;
   }
 
   std::size_t count() const { return position.size(); }
@@ -357,7 +362,7 @@ struct Engine::Impl {
   void sort_in_space() {
     if (count() < 2) return;
     const auto start = Clock::now();
-    apply_order(space_filling_order(position, grid.finest_cell_size()));
+    apply_order(space_filling_order(position, sort_cell));
     stage_times.neighbor_build += seconds_since(start);
     rebuild();
   }
@@ -536,7 +541,10 @@ struct Engine::Impl {
     }
   }
 
-  /// Adds contact c of a pair owned by i to i: force, moment and dissipated energy.
+  /// Adds contact c of a pair owned by i to i: force, moment and dissipated energy. A contact that is not
+  /// acting adds its released spring energy, 0 for a pair that did not touch: adding +0 to a sum of
+  /// non-negative energies leaves its bits as they are, so a pair kept as a boundary pair books exactly what
+  /// the same pair evaluated in place books.
   void book_on_owner(std::size_t i, const PairContact& c, Vec3& f, Vec3& t) {
     if (c.acts) {
       f += c.force;
@@ -620,6 +628,11 @@ struct Engine::Impl {
     for (std::size_t c = begin; c < end; ++c) {
       const auto f = static_cast<std::size_t>(candidate_facet[c]);
       if (facet_removed[f]) continue;
+      // A sphere farther from the facet's plane than its radius cannot touch it: one dot product instead
+      // of the closest-point walk. The margin (1e-9 r, far above rounding) keeps every decision the walk
+      // makes.
+      const double plane_distance = facets[f].unit_normal.dot(xi - facets[f].a);
+      if (std::abs(plane_distance) > ri * (1.0 + 1.0e-9)) continue;
       const ClosestPoint cp = closest_point(facets[f], xi);
       if ((cp.point - xi).squaredNorm() < ri * ri) {
         touches.push_back({static_cast<std::int32_t>(c - begin), static_cast<std::int32_t>(f), cp.point, cp.feature});
@@ -861,6 +874,7 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
     }
   }
   m.facet_removed.assign(m.facets.size(), 0);
+  m.sort_cell = 2.0 * (n > 0 ? *std::min_element(m.radius.begin(), m.radius.end()) : 0.0);
   m.facet_grid = std::make_unique<FacetGrid>(m.facets, largest + m.grid.skin());
   m.rebuild();
   m.sort_in_space();

@@ -120,6 +120,7 @@ Scene build_flume(const LabScene& lab) {
   scene.contacts = lab_contact_rules(lab);
   scene.time_step = lab.time_step;
   scene.safety_factor = lab.safety_factor;
+  scene.neighbor_skin = lab.neighbor_skin;
   scene.duration = lab.duration;
   scene.output_interval = lab.output_interval;
   scene.high_speed = lab.high_speed;

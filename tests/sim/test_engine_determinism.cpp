@@ -146,3 +146,12 @@ TEST_CASE("a checkpoint whose particle order is not an order of the scene's part
   order.pop_back();
   CHECK_THROWS_WITH(other.restore(checkpoint), Catch::Contains("'particle_order' has 63 entries"));
 }
+
+TEST_CASE("the neighbour skin changes the speed of a run, not its result", "[determinism]") {
+  // Long enough for the pile to land and settle (many contacts a sphere: their sums depend on the order).
+  auto thin = falling_pile(256, 0.4);
+  thin.neighbor_skin = 0.0005;
+  auto thick = thin;
+  thick.neighbor_skin = 0.004;
+  CHECK(run_hash(thin, 1, 20000) == run_hash(thick, 1, 20000));
+}

@@ -106,6 +106,7 @@ struct LabScene {
   double duration = 3.0;   ///< longest simulated time after release [s]; the run may stop at rest
   double time_step = 0.0;  ///< [s]; 0: safety_factor times the critical step
   double safety_factor = 0.5;
+  double neighbor_skin = 0.0;  ///< [m] Verlet skin of the neighbour list; 0: the smallest diameter. Speed only: results do not depend on it
   double output_interval =
       0.05;  ///< [s] between regular frames (covers the paper's 0.3, 0.5, 0.8, 1.0, 1.5, 2.0 s)
   HighSpeedWindow high_speed{0.0, 2.0, 179.0};  ///< the paper's 179 Hz camera over the flow

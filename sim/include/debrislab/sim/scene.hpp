@@ -97,7 +97,7 @@ struct Scene {
   double output_interval = 0.0;  ///< [s] between regular frames; 0: only the first and last frame
   std::optional<HighSpeedWindow> high_speed;
   double local_damping = 0.0;    ///< PFC local damping coefficient alpha (0: off)
-  double neighbor_skin = 0.0;    ///< [m] skin added to contact range; 0: automatic (0.5 * smallest radius)
+  double neighbor_skin = 0.0;    ///< [m] skin added to contact range; 0: the smallest diameter. Speed only: results do not depend on it
   std::uint64_t seed = 0;
   Domain domain;
 };
