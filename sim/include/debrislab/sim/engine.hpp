@@ -90,7 +90,8 @@ class Engine {
   /// Number of touching ball-ball and ball-facet contacts at the last step.
   std::size_t contact_count() const;
 
-  /// Per-particle state in the scene's particle order, valid until the next step or restore.
+  /// Per-particle state in the scene's particle order, valid until the next step or restore (copied from the
+  /// stored order by the first call after a change; do not call from two threads at once).
   std::span<const Vec3> positions() const;
   /// Velocities at the last half step (central differences).
   std::span<const Vec3> velocities() const;
