@@ -324,15 +324,7 @@ struct Engine::Impl {
     if (pairs.particle_count() == n) {
       PairList renumbered;
       const std::vector<std::int32_t> origin = renumber_pairs(pairs, new_index_of_old, renumbered);
-      std::vector<contact::History> history(origin.size());
-      std::vector<std::uint8_t> touching(origin.size());
-      for (std::size_t k = 0; k < origin.size(); ++k) {
-        history[k] = pair_history[static_cast<std::size_t>(origin[k])];
-        touching[k] = pair_touching[static_cast<std::size_t>(origin[k])];
-      }
-      pairs = std::move(renumbered);
-      pair_history = std::move(history);
-      pair_touching = std::move(touching);
+      adopt_pairs(std::move(renumbered), origin);
     }
     if (candidate_offset.size() == n + 1) {
       std::vector<std::int32_t> offset(n + 1, 0), facet_ids;
@@ -367,22 +359,26 @@ struct Engine::Impl {
     rebuild();
   }
 
+  /// Takes `list` as the pair list; pair k carries the history of the current list's pair source[k] (-1: none).
+  void adopt_pairs(PairList list, const std::vector<std::int32_t>& source) {
+    std::vector<contact::History> history(list.size());
+    std::vector<std::uint8_t> touching(list.size(), 0);
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      if (source[k] < 0) continue;
+      history[k] = pair_history[static_cast<std::size_t>(source[k])];
+      touching[k] = pair_touching[static_cast<std::size_t>(source[k])];
+    }
+    pairs = std::move(list);
+    pair_history = std::move(history);
+    pair_touching = std::move(touching);
+  }
+
   void rebuild() {
     const auto start = Clock::now();
     PairList fresh;
     grid.build(position, radius, fresh);
     const std::vector<std::int32_t> match = match_pairs(pairs, fresh);
-    std::vector<contact::History> history(fresh.size());
-    std::vector<std::uint8_t> touching(fresh.size(), 0);
-    for (std::size_t k = 0; k < fresh.size(); ++k) {
-      if (match[k] >= 0) {
-        history[k] = pair_history[static_cast<std::size_t>(match[k])];
-        touching[k] = pair_touching[static_cast<std::size_t>(match[k])];
-      }
-    }
-    pairs = std::move(fresh);
-    pair_history = std::move(history);
-    pair_touching = std::move(touching);
+    adopt_pairs(std::move(fresh), match);
     rebuild_wall_candidates();
     part_bound.clear();  // parts are made again for the new lists
     stage_times.neighbor_build += seconds_since(start);
