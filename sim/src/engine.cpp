@@ -43,6 +43,10 @@ constexpr std::int64_t kSpaceSortInterval = 1000;
 constexpr std::size_t kParallelThreshold = 1024;
 // Room reserved for the facets one sphere touches at once (a corner of a box touches three).
 constexpr std::size_t kMaxTouchesPerSphere = 32;
+// The pair loop asks for the data of the pair this many places ahead: its partner is an index the hardware
+// cannot guess, and the loop otherwise waits on those loads (16% of a step on the peers' b1_100k, one thread;
+// 4 and 16 ahead were no better, prefetching force, torque, radius and mass as well neither).
+constexpr std::size_t kPrefetchAhead = 8;
 
 /// Splits particles [0, n) into `parts` contiguous ranges of about equal work; `cost(i)` is the work of
 /// particles [0, i), non-decreasing with cost(0) = 0. Returns the parts + 1 range bounds. The work per
@@ -577,6 +581,13 @@ struct Engine::Impl {
       Vec3 t = Vec3::Zero();
       for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
         const auto j = static_cast<std::size_t>(pairs.partner[k]);
+        if (k + kPrefetchAhead < pairs.size()) {
+          const auto ahead = static_cast<std::size_t>(pairs.partner[k + kPrefetchAhead]);
+          __builtin_prefetch(&position[ahead]);
+          __builtin_prefetch(&velocity[ahead]);
+          __builtin_prefetch(&spin[ahead]);
+          __builtin_prefetch(&pair_history[k + kPrefetchAhead]);
+        }
         if (j >= last) {  // a boundary pair (its slots run in row order)
           book_on_owner(i, boundary_contact[slot++], f, t);
           continue;
