@@ -19,6 +19,12 @@ void add_lab_command(CLI::App& parent, const GlobalOptions& global) {
   command->add_option("-o,--output", options->output, "folder for run files, figures and the report")
       ->capture_default_str();
   command->add_option("--title", options->title, "title of the report")->capture_default_str();
+  command
+      ->add_option("-j,--jobs", options->jobs,
+                   "scenes simulated at once, each in its own process on --threads / jobs threads, with its log "
+                   "in OUTPUT/runs/<scene>.log; the run files are the same as with one job")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
   command->callback([scenes, options, &global] {
     std::vector<ScenePlan> plans;
     for (const std::string& scene : *scenes) plans.push_back(plan_scene_file(scene));  // all valid first

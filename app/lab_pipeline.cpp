@@ -1,7 +1,18 @@
 #include "lab_pipeline.hpp"
 
+#include <fcntl.h>
+#include <omp.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -24,7 +35,7 @@ std::string file_text(const std::string& path) {
   return text.str();
 }
 
-enum class Existing { none, complete, resumable };
+enum class Existing { none, complete, resumable, simulated_side_by_side };
 
 /// What an existing run file at `run_path` holds for the scene `scene_path`.
 Existing existing_run(const std::string& run_path, const std::string& scene_path) {
@@ -41,36 +52,169 @@ Existing existing_run(const std::string& run_path, const std::string& scene_path
   }
 }
 
+/// One scene of the lab: where its run file goes and what is there already.
+struct LabScene {
+  const ScenePlan* plan = nullptr;
+  std::string stem;
+  std::string run_path;
+  Existing existing = Existing::none;
+};
+
+/// The command line of a child process that simulates (or resumes) one scene on `threads` threads.
+std::vector<std::string> simulate_command(const LabScene& scene, int threads) {
+  std::vector<std::string> argv = {fs::read_symlink("/proc/self/exe").string(), "--threads", std::to_string(threads),
+                                   "simulate"};
+  if (scene.existing == Existing::resumable) {
+    argv.insert(argv.end(), {"--resume", scene.run_path});
+  } else {
+    argv.insert(argv.end(), {scene.plan->path, "-o", scene.run_path});
+  }
+  return argv;
+}
+
+/// Starts `argv` with its stdout and stderr going to the file `log`; returns its process id.
+pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::vector<char*> args;
+  for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  pid_t pid = 0;
+  const int error = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (error != 0) throw RunError(fmt::format("lab: cannot start '{}': {}", args[0], std::strerror(error)));
+  return pid;
+}
+
+/// The summary a `simulate` child printed (from its "run file" line on), without its progress lines.
+std::string summary_in_log(const std::string& log) {
+  const std::string text = file_text(log);
+  const std::size_t line = text.rfind("\nrun file ");
+  if (line != std::string::npos) return text.substr(line + 1);
+  return text.starts_with("run file ") ? text : std::string();
+}
+
+/// Simulates `pending` in child processes, `jobs` at a time with `threads_per_job` threads each, longest
+/// (estimated) first so that the last to start are the short ones. Each child's output goes to
+/// runs/<scene>.log; its summary is printed when it ends. Throws RunError naming every scene that failed,
+/// after the others have finished.
+void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads_per_job,
+                           const fs::path& runs) {
+  std::stable_sort(pending.begin(), pending.end(), [](const LabScene* a, const LabScene* b) {
+    return a->plan->estimated_run_seconds > b->plan->estimated_run_seconds;
+  });
+  fmt::print("simulating {} scenes, {} at a time on {} thread{} each; logs in {}\n", pending.size(), jobs,
+             threads_per_job, threads_per_job == 1 ? "" : "s", runs.string());
+  std::fflush(stdout);
+  using Clock = std::chrono::steady_clock;
+  struct Running {
+    const LabScene* scene;
+    std::string log;
+    Clock::time_point start;
+  };
+  std::map<pid_t, Running> running;
+  std::vector<std::string> failures;
+  std::size_t next = 0;
+  while (next < pending.size() || !running.empty()) {
+    while (next < pending.size() && running.size() < static_cast<std::size_t>(jobs)) {
+      const LabScene& scene = *pending[next++];
+      const std::string log = (runs / (scene.stem + ".log")).string();
+      const pid_t pid = spawn_logged(simulate_command(scene, threads_per_job), log);
+      running.emplace(pid, Running{&scene, log, Clock::now()});
+      fmt::print("started         {}{} (log {})\n", scene.plan->path,
+                 scene.existing == Existing::resumable ? ", resuming its run file" : "", log);
+      std::fflush(stdout);
+    }
+    int status = 0;
+    const pid_t pid = waitpid(-1, &status, 0);
+    if (pid < 0) {
+      if (errno == EINTR) continue;
+      throw RunError(fmt::format("lab: waiting for the simulations: {}", std::strerror(errno)));
+    }
+    const auto found = running.find(pid);
+    if (found == running.end()) continue;
+    const Running done = found->second;
+    running.erase(found);
+    const double minutes = std::chrono::duration<double>(Clock::now() - done.start).count() / 60.0;
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      fmt::print("finished        {} in {:.1f} min\n{}", done.scene->plan->path, minutes, summary_in_log(done.log));
+    } else {
+      const std::string how = WIFEXITED(status) ? fmt::format("exit code {}", WEXITSTATUS(status))
+                                                : fmt::format("signal {}", WTERMSIG(status));
+      failures.push_back(fmt::format("{} ({}; see {})", done.scene->plan->path, how, done.log));
+      fmt::print("failed          {} after {:.1f} min: {}; its log: {}\n", done.scene->plan->path, minutes, how,
+                 done.log);
+    }
+    std::fflush(stdout);
+  }
+  if (!failures.empty()) {
+    std::string list;
+    for (const std::string& f : failures) list += (list.empty() ? "" : ", ") + f;
+    throw RunError(fmt::format("lab: {} of {} simulations failed: {}; the others' run files are complete, and a "
+                               "new `lab` keeps them",
+                               failures.size(), pending.size(), list));
+  }
+}
+
 }  // namespace
 
 std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipelineOptions& options) {
   const fs::path root(options.output);
   const fs::path runs = root / "runs";
   const fs::path figures = root / "figures";
-  fs::create_directories(runs);
-  std::vector<std::string> run_paths;
+  std::vector<LabScene> lab(scenes.size());
+  std::map<std::string, std::string> stems;  // run files are named by the scene's stem: two must not share one
   for (std::size_t k = 0; k < scenes.size(); ++k) {
-    const ScenePlan& plan = scenes[k];
-    const std::string stem = fs::path(plan.path).stem().string();
-    const std::string run_path = (runs / (stem + ".h5")).string();
-    fmt::print("[{}/{}] {}\n", k + 1, scenes.size(), plan.path);
+    lab[k].plan = &scenes[k];
+    lab[k].stem = fs::path(scenes[k].path).stem().string();
+    lab[k].run_path = (runs / (lab[k].stem + ".h5")).string();
+    lab[k].existing = existing_run(lab[k].run_path, scenes[k].path);
+    const auto [it, fresh] = stems.emplace(lab[k].stem, scenes[k].path);
+    if (!fresh) {
+      throw InputError(fmt::format("lab: the scenes {} and {} would both write {}: give scene files different names",
+                                   it->second, scenes[k].path, lab[k].run_path));
+    }
+  }
+
+  fs::create_directories(runs);
+  const int jobs = std::max(1, options.jobs);
+  const int threads = options.threads > 0 ? options.threads : omp_get_max_threads();
+  std::vector<LabScene*> pending;
+  for (LabScene& scene : lab) {
+    if (scene.existing != Existing::complete) pending.push_back(&scene);
+  }
+  if (jobs > 1 && pending.size() > 1) {
+    const int side_by_side = std::min(jobs, static_cast<int>(pending.size()));
+    simulate_side_by_side(pending, side_by_side, std::max(1, threads / side_by_side), runs);
+    for (LabScene* scene : pending) scene->existing = Existing::simulated_side_by_side;
+  }
+
+  std::vector<std::string> run_paths;
+  for (std::size_t k = 0; k < lab.size(); ++k) {
+    const LabScene& scene = lab[k];
+    fmt::print("[{}/{}] {}\n", k + 1, lab.size(), scene.plan->path);
     std::fflush(stdout);
-    switch (existing_run(run_path, plan.path)) {
+    switch (scene.existing) {
       case Existing::complete:
-        fmt::print("run file        {} is complete for this scene: kept\n", run_path);
+        fmt::print("run file        {} is complete for this scene: kept\n", scene.run_path);
+        break;
+      case Existing::simulated_side_by_side:
+        fmt::print("run file        {} (simulated above)\n", scene.run_path);
         break;
       case Existing::resumable:
-        fmt::print("run file        {} was interrupted: resuming from its checkpoint\n", run_path);
-        resume_run_file(run_path, options.threads);
+        fmt::print("run file        {} was interrupted: resuming from its checkpoint\n", scene.run_path);
+        resume_run_file(scene.run_path, options.threads);
         break;
       case Existing::none:
-        simulate_scene_file(plan, run_path, options.threads);
+        simulate_scene_file(*scene.plan, scene.run_path, options.threads);
         break;
     }
-    const fs::path run_figures = figures / stem;
+    const fs::path run_figures = figures / scene.stem;
     fs::remove_all(run_figures);
-    render_figure_set(run_path, run_figures.string(), options.figures);
-    run_paths.push_back(run_path);
+    render_figure_set(scene.run_path, run_figures.string(), options.figures);
+    run_paths.push_back(scene.run_path);
   }
   const fs::path report = root / "report";
   write_report_stage(run_paths, report.string(), figures.string(), options.title);

@@ -6,6 +6,10 @@
 //
 // A run file that is already complete for the same scene text (its SHA-256) is kept, one with a checkpoint
 // is resumed, anything else is run again: an interrupted `lab` picks up where it stopped.
+//
+// With jobs > 1 the scenes to simulate run side by side first, each in a child process (`debrislab
+// simulate`) on threads / jobs threads, its output in OUTPUT/runs/<scene>.log; rendering and the report
+// follow. A run is bitwise the same for any thread count, so the run files are those of jobs = 1.
 #pragma once
 
 #include <string>
@@ -18,7 +22,8 @@ namespace debrislab::app {
 
 struct LabPipelineOptions {
   std::string output;
-  int threads = 0;
+  int threads = 0;  ///< in all; 0: OpenMP's default
+  int jobs = 1;     ///< scenes simulated at once
   std::string title;
   FigureSetOptions figures;
 };

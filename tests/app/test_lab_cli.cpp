@@ -110,3 +110,65 @@ TEST_CASE("a lab run killed with SIGKILL is readable up to its last frame and re
   CHECK(a.events().at("accumulation_complete") == b.events().at("accumulation_complete"));
   CHECK(a.events().at("front_at_outlet") == b.events().at("front_at_outlet"));
 }
+
+TEST_CASE("lab --jobs simulates scenes side by side in their own processes, with the run files of one job",
+          "[cli][lab]") {
+  const fs::path out = scratch_folder("jobs");
+  // Two scenes: the test scene and the same with another seed.
+  const std::string text = file_text(small_lab);
+  const std::string a = (out / "a.toml").string(), b = (out / "b.toml").string();
+  write_text(a, text);
+  const std::size_t seed = text.find("seed = 5");
+  REQUIRE(seed != std::string::npos);
+  write_text(b, std::string(text).replace(seed, 8, "seed = 6"));
+
+  const std::string lab = (out / "lab").string();
+  const Result side_by_side = run("--threads 2 lab --jobs 2 '" + a + "' '" + b + "' -o '" + lab + "'");
+  INFO(side_by_side.output);
+  REQUIRE(side_by_side.exit_code == 0);
+  CHECK_THAT(side_by_side.output, Contains("simulating 2 scenes, 2 at a time on 1 thread each"));
+  for (const char* stem : {"a", "b"}) {
+    INFO(stem);
+    CHECK(fs::is_regular_file(out / "lab" / "runs" / (std::string(stem) + ".h5")));
+    CHECK_THAT(file_text((out / "lab" / "runs" / (std::string(stem) + ".log")).string()),
+               Contains("event           front_at_outlet"));
+    CHECK(fs::is_regular_file(out / "lab" / "figures" / stem / "deposit_top.png"));
+  }
+  CHECK(fs::is_regular_file(out / "lab" / "report" / "report.pdf"));
+  // Each child's summary is printed when it ends.
+  const std::string finished = "finished        ";
+  const std::size_t first = side_by_side.output.find(finished);
+  REQUIRE(first != std::string::npos);
+  CHECK(side_by_side.output.find(finished, first + 1) != std::string::npos);
+
+  // The run file is the one simulate writes in this process on one thread.
+  const std::string reference = (out / "reference.h5").string();
+  REQUIRE(run("--threads 1 simulate '" + b + "' -o '" + reference + "'").exit_code == 0);
+  const runfile::Reader expected(reference), actual((out / "lab" / "runs" / "b.h5").string());
+  const auto times = expected.frame_times(runfile::Stream::regular);
+  REQUIRE(actual.frame_times(runfile::Stream::regular) == times);
+  CHECK(actual.frame(runfile::Stream::regular, times.size() - 1).position ==
+        expected.frame(runfile::Stream::regular, times.size() - 1).position);
+  CHECK(actual.events().at("accumulation_complete") == expected.events().at("accumulation_complete"));
+
+  // Complete run files are kept: nothing is simulated again.
+  const Result again = run("--threads 2 lab --jobs 2 '" + a + "' '" + b + "' -o '" + lab + "'");
+  INFO(again.output);
+  REQUIRE(again.exit_code == 0);
+  CHECK_THAT(again.output, !Contains("simulating"));
+  CHECK_THAT(again.output, Contains("is complete for this scene: kept"));
+}
+
+TEST_CASE("lab refuses two scenes that would write one run file", "[cli][lab]") {
+  const fs::path out = scratch_folder("same_stem");
+  fs::create_directories(out / "x");
+  fs::create_directories(out / "y");
+  fs::copy_file(small_lab, out / "x" / "scene.toml");
+  fs::copy_file(small_lab, out / "y" / "scene.toml");
+  const Result result = run("lab --jobs 2 '" + (out / "x" / "scene.toml").string() + "' '" +
+                            (out / "y" / "scene.toml").string() + "' -o '" + (out / "lab").string() + "'");
+  INFO(result.output);
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.output, Contains("would both write") && Contains("give scene files different names"));
+  CHECK_FALSE(fs::exists(out / "lab" / "runs" / "scene.h5"));
+}
