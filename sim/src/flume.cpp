@@ -161,7 +161,9 @@ Scene build_flume(const LabScene& lab) {
   // A fence round the ground, so that debris that overshoots the trench or leaves it along the valley stays
   // on the floor of the lab and is counted, never lost: along the valley's ends (above the end walls and the
   // ground on both sides) and across the far and near ends of the ground. Where the chute passes over the
-  // near end, that end stops 1 mm under the chute's bed.
+  // near end, that end stops 1 mm under the chute's bed; beside the chute it is as high as the rest (a
+  // sphere thrown back out of the heap at the chute's foot cleared a fence cut to the bed's height there,
+  // full-scale group 6).
   {
     WallSpec wall;
     wall.name = "boundary_fence";
@@ -182,10 +184,17 @@ Scene build_flume(const LabScene& lab) {
                  Vec3(xs[i], y, top), inward);
       }
     }
-    for (const double x : {lab.ground_near_x, lab.ground_far_x}) {
-      const Vec3 inward(x == lab.ground_far_x ? -1.0 : 1.0, 0.0, 0.0);
-      const double z = x == lab.ground_far_x ? top : near_top;
-      add_quad(wall, Vec3(x, 0.0, f.depth), Vec3(x, length, f.depth), Vec3(x, length, z), Vec3(x, 0.0, z), inward);
+    const double far_x = lab.ground_far_x;
+    add_quad(wall, Vec3(far_x, 0.0, f.depth), Vec3(far_x, length, f.depth), Vec3(far_x, length, top),
+             Vec3(far_x, 0.0, top), -Vec3::UnitX());
+    const double near_x = lab.ground_near_x;
+    for (std::size_t i = 0; i + 1 < valley_ys.size(); ++i) {
+      const double y0 = valley_ys[i], y1 = valley_ys[i + 1];
+      if (y1 <= y0) continue;
+      const bool under_chute = y0 >= f.chute_low_y && y1 <= f.chute_high_y;
+      const double z = under_chute ? near_top : top;
+      add_quad(wall, Vec3(near_x, y0, f.depth), Vec3(near_x, y1, f.depth), Vec3(near_x, y1, z), Vec3(near_x, y0, z),
+               Vec3::UnitX());
     }
     scene.walls.push_back(wall);
   }

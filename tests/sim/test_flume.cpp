@@ -129,7 +129,11 @@ TEST_CASE("a fence round the ground keeps overshooting debris in the lab, under 
       CHECK(v.y() >= -1e-12);
       CHECK(v.y() <= lab.valley_length + 1e-12);
       const bool x_end = std::abs(n.x()) == 1.0;
-      if (x_end && v.x() == lab.ground_near_x && v.z() > ground) CHECK(v.z() == Approx(bed_at_near_end - 0.001));
+      // The near end stops under the chute's bed where the chute passes over it, and is full height beside.
+      const double centre_y = (t.a.y() + t.b.y() + t.c.y()) / 3.0;
+      const bool under_chute = std::abs(centre_y - 0.5 * lab.valley_length) < 0.5 * lab.chute_width;
+      const double near_top = under_chute ? bed_at_near_end - 0.001 : ground + lab.ground_fence_height;
+      if (x_end && v.x() == lab.ground_near_x && v.z() > ground) CHECK(v.z() == Approx(near_top));
       if (x_end && v.x() == lab.ground_far_x && v.z() > ground) CHECK(v.z() == Approx(ground + lab.ground_fence_height));
     }
     // Every facet faces the inside of the ground's rectangle.
@@ -137,7 +141,9 @@ TEST_CASE("a fence round the ground keeps overshooting debris in the lab, under 
     const Vec3 inside(0.5 * (lab.ground_near_x + lab.ground_far_x), 0.5 * lab.valley_length, centroid.z());
     CHECK(n.dot(inside - centroid) > 0.0);
   }
-  CHECK(fence.triangles.size() == 2 * (2 * 3 + 2));  // both valley ends in three pieces, the two x ends
+  // Both valley ends in three pieces, the far end in one, the near end in five (beside the chute, under it
+  // split where the bin's sides stand, beside it).
+  CHECK(fence.triangles.size() == 2 * (2 * 3 + 1 + 5));
   CHECK(scene.domain.upper.z() > ground + lab.ground_fence_height);
 }
 
