@@ -190,7 +190,6 @@ Scene build_flume(const LabScene& lab) {
     const double near_x = lab.ground_near_x;
     for (std::size_t i = 0; i + 1 < valley_ys.size(); ++i) {
       const double y0 = valley_ys[i], y1 = valley_ys[i + 1];
-      if (y1 <= y0) continue;
       const bool under_chute = y0 >= f.chute_low_y && y1 <= f.chute_high_y;
       const double z = under_chute ? near_top : top;
       add_quad(wall, Vec3(near_x, y0, f.depth), Vec3(near_x, y1, f.depth), Vec3(near_x, y1, z), Vec3(near_x, y0, z),
