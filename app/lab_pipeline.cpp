@@ -58,6 +58,7 @@ struct LabScene {
   std::string stem;
   std::string run_path;
   Existing existing = Existing::none;
+  std::string failure;  // why its simulation failed; empty while it has not
 };
 
 /// The command line of a child process that simulates (or resumes) one scene on `threads` threads.
@@ -96,10 +97,17 @@ std::string summary_in_log(const std::string& log) {
   return text.starts_with("run file ") ? text : std::string();
 }
 
+/// The last line of `log` that is not empty: a failed child's error.
+std::string last_line(const std::string& log) {
+  std::string text = file_text(log);
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r')) text.pop_back();
+  return text.substr(text.rfind('\n') + 1);
+}
+
 /// Simulates `pending` in child processes, `jobs` at a time with `threads_per_job` threads each, longest
 /// (estimated) first so that the last to start are the short ones. Each child's output goes to
-/// runs/<scene>.log; its summary is printed when it ends. Throws RunError naming every scene that failed,
-/// after the others have finished.
+/// runs/<scene>.log; its summary is printed when it ends. A scene that fails gets its failure; the others
+/// run on to the end.
 void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads_per_job,
                            const fs::path& runs) {
   std::stable_sort(pending.begin(), pending.end(), [](const LabScene* a, const LabScene* b) {
@@ -110,16 +118,15 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
   std::fflush(stdout);
   using Clock = std::chrono::steady_clock;
   struct Running {
-    const LabScene* scene;
+    LabScene* scene;
     std::string log;
     Clock::time_point start;
   };
   std::map<pid_t, Running> running;
-  std::vector<std::string> failures;
   std::size_t next = 0;
   while (next < pending.size() || !running.empty()) {
     while (next < pending.size() && running.size() < static_cast<std::size_t>(jobs)) {
-      const LabScene& scene = *pending[next++];
+      LabScene& scene = *pending[next++];
       const std::string log = (runs / (scene.stem + ".log")).string();
       const pid_t pid = spawn_logged(simulate_command(scene, threads_per_job), log);
       running.emplace(pid, Running{&scene, log, Clock::now()});
@@ -137,24 +144,33 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
     if (found == running.end()) continue;
     const Running done = found->second;
     running.erase(found);
+    LabScene& scene = *done.scene;
     const double minutes = std::chrono::duration<double>(Clock::now() - done.start).count() / 60.0;
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
-      fmt::print("finished        {} in {:.1f} min\n{}", done.scene->plan->path, minutes, summary_in_log(done.log));
+      scene.existing = Existing::simulated_side_by_side;
+      fmt::print("finished        {} in {:.1f} min\n{}", scene.plan->path, minutes, summary_in_log(done.log));
     } else {
       const std::string how = WIFEXITED(status) ? fmt::format("exit code {}", WEXITSTATUS(status))
                                                 : fmt::format("signal {}", WTERMSIG(status));
-      failures.push_back(fmt::format("{} ({}; see {})", done.scene->plan->path, how, done.log));
-      fmt::print("failed          {} after {:.1f} min: {}; its log: {}\n", done.scene->plan->path, minutes, how,
-                 done.log);
+      scene.failure = fmt::format("{} ({}: {}; see {})", scene.plan->path, how, last_line(done.log), done.log);
+      fmt::print("failed          {} after {:.1f} min: {}; its log: {}\n", scene.plan->path, minutes, how, done.log);
     }
     std::fflush(stdout);
   }
-  if (!failures.empty()) {
-    std::string list;
-    for (const std::string& f : failures) list += (list.empty() ? "" : ", ") + f;
-    throw RunError(fmt::format("lab: {} of {} simulations failed: {}; the others' run files are complete, and a "
-                               "new `lab` keeps them",
-                               failures.size(), pending.size(), list));
+}
+
+/// Simulates or resumes `scene` in this process; a run that fails gets its failure.
+void simulate_here(LabScene& scene, int threads) {
+  try {
+    if (scene.existing == Existing::resumable) {
+      fmt::print("run file        {} was interrupted: resuming from its checkpoint\n", scene.run_path);
+      resume_run_file(scene.run_path, threads);
+    } else {
+      simulate_scene_file(*scene.plan, scene.run_path, threads);
+    }
+  } catch (const RunError& error) {
+    scene.failure = fmt::format("{} ({})", scene.plan->path, error.what());
+    fmt::print("failed          {}\n", error.what());
   }
 }
 
@@ -188,12 +204,11 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
   if (jobs > 1 && pending.size() > 1) {
     const int side_by_side = std::min(jobs, static_cast<int>(pending.size()));
     simulate_side_by_side(pending, side_by_side, std::max(1, threads / side_by_side), runs);
-    for (LabScene* scene : pending) scene->existing = Existing::simulated_side_by_side;
   }
 
-  std::vector<std::string> run_paths;
+  std::vector<std::string> run_paths, failures;
   for (std::size_t k = 0; k < lab.size(); ++k) {
-    const LabScene& scene = lab[k];
+    LabScene& scene = lab[k];
     fmt::print("[{}/{}] {}\n", k + 1, lab.size(), scene.plan->path);
     std::fflush(stdout);
     switch (scene.existing) {
@@ -204,17 +219,27 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
         fmt::print("run file        {} (simulated above)\n", scene.run_path);
         break;
       case Existing::resumable:
-        fmt::print("run file        {} was interrupted: resuming from its checkpoint\n", scene.run_path);
-        resume_run_file(scene.run_path, options.threads);
-        break;
       case Existing::none:
-        simulate_scene_file(*scene.plan, scene.run_path, options.threads);
+        if (scene.failure.empty()) simulate_here(scene, options.threads);
         break;
+    }
+    if (!scene.failure.empty()) {
+      fmt::print("not rendered    its simulation failed\n");
+      failures.push_back(scene.failure);
+      continue;
     }
     const fs::path run_figures = figures / scene.stem;
     fs::remove_all(run_figures);
     render_figure_set(scene.run_path, run_figures.string(), options.figures);
     run_paths.push_back(scene.run_path);
+  }
+  if (!failures.empty()) {
+    std::string list;
+    for (const std::string& f : failures) list += (list.empty() ? "" : "; ") + f;
+    throw RunError(fmt::format("lab: {} of {} scenes failed: {}. The others' run files are complete and their "
+                               "figures are in {}; no report was written (it compares every scene). A new `lab` "
+                               "keeps the complete run files and simulates the failed scenes again",
+                               failures.size(), lab.size(), list, figures.string()));
   }
   const fs::path report = root / "report";
   write_report_stage(run_paths, report.string(), figures.string(), options.title);

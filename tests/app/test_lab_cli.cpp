@@ -172,3 +172,30 @@ TEST_CASE("lab refuses two scenes that would write one run file", "[cli][lab]") 
   CHECK_THAT(result.output, Contains("would both write") && Contains("give scene files different names"));
   CHECK_FALSE(fs::exists(out / "lab" / "runs" / "scene.h5"));
 }
+
+TEST_CASE("a scene that fails stops neither the others' runs nor their figures, and the lab writes no report",
+          "[cli][lab]") {
+  const fs::path out = scratch_folder("one_fails");
+  const std::string good = (out / "good.toml").string(), bad = (out / "bad.toml").string();
+  write_text(good, file_text(small_lab));
+  // Settling may last one step: the fill cannot have settled, and the run fails at once.
+  write_text(bad, file_text(small_lab) + "\n[lab.settle]\nmax_time = 1e-5\n");
+
+  for (const std::string jobs : {"1", "2"}) {
+    INFO("--jobs " << jobs);
+    const fs::path lab = out / ("jobs" + jobs);
+    // The failing scene first: the one after it still runs.
+    const Result result =
+        run("--threads 2 lab --jobs " + jobs + " '" + bad + "' '" + good + "' -o '" + lab.string() + "'");
+    INFO(result.output);
+    CHECK(result.exit_code == 1);
+    CHECK_THAT(result.output, Contains("1 of 2 scenes failed") && Contains(bad) && Contains("no report was written"));
+    CHECK(fs::is_regular_file(lab / "figures" / "good" / "deposit_top.png"));
+    CHECK_FALSE(fs::exists(lab / "figures" / "bad"));
+    CHECK_FALSE(fs::exists(lab / "report" / "index.html"));
+    const runfile::Reader kept((lab / "runs" / "good.h5").string());
+    CHECK(kept.events().contains("end"));
+  }
+  // Side by side, the failure's log holds the child's error.
+  CHECK_THAT(file_text((out / "jobs2" / "runs" / "bad.log").string()), Contains("has not settled"));
+}
