@@ -90,6 +90,13 @@ void add_quad(WallSpec& wall, const Vec3& p0, const Vec3& p1, const Vec3& p2, co
   add_triangle(wall, p0, p2, p3, inward);
 }
 
+/// `ys` (ascending) with each value once: a bin as wide as the chute shares the chute's side planes, and a
+/// repeated y would split a strip into a piece of zero area.
+std::vector<double> distinct(std::vector<double> ys) {
+  ys.erase(std::unique(ys.begin(), ys.end()), ys.end());
+  return ys;
+}
+
 /// A strip between two lines running along Y, split at every y in `ys` so neighbours share vertices.
 template <class PointAt>
 WallSpec strip(const std::string& name, int group, const std::vector<double>& ys, PointAt point_at,
@@ -129,9 +136,9 @@ Scene build_flume(const LabScene& lab) {
   const double length = lab.valley_length;
   // The valley and ground are split at every y where the chute has a vertex, so the outlet edge has no
   // T-junctions.
-  const std::vector<double> valley_ys = {0.0,          f.chute_low_y,  f.bin_low_y,
-                                         f.bin_high_y, f.chute_high_y, length};
-  const std::vector<double> chute_ys = {f.chute_low_y, f.bin_low_y, f.bin_high_y, f.chute_high_y};
+  const std::vector<double> valley_ys =
+      distinct({0.0, f.chute_low_y, f.bin_low_y, f.bin_high_y, f.chute_high_y, length});
+  const std::vector<double> chute_ys = distinct({f.chute_low_y, f.bin_low_y, f.bin_high_y, f.chute_high_y});
   const Vec3 bottom(0.0, 0.0, 0.0);
   const Vec3 near_crest(-f.crest, 0.0, f.depth);
   const Vec3 far_crest(f.crest, 0.0, f.depth);

@@ -111,6 +111,21 @@ TEST_CASE("every flume facet faces the debris side", "[flume]") {
   CHECK(scene.contacts[2].params.friction == lab.friction.ball_valley);
 }
 
+TEST_CASE("a bin as wide as the chute gives no facet of zero area", "[flume]") {
+  LabScene lab = paper_lab();
+  lab.bin_width = lab.chute_width;
+  const Scene scene = build_flume(lab);
+  std::size_t facets = 0;
+  for (const WallSpec& wall : scene.walls) {
+    INFO(wall.name);
+    for (const Triangle& t : wall.triangles) {
+      CHECK((t.b - t.a).cross(t.c - t.a).norm() > 1e-6);
+      ++facets;
+    }
+  }
+  CHECK(facets > 0);
+}
+
 TEST_CASE("a fence round the ground keeps overshooting debris in the lab, under the chute's bed", "[flume]") {
   const LabScene lab = paper_lab();
   const Scene scene = build_flume(lab);
