@@ -45,8 +45,7 @@ constexpr std::size_t kParallelThreshold = 1024;
 constexpr std::size_t kMaxTouchesPerSphere = 32;
 // The pair loop asks for the data of the pair this many places ahead: its partner is an index the hardware
 // cannot guess, and the loop otherwise waits on those loads (16% of a step on the peers' b1_100k, one thread;
-// 4 and 16 ahead were no better, prefetching force, torque, radius and mass as well neither). Velocity, spin
-// and history are asked for only for a pair that touched last step: most listed pairs are apart.
+// 4 and 16 ahead were no better, prefetching force, torque, radius and mass as well neither).
 constexpr std::size_t kPrefetchAhead = 8;
 
 /// Splits particles [0, n) into `parts` contiguous ranges of about equal work; `cost(i)` is the work of
@@ -86,13 +85,6 @@ struct PairContact {
   Vec3 moment_partner = Vec3::Zero();  ///< on j
   contact::Dissipation dissipated;     ///< booked on i; a contact that ended leaves its spring energy here
   bool acts = false;                   ///< the spheres touch: force and moments apply
-};
-
-/// Where a sphere is and how far it reaches, in one aligned 32-byte block: the pair loop tests every
-/// listed pair for overlap, most of them apart, and this way reads one cache line a partner instead of two.
-struct alignas(32) SphereExtent {
-  Vec3 center = Vec3::Zero();
-  double radius = 0.0;
 };
 
 /// State of one candidate facet of one sphere, kept with the candidate list (history survives rebuilds).
@@ -245,7 +237,6 @@ struct Engine::Impl {
   std::vector<Vec3> position, velocity, spin;  // velocity and spin at half steps
   std::vector<Vec3> force, torque;
   std::vector<double> radius, mass, inv_mass, inv_inertia;
-  std::vector<SphereExtent> extent;  // position and radius again, for the pair loop's overlap test
   // Cold per-particle data.
   std::vector<int> group;
   std::vector<std::int32_t> id;  // the scene's index of each particle (they are stored in space order)
@@ -356,15 +347,9 @@ struct Engine::Impl {
       candidate_facet = std::move(facet_ids);
       candidate_state = std::move(state);
     }
-    refresh_extents();
     ++state_version;
     ++order_version;
     part_bound.clear();
-  }
-
-  void refresh_extents() {
-    extent.resize(count());
-    for (std::size_t i = 0; i < count(); ++i) extent[i] = {position[i], radius[i]};
   }
 
   /// Re-sorts the particles along a space-filling curve and rebuilds the lists. Spheres near in space are
@@ -543,8 +528,8 @@ struct Engine::Impl {
       const auto k = static_cast<std::size_t>(boundary_pair[slot]);
       const auto i = static_cast<std::size_t>(pairs.owner[k]);
       const auto j = static_cast<std::size_t>(pairs.partner[k]);
-      const Vec3 d = extent[j].center - position[i];
-      const double reach = radius[i] + extent[j].radius;
+      const Vec3 d = position[j] - position[i];
+      const double reach = radius[i] + radius[j];
       const double distance2 = d.squaredNorm();
       PairContact& c = boundary_contact[slot];
       if (distance2 < reach * reach) {
@@ -598,19 +583,17 @@ struct Engine::Impl {
         const auto j = static_cast<std::size_t>(pairs.partner[k]);
         if (k + kPrefetchAhead < pairs.size()) {
           const auto ahead = static_cast<std::size_t>(pairs.partner[k + kPrefetchAhead]);
-          __builtin_prefetch(&extent[ahead]);
-          if (pair_touching[k + kPrefetchAhead]) {  // it touched last step: it most likely touches now
-            __builtin_prefetch(&velocity[ahead]);
-            __builtin_prefetch(&spin[ahead]);
-            __builtin_prefetch(&pair_history[k + kPrefetchAhead]);
-          }
+          __builtin_prefetch(&position[ahead]);
+          __builtin_prefetch(&velocity[ahead]);
+          __builtin_prefetch(&spin[ahead]);
+          __builtin_prefetch(&pair_history[k + kPrefetchAhead]);
         }
         if (j >= last) {  // a boundary pair (its slots run in row order)
           book_on_owner(i, boundary_contact[slot++], f, t);
           continue;
         }
-        const Vec3 d = extent[j].center - xi;
-        const double reach = ri + extent[j].radius;
+        const Vec3 d = position[j] - xi;
+        const double reach = ri + radius[j];
         const double distance2 = d.squaredNorm();
         if (distance2 >= reach * reach) {
           if (pair_touching[k]) dissipated[i].friction += release_pair(i, j, k);
@@ -743,7 +726,6 @@ struct Engine::Impl {
       velocity[i] += f * (inv_mass[i] * dt);
       spin[i] += t * (inv_inertia[i] * dt);
       position[i] += velocity[i] * dt;
-      extent[i].center = position[i];
       const Vec3& x = position[i];
       if (!x.allFinite() || !velocity[i].allFinite() || (x.array() < domain.lower.array()).any() ||
           (x.array() > domain.upper.array()).any()) {
@@ -902,7 +884,6 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   m.sort_cell = 2.0 * (n > 0 ? *std::min_element(m.radius.begin(), m.radius.end()) : 0.0);
   m.facet_grid = std::make_unique<FacetGrid>(m.facets, largest + m.grid.skin());
   m.rebuild();
-  m.refresh_extents();
   m.sort_in_space();
   m.initial_total = m.budget().total();
 }
@@ -1072,7 +1053,6 @@ void Engine::restore(const runfile::Checkpoint& cp) {
   get_vectors(cp, "position", m.position, n);
   get_vectors(cp, "velocity", m.velocity, n);
   get_vectors(cp, "angular_velocity", m.spin, n);
-  m.refresh_extents();
   m.time = cp.time;
   m.steps = cp.step;
   const auto& removed = integers("facet_removed");
