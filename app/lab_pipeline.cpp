@@ -223,13 +223,13 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
         if (scene.failure.empty()) simulate_here(scene, options.threads);
         break;
     }
+    const fs::path run_figures = figures / scene.stem;
+    fs::remove_all(run_figures);  // a failed run's old figures would show another run
     if (!scene.failure.empty()) {
       fmt::print("not rendered    its simulation failed\n");
       failures.push_back(scene.failure);
       continue;
     }
-    const fs::path run_figures = figures / scene.stem;
-    fs::remove_all(run_figures);
     render_figure_set(scene.run_path, run_figures.string(), options.figures);
     run_paths.push_back(scene.run_path);
   }

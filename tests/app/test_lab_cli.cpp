@@ -184,6 +184,8 @@ TEST_CASE("a scene that fails stops neither the others' runs nor their figures, 
   for (const std::string jobs : {"1", "2"}) {
     INFO("--jobs " << jobs);
     const fs::path lab = out / ("jobs" + jobs);
+    // Figures left by an earlier run of the failing scene go: they would show another run.
+    fs::create_directories(lab / "figures" / "bad");
     // The failing scene first: the one after it still runs.
     const Result result =
         run("--threads 2 lab --jobs " + jobs + " '" + bad + "' '" + good + "' -o '" + lab.string() + "'");
