@@ -54,16 +54,17 @@ render::ImageSize parse_size(const std::string& text) {
 }
 
 /// The deposit as the figures select it: the last frame's particles whose centre lies inside the trench
-/// (|x| below the depth, below the ground level). The report's metrics apply their own, finer selection.
+/// (between the crests, below the ground level). The report's metrics apply their own, finer selection.
 std::vector<render::Point3> deposit_centres(const render::RunInput& run, std::vector<double>* radii) {
   const auto times = run.frame_times(render::FrameStream::regular);
   if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", run.path()));
   const render::ParticleSet last = run.particles(render::FrameStream::regular, times.size() - 1);
   const double depth = run.layout().valley_depth;
+  const double crest = run.layout().crest_half_width;
   std::vector<render::Point3> centres;
   for (std::size_t i = 0; i < last.position.size(); ++i) {
     const auto& p = last.position[i];
-    if (std::abs(p[0]) <= depth && p[2] <= depth && p[1] >= 0.0 && p[1] <= run.layout().valley_length) {
+    if (std::abs(p[0]) <= crest && p[2] <= depth && p[1] >= 0.0 && p[1] <= run.layout().valley_length) {
       centres.push_back(p);
       if (radii != nullptr) radii->push_back(last.radius[i]);
     }
@@ -88,7 +89,7 @@ render::LineChart outline_chart(const std::vector<render::RunInput>& runs, doubl
       "Deposit outlines in plan", "along the outlet edge (m)", "from the outlet (m)", false, true, {}};
   for (const auto& run : runs) {
     std::vector<render::Point2> plan;
-    const double outlet_x = -run.layout().valley_depth;
+    const double outlet_x = run.layout().outlet()[0];
     for (const auto& p : deposit_centres(run, nullptr))
       plan.push_back({p[1] - run.layout().chute_centre_y, p[0] - outlet_x});
     const auto polygons = render::plan_outline(plan, alpha_radius);
@@ -112,8 +113,9 @@ render::LineChart outline_chart(const std::vector<render::RunInput>& runs, doubl
 render::LineChart profile_chart(const std::vector<render::RunInput>& runs) {
   render::LineChart chart{"Side profiles on the chute centre line", "x (m)", "z (m)", false, true, {}};
   const double depth = runs.front().layout().valley_depth;
+  const double crest = runs.front().layout().crest_half_width;
   chart.curves.push_back(
-      {"valley", {-depth - 0.1, -depth, 0.0, depth, depth + 0.1}, {depth, depth, 0.0, depth, depth}});
+      {"valley", {-crest - 0.1, -crest, 0.0, crest, crest + 0.1}, {depth, depth, 0.0, depth, depth}});
   for (const auto& run : runs) {
     // The highest sphere top in 2 cm bins of x, within a quarter chute width of the centre line.
     constexpr double bin_width = 0.02;

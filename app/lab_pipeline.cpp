@@ -168,7 +168,7 @@ void simulate_here(LabScene& scene, int threads) {
     } else {
       simulate_scene_file(*scene.plan, scene.run_path, threads);
     }
-  } catch (const RunError& error) {
+  } catch (const std::runtime_error& error) {  // RunError, or InputError (a child's exit 2 with --jobs)
     scene.failure = fmt::format("{} ({})", scene.plan->path, error.what());
     fmt::print("failed          {}\n", error.what());
   }

@@ -11,9 +11,10 @@
 // simulate`) on threads / jobs threads, its output in OUTPUT/runs/<scene>.log; rendering and the report
 // follow. A run is bitwise the same for any thread count, so the run files are those of jobs = 1.
 //
-// A scene whose simulation fails (RunError) does not stop the others: they are simulated and rendered, and
-// then the lab fails (RunError naming each failed scene and its log) without a report, which compares every
-// scene. A new `lab` keeps the complete run files and simulates only the failed scenes again.
+// A scene whose simulation fails (a RunError, or an InputError met only once it runs) does not stop the
+// others: they are simulated and rendered, and then the lab fails (RunError naming each failed scene and its
+// log) without a report, which compares every scene. A new `lab` keeps the complete run files and simulates
+// only the failed scenes again.
 #pragma once
 
 #include <string>

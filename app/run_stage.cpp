@@ -28,16 +28,18 @@ class RunProgress {
       } else {
         std::fprintf(stderr, "flow from the release at t = 0\n");
       }
-      start(end_time, 0.0);
+      start(end_time, 0.0, 0);
     };
     options.on_progress = [this](const sim::Engine& engine) {
       last_time_ = engine.time();
-      last_steps_ = engine.step_count();
+      last_steps_ = engine.step_count() - first_step_;
       if (display_) display_->update(last_time_, last_steps_);
     };
   }
 
-  void start(double end_time, double start_time) {
+  /// `first_step`: the engine's step count where the run (or its resumption) starts.
+  void start(double end_time, double start_time, std::int64_t first_step) {
+    first_step_ = first_step;
     display_ = std::make_unique<ProgressDisplay>(stderr, end_time, ProgressDisplay::detect_mode(stderr), 10.0,
                                                  start_time);
   }
@@ -49,7 +51,8 @@ class RunProgress {
  private:
   std::unique_ptr<ProgressDisplay> display_;
   double last_time_ = 0.0;
-  std::int64_t last_steps_ = 0;
+  std::int64_t last_steps_ = 0;  // since first_step_
+  std::int64_t first_step_ = 0;
 };
 
 void print_summary(const sim::RunSummary& summary, const std::string& path) {
@@ -92,7 +95,7 @@ sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& ou
     summary = sim::run_lab(sim::read_lab_scene_file(plan.path), options);
   } else {
     const sim::Scene parsed = sim::read_scene_file(plan.path);
-    progress.start(parsed.duration, 0.0);
+    progress.start(parsed.duration, 0.0, 0);
     summary = sim::run_scene(parsed, options);
   }
   progress.finish(summary);
@@ -105,14 +108,19 @@ sim::RunSummary resume_run_file(const std::string& path, int threads) {
   options.output_path = path;
   RunProgress progress(options, threads);
   double start = 0.0, end = 0.0;
+  std::int64_t first_step = 0;
   {
     const runfile::Reader reader(path);
-    if (reader.has_checkpoint()) start = reader.checkpoint().time;
+    if (reader.has_checkpoint()) {
+      const runfile::Checkpoint checkpoint = reader.checkpoint();
+      start = checkpoint.time;
+      first_step = checkpoint.step;
+    }
     const std::string& text = reader.header().scene_text;
     end = sim::is_lab_scene(text) ? sim::parse_lab_scene(text, reader.header().scene_path).duration
                                   : sim::parse_scene(text, reader.header().scene_path).duration;
   }
-  progress.start(end, start);
+  progress.start(end, start, first_step);
   const sim::RunSummary summary = sim::resume_run(path, options);
   progress.finish(summary);
   print_summary(summary, path);

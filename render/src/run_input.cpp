@@ -21,16 +21,14 @@ LabLayout layout_from_parameters(const std::map<std::string, double>& parameters
   LabLayout layout;
   const std::map<std::string, double*> fields = {
       {"valley_depth", &layout.valley_depth},
+      {"crest_half_width", &layout.crest_half_width},
       {"valley_length", &layout.valley_length},
       {"ground_far_x", &layout.ground_extent},
       {"chute_width", &layout.chute_width},
       {"chute_centre_y", &layout.chute_centre_y},
-      {"sliding_angle_deg", &layout.sliding_angle_deg},
       {"slide_angle_deg", &layout.sliding_angle_deg},
-      {"sliding_length", &layout.sliding_length},
       {"slide_length", &layout.sliding_length},
       {"start_angle_deg", &layout.start_angle_deg},
-      {"start_length", &layout.start_length},
       {"startup_length", &layout.start_length},
       {"bin_length", &layout.bin_length},
       {"bin_width", &layout.bin_width},
@@ -41,7 +39,9 @@ LabLayout layout_from_parameters(const std::map<std::string, double>& parameters
     if (const auto field = fields.find(key); field != fields.end() && std::isfinite(value))
       *field->second = value;
   }
-  // Without an explicit centre the chute sits in the valley's middle (DESIGN.md).
+  // Without the crest, the banks are the paper's 45 deg; without a centre, the chute sits in the valley's
+  // middle (DESIGN.md).
+  if (parameters.count("crest_half_width") == 0) layout.crest_half_width = layout.valley_depth;
   if (parameters.count("chute_centre_y") == 0) layout.chute_centre_y = layout.valley_length / 2.0;
   return layout;
 }

@@ -1,5 +1,6 @@
 // Animated PNG by re-packing the frames' compressed data (APNG 1.0 specification, Mozilla 2008,
 // https://wiki.mozilla.org/APNG_Specification): no decoding, so the frames keep their exact pixels.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -71,6 +72,12 @@ std::vector<Chunk> read_chunks(const std::string& path) {
   }
   if (chunks.empty() || chunks.front().type != "IHDR" || chunks.front().data.size() != 13) {
     throw InputError("animation frame '" + path + "': PNG without a valid IHDR chunk");
+  }
+  const bool has_data =
+      std::any_of(chunks.begin(), chunks.end(), [](const Chunk& c) { return c.type == "IDAT"; });
+  if (!has_data || chunks.back().type != "IEND") {
+    throw InputError("animation frame '" + path + "': truncated PNG (" + std::to_string(bytes.size()) +
+                     " bytes, no " + (has_data ? "IEND" : "IDAT") + " chunk); expected a complete PNG file");
   }
   return chunks;
 }

@@ -100,11 +100,12 @@ struct Axes {
   double left = 0, top = 0, right = 0, bottom = 0;
   Range x, y;
   bool log_x = false;
+  bool reverse_x = false;  // x.hi on the left
 
   double px(double v) const {
     const double t = log_x ? (std::log10(v) - std::log10(x.lo)) / (std::log10(x.hi) - std::log10(x.lo))
                            : (v - x.lo) / (x.hi - x.lo);
-    return left + t * (right - left);
+    return left + (reverse_x ? 1.0 - t : t) * (right - left);
   }
   double py(double v) const { return bottom - (v - y.lo) / (y.hi - y.lo) * (bottom - top); }
 
@@ -310,7 +311,8 @@ Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry
   const double interval = peak > 0.0 ? tick_step(peak, 5) : 0.01;
   const Draw draw = [&](cairo_t* cr, double w, double h) {
     background(cr);
-    // Top view as the paper's Fig. 7: the valley axis (Y) across, the flow (X) upwards.
+    // Top view as the paper's Fig. 7 and the rendered contour map: seen from above with the flow (x) upwards,
+    // y along the valley runs to the left.
     Axes axes;
     axes.left = 80;
     axes.top = 40;
@@ -318,16 +320,19 @@ Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry
     axes.bottom = h - 56;
     axes.x = {grid.y0, grid.y0 + grid.ny * grid.cell};
     axes.y = {grid.x0, grid.x0 + grid.nx * grid.cell};
+    axes.reverse_x = true;
     for (int iy = 0; iy < grid.ny; ++iy) {
       for (int ix = 0; ix < grid.nx; ++ix) {
         const double t = grid.at(ix, iy);
         if (!std::isfinite(t)) continue;
         const Colour c = ramp(peak > 0.0 ? t / peak : 0.0);
         cairo_set_source_rgb(cr, c[0], c[1], c[2]);
-        const double x0 = axes.px(grid.y0 + iy * grid.cell);
+        const double x0 =
+            std::min(axes.px(grid.y0 + iy * grid.cell), axes.px(grid.y0 + (iy + 1) * grid.cell));
+        const double x1 =
+            std::max(axes.px(grid.y0 + iy * grid.cell), axes.px(grid.y0 + (iy + 1) * grid.cell));
         const double y0 = axes.py(grid.x0 + (ix + 1) * grid.cell);
-        cairo_rectangle(cr, x0, y0, axes.px(grid.y0 + (iy + 1) * grid.cell) - x0 + 0.5,
-                        axes.py(grid.x0 + ix * grid.cell) - y0 + 0.5);
+        cairo_rectangle(cr, x0, y0, x1 - x0 + 0.5, axes.py(grid.x0 + ix * grid.cell) - y0 + 0.5);
         cairo_fill(cr);
       }
     }

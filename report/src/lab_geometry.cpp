@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <utility>
 
 namespace debrislab::report {
 
@@ -59,17 +60,31 @@ LabGeometry LabGeometry::from_parameters(const std::map<std::string, double>& pa
       {"coarse_min_diameter", &geometry.coarse_min_diameter},
       {"rest_energy_share", &geometry.rest_energy_share},
       {"front_mass_share", &geometry.front_mass_share},
+      {"grid_cell", &geometry.grid_cell},
+      {"profile_half_width", &geometry.profile_half_width},
+      {"profile_step", &geometry.profile_step},
+      {"lacey_cell", &geometry.lacey_cell},
+      {"outline_alpha_radius", &geometry.outline_alpha_radius},
+      {"early_mass_share", &geometry.early_mass_share},
   };
   for (const auto& [key, value] : parameters) {
     if (const auto field = fields.find(key); field != fields.end()) *field->second = value;
   }
+  if (const auto count = parameters.find("lacey_min_particles"); count != parameters.end()) {
+    geometry.lacey_min_particles = static_cast<int>(count->second);
+  }
   // The chute outlet is the near crest unless the run says otherwise.
   if (!parameters.contains("outlet_x")) geometry.outlet_x = -geometry.crest_half_width();
   if (!parameters.contains("outlet_z")) geometry.outlet_z = geometry.valley_depth;
-  // A scaled scene multiplies every diameter: the size classes follow.
+  // A scaled scene multiplies every diameter: the size classes follow, and so do the lengths measured in
+  // grains (the outline's alpha radius must span the largest sphere, a Lacey cube hold a few of them).
   if (const auto scale = parameters.find("scale"); scale != parameters.end() && scale->second > 0.0) {
-    if (!parameters.contains("fine_max_diameter")) geometry.fine_max_diameter *= scale->second;
-    if (!parameters.contains("coarse_min_diameter")) geometry.coarse_min_diameter *= scale->second;
+    for (const auto& [key, field] : {std::pair{"fine_max_diameter", &geometry.fine_max_diameter},
+                                     std::pair{"coarse_min_diameter", &geometry.coarse_min_diameter},
+                                     std::pair{"outline_alpha_radius", &geometry.outline_alpha_radius},
+                                     std::pair{"lacey_cell", &geometry.lacey_cell}}) {
+      if (!parameters.contains(key)) *field *= scale->second;
+    }
   }
   return geometry;
 }

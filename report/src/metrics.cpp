@@ -1,12 +1,16 @@
 #include "debrislab/report/metrics.hpp"
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
 #include <numeric>
 #include <stdexcept>
+
+#include <fmt/format.h>
+#include <Eigen/Dense>
+
+#include "debrislab/sim/error.hpp"
 
 namespace debrislab::report {
 
@@ -364,8 +368,11 @@ RunMetrics compute_metrics(const RunInput& run) {
   const ParticleState& state = run.final;
   if (state.position.size() != particles.radius.size() || state.velocity.size() != particles.radius.size() ||
       particles.density.size() != particles.radius.size()) {
-    throw std::invalid_argument("run '" + run.name +
-                                "': particle constants and final state differ in length");
+    throw InputError(
+        fmt::format("run '{}': radius {}, density {}, final positions {}, final velocities {}: expected "
+                    "one entry a particle in each",
+                    run.name, particles.radius.size(), particles.density.size(), state.position.size(),
+                    state.velocity.size()));
   }
   RunMetrics result;
   result.name = run.name;
@@ -415,7 +422,6 @@ RunMetrics compute_metrics(const RunInput& run) {
     const double m = particle_mass(particles, i);
     deposit_mass += m;
     for (int axis = 0; axis < 3; ++axis) moment[axis] += m * state.position[i][axis];
-    result.deposit_plan_points.push_back({state.position[i][0], state.position[i][1]});
   }
   set("deposit_mass_share", total_mass > 0.0 ? deposit_mass / total_mass : kNaN);
   set("slope_mass_share", total_mass > 0.0 ? slope_mass / total_mass : kNaN);

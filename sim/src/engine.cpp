@@ -130,16 +130,18 @@ struct RuleTable {
 };
 
 void check_rules_cover_scene(const Scene& scene, const RuleTable& table) {
-  std::vector<bool> used(scene.particle_groups.size(), false);
-  for (const ParticleSpec& p : scene.particles) used.at(static_cast<std::size_t>(p.group)) = true;
+  // A group needs a rule with itself only when it has two spheres, which can touch (as the scene reader).
+  std::vector<std::size_t> members(scene.particle_groups.size(), 0);
+  for (const ParticleSpec& p : scene.particles) ++members.at(static_cast<std::size_t>(p.group));
   std::vector<bool> facet_used(scene.facet_groups.size(), false);
   for (const WallSpec& w : scene.walls) {
     if (!w.triangles.empty()) facet_used.at(static_cast<std::size_t>(w.facet_group)) = true;
   }
   for (int gi = 0; gi < table.particle_groups; ++gi) {
-    if (!used[static_cast<std::size_t>(gi)]) continue;
+    if (members[static_cast<std::size_t>(gi)] == 0) continue;
     for (int gj = gi; gj < table.particle_groups; ++gj) {
-      if (used[static_cast<std::size_t>(gj)] && table.ball(gi, gj) == nullptr) {
+      const std::size_t needed = gj == gi ? 2 : 1;
+      if (members[static_cast<std::size_t>(gj)] >= needed && table.ball(gi, gj) == nullptr) {
         throw InputError(fmt::format("{}: no [[contact]] rule between particle groups '{}' and '{}': add one",
                                      scene.source_path, scene.particle_groups[static_cast<std::size_t>(gi)],
                                      scene.particle_groups[static_cast<std::size_t>(gj)]));
@@ -225,9 +227,9 @@ double checked_time_step(const Scene& scene) {
   if (scene.time_step > allowed) {
     throw InputError(fmt::format(
         "{}: [simulation] time_step = {:.3g} s exceeds safety_factor {} x the critical step {:.3g} s of the "
-        "smallest contact (r = {:.3g} mm, particle {}); lower time_step to at most {:.3g} s or raise the scale",
+        "smallest contact (r = {:.3g} mm, particle #{}); lower time_step to at most {:.3g} s or omit it",
         scene.source_path, scene.time_step, scene.safety_factor, critical.seconds, critical.radius * 1e3,
-        critical.particle, allowed));
+        critical.particle + 1, allowed));
   }
   return scene.time_step;
 }
@@ -952,15 +954,6 @@ void Engine::restart_clock() {
 
 StageTimes Engine::stage_times() const { return impl_->stage_times; }
 void Engine::set_local_damping(double alpha) { impl_->local_damping = alpha; }
-
-void Engine::set_contact_rules(const std::vector<ContactRule>& rules) {
-  RuleTable table;
-  Scene groups;
-  groups.particle_groups.resize(static_cast<std::size_t>(impl_->rules.particle_groups));
-  groups.facet_groups.resize(static_cast<std::size_t>(impl_->rules.facet_groups));
-  table.assign(groups, rules);
-  impl_->rules = std::move(table);
-}
 
 runfile::Checkpoint Engine::checkpoint() const {
   const Impl& m = *impl_;

@@ -1,6 +1,7 @@
 // The lab scene reader (schema: scenes/README.md, "Lab scenes").
 #include "debrislab/sim/lab.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numbers>
@@ -160,9 +161,14 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
     scene.side_wall_height =
         flume->number_or("side_wall_height", scene.side_wall_height, rules::positive_length);
     if (scene.start_angle_deg < scene.slide_angle_deg) {
-      flume->fail_value(
-          "start_angle_deg",
-          fmt::format("a start-up angle no smaller than slide_angle_deg = {}", scene.slide_angle_deg));
+      if (start_given) {
+        flume->fail_value(
+            "start_angle_deg",
+            fmt::format("a start-up angle no smaller than slide_angle_deg = {}", scene.slide_angle_deg));
+      }
+      flume->fail_value("slide_angle_deg",
+                        fmt::format("a sliding angle no larger than the start-up angle, {} deg{}",
+                                    scene.start_angle_deg, scene.test_group > 0 ? " (test_group)" : ""));
     }
     flume->reject_unknown_keys();
   }
@@ -174,40 +180,60 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
     scene.ground_near_x = valley->number_or("ground_near_x", scene.ground_near_x, rules::any_number);
     scene.ground_fence_height =
         valley->number_or("ground_fence_height", scene.ground_fence_height, rules::positive_length);
+    // The crests of the V lie at x = -/+ depth / tan(bank angle); the ground must reach beyond them. The
+    // error names the ground's key when the file gives it, else what moved the crest.
+    const double crest_x = scene.valley_depth / std::tan(scene.bank_angle_deg * std::numbers::pi / 180.0);
+    const auto ground_fails = [&](const char* key, double value, const std::string& expected) {
+      if (valley->has(key)) valley->fail_value(key, expected);
+      valley->fail_value(valley->has("depth") ? "depth" : "bank_angle_deg",
+                         fmt::format("a crest inside the ground ({} = {} m): {}", key, value, expected));
+    };
+    if (!(scene.ground_far_x > crest_x)) {
+      ground_fails("ground_far_x", scene.ground_far_x,
+                   fmt::format("an x beyond the opposite crest at x = {:.4g} m", crest_x));
+    }
+    if (!(scene.ground_near_x < -crest_x)) {
+      ground_fails("ground_near_x", scene.ground_near_x,
+                   fmt::format("an x before the near crest at x = {:.4g} m", -crest_x));
+    }
     valley->reject_unknown_keys();
   }
-  // The crests of the V lie at x = -/+ depth / tan(bank angle); the ground must reach beyond them.
-  const double crest_x = scene.valley_depth / std::tan(scene.bank_angle_deg * std::numbers::pi / 180.0);
-  if (!(scene.ground_far_x > crest_x)) {
-    throw InputError(
-        fmt::format("{}:{}: [lab.valley] key 'ground_far_x' = {}: expected an x beyond the "
-                    "opposite crest at x = {:.4g} m",
-                    path, lab.line(), scene.ground_far_x, crest_x));
-  }
-  if (!(scene.ground_near_x < -crest_x)) {
-    throw InputError(
-        fmt::format("{}:{}: [lab.valley] key 'ground_near_x' = {}: expected an x before the "
-                    "near crest at x = {:.4g} m",
-                    path, lab.line(), scene.ground_near_x, -crest_x));
-  }
-  if (auto bin = lab.table("bin")) {
+  std::optional<TableReader> bin = lab.table("bin");
+  if (bin) {
     scene.bin_length = bin->number_or("length", scene.bin_length, rules::positive_length);
     scene.bin_width = bin->number_or("width", scene.bin_width, rules::positive_length);
     scene.bin_height = bin->number_or("height", scene.bin_height, rules::positive_length);
     scene.fill_fraction = bin->number_or("fill_fraction", scene.fill_fraction, solid_fraction);
-    if (scene.bin_length > scene.startup_length) {
-      bin->fail_value("length",
-                      fmt::format("a bin no longer than the start-up zone ({} m)", scene.startup_length));
-    }
-    if (scene.bin_width > scene.chute_width) {
-      bin->fail_value("width", fmt::format("a bin no wider than the chute ({} m)", scene.chute_width));
-    }
     bin->reject_unknown_keys();
-  } else if (scene.bin_length > scene.startup_length || scene.bin_width > scene.chute_width) {
+  }
+  // A bin that does not fit the chute: the error names the bin's key when the file gives it.
+  const bool bin_fits = scene.bin_length <= scene.startup_length && scene.bin_width <= scene.chute_width;
+  if (bin && bin->has("length") && scene.bin_length > scene.startup_length) {
+    bin->fail_value("length",
+                    fmt::format("a bin no longer than the start-up zone ({} m)", scene.startup_length));
+  }
+  if (bin && bin->has("width") && scene.bin_width > scene.chute_width) {
+    bin->fail_value("width", fmt::format("a bin no wider than the chute ({} m)", scene.chute_width));
+  }
+  if (!bin_fits) {
     lab.fail(
-        fmt::format("the default bin ({} m x {} m) does not fit the flume's start-up zone ({} m x {} m): "
+        fmt::format("the bin ({} m x {} m) does not fit the flume's start-up zone ({} m x {} m): "
                     "set [lab.bin] length and width",
                     scene.bin_length, scene.bin_width, scene.startup_length, scene.chute_width));
+  }
+  // The fill keeps a clearance of 1% of the smallest radius round each sphere (fill_bin).
+  const double largest_diameter = gradation_max_diameter * scene.scale;
+  const double room = gradation_max_diameter + 0.01 * gradation_min_diameter;  // at scale 1
+  const double bin_side = std::min(scene.bin_length, scene.bin_width);
+  if (room * scene.scale > bin_side) {
+    const std::string fits = fmt::format(
+        "the largest sphere ({:.3g} mm x scale = {:.3g} mm) to fit in the bin "
+        "({} m x {} m)",
+        gradation_max_diameter * 1e3, largest_diameter * 1e3, scene.bin_length, scene.bin_width);
+    if (lab.has("scale")) {
+      lab.fail_value("scale", fmt::format("a scale of at most {:.4g} for {}", bin_side / room, fits));
+    }
+    lab.fail(fmt::format("expected {}: set [lab.bin] length and width, or scale", fits));
   }
   if (auto material = lab.table("material")) {
     scene.density = material->number_or("density", scene.density, rules::density);

@@ -178,8 +178,8 @@ Scene lab_scene(const LabScene& lab) {
   return scene;
 }
 
-RunSummary resume_lab(const LabScene& lab, const runfile::Checkpoint& checkpoint, const RunOptions& options) {
-  const Scene scene = lab_scene(lab);
+RunSummary resume_lab(const LabScene& lab, const Scene& scene, const runfile::Checkpoint& checkpoint,
+                      const RunOptions& options) {
   Engine engine(scene);
   engine.restore(checkpoint);
   LabWatch watch(lab, flume_parameters(lab).at("outlet_x"), total_mass(engine));

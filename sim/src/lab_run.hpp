@@ -11,7 +11,9 @@ namespace debrislab::sim::detail {
 /// The lab as a scene: the flume's walls and the bin's fill as placed, before settling.
 Scene lab_scene(const LabScene& lab);
 
-/// Continues a lab run from `checkpoint` (written during its flow phase) to its end.
-RunSummary resume_lab(const LabScene& lab, const runfile::Checkpoint& checkpoint, const RunOptions& options);
+/// Continues a lab run from `checkpoint` (written during its flow phase) to its end; `scene` is
+/// lab_scene(lab).
+RunSummary resume_lab(const LabScene& lab, const Scene& scene, const runfile::Checkpoint& checkpoint,
+                      const RunOptions& options);
 
 }  // namespace debrislab::sim::detail

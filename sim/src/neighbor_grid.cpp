@@ -223,10 +223,10 @@ void NeighborGrid::plan_levels(std::span<const Vec3> position, std::span<const d
   level_cell_size_.clear();
   level_max_radius_.clear();
   if (n == 0) return;
-  // Cells double from level to level and the coarsest fits the largest cut-off diameter exactly; the
-  // finest is the last halving that still holds the smallest sphere (between 1 and 2 times its cut-off
-  // diameter). Doubling upwards from the smallest instead would leave the finest level holding only the
-  // spheres of exactly the minimum size, and the next one twice too coarse for the rest.
+  // Cells grow by level_ratio from level to level and the coarsest fits the largest cut-off diameter
+  // exactly; the finest is the last division that still holds the smallest sphere (between 1 and level_ratio
+  // times its cut-off diameter). Growing upwards from the smallest instead would leave the finest level
+  // holding only the spheres of exactly the minimum size, and the next one too coarse for the rest.
   const double smallest_cut = 2.0 * r_min + skin_;
   double cell = 2.0 * r_max + skin_;
   level_cell_size_.push_back(cell);

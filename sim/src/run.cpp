@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 
 #include <fmt/format.h>
@@ -41,6 +42,26 @@ runfile::Facets facet_geometry(const Scene& scene) {
   f.group_names = scene.facet_groups;
   for (const WallSpec& wall : scene.walls) f.wall_names.push_back(wall.name);
   return f;
+}
+
+void check_resumed_scene(const std::string& path, const Scene& scene, const runfile::Particles& particles,
+                         const runfile::Facets& facets) {
+  const runfile::Particles rebuilt = particle_constants(scene);
+  std::string changed;
+  if (rebuilt.radius.size() != particles.radius.size()) {
+    changed =
+        fmt::format("{} particles where the run has {}", rebuilt.radius.size(), particles.radius.size());
+  } else if (rebuilt.radius != particles.radius || rebuilt.density != particles.density) {
+    changed = "particles of other sizes or densities than the run's";
+  } else if (facet_geometry(scene).vertices != facets.vertices) {
+    changed = "other walls than the run's";
+  }
+  if (changed.empty()) return;
+  throw InputError(
+      fmt::format("{}: cannot resume: the run's scene ({}), rebuilt here, gives {}. A file it reads "
+                  "(a gradation curve, a particle file, a mesh) has changed or is not found from "
+                  "here; run the scene again from the start",
+                  path, scene.source_path, changed));
 }
 
 namespace {
@@ -107,7 +128,10 @@ class Schedule {
 
 runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options) {
   runfile::Header header;
-  header.scene_path = scene.source_path;
+  // Absolute, so that a resume from another folder finds the files the scene reads.
+  header.scene_path = scene.source_path.empty()
+                          ? std::string()
+                          : std::filesystem::absolute(scene.source_path).lexically_normal().string();
   header.scene_text = scene.source_text;
   header.seed = scene.seed;
   header.time_step = engine.time_step();
@@ -203,13 +227,11 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     // A blow-up keeps what was written: the frames so far, the time it stopped, and a sidecar to view them.
     writer.set_event("failed", engine.time());
     writer.close();
-    runfile::write_xdmf(options.output_path);
     throw;
   }
   writer.set_event("end", engine.time());
   writer.set_event("wall_time_s", wall_seconds());
-  writer.close();
-  runfile::write_xdmf(options.output_path);
+  writer.close();  // and writes the XDMF sidecar
 
   RunSummary summary;
   summary.steps = engine.step_count() - first_step;
@@ -241,6 +263,8 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
 RunSummary resume_run(const std::string& path, const RunOptions& options) {
   runfile::Checkpoint checkpoint;
   std::string scene_text, scene_path;
+  runfile::Particles particles;
+  runfile::Facets facets;
   {
     const runfile::Reader reader(path);
     if (!reader.has_checkpoint()) {
@@ -251,11 +275,19 @@ RunSummary resume_run(const std::string& path, const RunOptions& options) {
     checkpoint = reader.checkpoint();
     scene_text = reader.header().scene_text;
     scene_path = reader.header().scene_path;
+    particles = reader.particles();
+    facets = reader.facets();
   }
   RunOptions resumed = options;
   resumed.output_path = path;
-  if (is_lab_scene(scene_text)) return detail::resume_lab(parse_lab_scene(scene_text, scene_path), checkpoint, resumed);
+  if (is_lab_scene(scene_text)) {
+    const LabScene lab = parse_lab_scene(scene_text, scene_path);
+    const Scene scene = detail::lab_scene(lab);
+    detail::check_resumed_scene(path, scene, particles, facets);
+    return detail::resume_lab(lab, scene, checkpoint, resumed);
+  }
   const Scene scene = parse_scene(scene_text, scene_path);
+  detail::check_resumed_scene(path, scene, particles, facets);
   Engine engine(scene);
   engine.restore(checkpoint);
   runfile::Writer writer = runfile::Writer::reopen(path, checkpoint.time);

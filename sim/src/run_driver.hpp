@@ -2,6 +2,8 @@
 // checkpoint, and let a watch record events and end the run early.
 #pragma once
 
+#include <string>
+
 #include "debrislab/sim/engine.hpp"
 #include "debrislab/sim/run.hpp"
 #include "debrislab/sim/run_file.hpp"
@@ -26,6 +28,12 @@ class RunWatch {
 runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options);
 runfile::Particles particle_constants(const Scene& scene);
 runfile::Facets facet_geometry(const Scene& scene);
+
+/// Throws InputError, naming the run file `path`, when `scene`, rebuilt from the run's copy of its scene file
+/// to resume it, is not the scene the run started from: other particles (count, radius, density) or walls
+/// than the run file stores (a file the scene reads changed, or is not found from the current folder).
+void check_resumed_scene(const std::string& path, const Scene& scene, const runfile::Particles& particles,
+                         const runfile::Facets& facets);
 
 /// Steps `engine` to the scene's duration (or until `watch` says so), writing into `writer`; closes it and
 /// writes the XDMF sidecar, also when the run fails (RunError is rethrown after the event "failed").

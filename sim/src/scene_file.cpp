@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <string>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -268,7 +269,8 @@ ContactRule read_contact(TableReader& contact, const Scene& scene) {
 std::string rule_name(const Scene& scene, int first, int second, bool second_is_facet) {
   const std::string& second_name = second_is_facet ? scene.facet_groups[static_cast<std::size_t>(second)]
                                                    : scene.particle_groups[static_cast<std::size_t>(second)];
-  return fmt::format("{}-{}", scene.particle_groups[static_cast<std::size_t>(first)], second_name);
+  return fmt::format("\"{}\" and \"{}\"", scene.particle_groups[static_cast<std::size_t>(first)],
+                     second_name);
 }
 
 void read_simulation(TableReader& simulation, Scene& scene) {
@@ -413,16 +415,17 @@ Scene parse_scene(std::string_view text, const std::string& path_for_messages) {
       wall.fail_value("name", "a wall name used by no other wall");
     }
   }
-  std::map<std::string, int> rule_lines;
+  std::map<std::tuple<int, int, bool>, int> rule_lines;  // (first group, second group, second is facets)
   for (TableReader& contact : top.array_of_tables("contact", "contact")) {
     const ContactRule rule = read_contact(contact, scene);
-    const std::string name =
-        rule_name(scene, rule.first_group, rule.second_group, rule.second_is_facet_group);
-    if (const auto earlier = rule_lines.find(name); earlier != rule_lines.end()) {
-      contact.fail_key("between", fmt::format("a second rule for the pair {}: the first is at line {}", name,
+    const std::tuple<int, int, bool> pair{rule.first_group, rule.second_group, rule.second_is_facet_group};
+    if (const auto earlier = rule_lines.find(pair); earlier != rule_lines.end()) {
+      contact.fail_key("between", fmt::format("a second rule for the pair {}: the first is at line {}",
+                                              rule_name(scene, rule.first_group, rule.second_group,
+                                                        rule.second_is_facet_group),
                                               earlier->second));
     }
-    rule_lines.emplace(name, contact.line());
+    rule_lines.emplace(pair, contact.line());
     scene.contacts.push_back(rule);
   }
   top.reject_unknown_keys();
@@ -454,10 +457,13 @@ FrameCounts count_frames(const Scene& scene) {
   // A small relative slack so that an interval dividing the duration exactly counts its last frame.
   constexpr double slack = 1e-9;
   FrameCounts counts;
-  counts.regular =
-      scene.output_interval > 0.0
-          ? static_cast<std::int64_t>(std::floor(scene.duration / scene.output_interval + slack)) + 1
-          : 2;
+  counts.regular = 2;
+  if (scene.output_interval > 0.0) {
+    // Frames at every multiple of the interval, and one at the end when the interval does not divide it.
+    const double intervals = scene.duration / scene.output_interval;
+    const double whole = std::floor(intervals + slack);
+    counts.regular = static_cast<std::int64_t>(whole) + 1 + (intervals - whole > slack ? 1 : 0);
+  }
   if (scene.high_speed && scene.high_speed->start <= scene.duration) {
     const double end = std::min(scene.high_speed->end, scene.duration);
     counts.high_speed = static_cast<std::int64_t>(

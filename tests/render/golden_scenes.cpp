@@ -77,8 +77,7 @@ LineChart profiles_chart(const LabLayout& lab) {
 }
 
 LineChart gradation_chart() {
-  // Target: mass passing P(d) = s^n with s the log position of d in [4, 60] mm; realised: the mass-passing
-  // curve of 3000 diameters drawn from it (seeded), as a sample fill would give.
+  // The three target curves: mass passing P(d) = s^n with s the log position of d in [4, 60] mm.
   LineChart chart{"Gradation curves", "d (mm)", "mass passing (%)", true, false, {}};
   const std::array<double, 3> exponents = {0.5, 1.0, 2.0};
   for (std::size_t k = 0; k < exponents.size(); ++k) {

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <map>
+#include <set>
 #include <string>
 
 #include <fmt/format.h>
@@ -23,7 +24,18 @@ using namespace debrislab::render;
 int main(int argc, char** argv) {
   std::map<std::string, std::string> options = {{"--threshold", fmt::format("{}", golden_default_threshold)},
                                                 {"--backend", "egl"}};
-  for (int i = 1; i + 1 < argc; i += 2) options[argv[i]] = argv[i + 1];
+  const std::set<std::string> known = {"--scene",  "--view",      "--golden",
+                                       "--output", "--threshold", "--backend"};
+  for (int i = 1; i < argc; i += 2) {
+    if (known.count(argv[i]) == 0 || i + 1 == argc) {
+      std::fprintf(stderr,
+                   "render_golden: %s %s: expected one of --scene, --view, --golden, --output, --threshold, "
+                   "--backend, each with a value\n",
+                   argv[i], known.count(argv[i]) == 0 ? "is not an option" : "has no value");
+      return 2;
+    }
+    options[argv[i]] = argv[i + 1];
+  }
   for (const char* required : {"--scene", "--view", "--golden", "--output"}) {
     if (options.count(required) == 0) {
       std::fprintf(stderr, "render_golden: missing %s (see the comment at the top of render_golden.cpp)\n",
@@ -33,7 +45,13 @@ int main(int argc, char** argv) {
   }
   const std::string golden_path = options["--golden"];
   const fs::path output_dir = options["--output"];
-  const double threshold = std::stod(options["--threshold"]);
+  char* threshold_end = nullptr;
+  const double threshold = std::strtod(options["--threshold"].c_str(), &threshold_end);
+  if (threshold_end == options["--threshold"].c_str() || *threshold_end != '\0' || !(threshold >= 0.0)) {
+    std::fprintf(stderr, "render_golden: --threshold %s: expected a non-negative number\n",
+                 options["--threshold"].c_str());
+    return 2;
+  }
   const std::string name = fs::path(golden_path).stem().string();
   try {
     Renderer renderer(parse_gl_backend(options["--backend"]));
@@ -58,8 +76,9 @@ int main(int argc, char** argv) {
     const Image expected = read_png(golden_path);
     const ImageComparison comparison = compare_images(actual, expected);
     if (!comparison.same_size) {
-      std::fprintf(stderr, "%s: actual %d x %d, golden %d x %d (%s)\n", name.c_str(), actual.width,
-                   actual.height, expected.width, expected.height, golden_path.c_str());
+      std::fprintf(stderr, "%s FAILED: actual %d x %d, golden %d x %d\n  golden %s\n  actual %s\n",
+                   name.c_str(), actual.width, actual.height, expected.width, expected.height,
+                   golden_path.c_str(), actual_path.c_str());
       return 1;
     }
     std::printf("%s: %zu of %d pixels differ by more than %d levels, error %.5f, threshold %.5f\n",

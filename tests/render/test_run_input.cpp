@@ -87,7 +87,13 @@ TEST_CASE("the lab layout follows the run's parameters", "[render][run]") {
   CHECK(layout.start_angle_deg == 50.0);
   CHECK(layout.sliding_length == 1.5);
   CHECK(layout.valley_depth == 0.32);  // default kept
+  CHECK(layout.crest_half_width == 0.32);  // 45 deg banks
   CHECK(layout.chute_centre_y == layout.valley_length / 2.0);
+  // Steeper banks (60 deg): the crests, and with them the chute outlet, come nearer the axis.
+  const render::LabLayout steep =
+      render::layout_from_parameters({{"valley_depth", 0.3}, {"crest_half_width", 0.1732}});
+  CHECK(steep.outlet()[0] == -0.1732);
+  CHECK(render::layout_from_parameters({{"valley_depth", 0.25}}).crest_half_width == 0.25);
 }
 
 TEST_CASE("a run file becomes frame sets, a high-speed sequence and deposit figures", "[render][run]") {

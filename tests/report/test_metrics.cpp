@@ -27,6 +27,14 @@ TEST_CASE("lab geometry: the paper's valley and the release top", "[report][metr
   CHECK(filled.outlet_x == Approx(-0.2));  // the near crest
   CHECK(filled.outlet_z == Approx(0.2));
   CHECK(filled.coarse_min_diameter == Approx(0.040));
+  CHECK(filled.outline_alpha_radius == Approx(0.08));  // lengths in grains follow the scale
+  CHECK(filled.lacey_cell == Approx(0.08));
+  CHECK(filled.grid_cell == Approx(0.02));  // a length in metres does not
+  const LabGeometry thresholds = LabGeometry::from_parameters(
+      {{"scale", 2.0}, {"outline_alpha_radius", 0.05}, {"lacey_min_particles", 4}, {"grid_cell", 0.01}});
+  CHECK(thresholds.outline_alpha_radius == Approx(0.05));  // given: as given
+  CHECK(thresholds.lacey_min_particles == 4);
+  CHECK(thresholds.grid_cell == Approx(0.01));
 }
 
 TEST_CASE("every metric is defined once with a unit and a definition", "[report][metrics]") {

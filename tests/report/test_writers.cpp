@@ -123,6 +123,12 @@ TEST_CASE("animated PNG: every frame packed, mismatched frames refused", "[repor
   CHECK_THROWS_AS(write_animated_png(frames, 10.0, (dir / "bad.png").string()), debrislab::InputError);
   CHECK_THROWS_AS(write_animated_png({(dir / "missing.png").string()}, 10.0, (dir / "bad.png").string()),
                   debrislab::InputError);
+  // A frame cut short (a full disk, a killed writer) keeps its IHDR but loses its image data's end.
+  const std::string whole = slurp(frames[1]);
+  std::ofstream(dir / "cut.png", std::ios::binary) << whole.substr(0, whole.size() - 20);
+  CHECK_THROWS_WITH(
+      write_animated_png({frames[0], (dir / "cut.png").string()}, 10.0, (dir / "bad.png").string()),
+      Catch::Contains("cut.png': truncated PNG"));
 }
 
 TEST_CASE("PDF: A4 pages, headings, metric values and repeated table headers", "[report][writers]") {

@@ -3,8 +3,14 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <string>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/lab.hpp"
+#include "debrislab/sim/scene_file.hpp"
 #include "world.hpp"
 
 using namespace debrislab;
@@ -222,4 +228,33 @@ TEST_CASE("a blow-up stops the run with the particle, the time and the likely ca
     CHECK_THAT(message, Catch::Contains("particle") && Catch::Contains("t = "));
     CHECK_THAT(message, Catch::Contains("time step") || Catch::Contains("left the domain"));
   }
+}
+
+TEST_CASE("every shipped generic scene simulates", "[physics]") {
+  int scenes = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(DEBRISLAB_SOURCE_DIR "/scenes")) {
+    if (entry.path().extension() != ".toml") continue;
+    std::ifstream in(entry.path());
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (sim::is_lab_scene(text)) continue;
+    INFO(entry.path().string());
+    sim::Engine engine(sim::read_scene_file(entry.path().string()));
+    for (int k = 0; k < 20; ++k) engine.step();
+    CHECK(engine.step_count() == 20);
+    for (const Vec3& x : engine.positions()) CHECK(x.allFinite());
+    ++scenes;
+  }
+  CHECK(scenes >= 4);
+}
+
+TEST_CASE("the shipped incline scene: the sphere slips down 40 deg at g (sin 40 - 0.15 cos 40)",
+          "[physics]") {
+  // Rolling without slip needs friction >= 2/7 tan 40 = 0.24; at 0.15 the sphere rolls and slips, and its
+  // centre takes the sliding acceleration whatever its spin.
+  sim::Engine engine(sim::read_scene_file(DEBRISLAB_SOURCE_DIR "/scenes/incline_slide.toml"));
+  engine.advance_to(0.2);
+  const double angle = 40.0 * std::acos(-1.0) / 180.0;
+  const Vec3 down_slope(std::cos(angle), 0.0, -std::sin(angle));
+  const double expected = kG * (std::sin(angle) - 0.15 * std::cos(angle)) * engine.time();
+  CHECK(engine.velocities()[0].dot(down_slope) == Approx(expected).epsilon(0.02));
 }

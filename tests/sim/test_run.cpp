@@ -33,11 +33,11 @@ std::string pile_scene_text() {
   return s.str();
 }
 
-std::string write_scene(const std::string& name) {
+std::string write_scene(const std::string& name, const std::string& text = pile_scene_text()) {
   const auto dir = std::filesystem::path(DEBRISLAB_BINARY_DIR) / "test_run";
   std::filesystem::create_directories(dir);
   const auto path = dir / name;
-  std::ofstream(path) << pile_scene_text();
+  std::ofstream(path) << text;
   return path.string();
 }
 
@@ -61,10 +61,28 @@ TEST_CASE("a run writes regular and high-speed frames on schedule and an energy 
   const auto fast = reader.frame_times(runfile::Stream::highspeed);
   REQUIRE(fast.size() == 9);  // 179 per second over 0.05 s: frames 0 .. 8
   CHECK(fast[1] == Approx(1.0 / 179.0).margin(1e-5));
+  CHECK(sim::count_frames(scene).regular == static_cast<std::int64_t>(regular.size()));
+  CHECK(sim::count_frames(scene).high_speed == static_cast<std::int64_t>(fast.size()));
   CHECK(reader.series("energy").size() == regular.size());
   CHECK(reader.header().scene_text == scene.source_text);
   CHECK(reader.events().at("end") == Approx(0.12));
   CHECK(std::filesystem::exists(std::filesystem::path(options.output_path).replace_extension(".xdmf")));
+}
+
+TEST_CASE("an output interval that does not divide the duration: the run still ends with a frame, as counted",
+          "[run]") {
+  std::string text = pile_scene_text();
+  const std::string interval = "output_interval = 0.02";
+  text.replace(text.find(interval), interval.size(), "output_interval = 0.05");
+  const std::string scene_path = write_scene("pile_uneven.toml", text);
+  const sim::Scene scene = sim::read_scene_file(scene_path);
+  sim::RunOptions options;
+  options.output_path = scene_path + ".h5";
+  sim::run_scene(scene, options);
+  const auto regular = runfile::Reader(options.output_path).frame_times(runfile::Stream::regular);
+  REQUIRE(regular.size() == 4);  // t = 0, 0.05, 0.10 and the end, 0.12
+  CHECK(regular.back() == Approx(0.12).margin(1e-5));
+  CHECK(sim::count_frames(scene).regular == 4);
 }
 
 TEST_CASE("a run interrupted after a checkpoint resumes to the same final state, bit for bit", "[run]") {
@@ -106,6 +124,39 @@ TEST_CASE("a run interrupted after a checkpoint resumes to the same final state,
   CHECK(reals_a.erase("run_wall_seconds") == 1);
   CHECK(reals_b.erase("run_wall_seconds") == 1);
   CHECK(reals_a == reals_b);
+}
+
+TEST_CASE("a resume refuses a scene whose mesh changed since the run started", "[run][bad_input]") {
+  const auto write_floor = [](const std::filesystem::path& path, double far_z) {
+    std::ofstream(path) << "solid floor\n"
+                        << "facet normal 0 0 1\nouter loop\nvertex -1 -1 0\nvertex 1 -1 0\nvertex 1 1 "
+                        << far_z << "\nendloop\nendfacet\n"
+                        << "facet normal 0 0 1\nouter loop\nvertex -1 -1 0\nvertex 1 1 " << far_z
+                        << "\nvertex -1 1 0\nendloop\nendfacet\nendsolid floor\n";
+  };
+  const std::string scene_path =
+      write_scene("mesh_resume.toml",
+                  "[simulation]\nduration = 0.05\ntime_step = 1e-5\noutput_interval = 0.01\n"
+                  "[groups]\nparticles = [\"grain\"]\nfacets = [\"floor\"]\n"
+                  "[[particle]]\nposition = [0.0, 0.0, 0.05]\nradius = 0.01\n"
+                  "[[wall]]\ntype = \"stl\"\npath = \"mesh_resume_floor.stl\"\n"
+                  "[[contact]]\nbetween = [\"grain\", \"floor\"]\n");
+  const auto floor = std::filesystem::path(scene_path).parent_path() / "mesh_resume_floor.stl";
+  write_floor(floor, 0.0);
+  sim::RunOptions broken;
+  broken.output_path = scene_path + ".h5";
+  broken.progress_interval_steps = 100;
+  broken.checkpoint_interval_seconds = 0.0;
+  broken.on_progress = [](const sim::Engine& engine) {
+    if (engine.step_count() == 2500) throw Interrupted();
+  };
+  CHECK_THROWS_AS(sim::run_scene(sim::read_scene_file(scene_path), broken), Interrupted);
+  write_floor(floor, 0.1);  // the floor tilted since
+  CHECK_THROWS_WITH(sim::resume_run(broken.output_path, {}),
+                    Catch::Contains(broken.output_path + ": cannot resume") &&
+                        Catch::Contains("gives other walls than the run's"));
+  write_floor(floor, 0.0);  // as it was: the run resumes to its end
+  CHECK(sim::resume_run(broken.output_path, {}).end_time == Approx(0.05));
 }
 
 TEST_CASE("a run that blows up keeps its frames and records when it failed", "[run]") {

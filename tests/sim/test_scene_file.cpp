@@ -332,7 +332,15 @@ TEST_CASE("bad input: a pair of groups that can touch needs a contact rule", "[s
   CHECK_THAT(scene_error(second), Contains("no [[contact]] rule for groups \"grain\" and \"grain\""));
   // A rule given twice (in either order) is an error too.
   CHECK_THAT(scene_error(base_scene + "\n[[contact]]\nbetween = [\"floor\", \"grain\"]\n"),
-             Contains("a second rule for the pair grain-floor: the first is at line 19"));
+             Contains("a second rule for the pair \"grain\" and \"floor\": the first is at line 19"));
+  // Names with a hyphen: the rules a / b-c and a-b / c are two pairs, not one "a-b-c".
+  std::string hyphens = base_scene;
+  hyphens.replace(hyphens.find("particles = [\"grain\"]"), 21, "particles = [\"a\", \"a-b\"]");
+  hyphens.replace(hyphens.find("facets = [\"floor\"]"), 18, "facets = [\"b-c\", \"c\"]");
+  hyphens.replace(hyphens.find("between = [\"grain\", \"floor\"]"), 28, "between = [\"a\", \"b-c\"]");
+  hyphens.replace(hyphens.find("group = \"floor\""), 15, "group = \"b-c\"");
+  hyphens.replace(hyphens.find("radius = 0.01"), 13, "radius = 0.01\ngroup = \"a\"");
+  CHECK(scene_error(hyphens + "\n[[contact]]\nbetween = [\"a-b\", \"c\"]\n").empty());
   CHECK_THAT(scene_error(base_scene + "\n[[contact]]\nbetween = [\"floor\", \"floor\"]\n"),
              Contains("facets do not touch each other"));
 }
@@ -652,8 +660,31 @@ TEST_CASE("bad input: lab scenes", "[scene_file][lab][bad_input]") {
   CHECK_THAT(lab_error("[lab]\n[lab.flume]\nstart_angel_deg = 50\n"),
              Contains("scenes/lab.toml:3: [lab.flume]: unknown key 'start_angel_deg'"));
   CHECK_THAT(lab_error("[lab]\nscale = 0\n"), Contains("key 'scale' = 0: expected a positive scale factor"));
+  // The largest sphere, 60 mm x scale, must fit in the 0.5 m x 0.4 m bin.
+  CHECK_THAT(
+      lab_error("[lab]\nscale = 7\n"),
+      Contains("scenes/lab.toml:2: [lab] key 'scale' = 7: expected a scale of at most 6.662 for the largest "
+               "sphere (60 mm x scale = 420 mm) to fit in the bin (0.5 m x 0.4 m)"));
+  CHECK_THAT(
+      lab_error("[lab]\n[lab.bin]\nwidth = 0.05\n"),
+      Contains("the largest sphere (60 mm x scale = 60 mm) to fit in the bin (0.5 m x 0.05 m): set [lab.bin] "
+               "length and width, or scale"));
   CHECK_THAT(lab_error("[lab]\n[lab.flume]\nstart_angle_deg = 30\n"),
              Contains("a start-up angle no smaller than slide_angle_deg = 40"));
+  // An error names the key the file gives, not one it takes from a default or a test group.
+  CHECK_THAT(
+      lab_error("[lab]\ntest_group = 5\n[lab.flume]\nslide_angle_deg = 55\n"),
+      Contains("scenes/lab.toml:4: [lab.flume] key 'slide_angle_deg' = 55: expected a sliding angle no "
+               "larger than the start-up angle, 50 deg (test_group)"));
+  CHECK_THAT(lab_error("[lab]\n[lab.valley]\nground_far_x = 0.2\n"),
+             Contains("scenes/lab.toml:3: [lab.valley] key 'ground_far_x' = 0.2: expected an x beyond the "
+                      "opposite crest at x = 0.32 m"));
+  CHECK_THAT(lab_error("[lab]\n[lab.valley]\ndepth = 2.5\n"),
+             Contains("scenes/lab.toml:3: [lab.valley] key 'depth' = 2.5: expected a crest inside the ground "
+                      "(ground_far_x = 2 m): an x beyond the opposite crest at x = 2.5 m"));
+  CHECK_THAT(
+      lab_error("[lab]\n[lab.flume]\nchute_width = 0.3\n[lab.bin]\nheight = 0.2\n"),
+      Contains("[lab]: the bin (0.5 m x 0.4 m) does not fit the flume's start-up zone (0.6 m x 0.3 m)"));
   CHECK_THAT(lab_error("[lab]\n[lab.bin]\nlength = 0.9\n"),
              Contains("a bin no longer than the start-up zone"));
   CHECK_THAT(lab_error("[lab]\n[lab.bin]\nfill_fraction = 1.5\n"), Contains("key 'fill_fraction' = 1.5"));

@@ -11,10 +11,10 @@
 
 namespace debrislab::render {
 
-/// The lab layout from a run's /parameters (keys as the report reads them: valley_depth, valley_length,
-/// chute_centre_y, chute_width, sliding_angle_deg, sliding_length, start_angle_deg, start_length, bin_*,
-/// side_wall_height; also the sim's names slide_angle_deg, slide_length, startup_length). Missing keys
-/// keep the paper's values.
+/// The lab layout from a run's /parameters, as the sim writes them (valley_depth, crest_half_width,
+/// valley_length, ground_far_x, chute_centre_y, chute_width, slide_angle_deg, slide_length, start_angle_deg,
+/// startup_length, bin_length, bin_width, bin_height, side_wall_height). Missing keys keep the paper's
+/// values; without crest_half_width the banks are at 45 deg.
 LabLayout layout_from_parameters(const std::map<std::string, double>& parameters);
 
 /// Frame streams of a run (runfile::Stream without the dependency).

@@ -28,12 +28,13 @@ struct FacetSet {
 /// The lab's dimensions (DESIGN.md "The lab scene"), used to frame the views and to build test flumes.
 /// Defaults are the paper's; run_input.hpp overrides them from the run file's parameters.
 struct LabLayout {
-  double valley_depth = 0.32;       ///< [m] the V trench, banks at 45 deg, bottom line at x = 0, z = 0
+  double valley_depth = 0.32;       ///< [m] the V trench, bottom line at x = 0, z = 0
+  double crest_half_width = 0.32;   ///< [m] crests at x = -/+ this: depth / tan(bank angle), depth at 45 deg
   double valley_length = 2.5;       ///< [m] along Y, end walls at y = 0 and y = valley_length
   double ground_extent = 2.0;       ///< [m] level ground beyond the opposite bank, up to this x
   double chute_width = 0.5;         ///< [m] sliding and start-up zones, centred on chute_centre_y
   double chute_centre_y = 1.25;     ///< [m]
-  double sliding_angle_deg = 40.0;  ///< the sliding zone, its lower edge (outlet) at x = -depth, z = depth
+  double sliding_angle_deg = 40.0;  ///< the sliding zone, its lower edge (outlet) on the near crest
   double sliding_length = 2.0;      ///< [m] along the slope
   double start_angle_deg = 60.0;    ///< the start-up zone above the sliding zone
   double start_length = 0.6;        ///< [m] along the slope
@@ -42,8 +43,8 @@ struct LabLayout {
   double bin_height = 0.3;          ///< [m] normal to the start-up zone
   double side_wall_height = 0.35;   ///< [m] plexiglass walls along the chute edges
 
-  /// The chute outlet: the sliding zone's lower edge, on the near bank's top.
-  Point3 outlet() const { return {-valley_depth, chute_centre_y, valley_depth}; }
+  /// The chute outlet: the sliding zone's lower edge, on the near bank's crest.
+  Point3 outlet() const { return {-crest_half_width, chute_centre_y, valley_depth}; }
   /// The kink between the sliding and start-up zones, on the chute centre line.
   Point3 slope_break() const;
   /// The upper end of the start-up zone, on the chute centre line.

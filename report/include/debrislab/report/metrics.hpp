@@ -108,7 +108,6 @@ struct RunMetrics {
   ThicknessGrid thickness;
   Profile profile;
   PlanOutline outline;
-  std::vector<Point2> deposit_plan_points;  ///< centres of the deposit particles (x, y), for the renderer
   std::vector<Point2>
       gradation_curve;  ///< (diameter mm, % of the mass finer or equal), every particle, by diameter
 

@@ -76,7 +76,10 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
       identity.group = static_cast<int>(group->second);
     }
   }
-  identity.start_angle_deg = input.geometry.start_angle_deg;
+  // 0: no start-up zone (a generic scene); a lab run records its angle.
+  if (const auto angle = header.parameters.find("start_angle_deg"); angle != header.parameters.end()) {
+    identity.start_angle_deg = angle->second;
+  }
   if (const auto gradation = header.labels.find("gradation"); gradation != header.labels.end()) {
     identity.gradation = parse_gradation(gradation->second);
   }

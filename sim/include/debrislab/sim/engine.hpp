@@ -106,8 +106,6 @@ class Engine {
 
   /// PFC local damping coefficient (0 switches it off), e.g. for settling before release.
   void set_local_damping(double alpha);
-  /// Replaces the contact rules (e.g. the flow parameters after settling). Same groups as the scene.
-  void set_contact_rules(const std::vector<ContactRule>& rules);
   /// Moves the time at which wall `wall` (an index into the scene's walls) is removed; +inf keeps it.
   /// A wall already removed stays removed.
   void set_wall_removal_time(std::size_t wall, double time);
