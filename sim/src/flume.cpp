@@ -327,7 +327,7 @@ std::vector<ParticleSpec> place_in_bin(const LabScene& lab, const std::vector<do
                    [&](std::size_t a, std::size_t b) { return diameters[a] > diameters[b]; });
   const double smallest_radius = 0.5 * diameters[order.back()];
   const double largest_radius = 0.5 * diameters[order.front()];
-  const double gap = 0.01 * smallest_radius;  // clearance to walls and between spheres
+  const double gap = fill_clearance * smallest_radius;  // clearance to walls and between spheres
 
   double solid = 0.0;
   for (const double d : diameters) solid += std::numbers::pi / 6.0 * d * d * d;

@@ -221,9 +221,9 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
                     "set [lab.bin] length and width",
                     scene.bin_length, scene.bin_width, scene.startup_length, scene.chute_width));
   }
-  // The fill keeps a clearance of 1% of the smallest radius round each sphere (fill_bin).
+  // The largest sphere with the fill's clearance round it (place_in_bin) must fit across the bin.
   const double largest_diameter = gradation_max_diameter * scene.scale;
-  const double room = gradation_max_diameter + 0.01 * gradation_min_diameter;  // at scale 1
+  const double room = gradation_max_diameter + fill_clearance * gradation_min_diameter;  // at scale 1
   const double bin_side = std::min(scene.bin_length, scene.bin_width);
   if (room * scene.scale > bin_side) {
     const std::string fits = fmt::format(

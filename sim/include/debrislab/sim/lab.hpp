@@ -25,6 +25,9 @@ double paper_particle_count(Gradation gradation);
 /// Smallest and largest diameter of every gradation at scale 1 (paper section 2.1: 4 mm to 60 mm).
 inline constexpr double gradation_min_diameter = 0.004;
 inline constexpr double gradation_max_diameter = 0.060;
+/// The bin fill keeps this share of the smallest radius clear between spheres and to the walls
+/// (place_in_bin).
+inline constexpr double fill_clearance = 0.01;
 
 /// Friction coefficients of one gradation (paper Table 3), or the rolling-resistance coefficients.
 struct LabFrictionTable {
