@@ -327,10 +327,8 @@ Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry
         if (!std::isfinite(t)) continue;
         const Colour c = ramp(peak > 0.0 ? t / peak : 0.0);
         cairo_set_source_rgb(cr, c[0], c[1], c[2]);
-        const double x0 =
-            std::min(axes.px(grid.y0 + iy * grid.cell), axes.px(grid.y0 + (iy + 1) * grid.cell));
-        const double x1 =
-            std::max(axes.px(grid.y0 + iy * grid.cell), axes.px(grid.y0 + (iy + 1) * grid.cell));
+        const auto [x0, x1] =
+            std::minmax({axes.px(grid.y0 + iy * grid.cell), axes.px(grid.y0 + (iy + 1) * grid.cell)});
         const double y0 = axes.py(grid.x0 + (ix + 1) * grid.cell);
         cairo_rectangle(cr, x0, y0, x1 - x0 + 0.5, axes.py(grid.x0 + ix * grid.cell) - y0 + 0.5);
         cairo_fill(cr);
