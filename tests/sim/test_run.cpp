@@ -1,10 +1,12 @@
 // Running a scene to a run file: frames on schedule, and a resumed run that ends bitwise identical.
 #include <catch2/catch.hpp>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <string>
 
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/run.hpp"
@@ -44,6 +46,19 @@ std::string write_scene(const std::string& name, const std::string& text = pile_
 struct Interrupted : std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}
 };
+
+/// Options for a run into `output` that checkpoints at every regular frame and throws Interrupted at step
+/// `step`, as a crash would.
+sim::RunOptions interrupted_at(const std::string& output, std::int64_t step) {
+  sim::RunOptions options;
+  options.output_path = output;
+  options.progress_interval_steps = 100;
+  options.checkpoint_interval_seconds = 0.0;
+  options.on_progress = [step](const sim::Engine& engine) {
+    if (engine.step_count() == step) throw Interrupted();
+  };
+  return options;
+}
 
 }  // namespace
 
@@ -93,14 +108,8 @@ TEST_CASE("a run interrupted after a checkpoint resumes to the same final state,
   whole.output_path = scene_path + ".whole.h5";
   const sim::RunSummary reference = sim::run_scene(scene, whole);
 
-  sim::RunOptions broken;
-  broken.output_path = scene_path + ".broken.h5";
-  broken.progress_interval_steps = 100;
-  broken.checkpoint_interval_seconds = 0.0;
   // Stop between two checkpoints, as a crash would: t = 0.0713 s, after the frame at 0.06.
-  broken.on_progress = [](const sim::Engine& engine) {
-    if (engine.step_count() == 7100) throw Interrupted();
-  };
+  const sim::RunOptions broken = interrupted_at(scene_path + ".broken.h5", 7100);
   CHECK_THROWS_AS(sim::run_scene(scene, broken), Interrupted);
   {
     const runfile::Reader reader(broken.output_path);
@@ -143,13 +152,7 @@ TEST_CASE("a resume refuses a scene whose mesh changed since the run started", "
                   "[[contact]]\nbetween = [\"grain\", \"floor\"]\n");
   const auto floor = std::filesystem::path(scene_path).parent_path() / "mesh_resume_floor.stl";
   write_floor(floor, 0.0);
-  sim::RunOptions broken;
-  broken.output_path = scene_path + ".h5";
-  broken.progress_interval_steps = 100;
-  broken.checkpoint_interval_seconds = 0.0;
-  broken.on_progress = [](const sim::Engine& engine) {
-    if (engine.step_count() == 2500) throw Interrupted();
-  };
+  const sim::RunOptions broken = interrupted_at(scene_path + ".h5", 2500);
   CHECK_THROWS_AS(sim::run_scene(sim::read_scene_file(scene_path), broken), Interrupted);
   write_floor(floor, 0.1);  // the floor tilted since
   CHECK_THROWS_WITH(sim::resume_run(broken.output_path, {}),
