@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -47,18 +48,21 @@ constexpr std::size_t kMaxTouchesPerSphere = 32;
 // cannot guess, and the loop otherwise waits on those loads (16% of a step on the peers' b1_100k, one thread;
 // 4 and 16 ahead were no better, prefetching force, torque, radius and mass as well neither).
 constexpr std::size_t kPrefetchAhead = 8;
+// Parts a thread's share of a step is cut into: the last ones of a thread that runs late are taken by
+// the other threads (see PartQueue). More parts balance finer and make more boundary pairs.
+constexpr std::size_t kPartsPerThread = 8;
 
 /// Splits particles [0, n) into `parts` contiguous ranges of about equal work; `cost(i)` is the work of
 /// particles [0, i), non-decreasing with cost(0) = 0. Returns the parts + 1 range bounds. The work per
 /// particle is uneven: in the half pair list the lower index owns each pair (the first half of the particles
 /// owns about three quarters of the pairs), and only particles near walls have wall candidates.
 template <class Cost>
-std::vector<std::size_t> split_by_cost(std::size_t n, int parts, Cost cost) {
-  std::vector<std::size_t> bound(static_cast<std::size_t>(parts) + 1, n);
+std::vector<std::size_t> split_by_cost(std::size_t n, std::size_t parts, Cost cost) {
+  std::vector<std::size_t> bound(parts + 1, n);
   bound[0] = 0;
   const double total = cost(n);
   for (std::size_t p = 1; p < bound.size() - 1; ++p) {
-    const double target = total * static_cast<double>(p) / parts;
+    const double target = total * static_cast<double>(p) / static_cast<double>(parts);
     std::size_t low = bound[p - 1], high = n;
     while (low < high) {  // the first i whose cost reaches the target
       const std::size_t mid = low + (high - low) / 2;
@@ -72,6 +76,53 @@ std::vector<std::size_t> split_by_cost(std::size_t n, int parts, Cost cost) {
   }
   return bound;
 }
+
+/// The parts of one parallel phase, handed out to a team of threads: each thread owns a contiguous run of
+/// parts and takes them from its front; a thread whose run is done takes the last parts of the others' runs.
+/// The work a part does does not depend on the thread that does it, so the results do not either; the
+/// runs keep most parts with their owner (and in its cache) while a slow thread (uneven contacts, a core
+/// shared with another process) no longer holds up the step.
+class PartQueue {
+ public:
+  /// Gives `threads` threads runs of about equal length of parts [0, parts).
+  void reset(std::size_t threads, std::size_t parts) {
+    if (runs_.size() != threads) runs_ = std::vector<Run>(threads);
+    for (std::size_t t = 0; t < threads; ++t) {
+      runs_[t].bounds.store(pack(t * parts / threads, (t + 1) * parts / threads), std::memory_order_relaxed);
+    }
+  }
+
+  /// The next part for thread `thread`, or false when every part is taken.
+  bool next(std::size_t thread, std::size_t& part) {
+    if (take(runs_[thread], false, part)) return true;
+    for (std::size_t k = 1; k < runs_.size(); ++k) {
+      if (take(runs_[(thread + k) % runs_.size()], true, part)) return true;
+    }
+    return false;
+  }
+
+ private:
+  struct Run {
+    alignas(64) std::atomic<std::uint64_t> bounds{0};  // front << 32 | back: parts [front, back) are left
+  };
+
+  static std::uint64_t pack(std::size_t front, std::size_t back) { return std::uint64_t{front} << 32 | back; }
+
+  static bool take(Run& run, bool from_back, std::size_t& part) {
+    std::uint64_t bounds = run.bounds.load(std::memory_order_relaxed);
+    for (;;) {
+      const std::size_t front = bounds >> 32, back = bounds & 0xffffffffu;
+      if (front >= back) return false;
+      const std::uint64_t left = from_back ? pack(front, back - 1) : pack(front + 1, back);
+      if (run.bounds.compare_exchange_weak(bounds, left, std::memory_order_relaxed)) {
+        part = from_back ? back - 1 : front;
+        return true;
+      }
+    }
+  }
+
+  std::vector<Run> runs_;
+};
 
 // Work of one particle (gravity, integration), one pair and one wall candidate in a step, in one unit:
 // rough weights, only the balance between threads depends on them (with them the two threads' busy times
@@ -260,6 +311,7 @@ struct Engine::Impl {
   std::vector<std::int32_t> boundary_pair;       // per slot: a pair whose partner lies in a later part
   std::vector<std::int32_t> boundary_slot;       // per pair: its slot, or -1
   std::vector<PairContact> boundary_contact;     // per slot: this step's contact
+  PartQueue boundary_queue, part_queue;          // who takes which part in the step's two phases
 
   // Walls.
   std::vector<Facet> facets;
@@ -392,7 +444,7 @@ struct Engine::Impl {
 
   /// Splits the particles into `parts` ranges of about equal work and lists the boundary pairs: those
   /// whose partner lies in a later part than their owner.
-  void plan_parts(int parts) {
+  void plan_parts(std::size_t parts) {
     const std::size_t n = count();
     part_bound = split_by_cost(n, parts, [&](std::size_t i) {
       return kCostPerParticle * static_cast<double>(i) + kCostPerPair * pairs.offset[i] +
@@ -448,32 +500,33 @@ struct Engine::Impl {
   }
 
   /// Contacts and integration of one step. The particles are split into contiguous parts of about equal
-  /// work, one or more a thread (plan_parts). A pair whose spheres lie in one part is evaluated by that
-  /// part's thread, which adds the contact to both spheres at once (no per-pair results in memory, no
-  /// gathering pass). A boundary pair, between two parts, is evaluated first and kept, so that afterwards
-  /// each thread writes only its own particles: no atomics, no locks. Each sphere's force and moment are
-  /// summed in one order whatever the parts (see part_pair_forces), so results are bitwise the same for
-  /// any thread count. Boundary pairs are few when neighbours are near in index (particles stored in
+  /// work (plan_parts), kPartsPerThread a thread, handed out by a PartQueue. A pair whose spheres lie in one
+  /// part is evaluated by that part's thread, which adds the contact to both spheres at once (no per-pair
+  /// results in memory, no gathering pass). A boundary pair, between two parts, is evaluated first and kept,
+  /// so that afterwards each thread writes only its own particles: no atomics, no locks. Each sphere's force
+  /// and moment are summed in one order whatever the parts (see part_pair_forces), so results are bitwise the
+  /// same for any thread count. Boundary pairs are few when neighbours are near in index (particles stored in
   /// space order); any order gives the same result.
   void contacts_and_integration() {
     const std::size_t n = count();
     const int team = n >= kParallelThreshold ? omp_get_max_threads() : 1;
-    if (part_bound.size() != static_cast<std::size_t>(team) + 1) plan_parts(team);
+    const std::size_t parts = team == 1 ? 1 : static_cast<std::size_t>(team) * kPartsPerThread;
+    if (part_bound.size() != parts + 1) plan_parts(parts);
+    boundary_queue.reset(static_cast<std::size_t>(team), parts);
+    part_queue.reset(static_cast<std::size_t>(team), parts);
     const auto start = Clock::now();
     double wall_seconds = 0.0, integration_seconds = 0.0;  // as the first thread spent them
     int bad = 0;
 #pragma omp parallel num_threads(team) reduction(| : bad)
     {
-      const auto threads = static_cast<std::size_t>(omp_get_num_threads());
       const auto thread = static_cast<std::size_t>(omp_get_thread_num());
-      const std::size_t parts = part_bound.size() - 1;
-      const std::size_t first_part = thread * parts / threads, last_part = (thread + 1) * parts / threads;
       std::vector<FacetTouch> touches;
       touches.reserve(kMaxTouchesPerSphere);
       std::vector<std::uint8_t> chosen;
-      for (std::size_t p = first_part; p < last_part; ++p) boundary_contacts(p);
+      std::size_t p = 0;
+      while (boundary_queue.next(thread, p)) boundary_contacts(p);
 #pragma omp barrier
-      for (std::size_t p = first_part; p < last_part; ++p) {
+      while (part_queue.next(thread, p)) {
         const auto walls_start = Clock::now();
         for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) gravity_and_walls(i, touches, chosen);
         const auto walls_end = Clock::now();
