@@ -122,26 +122,21 @@ void time_builds(const char* label, const Spheres& s, double skin, int repeat,
     NeighborGrid grid(skin, level_ratio);
     PairList list;
     grid.build(s.position, s.radius, list);  // warm-up: buffers reach their size
-    std::vector<double> build_ms, build_cpu_ms, check_ms;
+    std::vector<double> build_ms, build_cpu_ms;
     for (int r = 0; r < repeat; ++r) {
       const double c0 = cpu_ms();
       const auto t0 = std::chrono::steady_clock::now();
       grid.build(s.position, s.radius, list);
       const auto t1 = std::chrono::steady_clock::now();
       build_cpu_ms.push_back(cpu_ms() - c0);
-      const bool rebuild = grid.needs_rebuild(s.position);
-      const auto t2 = std::chrono::steady_clock::now();
-      if (rebuild) std::abort();
       build_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
-      check_ms.push_back(std::chrono::duration<double, std::milli>(t2 - t1).count());
     }
     fmt::print(
         "{:<28} {:>7} particles  {:>2} levels  {:>8} pairs  {} thread{}  build {:6.2f} ms wall (median of "
         "{}, "
-        "min {:.2f}), {:6.2f} ms cpu  needs_rebuild {:.3f} ms\n",
+        "min {:.2f}), {:6.2f} ms cpu\n",
         label, s.position.size(), grid.level_count(), list.size(), threads, threads > 1 ? "s" : " ",
-        median(build_ms), repeat, *std::min_element(build_ms.begin(), build_ms.end()), median(build_cpu_ms),
-        median(check_ms));
+        median(build_ms), repeat, *std::min_element(build_ms.begin(), build_ms.end()), median(build_cpu_ms));
   }
 }
 

@@ -51,6 +51,8 @@ constexpr std::size_t kPrefetchAhead = 8;
 // Parts a thread's share of a step is cut into: the last ones of a thread that runs late are taken by
 // the other threads (see PartQueue). More parts balance finer and make more boundary pairs.
 constexpr std::size_t kPartsPerThread = 8;
+// What a step's integration found (integrate).
+constexpr unsigned kEscaped = 1, kMovedBeyondSkin = 2;
 
 /// Splits particles [0, n) into `parts` contiguous ranges of about equal work; `cost(i)` is the work of
 /// particles [0, i), non-decreasing with cost(0) = 0. Returns the parts + 1 range bounds. The work per
@@ -312,6 +314,7 @@ struct Engine::Impl {
   std::vector<std::int32_t> boundary_slot;       // per pair: its slot, or -1
   std::vector<PairContact> boundary_contact;     // per slot: this step's contact
   PartQueue boundary_queue, part_queue;          // who takes which part in the step's two phases
+  bool lists_outdated = false;                   // a particle moved beyond half the skin since the last build
 
   // Walls.
   std::vector<Facet> facets;
@@ -439,6 +442,7 @@ struct Engine::Impl {
     adopt_pairs(std::move(fresh), match);
     rebuild_wall_candidates();
     part_bound.clear();  // parts are made again for the new lists
+    lists_outdated = false;
     stage_times.neighbor_build += seconds_since(start);
   }
 
@@ -516,8 +520,8 @@ struct Engine::Impl {
     part_queue.reset(static_cast<std::size_t>(team), parts);
     const auto start = Clock::now();
     double wall_seconds = 0.0, integration_seconds = 0.0;  // as the first thread spent them
-    int bad = 0;
-#pragma omp parallel num_threads(team) reduction(| : bad)
+    unsigned status = 0;
+#pragma omp parallel num_threads(team) reduction(| : status)
     {
       const auto thread = static_cast<std::size_t>(omp_get_thread_num());
       std::vector<FacetTouch> touches;
@@ -532,7 +536,7 @@ struct Engine::Impl {
         const auto walls_end = Clock::now();
         part_pair_forces(p);
         const auto integration_start = Clock::now();
-        bad |= integrate(part_bound[p], part_bound[p + 1]);
+        status |= integrate(part_bound[p], part_bound[p + 1]);
         if (thread == 0) {
           wall_seconds += std::chrono::duration<double>(walls_end - walls_start).count();
           integration_seconds += seconds_since(integration_start);
@@ -542,7 +546,8 @@ struct Engine::Impl {
     stage_times.wall_contacts += wall_seconds;
     stage_times.integration += integration_seconds;
     stage_times.ball_contacts += seconds_since(start) - wall_seconds - integration_seconds;
-    if (bad) report_escape();
+    lists_outdated = (status & kMovedBeyondSkin) != 0;
+    if (status & kEscaped) report_escape();
   }
 
   /// The contact of pair k (owner i, partner j), whose spheres overlap: `d` = xj - xi, `distance2` = |d|^2.
@@ -760,10 +765,11 @@ struct Engine::Impl {
   }
 
   /// Central differences (PFC): velocities at half steps from this step's forces, then positions, for
-  /// particles [first, last). Returns whether one became non-finite or left the domain.
-  bool integrate(std::size_t first, std::size_t last) {
+  /// particles [first, last). Returns kEscaped when one became non-finite or left the domain, and
+  /// kMovedBeyondSkin when one moved far enough since the last neighbour build to need the next.
+  unsigned integrate(std::size_t first, std::size_t last) {
     const double alpha = local_damping;
-    bool bad = false;
+    unsigned status = 0;
     for (std::size_t i = first; i < last; ++i) {
       Vec3 f = force[i];
       Vec3 t = torque[i];
@@ -784,10 +790,11 @@ struct Engine::Impl {
       const Vec3& x = position[i];
       if (!x.allFinite() || !velocity[i].allFinite() || (x.array() < domain.lower.array()).any() ||
           (x.array() > domain.upper.array()).any()) {
-        bad = true;
+        status |= kEscaped;
       }
+      if (grid.moved_beyond_skin(i, x)) status |= kMovedBeyondSkin;
     }
-    return bad;
+    return status;
   }
 
   [[noreturn]] void report_escape() const {
@@ -881,7 +888,7 @@ struct Engine::Impl {
     remove_walls_due();
     if (steps > 0 && steps % kSpaceSortInterval == 0) {
       sort_in_space();
-    } else if (grid.needs_rebuild(position)) {
+    } else if (lists_outdated) {
       rebuild();
     }
     contacts_and_integration();

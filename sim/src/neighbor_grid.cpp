@@ -541,7 +541,6 @@ void NeighborGrid::build(std::span<const Vec3> position, std::span<const double>
     out.reverse_offset.assign(1, 0);
     out.reverse_pair.clear();
     build_position_.clear();
-    built_ = true;
     return;
   }
   if (n > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max())) {
@@ -581,20 +580,6 @@ void NeighborGrid::build(std::span<const Vec3> position, std::span<const double>
 #pragma omp for schedule(static)
     for (std::size_t i = 0; i < n; ++i) build_position_[i] = position[i];
   }
-  built_ = true;
-}
-
-bool NeighborGrid::needs_rebuild(std::span<const Vec3> position) const {
-  if (!built_ || position.size() != build_position_.size()) return true;
-  const double limit_squared = 0.25 * skin_ * skin_;
-  bool moved = false;
-  const std::size_t n = position.size();
-#pragma omp parallel for schedule(static) reduction(|| : moved) if (n >= 4096)  // cheaper than waking threads below
-  for (std::size_t i = 0; i < n; ++i) {
-    // A NaN displacement compares false, so test "not within" rather than "beyond".
-    if (!((position[i] - build_position_[i]).squaredNorm() <= limit_squared)) moved = true;
-  }
-  return moved;
 }
 
 // ---- free functions ----

@@ -75,9 +75,10 @@ class NeighborGrid {
   /// Throws InputError for a radius that is not positive, RunError for a position that is not finite.
   void build(std::span<const Vec3> position, std::span<const double> radius, PairList& out);
 
-  /// True when some particle moved more than skin/2 since the last build (or nothing was built yet, or the
-  /// particle count changed). Checked in parallel.
-  bool needs_rebuild(std::span<const Vec3> position) const;
+  /// True when particle i, now at `x`, moved more than skin/2 since the last build (which must hold it).
+  bool moved_beyond_skin(std::size_t i, const Vec3& x) const {
+    return !((x - build_position_[i]).squaredNorm() <= 0.25 * skin_ * skin_);  // NaN counts as moved
+  }
 
   double skin() const { return skin_; }
   /// Levels of the last build.
@@ -146,9 +147,8 @@ class NeighborGrid {
   // Found pairs, one buffer per thread: (smaller index, larger index).
   std::vector<std::vector<std::int64_t>> thread_pairs_;
   std::vector<std::vector<std::int32_t>> thread_counts_;
-  // Positions at the last build, for needs_rebuild.
+  // Positions at the last build, for moved_beyond_skin.
   std::vector<Vec3> build_position_;
-  bool built_ = false;
 };
 
 /// For each pair of `now`, the index of the same pair in `before`, or -1 (a merge of two sorted lists, O(n)).

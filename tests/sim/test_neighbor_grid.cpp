@@ -120,6 +120,15 @@ std::size_t missed_contacts(const Spheres& s, const PairList& list) {
   return missed;
 }
 
+/// Whether some sphere moved more than half the skin since the grid's last build (the engine asks as it
+/// integrates).
+bool any_moved_beyond_skin(const NeighborGrid& grid, const std::vector<Vec3>& position) {
+  for (std::size_t i = 0; i < position.size(); ++i) {
+    if (grid.moved_beyond_skin(i, position[i])) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 TEST_CASE("neighbour grid finds exactly the brute-force pairs", "[neighbor]") {
@@ -149,7 +158,7 @@ TEST_CASE("neighbour grid finds exactly the brute-force pairs", "[neighbor]") {
         check_structure(list, c.count);
         CHECK(flatten(list) == expected);
         CHECK(grid.level_count() == (c.r_min == c.r_max ? 1 : polydisperse_levels));
-        CHECK_FALSE(grid.needs_rebuild(s.position));
+        CHECK_FALSE(any_moved_beyond_skin(grid, s.position));
       }
     }
     ++seed;
@@ -188,7 +197,7 @@ TEST_CASE("Verlet list keeps every contact over many random-walk steps", "[neigh
       p += Vec3(uniform(rng, -1.0, 1.0), uniform(rng, -1.0, 1.0), uniform(rng, -1.0, 1.0)) * 0.15 * skin +
            Vec3(0.05, 0.0, -0.03) * skin;
     }
-    if (grid.needs_rebuild(s.position)) {
+    if (any_moved_beyond_skin(grid, s.position)) {
       PairList rebuilt;
       grid.build(s.position, s.radius, rebuilt);
       // History survives: every matched pair joins the same two particles.
@@ -215,21 +224,20 @@ TEST_CASE("Verlet list keeps every contact over many random-walk steps", "[neigh
   CHECK(rebuilds < steps);
 }
 
-TEST_CASE("needs_rebuild triggers just beyond half the skin", "[neighbor]") {
+TEST_CASE("a sphere counts as moved just beyond half the skin", "[neighbor]") {
   const double skin = 0.004;
   std::vector<Vec3> position = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)};
   const std::vector<double> radius = {0.01, 0.01, 0.01};
   NeighborGrid grid(skin);
-  CHECK(grid.needs_rebuild(position));  // nothing built yet
   PairList list;
   grid.build(position, radius, list);
   CHECK(list.size() == 0);
   position[1].y() += 0.5 * skin * (1.0 - 1e-9);
-  CHECK_FALSE(grid.needs_rebuild(position));
+  CHECK_FALSE(grid.moved_beyond_skin(1, position[1]));
   position[1].y() += 0.5 * skin * 2e-9;
-  CHECK(grid.needs_rebuild(position));
-  position.pop_back();
-  CHECK(grid.needs_rebuild(position));  // a different particle count
+  CHECK(grid.moved_beyond_skin(1, position[1]));
+  CHECK_FALSE(grid.moved_beyond_skin(2, position[2]));
+  CHECK(grid.moved_beyond_skin(2, Vec3(0, std::nan(""), 0)));  // a position gone bad needs a rebuild too
 }
 
 TEST_CASE("neighbour list is identical for 1, 2 and 4 threads", "[neighbor]") {
