@@ -112,9 +112,9 @@ sim::RunSummary resume_run_file(const std::string& path, int threads) {
   {
     const runfile::Reader reader(path);
     if (reader.has_checkpoint()) {
-      const runfile::Checkpoint checkpoint = reader.checkpoint();
-      start = checkpoint.time;
-      first_step = checkpoint.step;
+      const runfile::CheckpointStamp stamp = reader.checkpoint_stamp();
+      start = stamp.time;
+      first_step = stamp.step;
     }
     const std::string& text = reader.header().scene_text;
     end = sim::is_lab_scene(text) ? sim::parse_lab_scene(text, reader.header().scene_path).duration

@@ -5,6 +5,7 @@ add_library(debrislab_sim
   src/xdmf.cpp
   src/sha256.cpp
   src/neighbor_grid.cpp
+  src/scene.cpp
   src/scene_file.cpp
   src/scene_toml.cpp
   src/scene_stl.cpp

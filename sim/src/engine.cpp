@@ -182,32 +182,19 @@ struct RuleTable {
   }
 };
 
-void check_rules_cover_scene(const Scene& scene, const RuleTable& table) {
-  // A group needs a rule with itself only when it has two spheres, which can touch (as the scene reader).
-  std::vector<std::size_t> members(scene.particle_groups.size(), 0);
-  for (const ParticleSpec& p : scene.particles) ++members.at(static_cast<std::size_t>(p.group));
-  std::vector<bool> facet_used(scene.facet_groups.size(), false);
-  for (const WallSpec& w : scene.walls) {
-    if (!w.triangles.empty()) facet_used.at(static_cast<std::size_t>(w.facet_group)) = true;
+void check_rules_cover_scene(const Scene& scene) {
+  const std::vector<GroupPair> uncovered = uncovered_group_pairs(scene);
+  if (uncovered.empty()) return;
+  const GroupPair& pair = uncovered.front();
+  const std::string& first = scene.particle_groups[static_cast<std::size_t>(pair.first_group)];
+  if (pair.second_is_facet_group) {
+    throw InputError(fmt::format(
+        "{}: no [[contact]] rule between particle group '{}' and facet group '{}': add one",
+        scene.source_path, first, scene.facet_groups[static_cast<std::size_t>(pair.second_group)]));
   }
-  for (int gi = 0; gi < table.particle_groups; ++gi) {
-    if (members[static_cast<std::size_t>(gi)] == 0) continue;
-    for (int gj = gi; gj < table.particle_groups; ++gj) {
-      const std::size_t needed = gj == gi ? 2 : 1;
-      if (members[static_cast<std::size_t>(gj)] >= needed && table.ball(gi, gj) == nullptr) {
-        throw InputError(fmt::format("{}: no [[contact]] rule between particle groups '{}' and '{}': add one",
-                                     scene.source_path, scene.particle_groups[static_cast<std::size_t>(gi)],
-                                     scene.particle_groups[static_cast<std::size_t>(gj)]));
-      }
-    }
-    for (int fg = 0; fg < table.facet_groups; ++fg) {
-      if (facet_used[static_cast<std::size_t>(fg)] && table.facet(gi, fg) == nullptr) {
-        throw InputError(fmt::format("{}: no [[contact]] rule between particle group '{}' and facet group '{}': add one",
-                                     scene.source_path, scene.particle_groups[static_cast<std::size_t>(gi)],
-                                     scene.facet_groups[static_cast<std::size_t>(fg)]));
-      }
-    }
-  }
+  throw InputError(fmt::format("{}: no [[contact]] rule between particle groups '{}' and '{}': add one",
+                               scene.source_path, first,
+                               scene.particle_groups[static_cast<std::size_t>(pair.second_group)]));
 }
 
 /// FNV-1a over raw bytes.
@@ -902,7 +889,7 @@ struct Engine::Impl {
 Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   Impl& m = *impl_;
   m.rules.assign(scene, scene.contacts);
-  check_rules_cover_scene(scene, m.rules);
+  check_rules_cover_scene(scene);
   m.dt = checked_time_step(scene);
   m.gravity = scene.gravity;
   m.domain = scene.domain;

@@ -22,7 +22,7 @@ double radians(double degrees) {
 /// The flume's key points and directions, computed once so that every wall uses the same vertex bits.
 struct FlumeFrame {
   double depth = 0.0;
-  double crest = 0.0;  ///< half width of the trench at the ground: depth / tan(bank angle)
+  double crest = 0.0;  ///< crest_half_width
   Vec3 slide_up, slide_normal, start_up, start_normal;
   Vec3 outlet_xz, knee_xz;  ///< y = 0; points along the chute get their y set separately
   double chute_low_y = 0.0, chute_high_y = 0.0, bin_low_y = 0.0, bin_high_y = 0.0;
@@ -37,7 +37,7 @@ struct FlumeFrame {
                       lab.source_path, lab.bin_length, lab.bin_width, lab.startup_length, lab.chute_width));
     }
     depth = lab.valley_depth;
-    crest = depth / std::tan(radians(lab.bank_angle_deg));
+    crest = crest_half_width(lab);
     const double slide = radians(lab.slide_angle_deg);
     const double start = radians(lab.start_angle_deg);
     slide_up = Vec3(-std::cos(slide), 0.0, std::sin(slide));

@@ -182,7 +182,7 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
         valley->number_or("ground_fence_height", scene.ground_fence_height, rules::positive_length);
     // The crests of the V lie at x = -/+ depth / tan(bank angle); the ground must reach beyond them. The
     // error names the ground's key when the file gives it, else what moved the crest.
-    const double crest_x = scene.valley_depth / std::tan(scene.bank_angle_deg * std::numbers::pi / 180.0);
+    const double crest_x = crest_half_width(scene);
     const auto ground_fails = [&](const char* key, double value, const std::string& expected) {
       if (valley->has(key)) valley->fail_value(key, expected);
       valley->fail_value(valley->has("depth") ? "depth" : "bank_angle_deg",
@@ -286,6 +286,10 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
 
 LabScene read_lab_scene_file(const std::string& path) {
   return parse_lab_scene(detail::read_text_file(path, "scene file"), path);
+}
+
+double crest_half_width(const LabScene& lab) {
+  return lab.valley_depth / std::tan(lab.bank_angle_deg * std::numbers::pi / 180.0);
 }
 
 std::vector<ContactRule> lab_contact_rules(const LabScene& lab) {

@@ -330,44 +330,19 @@ void read_groups(TableReader& groups, Scene& scene) {
   groups.reject_unknown_keys();
 }
 
-/// Every pair of groups that can touch needs a rule: both particle groups have members (a group with itself
-/// needs two), or the particle group has members and the facet group has walls.
+/// Every pair of groups that can touch needs a rule (uncovered_group_pairs); names the first without one.
 void check_contact_coverage(const Scene& scene, const TableReader& groups) {
-  std::vector<std::size_t> particle_count(scene.particle_groups.size(), 0);
-  for (const ParticleSpec& particle : scene.particles)
-    ++particle_count[static_cast<std::size_t>(particle.group)];
-  std::vector<bool> facet_used(scene.facet_groups.size(), false);
-  for (const WallSpec& wall : scene.walls) facet_used[static_cast<std::size_t>(wall.facet_group)] = true;
-
-  const auto has_rule = [&](int first, int second, bool second_is_facet) {
-    return std::any_of(scene.contacts.begin(), scene.contacts.end(), [&](const ContactRule& rule) {
-      return rule.first_group == first && rule.second_group == second &&
-             rule.second_is_facet_group == second_is_facet;
-    });
-  };
-  const auto missing = [&](int first, int second, bool second_is_facet) {
-    const std::string& second_name = second_is_facet
-                                         ? scene.facet_groups[static_cast<std::size_t>(second)]
-                                         : scene.particle_groups[static_cast<std::size_t>(second)];
-    groups.fail(
-        fmt::format("no [[contact]] rule for groups \"{}\" and \"{}\", which can touch: add a [[contact]] "
-                    "with between = [\"{}\", \"{}\"]",
-                    scene.particle_groups[static_cast<std::size_t>(first)], second_name,
-                    scene.particle_groups[static_cast<std::size_t>(first)], second_name));
-  };
-  const int particle_groups = static_cast<int>(scene.particle_groups.size());
-  for (int first = 0; first < particle_groups; ++first) {
-    if (particle_count[static_cast<std::size_t>(first)] == 0) continue;
-    for (int second = first; second < particle_groups; ++second) {
-      const std::size_t needed = second == first ? 2 : 1;
-      if (particle_count[static_cast<std::size_t>(second)] < needed) continue;
-      if (!has_rule(first, second, false)) missing(first, second, false);
-    }
-    for (int facet = 0; facet < static_cast<int>(scene.facet_groups.size()); ++facet) {
-      if (facet_used[static_cast<std::size_t>(facet)] && !has_rule(first, facet, true))
-        missing(first, facet, true);
-    }
-  }
+  const std::vector<GroupPair> uncovered = uncovered_group_pairs(scene);
+  if (uncovered.empty()) return;
+  const GroupPair& pair = uncovered.front();
+  const std::string& first = scene.particle_groups[static_cast<std::size_t>(pair.first_group)];
+  const std::string& second = pair.second_is_facet_group
+                                  ? scene.facet_groups[static_cast<std::size_t>(pair.second_group)]
+                                  : scene.particle_groups[static_cast<std::size_t>(pair.second_group)];
+  groups.fail(
+      fmt::format("no [[contact]] rule for groups \"{}\" and \"{}\", which can touch: add a [[contact]] "
+                  "with between = [\"{}\", \"{}\"]",
+                  first, second, first, second));
 }
 
 }  // namespace

@@ -10,10 +10,12 @@
 #include <regex>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include <unistd.h>
 
+#include "debrislab/sim/engine.hpp"
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/lab.hpp"
 #include "debrislab/sim/scene_file.hpp"
@@ -343,6 +345,48 @@ TEST_CASE("bad input: a pair of groups that can touch needs a contact rule", "[s
   CHECK(scene_error(hyphens + "\n[[contact]]\nbetween = [\"a-b\", \"c\"]\n").empty());
   CHECK_THAT(scene_error(base_scene + "\n[[contact]]\nbetween = [\"floor\", \"floor\"]\n"),
              Contains("facets do not touch each other"));
+}
+
+TEST_CASE("the pairs of groups that can touch and have no rule", "[scene_file]") {
+  Scene scene;
+  scene.source_path = "built.toml";
+  scene.particle_groups = {"sand", "rock", "empty"};
+  scene.facet_groups = {"bed", "unused"};
+  for (const int group : {0, 1, 1}) {
+    ParticleSpec p;
+    p.position = Vec3(0.1 * static_cast<double>(scene.particles.size()), 0.0, 0.05);
+    p.radius = 0.01;
+    p.group = group;
+    scene.particles.push_back(p);
+  }
+  WallSpec bed;
+  bed.facet_group = 0;
+  bed.triangles.push_back({Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0)});
+  scene.walls.push_back(bed);
+  WallSpec bare;  // a wall without triangles touches nothing
+  bare.facet_group = 1;
+  scene.walls.push_back(bare);
+  const auto pairs = [&] {
+    std::vector<std::tuple<int, int, bool>> out;
+    for (const GroupPair& p : uncovered_group_pairs(scene)) {
+      out.emplace_back(p.first_group, p.second_group, p.second_is_facet_group);
+    }
+    return out;
+  };
+  // One sand sphere cannot touch itself; two rocks can; "empty" has no members.
+  using Pairs = std::vector<std::tuple<int, int, bool>>;
+  CHECK(pairs() == Pairs{{0, 1, false}, {0, 0, true}, {1, 1, false}, {1, 0, true}});
+  scene.contacts.push_back({1, 0, false, {}});  // ball-ball rules count in either order
+  scene.contacts.push_back({0, 0, true, {}});
+  CHECK(pairs() == Pairs{{1, 1, false}, {1, 0, true}});
+  CHECK_THROWS_WITH(Engine(scene),
+                    "built.toml: no [[contact]] rule between particle groups 'rock' and 'rock': add one");
+  scene.contacts.push_back({1, 1, false, {}});
+  CHECK_THROWS_WITH(
+      Engine(scene),
+      "built.toml: no [[contact]] rule between particle group 'rock' and facet group 'bed': add one");
+  scene.contacts.push_back({1, 0, true, {}});
+  CHECK(pairs().empty());
 }
 
 TEST_CASE("walls: plane, triangle and box geometry", "[scene_file]") {

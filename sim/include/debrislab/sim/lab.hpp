@@ -127,6 +127,9 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
 /// Reads and validates the lab scene file at `path`.
 LabScene read_lab_scene_file(const std::string& path);
 
+/// Half width of the V trench at the ground: its crests lie at x = -/+ valley_depth / tan(bank_angle_deg).
+double crest_half_width(const LabScene& lab);
+
 /// The lab's contact rules in terms of its groups: particle group 0 "debris", facet groups 0 "landslide"
 /// and 1 "valley".
 std::vector<ContactRule> lab_contact_rules(const LabScene& lab);

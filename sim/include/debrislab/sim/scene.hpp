@@ -1,5 +1,6 @@
 // A DEM scene: everything a run needs, in SI units. Built from a scene file (scene_file.hpp) or by a
-// scene builder (the lab flume), consumed by the engine. Plain data; no behaviour beyond lookups.
+// scene builder (the lab flume), consumed by the engine. Plain data; no behaviour beyond lookups and the
+// rule coverage both producers and the engine check.
 #pragma once
 
 #include <cstdint>
@@ -101,5 +102,18 @@ struct Scene {
   std::uint64_t seed = 0;
   Domain domain;
 };
+
+/// Two groups whose members can touch each other: two particle groups, or a particle group and a facet group.
+struct GroupPair {
+  int first_group = 0;   ///< particle group
+  int second_group = 0;  ///< particle group or facet group
+  bool second_is_facet_group = false;
+};
+
+/// The pairs of groups that can touch and have no rule in `scene.contacts`, in group order: particle groups
+/// that both have members (a group with itself needs two), a particle group with members and a facet group
+/// with triangles. A run needs a rule for every pair that can touch: the scene reader and the engine refuse
+/// a scene with any of these.
+std::vector<GroupPair> uncovered_group_pairs(const Scene& scene);
 
 }  // namespace debrislab::sim
