@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -39,13 +40,11 @@ void write_report_stage(const std::vector<std::string>& runs, const std::string&
   input.comparison_figures = report::collect_comparison_figures(figures);
   const report::ReportFiles files = report::write_report(input, output);
 
-  int agrees = 0, disagrees = 0, untested = 0;
-  for (const auto& claim : report::check_claims(report::group_metrics(input))) {
-    (claim.verdict == report::Verdict::agrees      ? agrees
-     : claim.verdict == report::Verdict::disagrees ? disagrees
-                                                   : untested)++;
-  }
-  fmt::print("claims: {} agree, {} disagree, {} not tested\n", agrees, disagrees, untested);
+  std::map<report::Verdict, int> count;
+  for (const auto& claim : report::check_claims(report::group_metrics(input))) ++count[claim.verdict];
+  fmt::print("claims: {} agree, {} disagree, {} undecided, {} not tested\n", count[report::Verdict::agrees],
+             count[report::Verdict::disagrees], count[report::Verdict::undecided],
+             count[report::Verdict::not_tested]);
   if (figures.empty())
     fmt::print("no figures folder: the report holds tables and charts only (render first, or --figures)\n");
   fmt::print("report: {}\n        {} ({} pages)\nmetrics: {}\n         {}\n", files.html_index, files.pdf,

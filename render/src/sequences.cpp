@@ -1,5 +1,6 @@
 #include "debrislab/render/sequences.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -53,11 +54,15 @@ WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
   WrittenFiles written;
   PngQueue queue;
   for (double time : times) {
+    // The nearest frame, named by its own time (a run at rest before 2.0 s shows its last frame for 2.0 s);
+    // a frame nearest to two requested times is drawn once.
     const ParticleSet particles = run.particles_at(time);
+    const std::string path = in_directory(
+        directory,
+        fmt::format("{}_t{:04d}ms.png", prefix, static_cast<long>(std::lround(particles.time * 1000))));
+    if (std::find(written.files.begin(), written.files.end(), path) != written.files.end()) continue;
     Image image =
         renderer.render_view(particles, run.facets_at(particles.time), run.layout(), view, style, size);
-    const std::string path = in_directory(
-        directory, fmt::format("{}_t{:04d}ms.png", prefix, static_cast<long>(std::lround(time * 1000))));
     queue.push(std::move(image), path);
     written.files.push_back(path);
   }

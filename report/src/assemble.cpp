@@ -74,7 +74,10 @@ std::vector<GroupMetrics> group_metrics(const ReportInput& input) {
   std::vector<GroupMetrics> groups;
   for (const RunReport& run : input.runs) {
     GroupMetrics g = run.identity;
-    for (const Metric& m : run.metrics.metrics) g.values[m.id] = m.value;
+    for (const Metric& m : run.metrics.metrics) {
+      g.values[m.id] = m.value;
+      g.resolutions[m.id] = m.resolution;
+    }
     groups.push_back(g);
   }
   return groups;
@@ -159,11 +162,12 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
 
   Section claims_section{"The paper's claims, checked", 1, {}};
   claims_section.blocks.push_back(
-      Paragraph{"Each claim of the paper is a stated comparison of metrics over the groups present. It "
-                "agrees when every "
-                "comparison that could run holds, disagrees when any fails, and is not tested when the "
-                "groups it needs are "
-                "missing."});
+      Paragraph{"Each claim of the paper is a stated comparison of metrics over the groups present. Two "
+                "values that differ by no more than their metric's resolution (one cell of the thickness "
+                "grid, the interval at which the run looked for an event) are too close to tell apart. A "
+                "claim disagrees when any comparison that could run fails, is undecided when none fails but "
+                "one is too close to tell, agrees when every one holds, and is not tested when the groups "
+                "it needs are missing."});
   Table table{"Claims", {"id", "claim", "section", "comparison", "measured", "verdict"}, {}};
   for (const ClaimResult& c : claims) {
     std::string evidence;

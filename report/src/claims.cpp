@@ -26,8 +26,15 @@ constexpr double kSpreadRatio = 1.2;
 
 using Extract = std::function<double(const GroupMetrics&)>;
 
-Extract metric(const std::string& id) {
-  return [id](const GroupMetrics& g) { return g.value(id); };
+// A metric as the comparisons along coarseness and angle read it: its value and its resolution.
+struct Measure {
+  Extract value;
+  Extract resolution = [](const GroupMetrics&) { return 0.0; };
+};
+
+Measure metric(const std::string& id) {
+  return {[id](const GroupMetrics& g) { return g.value(id); },
+          [id](const GroupMetrics& g) { return g.resolution(id); }};
 }
 
 std::string figure(double value) {
@@ -39,23 +46,50 @@ std::string group_name(const GroupMetrics& g) {
   return fmt::format("{} ({:g} deg, {})", name, g.start_angle_deg, gradation_name(g.gradation));
 }
 
-// Outcome of one comparison: holds, fails or could not run, with the line of figures that shows it.
+// Outcome of one comparison: holds, fails, too close to tell or could not run, with the line of figures
+// that shows it.
 struct Outcome {
   Verdict verdict = Verdict::not_tested;
   std::string line;
 };
 
-Verdict combine(const std::vector<Outcome>& outcomes) {
-  bool any_agrees = false;
-  for (const Outcome& o : outcomes) {
-    if (o.verdict == Verdict::disagrees) return Verdict::disagrees;
-    if (o.verdict == Verdict::agrees) any_agrees = true;
+// The verdict of several comparisons: disagrees when any fails, else undecided when any is too close to
+// tell, else agrees when any holds; comparisons that could not run count only when none could.
+Verdict worst(const std::vector<Verdict>& verdicts) {
+  for (const Verdict v : {Verdict::disagrees, Verdict::undecided, Verdict::agrees}) {
+    if (std::find(verdicts.begin(), verdicts.end(), v) != verdicts.end()) return v;
   }
-  return any_agrees ? Verdict::agrees : Verdict::not_tested;
+  return Verdict::not_tested;
 }
 
 std::string mark(Verdict verdict) {
-  return verdict == Verdict::agrees ? "holds" : verdict == Verdict::disagrees ? "FAILS" : "not tested";
+  switch (verdict) {
+    case Verdict::agrees:
+      return "holds";
+    case Verdict::disagrees:
+      return "FAILS";
+    case Verdict::undecided:
+      return "too close to tell";
+    case Verdict::not_tested:
+      break;
+  }
+  return "not tested";
+}
+
+// The step from `before` to `after` of a metric that should rise (or fall): holds, fails, or is too close to
+// tell when the two differ by no more than the resolution of either.
+Verdict step(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure, bool rising) {
+  const double before = measure.value(first), after = measure.value(second);
+  const double resolution = std::max(measure.resolution(first), measure.resolution(second));
+  if (std::abs(after - before) <= resolution) return Verdict::undecided;
+  return (rising ? after > before : after < before) ? Verdict::agrees : Verdict::disagrees;
+}
+
+// The largest resolution of `measure` over `members`, as a note for the line of figures ("" when none).
+std::string resolution_note(const std::vector<const GroupMetrics*>& members, const Measure& measure) {
+  double resolution = 0.0;
+  for (const GroupMetrics* g : members) resolution = std::max(resolution, measure.resolution(*g));
+  return resolution > 0.0 ? fmt::format(", resolution {}", figure(resolution)) : "";
 }
 
 // Every group must satisfy `condition` on the values `extract` gives.
@@ -82,9 +116,10 @@ std::vector<Outcome> per_group(const std::vector<GroupMetrics>& groups, const st
   return outcomes;
 }
 
-// For each start-up angle, the groups ordered by coarseness must show `name` strictly rising (or falling).
+// For each start-up angle, the groups ordered by coarseness must show `name` rising (or falling) at every
+// step.
 std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, const std::string& name,
-                                      const Extract& extract, bool rising) {
+                                      const Measure& measure, bool rising) {
   std::map<long, std::vector<const GroupMetrics*>> by_angle;
   for (const GroupMetrics& g : groups) {
     if (g.gradation == Gradation::unknown) continue;
@@ -99,18 +134,17 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
     o.line =
         fmt::format("{:g} deg, {} {} with coarseness:", angle / 1000.0, name, rising ? "rising" : "falling");
     bool complete = members.size() >= 2;
-    bool holds = true;
+    std::vector<Verdict> steps;
     for (std::size_t k = 0; k < members.size(); ++k) {
-      const double v = extract(*members[k]);
+      const double v = measure.value(*members[k]);
       o.line += fmt::format(" {} {}", gradation_name(members[k]->gradation), figure(v));
       if (std::isnan(v)) complete = false;
       if (k == 0) continue;
-      const double before = extract(*members[k - 1]);
       if (members[k]->gradation == members[k - 1]->gradation) complete = false;  // two runs of one gradation
-      if (!(rising ? v > before : v < before)) holds = false;
+      steps.push_back(step(*members[k - 1], *members[k], measure, rising));
     }
-    o.verdict = !complete ? Verdict::not_tested : holds ? Verdict::agrees : Verdict::disagrees;
-    o.line += " (" + mark(o.verdict) + ")";
+    o.verdict = complete ? worst(steps) : Verdict::not_tested;
+    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + ")";
     outcomes.push_back(o);
   }
   return outcomes;
@@ -118,7 +152,7 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
 
 // For each gradation, the group with the larger start-up angle must have the larger `name`.
 std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const std::string& name,
-                                 const Extract& extract) {
+                                 const Measure& measure) {
   std::map<int, std::vector<const GroupMetrics*>> by_gradation;
   for (const GroupMetrics& g : groups) {
     if (g.gradation != Gradation::unknown) by_gradation[static_cast<int>(g.gradation)].push_back(&g);
@@ -133,17 +167,17 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
     o.line = fmt::format(
         "{}, {} rising with the start-up angle:", gradation_name(static_cast<Gradation>(gradation)), name);
     bool complete = true;
-    bool holds = true;
+    std::vector<Verdict> steps;
     for (std::size_t k = 0; k < members.size(); ++k) {
-      const double v = extract(*members[k]);
+      const double v = measure.value(*members[k]);
       o.line += fmt::format(" {:g} deg {}", members[k]->start_angle_deg, figure(v));
       if (std::isnan(v)) complete = false;
       if (k == 0) continue;
       if (members[k]->start_angle_deg == members[k - 1]->start_angle_deg) complete = false;
-      if (!(v > extract(*members[k - 1]))) holds = false;
+      steps.push_back(step(*members[k - 1], *members[k], measure, true));
     }
-    o.verdict = !complete ? Verdict::not_tested : holds ? Verdict::agrees : Verdict::disagrees;
-    o.line += " (" + mark(o.verdict) + ")";
+    o.verdict = complete ? worst(steps) : Verdict::not_tested;
+    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + ")";
     outcomes.push_back(o);
   }
   return outcomes;
@@ -154,9 +188,13 @@ ClaimResult make(const std::string& id, const std::string& claim, const std::str
   ClaimResult result{id, claim, section, test, {}, Verdict::not_tested};
   std::vector<Outcome> all;
   for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
-  for (const Outcome& o : all) result.evidence.push_back(o.line);
+  std::vector<Verdict> verdicts;
+  for (const Outcome& o : all) {
+    result.evidence.push_back(o.line);
+    verdicts.push_back(o.verdict);
+  }
   if (all.empty()) result.evidence.push_back("no group present can test it");
-  result.verdict = combine(all);
+  result.verdict = worst(verdicts);
   return result;
 }
 
@@ -191,6 +229,8 @@ std::string verdict_name(Verdict verdict) {
       return "agrees";
     case Verdict::disagrees:
       return "disagrees";
+    case Verdict::undecided:
+      return "undecided";
     case Verdict::not_tested:
       break;
   }
@@ -202,11 +242,18 @@ double GroupMetrics::value(const std::string& id) const {
   return found == values.end() ? kNaN : found->second;
 }
 
+double GroupMetrics::resolution(const std::string& id) const {
+  const auto found = resolutions.find(id);
+  return found == resolutions.end() ? 0.0 : found->second;
+}
+
 std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
   const auto greater_than_one = [](const std::vector<double>& v) {
     return std::all_of(v.begin(), v.end(), [](double x) { return x > 1.0; });
   };
-  const Extract absolute_angle = [](const GroupMetrics& g) { return std::abs(g.value("profile_angle_deg")); };
+  const Measure absolute_angle = {
+      [](const GroupMetrics& g) { return std::abs(g.value("profile_angle_deg")); },
+      metric("profile_angle_deg").resolution};
   std::vector<ClaimResult> claims;
   claims.push_back(make("C1",
                         "Sorting: coarse particles at the front and the surface of the deposit, fine ones at "
@@ -214,8 +261,8 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
                         "3.1, concl. 1",
                         "every group: front/back and surface/bottom mean-diameter ratios > 1",
                         {per_group(groups, "both > 1",
-                                   {{"front/back", metric("front_back_diameter_ratio")},
-                                    {"surface/bottom", metric("surface_bottom_diameter_ratio")}},
+                                   {{"front/back", metric("front_back_diameter_ratio").value},
+                                    {"surface/bottom", metric("surface_bottom_diameter_ratio").value}},
                                    greater_than_one)}));
   claims.push_back(make(
       "C2",
@@ -223,8 +270,8 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
       "3.1", "60 deg even group: entering time within 25% of 0.8 s and completion within 25% of 2.0 s",
       {per_group(
           groups, "within 25%",
-          {{"entering s", metric("time_enter_valley_s")},
-           {"complete s", metric("time_accumulation_complete_s")}},
+          {{"entering s", metric("time_enter_valley_s").value},
+           {"complete s", metric("time_accumulation_complete_s").value}},
           [](const std::vector<double>& v) {
             return std::abs(v[0] - kPaperEnterTime) <= kTimeTolerance * kPaperEnterTime &&
                    std::abs(v[1] - kPaperCompleteTime) <= kTimeTolerance * kPaperCompleteTime;
@@ -237,7 +284,8 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
       "every group: early deposit within 0.125 m of the chute centre, width then grows by >= 20%",
       {per_group(
           groups, "centred and spreading",
-          {{"early offset m", metric("early_centre_offset_m")}, {"spreading ratio", metric("spread_ratio")}},
+          {{"early offset m", metric("early_centre_offset_m").value},
+           {"spreading ratio", metric("spread_ratio").value}},
           [](const std::vector<double>& v) { return v[0] <= kCentredOffset && v[1] >= kSpreadRatio; })}));
   claims.push_back(
       make("C4",

@@ -63,7 +63,7 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
                        {"wall_time", value_or_null(p.wall_time >= 0.0 ? p.wall_time : NAN)}};
     json metrics = json::object();
     for (const Metric& m : run.metrics.metrics)
-      metrics[m.id] = {{"value", value_or_null(m.value)}, {"unit", m.unit}};
+      metrics[m.id] = {{"value", value_or_null(m.value)}, {"unit", m.unit}, {"resolution", m.resolution}};
     r["metrics"] = metrics;
     const Profile& profile = run.metrics.profile;
     r["profile"] = {{"x", profile.x},

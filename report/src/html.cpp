@@ -47,7 +47,7 @@ table { border-collapse: collapse; margin: 1em 0; font-size: 0.9em; }
 caption { text-align: left; font-weight: bold; padding: 0.3em 0; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; vertical-align: top; text-align: left; }
 th { background: #eee; }
-td.agrees { background: #dff0d8; } td.disagrees { background: #f2dede; } td.not-tested { background: #f5f5f5; }
+td.agrees { background: #dff0d8; } td.disagrees { background: #f2dede; } td.undecided { background: #fcf8e3; } td.not-tested { background: #f5f5f5; }
 figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #444; }
 #image-status { color: #a00; font-weight: bold; }
@@ -71,6 +71,7 @@ window.addEventListener('load', function () {
 std::string cell_class(const std::string& text) {
   if (text == "agrees") return " class=\"agrees\"";
   if (text == "disagrees") return " class=\"disagrees\"";
+  if (text == "undecided") return " class=\"undecided\"";
   if (text == "not tested") return " class=\"not-tested\"";
   return "";
 }

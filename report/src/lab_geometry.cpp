@@ -66,6 +66,7 @@ LabGeometry LabGeometry::from_parameters(const std::map<std::string, double>& pa
       {"lacey_cell", &geometry.lacey_cell},
       {"outline_alpha_radius", &geometry.outline_alpha_radius},
       {"early_mass_share", &geometry.early_mass_share},
+      {"rest_check_interval", &geometry.rest_check_interval},
   };
   for (const auto& [key, value] : parameters) {
     if (const auto field = fields.find(key); field != fields.end()) *field->second = value;

@@ -386,6 +386,15 @@ RunMetrics compute_metrics(const RunInput& run) {
     }
     throw std::logic_error(std::string("metric '") + id + "' is not in metric_definitions()");
   };
+  auto set_resolution = [&](const char* id, double resolution) {
+    for (auto& m : result.metrics) {
+      if (m.id == id) {
+        m.resolution = resolution;
+        return;
+      }
+    }
+    throw std::logic_error(std::string("metric '") + id + "' is not in metric_definitions()");
+  };
 
   {  // Gradation curve (paper Fig. 1): cumulative mass passing, one point per distinct diameter.
     std::vector<std::size_t> order(particles.radius.size());
@@ -454,6 +463,9 @@ RunMetrics compute_metrics(const RunInput& run) {
   }
   set("max_thickness_m", max_thickness);
   set("opposite_bank_reach_m", reach);
+  // The reach is the bank's height at a covered cell's centre: it moves in steps of one cell up the bank.
+  set_resolution("opposite_bank_reach_m",
+                 g.grid_cell * std::tan(g.bank_angle_deg * std::numbers::pi / 180.0));
 
   const Vec3 centroid =
       has_deposit ? Vec3{moment[0] / deposit_mass, moment[1] / deposit_mass, moment[2] / deposit_mass}
@@ -500,16 +512,24 @@ RunMetrics compute_metrics(const RunInput& run) {
     set("apparent_friction_com_deg", degrees(std::atan2(h, l)));
   }
 
-  // Timing: the run's own events (found on every step) win over the frame history (frame rate resolution).
+  // Timing: the run's own events win over the frame history. The front is watched on every step, the
+  // rest every rest_check_interval; the frames tell a time to within their spacing.
   const auto& history = run.history;
+  double frame_spacing = 0.0;
+  for (std::size_t k = 1; k < history.size(); ++k) {
+    frame_spacing = std::max(frame_spacing, history[k].time - history[k - 1].time);
+  }
   if (const auto e = run.events.find("front_at_outlet"); e != run.events.end()) {
     set("time_enter_valley_s", e->second);
   } else {
     set("time_enter_valley_s", crossing_time(history, 0, g.outlet_x, &FrameSummary::front_x, true));
+    set_resolution("time_enter_valley_s", frame_spacing);
   }
   if (const auto e = run.events.find("accumulation_complete"); e != run.events.end()) {
     set("time_accumulation_complete_s", e->second);
+    set_resolution("time_accumulation_complete_s", g.rest_check_interval);
   } else if (!history.empty()) {
+    set_resolution("time_accumulation_complete_s", frame_spacing);
     std::size_t peak = 0;
     for (std::size_t k = 1; k < history.size(); ++k) {
       if (history[k].kinetic_energy > history[peak].kinetic_energy) peak = k;
@@ -607,6 +627,7 @@ RunMetrics compute_metrics(const RunInput& run) {
       if (cell_total[k] > 0.0 && cell_fine[k] > 0.5 * cell_total[k]) ++fine_cells;
     }
     set("fine_zone_area_m2", fine_cells * grid.cell * grid.cell);
+    set_resolution("fine_zone_area_m2", grid.cell * grid.cell);
     set("lacey_index", lacey_index(g, particles, state, deposit));
   }
   return result;

@@ -235,6 +235,8 @@ class PdfWriter {
         cairo_set_source_rgb(cr_, 0.87, 0.94, 0.85);
       } else if (text == "disagrees") {
         cairo_set_source_rgb(cr_, 0.95, 0.87, 0.87);
+      } else if (text == "undecided") {
+        cairo_set_source_rgb(cr_, 0.99, 0.97, 0.89);
       } else {
         cairo_set_source_rgb(cr_, 1, 1, 1);
       }

@@ -166,6 +166,7 @@ std::map<std::string, double> lab_parameters(const LabScene& lab, const RunOptio
   p["rolling_friction_ball_valley"] = lab.rolling_friction.ball_valley;
   p["rest_energy_share"] = lab.rest.energy_share;
   p["front_mass_share"] = lab.rest.front_mass_share;
+  p["rest_check_interval"] = kCheckInterval;
   for (const auto& [key, value] : options.parameters) p[key] = value;
   return p;
 }

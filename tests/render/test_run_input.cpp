@@ -110,10 +110,12 @@ TEST_CASE("a run file becomes frame sets, a high-speed sequence and deposit figu
   const render::ImageSize size{240, 135};
   const std::string out = (scratch / "figures").string();
   std::filesystem::remove_all(out);
-  const auto frames = render::write_frame_set(renderer, run, render::View::highspeed, {0.5, 1.0}, out,
+  const auto frames = render::write_frame_set(renderer, run, render::View::highspeed, {0.5, 0.9, 1.0}, out,
                                               "highspeed", render::SceneStyle{}, size);
+  // 0.9 s shows the 1.0 s frame: named by the time it shows, and drawn once for 0.9 and 1.0 s.
   REQUIRE(frames.files.size() == 2);
   CHECK(std::filesystem::path(frames.files[0]).filename() == "highspeed_t0500ms.png");
+  CHECK(std::filesystem::path(frames.files[1]).filename() == "highspeed_t1000ms.png");
   for (const auto& file : frames.files) CHECK(is_png_of(file, 240, 135));
 
   const auto sequence = render::write_highspeed_sequence(renderer, run, out, render::SceneStyle{}, size);

@@ -118,3 +118,33 @@ TEST_CASE("gradation names parse in the scene files' spellings", "[report][claim
   CHECK(parse_gradation("gravel") == Gradation::unknown);
   CHECK(verdict_name(Verdict::not_tested) == "not tested");
 }
+
+TEST_CASE("claims: values within their metric's resolution are too close to tell", "[report][claims]") {
+  auto groups = agreeing_groups();
+  // The reach up the opposite bank moves in steps of one grid cell up the bank: 0.02 m here. The 60 deg runs
+  // reach 0.17 m, the 50 deg ones 0.15 m: one step apart, so too close to tell.
+  for (GroupMetrics& g : groups) g.resolutions["opposite_bank_reach_m"] = 0.02;
+  auto claims = check_claims(groups);
+  const auto& c6 = find(claims, "C6");
+  CHECK(c6.verdict == Verdict::undecided);
+  REQUIRE(c6.evidence.size() == 6);
+  CHECK(c6.evidence[3].find("resolution 0.02 (too close to tell)") != std::string::npos);
+  CHECK(c6.evidence[0].find("(holds)") != std::string::npos);  // the coarse share has no resolution
+  CHECK(verdict_name(c6.verdict) == "undecided");
+  // A failure beyond the resolution still disagrees, whatever else is too close.
+  groups[0].values["opposite_bank_reach_m"] = 0.10;  // group 1 (60 deg) 0.05 m below group 4
+  CHECK(find(check_claims(groups), "C6").verdict == Verdict::disagrees);
+  // With a finer resolution the 0.02 m step counts again.
+  groups = agreeing_groups();
+  for (GroupMetrics& g : groups) g.resolutions["opposite_bank_reach_m"] = 0.005;
+  CHECK(find(check_claims(groups), "C6").verdict == Verdict::agrees);
+  // Equal values without a resolution show no rise either: too close to tell, not a failure.
+  groups = agreeing_groups();
+  for (GroupMetrics& g : groups) g.values["max_thickness_m"] = 0.2;
+  CHECK(find(check_claims(groups), "C8").verdict == Verdict::undecided);
+  // The resolution of either run counts (a run read from frames is coarser than one with the event).
+  groups = agreeing_groups();
+  groups[2].resolutions["time_accumulation_complete_s"] = 0.2;  // group 3, 0.1 s before group 2
+  claims = check_claims(groups);
+  CHECK(find(claims, "C4").verdict == Verdict::undecided);
+}

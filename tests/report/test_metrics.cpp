@@ -11,6 +11,17 @@ using debrislab::report::testing::add_particle;
 using debrislab::report::testing::empty_run;
 using debrislab::report::testing::fill_lattice;
 
+namespace {
+// The resolution compute_metrics gave metric `id`.
+double resolution(const RunMetrics& m, const std::string& id) {
+  for (const Metric& metric : m.metrics) {
+    if (metric.id == id) return metric.resolution;
+  }
+  FAIL("metric " << id << " missing");
+  return 0.0;
+}
+}  // namespace
+
 TEST_CASE("lab geometry: the paper's valley and the release top", "[report][metrics]") {
   const LabGeometry g;
   CHECK(g.crest_half_width() == Approx(0.32).epsilon(1e-12));
@@ -139,6 +150,8 @@ TEST_CASE("thickness, profile angle and bank heights of a tilted fill", "[report
   CHECK(m.value("outer_bank_height_m") > m.value("inner_bank_height_m"));
   CHECK(m.value("outer_bank_height_m") == Approx(0.1875).margin(0.02));
   CHECK(m.value("opposite_bank_reach_m") == Approx(0.1875).margin(0.02));
+  CHECK(resolution(m, "opposite_bank_reach_m") == Approx(0.02));  // one 2 cm cell up the 45 deg bank
+  CHECK(resolution(m, "max_thickness_m") == 0.0);
   // The outline's X extent is exact (rim points at 0 and 180 deg): the span of the spheres' x +- r.
   double min_x = 1.0, max_x = -1.0;
   for (std::size_t i = 0; i < run.final.position.size(); ++i) {
@@ -208,6 +221,7 @@ TEST_CASE("segregation: front/back and surface/bottom diameters", "[report][metr
   // Every cell of the back half holds only fine particles: the fine zone covers their footprint,
   // about 0.1 x 0.5 m plus the rims (cells of 2 cm: within 0.012 m2).
   CHECK(s.value("fine_zone_area_m2") == Approx(0.06).margin(0.012));
+  CHECK(resolution(s, "fine_zone_area_m2") == Approx(0.02 * 0.02));  // one cell of the thickness grid
 }
 
 TEST_CASE("Lacey index: 0 when segregated by cells, 1 for a random mixture", "[report][metrics]") {
@@ -255,6 +269,8 @@ TEST_CASE("timing from the frame history and from the run's events", "[report][m
   CHECK(m.value("time_enter_valley_s") == Approx(0.84).margin(1e-9));
   // Linear interpolation of an exponential between frames 0.01 s apart: within 1 ms.
   CHECK(m.value("time_accumulation_complete_s") == Approx(1.0 + 0.2 * std::log(100.0)).margin(0.001));
+  CHECK(resolution(m, "time_enter_valley_s") == Approx(0.01));  // from frames 10 ms apart
+  CHECK(resolution(m, "time_accumulation_complete_s") == Approx(0.01));
   // Early: the first frame holding 10% of the final valley mass 2.16 -> t = 1.06 (0.216 reached at 1.056).
   CHECK(m.value("spread_width_early_m") == Approx(0.1 + 1.06).margin(1e-9));
   CHECK(m.value("spread_width_final_m") == Approx(3.1).margin(1e-9));
@@ -264,6 +280,8 @@ TEST_CASE("timing from the frame history and from the run's events", "[report][m
   const RunMetrics e = compute_metrics(run);
   CHECK(e.value("time_enter_valley_s") == 0.8);
   CHECK(e.value("time_accumulation_complete_s") == 2.0);
+  CHECK(resolution(e, "time_enter_valley_s") == 0.0);             // the front is watched every step
+  CHECK(resolution(e, "time_accumulation_complete_s") == 0.005);  // the rest every 5 ms
 }
 
 TEST_CASE("frame summary: the front is where the leading 1% of the mass begins, not a lone particle", "[report][metrics]") {

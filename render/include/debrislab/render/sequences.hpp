@@ -19,7 +19,8 @@ struct WrittenFiles {
   double seconds = 0.0;
 };
 
-/// One PNG per time, `<prefix>_t<time in ms>.png` in `directory`, of the regular frame nearest each time.
+/// One PNG of the regular frame nearest each time, `<prefix>_t<the frame's time in ms>.png` in `directory`; a
+/// frame nearest to several of the times is written once.
 WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
                              const std::vector<double>& times, const std::string& directory,
                              const std::string& prefix, const SceneStyle& style, ImageSize size);

@@ -5,8 +5,11 @@
 //   - along coarseness: for each start-up angle, the groups ordered mainly fine < even < mainly coarse must
 //     show a strictly monotonic metric (C4, C7-C11);
 //   - along the start-up angle: for each gradation, the larger angle must give the larger metric (C5, C6).
-// A comparison with missing groups or NaN values is not tested. A claim agrees when every tested comparison
-// holds, disagrees when any fails (its figures are shown either way), and is not tested when none could run.
+// Two values that differ by no more than their metric's resolution (Metric::resolution: a grid cell, an
+// event's check interval) are too close to tell apart. A comparison with missing groups or NaN values is not
+// tested. A claim disagrees when any tested comparison fails, is undecided when none fails but one is too
+// close to tell, agrees when every tested comparison holds (its figures are shown either way), and is not
+// tested when none could run.
 #pragma once
 
 #include <map>
@@ -29,12 +32,15 @@ struct GroupMetrics {
   double start_angle_deg = 0.0;
   Gradation gradation = Gradation::unknown;
   std::map<std::string, double> values;
+  std::map<std::string, double> resolutions;  ///< metric id -> Metric::resolution
   /// The value of metric `id`, NaN if absent.
   double value(const std::string& id) const;
+  /// The resolution of metric `id`, 0 if absent.
+  double resolution(const std::string& id) const;
 };
 
-enum class Verdict { agrees, disagrees, not_tested };
-std::string verdict_name(Verdict verdict);  ///< "agrees", "disagrees", "not tested"
+enum class Verdict { agrees, disagrees, undecided, not_tested };
+std::string verdict_name(Verdict verdict);  ///< "agrees", "disagrees", "undecided", "not tested"
 
 /// One row of the claims table.
 struct ClaimResult {
@@ -42,7 +48,7 @@ struct ClaimResult {
   std::string claim;                  ///< the paper's statement
   std::string section;                ///< where the paper makes it
   std::string test;                   ///< the stated comparison
-  std::vector<std::string> evidence;  ///< the measured figures, one line per comparison, marked holds/fails
+  std::vector<std::string> evidence;  ///< the measured figures, one line per comparison, with its outcome
   Verdict verdict = Verdict::not_tested;
 };
 

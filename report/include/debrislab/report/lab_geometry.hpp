@@ -46,6 +46,9 @@ struct LabGeometry {
   double rest_energy_share =
       0.01;  ///< accumulation is complete when kinetic energy falls below this share of its peak
   double early_mass_share = 0.10;  ///< the "early" deposit holds this share of the final valley mass
+  /// s, how often the run looked for the end of accumulation (the run file's rest_check_interval; runs
+  /// written without it looked every 5 ms)
+  double rest_check_interval = 0.005;
 
   static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
 

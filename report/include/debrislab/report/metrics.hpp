@@ -66,6 +66,10 @@ struct Metric {
   std::string unit;
   std::string definition;
   double value = 0.0;
+  /// The smallest difference the metric tells apart [its unit]: its own step (one cell of the thickness
+  /// grid, the interval at which the run looked for an event); 0 when it has none. Two runs whose values
+  /// differ by no more than this are too close to tell apart (claims.hpp).
+  double resolution = 0.0;
 };
 
 /// Vertical deposit thickness on a regular plan grid over the valley. Cell (ix, iy) covers
