@@ -81,7 +81,8 @@ std::string mark(Verdict verdict) {
 Verdict step(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure, bool rising) {
   const double before = measure.value(first), after = measure.value(second);
   const double resolution = std::max(measure.resolution(first), measure.resolution(second));
-  if (std::abs(after - before) <= resolution) return Verdict::undecided;
+  // Values on a grid of steps differ by whole steps up to rounding: one step counts as within the resolution.
+  if (std::abs(after - before) <= resolution * (1.0 + 1.0e-9)) return Verdict::undecided;
   return (rising ? after > before : after < before) ? Verdict::agrees : Verdict::disagrees;
 }
 

@@ -134,6 +134,12 @@ TEST_CASE("claims: values within their metric's resolution are too close to tell
   // A failure beyond the resolution still disagrees, whatever else is too close.
   groups[0].values["opposite_bank_reach_m"] = 0.10;  // group 1 (60 deg) 0.05 m below group 4
   CHECK(find(check_claims(groups), "C6").verdict == Verdict::disagrees);
+  // One step of the grid, whatever the rounding of the two values, is still too close to tell.
+  groups = agreeing_groups();
+  for (GroupMetrics& g : groups) g.resolutions["opposite_bank_reach_m"] = 0.02;
+  groups[0].values["opposite_bank_reach_m"] = 0.18999999999999992;  // group 1 (60 deg) one step below group 4
+  groups[3].values["opposite_bank_reach_m"] = 0.20999999999999994;  // (these differ by 0.020000000000000018)
+  CHECK(find(check_claims(groups), "C6").verdict == Verdict::undecided);
   // With a finer resolution the 0.02 m step counts again.
   groups = agreeing_groups();
   for (GroupMetrics& g : groups) g.resolutions["opposite_bank_reach_m"] = 0.005;
