@@ -377,24 +377,14 @@ RunMetrics compute_metrics(const RunInput& run) {
   RunMetrics result;
   result.name = run.name;
   result.metrics = metric_definitions();
-  auto set = [&](const char* id, double value) {
+  auto metric = [&](const char* id) -> Metric& {
     for (auto& m : result.metrics) {
-      if (m.id == id) {
-        m.value = value;
-        return;
-      }
+      if (m.id == id) return m;
     }
     throw std::logic_error(std::string("metric '") + id + "' is not in metric_definitions()");
   };
-  auto set_resolution = [&](const char* id, double resolution) {
-    for (auto& m : result.metrics) {
-      if (m.id == id) {
-        m.resolution = resolution;
-        return;
-      }
-    }
-    throw std::logic_error(std::string("metric '") + id + "' is not in metric_definitions()");
-  };
+  auto set = [&](const char* id, double value) { metric(id).value = value; };
+  auto set_resolution = [&](const char* id, double resolution) { metric(id).resolution = resolution; };
 
   {  // Gradation curve (paper Fig. 1): cumulative mass passing, one point per distinct diameter.
     std::vector<std::size_t> order(particles.radius.size());
