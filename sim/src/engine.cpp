@@ -29,6 +29,12 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+/// 1, -1 or 0 (also for NaN), without a branch: the signs of a settling bed's velocities are a coin toss,
+/// and the branches they took cost more than the rest of the integration (PFC local damping, below).
+double sign_of(double v) {
+  return static_cast<double>(static_cast<int>(v > 0.0) - static_cast<int>(v < 0.0));
+}
+
 double sphere_mass(double radius, double density) {
   return 4.0 / 3.0 * std::numbers::pi * radius * radius * radius * density;
 }
@@ -756,27 +762,45 @@ struct Engine::Impl {
   /// kMovedBeyondSkin when one moved far enough since the last neighbour build to need the next.
   unsigned integrate(std::size_t first, std::size_t last) {
     const double alpha = local_damping;
+    // The arrays' addresses in locals: a store through them cannot move an array, so the addresses stay in
+    // registers (through the members they were loaded again after every store), and each particle's state
+    // is read once and written once.
+    Vec3* const velocities = velocity.data();
+    Vec3* const spins = spin.data();
+    Vec3* const positions = position.data();
+    const Vec3* const forces = force.data();
+    const Vec3* const torques = torque.data();
+    const double* const inverse_masses = inv_mass.data();
+    const double* const inverse_inertias = inv_inertia.data();
+    double* const local_dissipation = dissipated_local.data();
+    const Vec3 lower = domain.lower, upper = domain.upper;
     unsigned status = 0;
     for (std::size_t i = first; i < last; ++i) {
-      Vec3 f = force[i];
-      Vec3 t = torque[i];
+      Vec3 f = forces[i];
+      Vec3 t = torques[i];
+      Vec3 v = velocities[i];
+      Vec3 w = spins[i];
       if (alpha > 0.0) {
         // PFC local damping: each component of the unbalanced force and moment is reduced by alpha times
         // its magnitude, against the velocity (PFC 5.0, "Local Damping").
+        double dissipated_here = local_dissipation[i];
         for (int c = 0; c < 3; ++c) {
-          const double fd = alpha * std::abs(f[c]) * (velocity[i][c] > 0.0 ? 1.0 : velocity[i][c] < 0.0 ? -1.0 : 0.0);
-          const double td = alpha * std::abs(t[c]) * (spin[i][c] > 0.0 ? 1.0 : spin[i][c] < 0.0 ? -1.0 : 0.0);
-          dissipated_local[i] += (fd * velocity[i][c] + td * spin[i][c]) * dt;
+          const double fd = alpha * std::abs(f[c]) * sign_of(v[c]);
+          const double td = alpha * std::abs(t[c]) * sign_of(w[c]);
+          dissipated_here += (fd * v[c] + td * w[c]) * dt;
           f[c] -= fd;
           t[c] -= td;
         }
+        local_dissipation[i] = dissipated_here;
       }
-      velocity[i] += f * (inv_mass[i] * dt);
-      spin[i] += t * (inv_inertia[i] * dt);
-      position[i] += velocity[i] * dt;
-      const Vec3& x = position[i];
-      if (!x.allFinite() || !velocity[i].allFinite() || (x.array() < domain.lower.array()).any() ||
-          (x.array() > domain.upper.array()).any()) {
+      v += f * (inverse_masses[i] * dt);
+      w += t * (inverse_inertias[i] * dt);
+      const Vec3 x = positions[i] + v * dt;
+      velocities[i] = v;
+      spins[i] = w;
+      positions[i] = x;
+      if (!x.allFinite() || !v.allFinite() || (x.array() < lower.array()).any() ||
+          (x.array() > upper.array()).any()) {
         status |= kEscaped;
       }
       if (grid.moved_beyond_skin(i, x)) status |= kMovedBeyondSkin;
