@@ -615,50 +615,63 @@ struct Engine::Impl {
   void part_pair_forces(std::size_t p) {
     const std::size_t first = part_bound[p];
     const std::size_t last = part_bound[p + 1];
+    // The arrays' addresses in locals, as in integrate: the stores of a contact cannot move them.
+    const Vec3* const positions = position.data();
+    const Vec3* const velocities = velocity.data();
+    const Vec3* const spins = spin.data();
+    const double* const radii = radius.data();
+    Vec3* const forces = force.data();
+    Vec3* const torques = torque.data();
+    const std::int32_t* const offsets = pairs.offset.data();
+    const std::int32_t* const partners = pairs.partner.data();
+    const std::uint8_t* const touching = pair_touching.data();
+    const contact::History* const histories = pair_history.data();
+    const PairContact* const kept = boundary_contact.data();
+    const std::size_t pair_count = pairs.size();
     for (std::size_t j = first; j < last; ++j) {
       for (auto r = static_cast<std::size_t>(pairs.reverse_offset[j]);
            r < static_cast<std::size_t>(pairs.reverse_offset[j + 1]); ++r) {
         const auto k = static_cast<std::size_t>(pairs.reverse_pair[r]);
         if (static_cast<std::size_t>(pairs.owner[k]) >= first) break;
-        const PairContact& c = boundary_contact[static_cast<std::size_t>(boundary_slot[k])];
+        const PairContact& c = kept[static_cast<std::size_t>(boundary_slot[k])];
         if (!c.acts) continue;
-        force[j] -= c.force;
-        torque[j] += c.moment_partner;
+        forces[j] -= c.force;
+        torques[j] += c.moment_partner;
       }
     }
     std::size_t slot = part_boundary_begin[p];
     for (std::size_t i = first; i < last; ++i) {
-      const Vec3 xi = position[i];
-      const double ri = radius[i];
+      const Vec3 xi = positions[i];
+      const double ri = radii[i];
       Vec3 f = Vec3::Zero();
       Vec3 t = Vec3::Zero();
-      for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
-        const auto j = static_cast<std::size_t>(pairs.partner[k]);
-        if (k + kPrefetchAhead < pairs.size()) {
-          const auto ahead = static_cast<std::size_t>(pairs.partner[k + kPrefetchAhead]);
-          __builtin_prefetch(&position[ahead]);
-          __builtin_prefetch(&velocity[ahead]);
-          __builtin_prefetch(&spin[ahead]);
-          __builtin_prefetch(&pair_history[k + kPrefetchAhead]);
+      for (auto k = static_cast<std::size_t>(offsets[i]); k < static_cast<std::size_t>(offsets[i + 1]); ++k) {
+        const auto j = static_cast<std::size_t>(partners[k]);
+        if (k + kPrefetchAhead < pair_count) {
+          const auto ahead = static_cast<std::size_t>(partners[k + kPrefetchAhead]);
+          __builtin_prefetch(&positions[ahead]);
+          __builtin_prefetch(&velocities[ahead]);
+          __builtin_prefetch(&spins[ahead]);
+          __builtin_prefetch(&histories[k + kPrefetchAhead]);
         }
         if (j >= last) {  // a boundary pair (its slots run in row order)
-          book_on_owner(i, boundary_contact[slot++], f, t);
+          book_on_owner(i, kept[slot++], f, t);
           continue;
         }
-        const Vec3 d = position[j] - xi;
-        const double reach = ri + radius[j];
+        const Vec3 d = positions[j] - xi;
+        const double reach = ri + radii[j];
         const double distance2 = d.squaredNorm();
         if (distance2 >= reach * reach) {
-          if (pair_touching[k]) dissipated[i].friction += release_pair(i, j, k);
+          if (touching[k]) dissipated[i].friction += release_pair(i, j, k);
           continue;
         }
         const PairContact c = touching_pair(i, j, k, d, distance2);
         book_on_owner(i, c, f, t);
-        force[j] -= c.force;
-        torque[j] += c.moment_partner;
+        forces[j] -= c.force;
+        torques[j] += c.moment_partner;
       }
-      force[i] += f;
-      torque[i] += t;
+      forces[i] += f;
+      torques[i] += t;
     }
   }
 
