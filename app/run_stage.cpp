@@ -21,14 +21,15 @@ class RunProgress {
  public:
   explicit RunProgress(sim::RunOptions& options, int threads) {
     options.thread_count = threads > 0 ? threads : omp_get_max_threads();
-    options.on_phase = [this](std::string_view phase, double end_time) {
+    options.on_phase = [this](const sim::RunPhase& phase) {
       if (display_) display_->finish(last_time_, last_steps_);
-      if (phase == "settling") {
-        std::fprintf(stderr, "settling the bin's fill with the gate closed (at most %.3g s)\n", end_time);
-      } else {
+      if (phase.name == "settling") {
+        std::fprintf(stderr, "settling the bin's fill with the gate closed (at most %.3g s)\n",
+                     phase.end_time);
+      } else if (phase.name == "flow") {
         std::fprintf(stderr, "flow from the release at t = 0\n");
       }
-      start(end_time, 0.0, 0);
+      start(phase.end_time, phase.start_time, phase.first_step);
     };
     options.on_progress = [this](const sim::Engine& engine) {
       last_time_ = engine.time();
@@ -107,20 +108,6 @@ sim::RunSummary resume_run_file(const std::string& path, int threads) {
   sim::RunOptions options;
   options.output_path = path;
   RunProgress progress(options, threads);
-  double start = 0.0, end = 0.0;
-  std::int64_t first_step = 0;
-  {
-    const runfile::Reader reader(path);
-    if (reader.has_checkpoint()) {
-      const runfile::CheckpointStamp stamp = reader.checkpoint_stamp();
-      start = stamp.time;
-      first_step = stamp.step;
-    }
-    const std::string& text = reader.header().scene_text;
-    end = sim::is_lab_scene(text) ? sim::parse_lab_scene(text, reader.header().scene_path).duration
-                                  : sim::parse_scene(text, reader.header().scene_path).duration;
-  }
-  progress.start(end, start, first_step);
   const sim::RunSummary summary = sim::resume_run(path, options);
   progress.finish(summary);
   print_summary(summary, path);

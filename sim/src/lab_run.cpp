@@ -121,7 +121,7 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
   const LabSettling& rule = lab.settle;
   engine.set_wall_removal_time(gate, kNever);
   engine.set_local_damping(rule.local_damping);
-  if (options.on_phase) options.on_phase("settling", rule.max_time);
+  if (options.on_phase) options.on_phase({"settling", engine.time(), rule.max_time, engine.step_count()});
 
   const double mass = total_mass(engine);
   const std::int64_t every = steps_per_check(engine);
@@ -219,7 +219,7 @@ RunSummary run_lab(const LabScene& lab, const RunOptions& options) {
   detail::LabWatch watch(lab, flow.parameters.at("outlet_x"), detail::total_mass(engine));
   runfile::Writer writer(options.output_path, detail::run_header(scene, engine, flow), detail::particle_constants(scene),
                          detail::facet_geometry(scene));
-  if (options.on_phase) options.on_phase("flow", scene.duration);
+  if (options.on_phase) options.on_phase({"flow", engine.time(), scene.duration, engine.step_count()});
   RunSummary summary = detail::drive(scene, engine, writer, flow, nullptr, &watch);
   summary.settle_time = settled.time;
   summary.settle_wall_seconds = settled.wall_seconds;

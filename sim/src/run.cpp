@@ -157,6 +157,7 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     if (const auto wall = resumed_from->reals.find(kWallSecondsKey); wall != resumed_from->reals.end() && wall->second.size() == 1) {
       earlier_wall_seconds = wall->second[0];
     }
+    if (options.on_phase) options.on_phase({"resumed", engine.time(), scene.duration, engine.step_count()});
   }
   const auto wall_seconds = [&] {
     return earlier_wall_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

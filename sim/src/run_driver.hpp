@@ -37,7 +37,8 @@ void check_resumed_scene(const std::string& path, const Scene& scene, const runf
 
 /// Steps `engine` to the scene's duration (or until `watch` says so), writing into `writer`; closes it and
 /// writes the XDMF sidecar, also when the run fails (RunError is rethrown after the event "failed").
-/// `resumed_from`: the checkpoint a resumed run was restored from (null for a fresh run).
+/// `resumed_from`: the checkpoint a resumed run was restored from (null for a fresh run); a resumed run
+/// reports the phase "resumed" (from the checkpoint's time and step) to `options.on_phase`.
 RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, const RunOptions& options,
                  const runfile::Checkpoint* resumed_from, RunWatch* watch);
 

@@ -1232,21 +1232,13 @@ bool Reader::has_checkpoint() const {
   return link_exists(impl_->file.get(), "checkpoint");
 }
 
-CheckpointStamp Reader::checkpoint_stamp() const {
+Checkpoint Reader::checkpoint() const {
   const Context& ctx = impl_->ctx;
   if (!has_checkpoint()) throw InputError(fmt::format("{}: the run file holds no checkpoint", ctx.path));
   const Handle group = open_group(ctx, impl_->file.get(), "checkpoint");
-  return {read_number_attribute<double>(ctx, group.get(), "time"),
-          read_number_attribute<std::int64_t>(ctx, group.get(), "step")};
-}
-
-Checkpoint Reader::checkpoint() const {
-  const Context& ctx = impl_->ctx;
-  const CheckpointStamp stamp = checkpoint_stamp();
-  const Handle group = open_group(ctx, impl_->file.get(), "checkpoint");
   Checkpoint checkpoint;
-  checkpoint.time = stamp.time;
-  checkpoint.step = stamp.step;
+  checkpoint.time = read_number_attribute<double>(ctx, group.get(), "time");
+  checkpoint.step = read_number_attribute<std::int64_t>(ctx, group.get(), "step");
   const Handle reals = open_group(ctx, group.get(), "reals");
   for (const std::string& name : link_names(ctx, reals.get())) {
     checkpoint.reals[name] = read_array<double>(ctx, reals.get(), name, {});

@@ -82,7 +82,7 @@ TEST_CASE("a lab run settles the fill, releases it at t = 0 and stops once accum
   RunOptions options;
   options.output_path = scratch("small.h5").string();
   std::vector<std::string> phases;
-  options.on_phase = [&](std::string_view phase, double) { phases.emplace_back(phase); };
+  options.on_phase = [&](const RunPhase& phase) { phases.emplace_back(phase.name); };
   const RunSummary summary = run_lab(lab, options);
   CHECK(phases == std::vector<std::string>{"settling", "flow"});
   CHECK(summary.settle_time > 0.2);
@@ -177,7 +177,7 @@ TEST_CASE("an interrupted lab run resumes to the same final state, bit for bit",
   broken.checkpoint_interval_seconds = 0.0;
   broken.progress_interval_steps = 100;
   bool flowing = false;
-  broken.on_phase = [&](std::string_view phase, double) { flowing = phase == "flow"; };
+  broken.on_phase = [&](const RunPhase& phase) { flowing = phase.name == "flow"; };
   // Stop in the flow phase between two frames, as a crash would.
   broken.on_progress = [&](const Engine& engine) {
     if (flowing && engine.time() > 0.73) throw Interrupted();
@@ -188,7 +188,16 @@ TEST_CASE("an interrupted lab run resumes to the same final state, bit for bit",
     REQUIRE(reader.has_checkpoint());
     CHECK(reader.checkpoint().time == Approx(0.70).margin(1e-4));
   }
-  const RunSummary resumed = resume_run(broken.output_path, RunOptions{});
+  // The resumed run reports where it starts again, so that a progress display counts from there.
+  RunOptions again;
+  std::vector<RunPhase> phases;
+  again.on_phase = [&](const RunPhase& phase) { phases.push_back(phase); };
+  const RunSummary resumed = resume_run(broken.output_path, again);
+  REQUIRE(phases.size() == 1);
+  CHECK(phases[0].name == "resumed");
+  CHECK(phases[0].start_time == Approx(0.70).margin(1e-4));
+  CHECK(phases[0].first_step > 0);
+  CHECK(phases[0].end_time == lab.duration);
   CHECK(resumed.state_hash == reference.state_hash);
   CHECK(resumed.end_time == reference.end_time);
 

@@ -222,9 +222,6 @@ TEST_CASE("a run file round trip keeps header, constants, frames, series, events
   CHECK(stored.step == checkpoint.step);
   CHECK(stored.reals == checkpoint.reals);
   CHECK(stored.integers == checkpoint.integers);
-  const rf::CheckpointStamp stamp = reader.checkpoint_stamp();
-  CHECK(stamp.time == checkpoint.time);
-  CHECK(stamp.step == checkpoint.step);
 }
 
 TEST_CASE("Writer rejects frames that do not fit the run", "[run_file]") {

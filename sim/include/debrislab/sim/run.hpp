@@ -17,15 +17,22 @@
 
 namespace debrislab::sim {
 
+/// A phase of a run, as RunOptions::on_phase reports it when it starts.
+struct RunPhase {
+  std::string_view name;        ///< "settling" (a lab run's fill, before release), "flow", or "resumed"
+  double start_time = 0.0;      ///< [s] simulated time at its start (a resumed run's checkpoint)
+  double end_time = 0.0;        ///< [s] simulated time at which it ends at the latest
+  std::int64_t first_step = 0;  ///< the engine's step count at its start
+};
+
 struct RunOptions {
   std::string output_path;  ///< the run file (.h5); its XDMF sidecar is written beside it
   int thread_count = 1;     ///< recorded in the run file (the result does not depend on it)
   /// Called every `progress_interval_steps` steps with the engine, for a progress display.
   std::function<void(const Engine&)> on_progress;
   std::int64_t progress_interval_steps = 200;
-  /// Called when a phase starts: "settling" (a lab run's fill, before release) or "flow", with the
-  /// simulated time at which it ends at the latest.
-  std::function<void(std::string_view phase, double end_time)> on_phase;
+  /// Called when a phase starts (RunPhase).
+  std::function<void(const RunPhase& phase)> on_phase;
   /// Least wall time between two checkpoints [s]; a checkpoint goes with a regular frame once this much
   /// time has passed since the last one (0: with every regular frame), and with the last frame.
   double checkpoint_interval_seconds = 30.0;

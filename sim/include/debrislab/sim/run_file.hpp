@@ -110,12 +110,6 @@ struct Frame {
   std::vector<std::array<float, 3>> angular_velocity;
 };
 
-/// Where a checkpoint stands in the run.
-struct CheckpointStamp {
-  double time = 0.0;
-  std::int64_t step = 0;
-};
-
 /// The engine state in full precision: named float64 and int64 arrays, opaque to the run file.
 struct Checkpoint {
   double time = 0.0;
@@ -188,8 +182,6 @@ class Reader {
   bool has_checkpoint() const;
   /// The stored checkpoint (InputError if there is none).
   Checkpoint checkpoint() const;
-  /// Time and step of the stored checkpoint, without reading its arrays (InputError if there is none).
-  CheckpointStamp checkpoint_stamp() const;
   const std::string& path() const;
 
  private:
