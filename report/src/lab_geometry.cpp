@@ -13,13 +13,17 @@ double radians(double degrees) {
 }  // namespace
 
 double LabGeometry::crest_half_width() const {
-  return valley_depth / std::tan(radians(bank_angle_deg));
+  return valley_depth / bank_slope();
+}
+
+double LabGeometry::bank_slope() const {
+  return std::tan(radians(bank_angle_deg));
 }
 
 double LabGeometry::surface_z(double x) const {
   const double half = crest_half_width();
   if (std::abs(x) >= half) return valley_depth;
-  return std::abs(x) * std::tan(radians(bank_angle_deg));
+  return std::abs(x) * bank_slope();
 }
 
 // The chute rises from the outlet towards -X: the sliding zone, then the start-up zone; the bin's back wall

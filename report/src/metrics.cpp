@@ -454,8 +454,7 @@ RunMetrics compute_metrics(const RunInput& run) {
   set("max_thickness_m", max_thickness);
   set("opposite_bank_reach_m", reach);
   // The reach is the bank's height at a covered cell's centre: it moves in steps of one cell up the bank.
-  set_resolution("opposite_bank_reach_m",
-                 g.grid_cell * std::tan(g.bank_angle_deg * std::numbers::pi / 180.0));
+  set_resolution("opposite_bank_reach_m", g.grid_cell * g.bank_slope());
 
   const Vec3 centroid =
       has_deposit ? Vec3{moment[0] / deposit_mass, moment[1] / deposit_mass, moment[2] / deposit_mass}

@@ -54,6 +54,8 @@ struct LabGeometry {
 
   /// Half width of the valley at the crests (m): depth / tan(bank angle).
   double crest_half_width() const;
+  /// Rise of a bank per metre across it: tan(bank angle).
+  double bank_slope() const;
   /// Elevation of the valley surface (banks and the ground beyond) at horizontal position x (m).
   double surface_z(double x) const;
   /// Top of the release: the fields if set, else the top of the bin's back wall derived from the slopes.
