@@ -18,7 +18,11 @@ target_compile_options(debrislab_options INTERFACE -Wall -Wextra -Wpedantic
   # Determinism: forbid the compiler from fusing a*b+c into an FMA. Whether it fuses depends on the
   # optimisation level, the target and the inlining context, so the same source could round differently
   # in two builds (or two call sites) and the run file would no longer be bitwise reproducible.
-  -ffp-contract=off)
+  -ffp-contract=off
+  # No errno from the math functions (nothing reads it) and no floating-point traps (none is enabled): then
+  # std::sqrt is one instruction and the contact loops, which compute both sides of a choice, vectorise.
+  # Neither changes a result.
+  -fno-math-errno -fno-trapping-math)
 if(DEBRISLAB_WERROR)
   target_compile_options(debrislab_options INTERFACE -Werror)
 endif()

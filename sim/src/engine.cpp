@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "ball_contacts.hpp"
 #include "contact_law.hpp"
 #include "debrislab/sim/error.hpp"
 #include "facet_geometry.hpp"
@@ -144,6 +145,18 @@ struct PairContact {
   Vec3 moment_partner = Vec3::Zero();  ///< on j
   contact::Dissipation dissipated;     ///< booked on i; a contact that ended leaves its spring energy here
   bool acts = false;                   ///< the spheres touch: force and moments apply
+};
+
+/// A contact that ended this step: its pair and the spring energy it lost.
+struct Release {
+  std::size_t pair = 0;
+  double energy = 0.0;
+};
+
+/// What a thread gathers while it walks a part's pairs (see part_pair_forces).
+struct PairScratch {
+  contact::BallContactBatch batch;
+  std::vector<Release> released;
 };
 
 /// State of one candidate facet of one sphere, kept with the candidate list (history survives rebuilds).
@@ -498,8 +511,8 @@ struct Engine::Impl {
 
   /// Contacts and integration of one step. The particles are split into contiguous parts of about equal
   /// work (plan_parts), kPartsPerThread a thread, handed out by a PartQueue. A pair whose spheres lie in one
-  /// part is evaluated by that part's thread, which adds the contact to both spheres at once (no per-pair
-  /// results in memory, no gathering pass). A boundary pair, between two parts, is evaluated first and kept,
+  /// part is evaluated by that part's thread, which adds the contact to both spheres (no per-pair results
+  /// kept beyond a batch of contacts). A boundary pair, between two parts, is evaluated first and kept,
   /// so that afterwards each thread writes only its own particles: no atomics, no locks. Each sphere's force
   /// and moment are summed in one order whatever the parts (see part_pair_forces), so results are bitwise the
   /// same for any thread count. Boundary pairs are few when neighbours are near in index (particles stored in
@@ -520,14 +533,15 @@ struct Engine::Impl {
       std::vector<FacetTouch> touches;
       touches.reserve(kMaxTouchesPerSphere);
       std::vector<std::uint8_t> chosen;
+      PairScratch scratch;
       std::size_t p = 0;
-      while (boundary_queue.next(thread, p)) boundary_contacts(p);
+      while (boundary_queue.next(thread, p)) boundary_contacts(p, scratch);
 #pragma omp barrier
       while (part_queue.next(thread, p)) {
         const auto walls_start = Clock::now();
         for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) gravity_and_walls(i, touches, chosen);
         const auto walls_end = Clock::now();
-        part_pair_forces(p);
+        part_pair_forces(p, scratch);
         const auto integration_start = Clock::now();
         status |= integrate(part_bound[p], part_bound[p + 1]);
         if (thread == 0) {
@@ -543,27 +557,24 @@ struct Engine::Impl {
     if (status & kEscaped) report_escape();
   }
 
-  /// The contact of pair k (owner i, partner j), whose spheres overlap: `d` = xj - xi, `distance2` = |d|^2.
-  /// Advances the pair's history.
-  PairContact touching_pair(std::size_t i, std::size_t j, std::size_t k, const Vec3& d, double distance2) {
-    const double ri = radius[i];
-    const double rj = radius[j];
-    const double distance = std::sqrt(distance2);
-    const double overlap = ri + rj - distance;
-    const Vec3 normal = d / distance;
-    const Vec3 arm_i = (ri - 0.5 * overlap) * normal;
-    const Vec3 arm_j = -(rj - 0.5 * overlap) * normal;
-    const Vec3 vc = (velocity[j] + spin[j].cross(arm_j)) - (velocity[i] + spin[i].cross(arm_i));
-    const Vec3 wr = spin[j] - spin[i];
-    PairContact c;
-    const contact::ContactForce f =
-        contact::evaluate(ball_law(i, j), overlap, normal, vc, wr, dt, pair_history[k], c.dissipated);
-    pair_touching[k] = 1;
-    c.force = f.force;
-    c.moment_owner = arm_i.cross(f.force) + f.rolling_moment;
-    c.moment_partner = arm_j.cross(-f.force) - f.rolling_moment;
-    c.acts = true;
-    return c;
+  /// Gathers the contact of pair k (owner i, partner j), whose spheres overlap: `d` = xj - xi, `distance2`
+  /// = |d|^2.
+  void gather_contact(PairScratch& scratch, std::size_t i, std::size_t j, std::size_t k, const Vec3& d,
+                      double distance2) const {
+    scratch.batch.add(static_cast<std::int32_t>(k), d, distance2, radius[i], radius[j], mass[i], mass[j],
+                      velocity[i], velocity[j], spin[i], spin[j], *rules.ball(group[i], group[j]),
+                      pair_history[k]);
+  }
+
+  /// Evaluates the gathered contacts and advances their pairs' histories.
+  void evaluate_gathered(PairScratch& scratch) {
+    contact::BallContactBatch& batch = scratch.batch;
+    batch.evaluate(dt);
+    for (std::size_t s = 0; s < batch.size; ++s) {
+      const auto k = static_cast<std::size_t>(batch.pair[s]);
+      pair_history[k] = batch.history(s);
+      pair_touching[k] = 1;
+    }
   }
 
   /// A contact that ends loses the energy left in its shear and rolling springs (PFC drops the contact);
@@ -576,7 +587,21 @@ struct Engine::Impl {
   }
 
   /// The contacts of part p's boundary pairs, kept for the parts of both spheres.
-  void boundary_contacts(std::size_t p) {
+  void boundary_contacts(std::size_t p, PairScratch& scratch) {
+    contact::BallContactBatch& batch = scratch.batch;
+    const auto keep_gathered = [&] {
+      evaluate_gathered(scratch);
+      for (std::size_t s = 0; s < batch.size; ++s) {
+        PairContact& c = boundary_contact[static_cast<std::size_t>(
+            boundary_slot[static_cast<std::size_t>(batch.pair[s])])];
+        c.force = batch.force_on_i(s);
+        c.moment_owner = batch.moment_on_i(s);
+        c.moment_partner = batch.moment_on_j(s);
+        c.dissipated = {batch.damping[s], batch.slip[s], batch.rolling_slip[s]};
+        c.acts = true;
+      }
+      batch.size = 0;
+    };
     for (std::size_t slot = part_boundary_begin[p]; slot < part_boundary_begin[p + 1]; ++slot) {
       const auto k = static_cast<std::size_t>(boundary_pair[slot]);
       const auto i = static_cast<std::size_t>(pairs.owner[k]);
@@ -585,13 +610,15 @@ struct Engine::Impl {
       const double reach = radius[i] + radius[j];
       const double distance2 = d.squaredNorm();
       PairContact& c = boundary_contact[slot];
+      c = {};
       if (distance2 < reach * reach) {
-        c = touching_pair(i, j, k, d, distance2);
-      } else {
-        c = {};
-        if (pair_touching[k]) c.dissipated.friction = release_pair(i, j, k);
+        gather_contact(scratch, i, j, k, d, distance2);
+        if (batch.full()) keep_gathered();
+      } else if (pair_touching[k]) {
+        c.dissipated.friction = release_pair(i, j, k);
       }
     }
+    keep_gathered();
   }
 
   /// Adds contact c of a pair owned by i to i: force, moment and dissipated energy. A contact that is not
@@ -612,7 +639,11 @@ struct Engine::Impl {
   /// serial loop over owners that adds each contact to both spheres gives: the pairs it is partner of
   /// (ascending owner: first the boundary pairs of earlier parts, whose owners are the lowest), then the
   /// pairs it owns (ascending partner), so the parts decide nothing.
-  void part_pair_forces(std::size_t p) {
+  ///
+  /// The part's pairs are walked twice, a batch at a time: first their touching contacts are gathered
+  /// until the batch is full, and evaluated together; then every pair up to there is booked in its order,
+  /// so the batch changes no sum's order.
+  void part_pair_forces(std::size_t p, PairScratch& scratch) {
     const std::size_t first = part_bound[p];
     const std::size_t last = part_bound[p + 1];
     // The arrays' addresses in locals, as in integrate: the stores of a contact cannot move them.
@@ -639,13 +670,31 @@ struct Engine::Impl {
         torques[j] += c.moment_partner;
       }
     }
+
+    contact::BallContactBatch& batch = scratch.batch;
+    if (first == last) return;
+    std::vector<Release>& released = scratch.released;
+    batch.size = 0;
+    released.clear();
+    const auto pairs_end = static_cast<std::size_t>(offsets[last]);
+    // Gathering: the next pair and its row. Booking: the next pair and its row, the row's sums so far, the
+    // next boundary slot.
+    auto gathered = static_cast<std::size_t>(offsets[first]);
+    std::size_t gather_row = first;
+    std::size_t booked = gathered;
+    std::size_t row = first;
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     std::size_t slot = part_boundary_begin[p];
-    for (std::size_t i = first; i < last; ++i) {
-      const Vec3 xi = positions[i];
-      const double ri = radii[i];
-      Vec3 f = Vec3::Zero();
-      Vec3 t = Vec3::Zero();
-      for (auto k = static_cast<std::size_t>(offsets[i]); k < static_cast<std::size_t>(offsets[i + 1]); ++k) {
+    for (;;) {
+      Vec3 xi = positions[gather_row];
+      double ri = radii[gather_row];
+      for (; gathered < pairs_end && !batch.full(); ++gathered) {
+        const std::size_t k = gathered;
+        while (k >= static_cast<std::size_t>(offsets[gather_row + 1])) {
+          ++gather_row;
+          xi = positions[gather_row];
+          ri = radii[gather_row];
+        }
         const auto j = static_cast<std::size_t>(partners[k]);
         if (k + kPrefetchAhead < pair_count) {
           const auto ahead = static_cast<std::size_t>(partners[k + kPrefetchAhead]);
@@ -654,24 +703,54 @@ struct Engine::Impl {
           __builtin_prefetch(&spins[ahead]);
           __builtin_prefetch(&histories[k + kPrefetchAhead]);
         }
-        if (j >= last) {  // a boundary pair (its slots run in row order)
-          book_on_owner(i, kept[slot++], f, t);
-          continue;
-        }
+        if (j >= last) continue;  // a boundary pair: its contact is kept
         const Vec3 d = positions[j] - xi;
         const double reach = ri + radii[j];
         const double distance2 = d.squaredNorm();
-        if (distance2 >= reach * reach) {
-          if (touching[k]) dissipated[i].friction += release_pair(i, j, k);
-          continue;
+        if (distance2 < reach * reach) {
+          gather_contact(scratch, gather_row, j, k, d, distance2);
+        } else if (touching[k]) {
+          released.push_back({k, release_pair(gather_row, j, k)});
         }
-        const PairContact c = touching_pair(i, j, k, d, distance2);
-        book_on_owner(i, c, f, t);
-        forces[j] -= c.force;
-        torques[j] += c.moment_partner;
       }
-      forces[i] += f;
-      torques[i] += t;
+      evaluate_gathered(scratch);
+
+      std::size_t s = 0, r = 0;
+      for (; booked < gathered; ++booked) {
+        while (booked >= static_cast<std::size_t>(offsets[row + 1])) {
+          forces[row] += f;
+          torques[row] += t;
+          f.setZero();
+          t.setZero();
+          ++row;
+        }
+        const auto j = static_cast<std::size_t>(partners[booked]);
+        if (j >= last) {
+          book_on_owner(row, kept[slot++], f, t);
+        } else if (s < batch.size && static_cast<std::size_t>(batch.pair[s]) == booked) {
+          const Vec3 force_on_i = batch.force_on_i(s);
+          f += force_on_i;
+          t += batch.moment_on_i(s);
+          dissipated[row].damping += batch.damping[s];
+          dissipated[row].rolling += batch.rolling_slip[s];
+          dissipated[row].friction += batch.slip[s];
+          forces[j] -= force_on_i;
+          torques[j] += batch.moment_on_j(s);
+          ++s;
+        } else if (r < released.size() && released[r].pair == booked) {
+          dissipated[row].friction += released[r].energy;
+          ++r;
+        }
+      }
+      batch.size = 0;
+      released.clear();
+      if (gathered == pairs_end) break;
+    }
+    for (; row < last; ++row) {
+      forces[row] += f;
+      torques[row] += t;
+      f.setZero();
+      t.setZero();
     }
   }
 

@@ -4,6 +4,7 @@ debrislab_add_test(NAME test_sim LABEL sim
     test_scene_file.cpp
     test_neighbor_grid.cpp
     test_contact_law.cpp
+    test_ball_contacts.cpp
     test_engine_physics.cpp
     test_wall_contacts.cpp
     test_engine_determinism.cpp
@@ -14,3 +15,6 @@ debrislab_add_test(NAME test_sim LABEL sim
   LIBS debrislab_sim hdf5::hdf5 fmt::fmt)
 # Verification tests exercise the parts of the contact law, which are private to the library.
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
+# The batched contacts at the optimisation of a release build, where the compiler vectorises their loops:
+# the test then compares the vectorised code with the one-at-a-time law.
+set_source_files_properties(test_ball_contacts.cpp PROPERTIES COMPILE_OPTIONS -O3)

@@ -1,0 +1,271 @@
+// Ball-ball contacts evaluated in batches, in structure-of-arrays form.
+//
+// The law of one contact (contact_law.hpp) is a chain of roots and divisions, each waiting for the one
+// before: the stiffness, the rotation of the stored springs into the contact plane, their lengths, the
+// Coulomb and rolling caps. Evaluated one contact after the other, a contact waited ~140 cycles on that
+// chain. Here the contacts of a stretch of pairs are gathered first, and each stage of the law runs as
+// a loop over all of them: the iterations are independent, the processor overlaps them, and the compiler
+// vectorises them (at -O3, with -fno-trapping-math: see CMakeLists.txt). Every contact still goes through
+// exactly the operations, in exactly the order, of `contact::evaluate` with `make_contact_law`, so the
+// results are the same bits (tested). What the scalar law decides with a branch is computed both ways here
+// and chosen.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <numbers>
+
+#include "contact_law.hpp"
+
+namespace debrislab::sim::contact {
+
+/// Up to kCapacity touching ball-ball contacts: what `add` takes, what `evaluate` gives.
+struct BallContactBatch {
+  static constexpr std::size_t kCapacity = 32;
+  template <typename T>
+  using Lanes = std::array<T, kCapacity>;
+  using Vec3Lanes = std::array<Lanes<double>, 3>;
+
+  std::size_t size = 0;
+  Lanes<std::int32_t> pair;  ///< the caller's index of each contact
+
+  // Inputs: i, j, their offset d = xj - xi with |d|^2 < (ri + rj)^2, the pair's parameters.
+  Vec3Lanes d, vi, vj, wi, wj;
+  Lanes<double> distance2, ri, rj, mi, mj;
+  Lanes<double> modulus, stiffness_ratio, normal_damping, shear_damping, friction, rolling_friction;
+  Lanes<double> tension_allowed,
+      dashpot_while_sliding;  ///< 0 or 1, from the dashpot mode (doubles: one lane width)
+
+  // The history: the shear spring force on i (in and out), the rolling moment on i (in, out).
+  Vec3Lanes spring, moment, rolling_moment;
+
+  // Outputs: the force on i (j gets the opposite), the moments on i and on j, the energy dissipated.
+  Vec3Lanes force, moment_i, moment_j;
+  Lanes<double> damping, slip, rolling_slip;
+
+  // Between the stages.
+  Vec3Lanes normal, shear_velocity, relative_spin;
+  Lanes<double> arm_i, arm_j, normal_spring, normal_force, shear_stiffness, shear_damper, rolling_stiffness,
+      rolling_arm;
+
+  bool full() const { return size == kCapacity; }
+
+  void add(std::int32_t k, const Vec3& offset, double offset2, double radius_i, double radius_j,
+           double mass_i, double mass_j, const Vec3& velocity_i, const Vec3& velocity_j, const Vec3& spin_i,
+           const Vec3& spin_j, const ContactParams& params, const History& history) {
+    const std::size_t s = size++;
+    pair[s] = k;
+    for (int c = 0; c < 3; ++c) {
+      d[c][s] = offset[c];
+      vi[c][s] = velocity_i[c];
+      vj[c][s] = velocity_j[c];
+      wi[c][s] = spin_i[c];
+      wj[c][s] = spin_j[c];
+      spring[c][s] = history.shear_spring[c];
+      moment[c][s] = history.rolling_moment[c];
+    }
+    distance2[s] = offset2;
+    ri[s] = radius_i;
+    rj[s] = radius_j;
+    mi[s] = mass_i;
+    mj[s] = mass_j;
+    modulus[s] = params.modulus;
+    stiffness_ratio[s] = params.stiffness_ratio;
+    normal_damping[s] = params.normal_damping;
+    shear_damping[s] = params.shear_damping;
+    friction[s] = params.friction;
+    rolling_friction[s] = params.rolling_friction;
+    const int mode = static_cast<int>(params.dashpot_mode);
+    tension_allowed[s] = mode == 0 || mode == 2 ? 1.0 : 0.0;
+    dashpot_while_sliding[s] = mode == 0 || mode == 1 ? 1.0 : 0.0;
+  }
+
+  History history(std::size_t s) const {
+    return {Vec3(spring[0][s], spring[1][s], spring[2][s]),
+            Vec3(rolling_moment[0][s], rolling_moment[1][s], rolling_moment[2][s])};
+  }
+  Vec3 force_on_i(std::size_t s) const { return {force[0][s], force[1][s], force[2][s]}; }
+  Vec3 moment_on_i(std::size_t s) const { return {moment_i[0][s], moment_i[1][s], moment_i[2][s]}; }
+  Vec3 moment_on_j(std::size_t s) const { return {moment_j[0][s], moment_j[1][s], moment_j[2][s]}; }
+
+  /// Evaluates all contacts over the time step `dt`: forces, moments, dissipation, and the new history.
+  void evaluate(double dt) {
+    geometry_and_normal_force(dt);
+    shear(dt);
+    rolling_and_moments(dt);
+  }
+
+ private:
+  // a x b, in the order of Eigen's cross().
+  static void cross(const double a[3], const double b[3], double out[3]) {
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+  }
+  static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+  static double clip_negative(double x) { return x < 0.0 ? 0.0 : x; }  // std::max(x, 0.0)
+
+  void load(const Vec3Lanes& v, std::size_t s, double out[3]) const {
+    for (int c = 0; c < 3; ++c) out[c] = v[c][s];
+  }
+
+  /// The contact frame, the relative velocities, the law's coefficients (make_contact_law) and the normal
+  /// force (NormalSpringDashpot) with its dashpot's work.
+  void geometry_and_normal_force(double dt) {
+    const std::size_t count = size;
+    for (std::size_t s = 0; s < count; ++s) {
+      const double distance = std::sqrt(distance2[s]);
+      const double overlap = ri[s] + rj[s] - distance;
+      arm_i[s] = ri[s] - 0.5 * overlap;
+      arm_j[s] = -(rj[s] - 0.5 * overlap);
+      double n[3], a_i[3], a_j[3], w_i[3], w_j[3];
+      load(wi, s, w_i);
+      load(wj, s, w_j);
+      for (int c = 0; c < 3; ++c) {
+        n[c] = d[c][s] / distance;
+        normal[c][s] = n[c];
+        a_i[c] = arm_i[s] * n[c];
+        a_j[c] = arm_j[s] * n[c];
+      }
+      double spin_j_arm[3], spin_i_arm[3], vc[3];
+      cross(w_j, a_j, spin_j_arm);
+      cross(w_i, a_i, spin_i_arm);
+      for (int c = 0; c < 3; ++c) {
+        vc[c] = (vj[c][s] + spin_j_arm[c]) - (vi[c][s] + spin_i_arm[c]);
+        relative_spin[c][s] = w_j[c] - w_i[c];
+      }
+      // make_contact_law with ball_ball_stiffness, the effective radius and the effective mass.
+      const double rmin = rj[s] < ri[s] ? rj[s] : ri[s];
+      const double kn = std::numbers::pi * rmin * rmin * modulus[s] / (ri[s] + rj[s]);
+      const double ks = kn / stiffness_ratio[s];
+      const double radius = ri[s] * rj[s] / (ri[s] + rj[s]);
+      const double mass = mi[s] * mj[s] / (mi[s] + mj[s]);
+      const double cn = 2.0 * normal_damping[s] * std::sqrt(mass * kn);
+      shear_stiffness[s] = ks;
+      shear_damper[s] = 2.0 * shear_damping[s] * std::sqrt(mass * ks);
+      rolling_stiffness[s] = ks * radius * radius;
+      rolling_arm[s] = rolling_friction[s] * radius;
+
+      const double vn = dot(vc, n);
+      const double overlap_rate = -vn;
+      const double spring_normal = kn * overlap;
+      const double total = kn * overlap + cn * overlap_rate;
+      const double fn = tension_allowed[s] != 0.0 ? total : clip_negative(total);
+      normal_spring[s] = spring_normal;
+      normal_force[s] = fn;
+      damping[s] = 0.0 + (fn - spring_normal) * overlap_rate * dt;
+      for (int c = 0; c < 3; ++c) shear_velocity[c][s] = vc[c] - vn * n[c];
+    }
+  }
+
+  /// ShearSpringSlider::update: rotate, advance, cap, add the dashpot; then the total force.
+  void shear(double dt) {
+    const std::size_t count = size;
+    for (std::size_t s = 0; s < count; ++s) {
+      const double ks = shear_stiffness[s];
+      double f[3], vs[3], n[3];
+      load(shear_velocity, s, vs);
+      load(normal, s, n);
+      rotate_into_plane(spring, s, n, f);
+      for (int c = 0; c < 3; ++c) f[c] = f[c] + ks * dt * vs[c];
+      const double limit = friction[s] * clip_negative(normal_spring[s]);
+      const double trial = std::sqrt(dot(f, f));
+      const bool sliding = trial > limit;
+      const double excess_work = limit * (trial - limit) / ks;
+      const double ratio = limit / trial;
+      slip[s] = 0.0 + ((sliding & (ks > 0.0)) ? excess_work : 0.0);
+      const double cap = trial > 0.0 ? ratio : 0.0;
+      const bool dashpot_acts = !sliding | (dashpot_while_sliding[s] != 0.0);
+      double dashpot[3];
+      for (int c = 0; c < 3; ++c) {
+        const double capped = f[c] * cap;
+        f[c] = sliding ? capped : f[c];
+        spring[c][s] = f[c];
+        dashpot[c] = shear_damper[s] * vs[c];
+      }
+      const double dashpot_energy = dot(dashpot, vs) * dt;
+      damping[s] = damping[s] + (dashpot_acts ? dashpot_energy : 0.0);
+      for (int c = 0; c < 3; ++c) {
+        const double with_dashpot = f[c] + dashpot[c];
+        force[c][s] = (dashpot_acts ? with_dashpot : f[c]) - normal_force[s] * n[c];
+      }
+    }
+  }
+
+  /// RollingResistance::update, then the moments of the contact force about both centres.
+  void rolling_and_moments(double dt) {
+    const std::size_t count = size;
+    for (std::size_t s = 0; s < count; ++s) {
+      const double kr = rolling_stiffness[s];
+      double m[3], n[3], w[3], bending[3];
+      load(normal, s, n);
+      load(relative_spin, s, w);
+      rotate_into_plane(moment, s, n, m);
+      const double spin_normal = dot(w, n);
+      for (int c = 0; c < 3; ++c) {
+        bending[c] = w[c] - spin_normal * n[c];
+        m[c] = m[c] + kr * dt * bending[c];
+      }
+      const double limit = rolling_arm[s] * clip_negative(normal_spring[s]);
+      const double trial = std::sqrt(dot(m, m));
+      const bool slipping = trial > limit;
+      const double excess_work = limit * (trial - limit) / kr;
+      const double ratio = limit / trial;
+      rolling_slip[s] = 0.0 + (slipping ? excess_work : 0.0);
+      const double cap = trial > 0.0 ? ratio : 0.0;
+      for (int c = 0; c < 3; ++c) {
+        const double capped = m[c] * cap;
+        m[c] = slipping ? capped : m[c];
+        rolling_moment[c][s] = m[c];
+      }
+      moments_about_centres(s, m);
+    }
+    // Without a rolling spring (kr <= 0) the stored moment stays as it is, neither rotated nor capped.
+    for (std::size_t s = 0; s < count; ++s) {
+      if (rolling_stiffness[s] > 0.0) continue;
+      double m[3];
+      load(moment, s, m);
+      for (int c = 0; c < 3; ++c) rolling_moment[c][s] = m[c];
+      rolling_slip[s] = 0.0 + 0.0;
+      moments_about_centres(s, m);
+    }
+  }
+
+  /// The moments on i and j of the contact force, acting at the contact point, and the rolling moment m on i.
+  void moments_about_centres(std::size_t s, const double m[3]) {
+    double f[3], minus_f[3], a_i[3], a_j[3];
+    for (int c = 0; c < 3; ++c) {
+      f[c] = force[c][s];
+      minus_f[c] = -f[c];
+      a_i[c] = arm_i[s] * normal[c][s];
+      a_j[c] = arm_j[s] * normal[c][s];
+    }
+    double arm_i_force[3], arm_j_force[3];
+    cross(a_i, f, arm_i_force);
+    cross(a_j, minus_f, arm_j_force);
+    for (int c = 0; c < 3; ++c) {
+      moment_i[c][s] = arm_i_force[c] + m[c];
+      moment_j[c][s] = arm_j_force[c] - m[c];
+    }
+  }
+
+  /// contact::rotate_into_plane of the stored vector v[.][s] about the unit normal n, into `out`.
+  static void rotate_into_plane(const Vec3Lanes& v, std::size_t s, const double n[3], double out[3]) {
+    double stored[3], projected_v[3];
+    for (int c = 0; c < 3; ++c) stored[c] = v[c][s];
+    const double before = dot(stored, stored);
+    const double along = dot(stored, n);
+    for (int c = 0; c < 3; ++c) projected_v[c] = stored[c] - along * n[c];
+    const double projected = dot(projected_v, projected_v);
+    const double scale = std::sqrt(before / projected);
+    for (int c = 0; c < 3; ++c) {
+      const double scaled = projected_v[c] * scale;
+      const double rotated = projected > 0.0 ? scaled : projected_v[c];
+      out[c] = before == 0.0 ? stored[c] : rotated;
+    }
+  }
+};
+
+}  // namespace debrislab::sim::contact

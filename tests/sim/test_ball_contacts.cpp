@@ -1,0 +1,165 @@
+// The batched ball-ball contacts against the contact law evaluated one contact at a time: the same bits.
+#include <catch2/catch.hpp>
+
+#include <bit>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "ball_contacts.hpp"
+#include "contact_law.hpp"
+
+using debrislab::sim::ContactParams;
+using debrislab::sim::DashpotMode;
+using debrislab::sim::Vec3;
+namespace contact = debrislab::sim::contact;
+
+namespace {
+
+struct Sphere {
+  Vec3 position, velocity, spin;
+  double radius = 0.0, mass = 0.0;
+};
+
+struct Expected {
+  Vec3 force, moment_i, moment_j;
+  contact::History history;
+  contact::Dissipation dissipated;
+};
+
+/// One contact the way a serial engine evaluates it: the contact frame and the velocities at the contact
+/// point, then contact::evaluate with the pair's law (PFC's deformability method and effective values).
+Expected one_at_a_time(const Sphere& a, const Sphere& b, const ContactParams& params,
+                       contact::History history, double dt) {
+  const Vec3 d = b.position - a.position;
+  const double distance = d.norm();
+  const double overlap = a.radius + b.radius - distance;
+  const Vec3 normal = d / distance;
+  const Vec3 arm_i = (a.radius - 0.5 * overlap) * normal;
+  const Vec3 arm_j = -(b.radius - 0.5 * overlap) * normal;
+  const Vec3 vc = (b.velocity + b.spin.cross(arm_j)) - (a.velocity + a.spin.cross(arm_i));
+  const Vec3 wr = b.spin - a.spin;
+  const contact::Stiffness k =
+      contact::ball_ball_stiffness(a.radius, b.radius, params.modulus, params.stiffness_ratio);
+  const contact::ContactLaw law = contact::make_contact_law(
+      params, k, a.radius * b.radius / (a.radius + b.radius), a.mass * b.mass / (a.mass + b.mass));
+  Expected e;
+  const contact::ContactForce f = contact::evaluate(law, overlap, normal, vc, wr, dt, history, e.dissipated);
+  e.force = f.force;
+  e.moment_i = arm_i.cross(f.force) + f.rolling_moment;
+  e.moment_j = arm_j.cross(-f.force) - f.rolling_moment;
+  e.history = history;
+  return e;
+}
+
+bool same_bits(double x, double y) {
+  return std::bit_cast<std::uint64_t>(x) == std::bit_cast<std::uint64_t>(y);
+}
+bool same_bits(const Vec3& x, const Vec3& y) {
+  return same_bits(x.x(), y.x()) && same_bits(x.y(), y.y()) && same_bits(x.z(), y.z());
+}
+
+Vec3 random_vector(std::mt19937_64& rng, double scale) {
+  std::uniform_real_distribution<double> u(-scale, scale);
+  return {u(rng), u(rng), u(rng)};
+}
+
+}  // namespace
+
+TEST_CASE("batched ball-ball contacts give the bits of the contact law one contact at a time", "[contact]") {
+  std::mt19937_64 rng(20261217);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double dt = 1.0e-5;
+  // Every dashpot mode, with and without rolling resistance, and a rule without stiffness (no rolling
+  // spring).
+  std::vector<ContactParams> rules;
+  for (int mode = 0; mode < 4; ++mode) {
+    for (const double rolling : {0.0, 0.1}) {
+      ContactParams p;
+      p.dashpot_mode = static_cast<DashpotMode>(mode);
+      p.rolling_friction = rolling;
+      p.stiffness_ratio = mode == 1 ? 1.5 : 1.0;
+      rules.push_back(p);
+    }
+  }
+  ContactParams soft;
+  soft.modulus = 0.0;
+  rules.push_back(soft);
+
+  const std::size_t count = 1000;  // many batches, the last one partly filled
+  std::vector<Sphere> owners, partners;
+  std::vector<std::size_t> rule_of;
+  std::vector<contact::History> histories;
+  for (std::size_t c = 0; c < count; ++c) {
+    Sphere a, b;
+    a.radius = 0.002 + 0.028 * unit(rng);
+    b.radius = 0.002 + 0.028 * unit(rng);
+    a.mass = 2650.0 * 4.18879 * a.radius * a.radius * a.radius;
+    b.mass = 2650.0 * 4.18879 * b.radius * b.radius * b.radius;
+    a.position = random_vector(rng, 1.0);
+    const Vec3 direction = random_vector(rng, 1.0).normalized();
+    const double overlap = 0.05 * std::min(a.radius, b.radius) * unit(rng);
+    b.position = a.position + (a.radius + b.radius - overlap) * direction;
+    a.velocity = random_vector(rng, 2.0);
+    b.velocity = random_vector(rng, 2.0);
+    a.spin = random_vector(rng, 50.0);
+    b.spin = random_vector(rng, 50.0);
+    // New contacts (no history), stored springs far below and far above the caps, one along the normal.
+    contact::History h;
+    switch (c % 4) {
+      case 0:
+        break;
+      case 1:
+        h = {random_vector(rng, 1e-4), random_vector(rng, 1e-7)};
+        break;
+      case 2:
+        h = {random_vector(rng, 10.0), random_vector(rng, 0.1)};
+        break;
+      default:
+        h = {3.0 * direction, -1e-3 * direction};
+        break;
+    }
+    owners.push_back(a);
+    partners.push_back(b);
+    rule_of.push_back(c % rules.size());
+    histories.push_back(h);
+  }
+
+  contact::BallContactBatch batch;
+  std::size_t checked = 0, sliding = 0, rolling_slips = 0;
+  const auto check_batch = [&] {
+    batch.evaluate(dt);
+    for (std::size_t s = 0; s < batch.size; ++s) {
+      const auto c = static_cast<std::size_t>(batch.pair[s]);
+      const Expected e = one_at_a_time(owners[c], partners[c], rules[rule_of[c]], histories[c], dt);
+      INFO("contact " << c << ", rule " << rule_of[c] << ", history case " << c % 4);
+      CHECK(same_bits(batch.force_on_i(s), e.force));
+      CHECK(same_bits(batch.moment_on_i(s), e.moment_i));
+      CHECK(same_bits(batch.moment_on_j(s), e.moment_j));
+      CHECK(same_bits(batch.history(s).shear_spring, e.history.shear_spring));
+      CHECK(same_bits(batch.history(s).rolling_moment, e.history.rolling_moment));
+      CHECK(same_bits(batch.damping[s], e.dissipated.damping));
+      CHECK(same_bits(batch.slip[s], e.dissipated.friction));
+      CHECK(same_bits(batch.rolling_slip[s], e.dissipated.rolling));
+      sliding += e.dissipated.friction > 0.0;
+      rolling_slips += e.dissipated.rolling > 0.0;
+      ++checked;
+    }
+    batch.size = 0;
+  };
+  for (std::size_t c = 0; c < count; ++c) {
+    const Sphere& a = owners[c];
+    const Sphere& b = partners[c];
+    const Vec3 d = b.position - a.position;
+    batch.add(static_cast<std::int32_t>(c), d, d.squaredNorm(), a.radius, b.radius, a.mass, b.mass,
+              a.velocity, b.velocity, a.spin, b.spin, rules[rule_of[c]], histories[c]);
+    if (batch.full()) check_batch();
+  }
+  check_batch();
+  CHECK(checked == count);
+  // Both sides of each choice were taken.
+  CHECK(sliding > count / 10);
+  CHECK(sliding < count);
+  CHECK(rolling_slips > count / 10);
+  CHECK(rolling_slips < count);
+}
