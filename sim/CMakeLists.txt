@@ -14,6 +14,7 @@ add_library(debrislab_sim
   src/gradation.cpp
   src/flume.cpp
   src/engine.cpp
+  src/ball_contacts.cpp
   src/facet_geometry.cpp
   src/wall_contacts.cpp
   src/lab_run.cpp
@@ -25,3 +26,6 @@ target_link_libraries(debrislab_sim
   PRIVATE hdf5::hdf5 fmt::fmt tomlplusplus::tomlplusplus)
 target_compile_definitions(debrislab_sim PRIVATE DEBRISLAB_GIT_REVISION="${DEBRISLAB_GIT_REVISION}")
 target_compile_definitions(debrislab_sim PRIVATE DEBRISLAB_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+# The batched contact law is optimised for vectorisation in every build type, so that the tests run the
+# code a release build runs.
+set_source_files_properties(src/ball_contacts.cpp PROPERTIES COMPILE_OPTIONS -O3)

@@ -5,10 +5,10 @@
 // Coulomb and rolling caps. Evaluated one contact after the other, a contact waited ~140 cycles on that
 // chain. Here the contacts of a stretch of pairs are gathered first, and each stage of the law runs as
 // a loop over all of them: the iterations are independent, the processor overlaps them, and the compiler
-// vectorises them (at -O3, with -fno-trapping-math: see CMakeLists.txt). Every contact still goes through
-// exactly the operations, in exactly the order, of `contact::evaluate` with `make_contact_law`, so the
-// results are the same bits (tested). What the scalar law decides with a branch is computed both ways here
-// and chosen.
+// vectorises them (ball_contacts.cpp, at -O3 in every build; -fno-trapping-math lets it compute both sides
+// of a choice). Every contact still goes through exactly the operations, in exactly the order, of
+// `contact::evaluate` with `make_contact_law`, so the results are the same bits (tested). What the scalar
+// law decides with a branch is computed both ways here and chosen.
 #pragma once
 
 #include <array>
@@ -91,11 +91,7 @@ struct BallContactBatch {
   Vec3 moment_on_j(std::size_t s) const { return {moment_j[0][s], moment_j[1][s], moment_j[2][s]}; }
 
   /// Evaluates all contacts over the time step `dt`: forces, moments, dissipation, and the new history.
-  void evaluate(double dt) {
-    geometry_and_normal_force(dt);
-    shear(dt);
-    rolling_and_moments(dt);
-  }
+  void evaluate(double dt);
 
  private:
   // a x b, in the order of Eigen's cross().

@@ -15,6 +15,3 @@ debrislab_add_test(NAME test_sim LABEL sim
   LIBS debrislab_sim hdf5::hdf5 fmt::fmt)
 # Verification tests exercise the parts of the contact law, which are private to the library.
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
-# The batched contacts at the optimisation of a release build, where the compiler vectorises their loops:
-# the test then compares the vectorised code with the one-at-a-time law.
-set_source_files_properties(test_ball_contacts.cpp PROPERTIES COMPILE_OPTIONS -O3)
