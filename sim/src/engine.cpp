@@ -144,7 +144,13 @@ struct PairContact {
   Vec3 moment_owner = Vec3::Zero();    ///< on i
   Vec3 moment_partner = Vec3::Zero();  ///< on j
   contact::Dissipation dissipated;     ///< booked on i; a contact that ended leaves its spring energy here
-  bool acts = false;                   ///< the spheres touch: force and moments apply
+};
+
+/// What became of a boundary pair this step.
+enum class BoundaryState : std::uint8_t {
+  apart,     ///< no contact: nothing to book
+  touching,  ///< the spheres touch: force, moments and dissipation apply
+  released,  ///< the contact ended: its spring energy is booked as dissipated
 };
 
 /// A contact that ended this step: its pair and the spring energy it lost.
@@ -318,7 +324,8 @@ struct Engine::Impl {
   std::vector<std::size_t> part_boundary_begin;  // part p owns the boundary pairs of slots [begin[p], begin[p + 1])
   std::vector<std::int32_t> boundary_pair;       // per slot: a pair whose partner lies in a later part
   std::vector<std::int32_t> boundary_slot;       // per pair: its slot, or -1
-  std::vector<PairContact> boundary_contact;     // per slot: this step's contact
+  std::vector<PairContact> boundary_contact;     // per slot: this step's contact, when it touches or ended
+  std::vector<BoundaryState> boundary_state;     // per slot: which of the three
   PartQueue boundary_queue, part_queue;          // who takes which part in the step's two phases
   bool lists_outdated = false;                   // a particle moved beyond half the skin since the last build
 
@@ -474,6 +481,7 @@ struct Engine::Impl {
       part_boundary_begin.push_back(boundary_pair.size());
     }
     boundary_contact.resize(boundary_pair.size());
+    boundary_state.resize(boundary_pair.size());
   }
 
   void rebuild_wall_candidates() {
@@ -598,41 +606,56 @@ struct Engine::Impl {
         c.moment_owner = batch.moment_on_i(s);
         c.moment_partner = batch.moment_on_j(s);
         c.dissipated = {batch.damping[s], batch.slip[s], batch.rolling_slip[s]};
-        c.acts = true;
       }
       batch.size = 0;
     };
-    for (std::size_t slot = part_boundary_begin[p]; slot < part_boundary_begin[p + 1]; ++slot) {
+    const std::size_t end = part_boundary_begin[p + 1];
+    for (std::size_t slot = part_boundary_begin[p]; slot < end; ++slot) {
+      if (slot + kPrefetchAhead < end) {  // both spheres are far in memory from the pairs before
+        const auto ahead = static_cast<std::size_t>(boundary_pair[slot + kPrefetchAhead]);
+        __builtin_prefetch(&position[static_cast<std::size_t>(pairs.owner[ahead])]);
+        __builtin_prefetch(&position[static_cast<std::size_t>(pairs.partner[ahead])]);
+        __builtin_prefetch(&pair_touching[ahead]);
+      }
       const auto k = static_cast<std::size_t>(boundary_pair[slot]);
       const auto i = static_cast<std::size_t>(pairs.owner[k]);
       const auto j = static_cast<std::size_t>(pairs.partner[k]);
       const Vec3 d = position[j] - position[i];
       const double reach = radius[i] + radius[j];
       const double distance2 = d.squaredNorm();
-      PairContact& c = boundary_contact[slot];
-      c = {};
       if (distance2 < reach * reach) {
+        boundary_state[slot] = BoundaryState::touching;
         gather_contact(scratch, i, j, k, d, distance2);
         if (batch.full()) keep_gathered();
       } else if (pair_touching[k]) {
-        c.dissipated.friction = release_pair(i, j, k);
+        boundary_state[slot] = BoundaryState::released;
+        boundary_contact[slot].dissipated.friction = release_pair(i, j, k);
+      } else {
+        boundary_state[slot] = BoundaryState::apart;
       }
     }
     keep_gathered();
   }
 
-  /// Adds contact c of a pair owned by i to i: force, moment and dissipated energy. A contact that is not
-  /// acting adds its released spring energy, 0 for a pair that did not touch: adding +0 to a sum of
-  /// non-negative energies leaves its bits as they are, so a pair kept as a boundary pair books exactly what
-  /// the same pair evaluated in place books.
-  void book_on_owner(std::size_t i, const PairContact& c, Vec3& f, Vec3& t) {
-    if (c.acts) {
-      f += c.force;
-      t += c.moment_owner;
-      dissipated[i].damping += c.dissipated.damping;
-      dissipated[i].rolling += c.dissipated.rolling;
+  /// Adds the contact of boundary slot `slot`, a pair owned by i, to i: force, moment and dissipated energy,
+  /// or the spring energy of a contact that ended. A pair apart adds nothing, as in place, where it adds
+  /// nothing either.
+  void book_on_owner(std::size_t i, std::size_t slot, Vec3& f, Vec3& t) {
+    const PairContact& c = boundary_contact[slot];
+    switch (boundary_state[slot]) {
+      case BoundaryState::touching:
+        f += c.force;
+        t += c.moment_owner;
+        dissipated[i].damping += c.dissipated.damping;
+        dissipated[i].rolling += c.dissipated.rolling;
+        dissipated[i].friction += c.dissipated.friction;
+        break;
+      case BoundaryState::released:
+        dissipated[i].friction += c.dissipated.friction;
+        break;
+      case BoundaryState::apart:
+        break;
     }
-    dissipated[i].friction += c.dissipated.friction;
   }
 
   /// The ball-ball forces on part p's spheres, after gravity and walls. A sphere's sum runs in the order a
@@ -664,8 +687,9 @@ struct Engine::Impl {
            r < static_cast<std::size_t>(pairs.reverse_offset[j + 1]); ++r) {
         const auto k = static_cast<std::size_t>(pairs.reverse_pair[r]);
         if (static_cast<std::size_t>(pairs.owner[k]) >= first) break;
-        const PairContact& c = kept[static_cast<std::size_t>(boundary_slot[k])];
-        if (!c.acts) continue;
+        const auto slot = static_cast<std::size_t>(boundary_slot[k]);
+        if (boundary_state[slot] != BoundaryState::touching) continue;
+        const PairContact& c = kept[slot];
         forces[j] -= c.force;
         torques[j] += c.moment_partner;
       }
@@ -726,7 +750,7 @@ struct Engine::Impl {
         }
         const auto j = static_cast<std::size_t>(partners[booked]);
         if (j >= last) {
-          book_on_owner(row, kept[slot++], f, t);
+          book_on_owner(row, slot++, f, t);
         } else if (s < batch.size && static_cast<std::size_t>(batch.pair[s]) == booked) {
           const Vec3 force_on_i = batch.force_on_i(s);
           f += force_on_i;
