@@ -35,8 +35,8 @@ struct BallContactBatch {
   Vec3Lanes d, vi, vj, wi, wj;
   Lanes<double> distance2, ri, rj, mi, mj;
   Lanes<double> modulus, stiffness_ratio, normal_damping, shear_damping, friction, rolling_friction;
-  Lanes<double> tension_allowed,
-      dashpot_while_sliding;  ///< 0 or 1, from the dashpot mode (doubles: one lane width)
+  // 0 or 1, from the dashpot mode (doubles, so that every lane has one width).
+  Lanes<double> tension_allowed, dashpot_while_sliding;
 
   // The history: the shear spring force on i (in and out), the rolling moment on i (in, out).
   Vec3Lanes spring, moment, rolling_moment;
@@ -103,7 +103,7 @@ struct BallContactBatch {
   static double dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
   static double clip_negative(double x) { return x < 0.0 ? 0.0 : x; }  // std::max(x, 0.0)
 
-  void load(const Vec3Lanes& v, std::size_t s, double out[3]) const {
+  static void load(const Vec3Lanes& v, std::size_t s, double out[3]) {
     for (int c = 0; c < 3; ++c) out[c] = v[c][s];
   }
 
@@ -220,7 +220,7 @@ struct BallContactBatch {
     }
     // Without a rolling spring (kr <= 0) the stored moment stays as it is, neither rotated nor capped.
     for (std::size_t s = 0; s < count; ++s) {
-      if (rolling_stiffness[s] > 0.0) continue;
+      if (!(rolling_stiffness[s] <= 0.0)) continue;  // the test of RollingResistance::update, NaN included
       double m[3];
       load(moment, s, m);
       for (int c = 0; c < 3; ++c) rolling_moment[c][s] = m[c];
