@@ -89,6 +89,7 @@ struct BallContactBatch {
   Vec3 force_on_i(std::size_t s) const { return {force[0][s], force[1][s], force[2][s]}; }
   Vec3 moment_on_i(std::size_t s) const { return {moment_i[0][s], moment_i[1][s], moment_i[2][s]}; }
   Vec3 moment_on_j(std::size_t s) const { return {moment_j[0][s], moment_j[1][s], moment_j[2][s]}; }
+  Dissipation dissipation(std::size_t s) const { return {damping[s], slip[s], rolling_slip[s]}; }
 
   /// Evaluates all contacts over the time step `dt`: forces, moments, dissipation, and the new history.
   void evaluate(double dt);

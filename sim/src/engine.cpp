@@ -605,7 +605,7 @@ struct Engine::Impl {
         c.force = batch.force_on_i(s);
         c.moment_owner = batch.moment_on_i(s);
         c.moment_partner = batch.moment_on_j(s);
-        c.dissipated = {batch.damping[s], batch.slip[s], batch.rolling_slip[s]};
+        c.dissipated = batch.dissipation(s);
       }
       batch.size = 0;
     };
@@ -637,6 +637,17 @@ struct Engine::Impl {
     keep_gathered();
   }
 
+  /// Adds a touching contact to its owner i: force and moment to i's sums so far (f, t), and the energy it
+  /// dissipated.
+  void book_contact(std::size_t i, const Vec3& force_on_i, const Vec3& moment_on_i,
+                    const contact::Dissipation& d, Vec3& f, Vec3& t) {
+    f += force_on_i;
+    t += moment_on_i;
+    dissipated[i].damping += d.damping;
+    dissipated[i].rolling += d.rolling;
+    dissipated[i].friction += d.friction;
+  }
+
   /// Adds the contact of boundary slot `slot`, a pair owned by i, to i: force, moment and dissipated energy,
   /// or the spring energy of a contact that ended. A pair apart adds nothing, as in place, where it adds
   /// nothing either.
@@ -644,11 +655,7 @@ struct Engine::Impl {
     const PairContact& c = boundary_contact[slot];
     switch (boundary_state[slot]) {
       case BoundaryState::touching:
-        f += c.force;
-        t += c.moment_owner;
-        dissipated[i].damping += c.dissipated.damping;
-        dissipated[i].rolling += c.dissipated.rolling;
-        dissipated[i].friction += c.dissipated.friction;
+        book_contact(i, c.force, c.moment_owner, c.dissipated, f, t);
         break;
       case BoundaryState::released:
         dissipated[i].friction += c.dissipated.friction;
@@ -753,11 +760,7 @@ struct Engine::Impl {
           book_on_owner(row, slot++, f, t);
         } else if (s < batch.size && static_cast<std::size_t>(batch.pair[s]) == booked) {
           const Vec3 force_on_i = batch.force_on_i(s);
-          f += force_on_i;
-          t += batch.moment_on_i(s);
-          dissipated[row].damping += batch.damping[s];
-          dissipated[row].rolling += batch.rolling_slip[s];
-          dissipated[row].friction += batch.slip[s];
+          book_contact(row, force_on_i, batch.moment_on_i(s), batch.dissipation(s), f, t);
           forces[j] -= force_on_i;
           torques[j] += batch.moment_on_j(s);
           ++s;
