@@ -58,20 +58,25 @@ constexpr std::size_t kPrefetchAhead = 8;
 // Parts a thread's share of a step is cut into: the last ones of a thread that runs late are taken by
 // the other threads (see PartQueue). More parts balance finer and make more boundary pairs.
 constexpr std::size_t kPartsPerThread = 8;
+// Each part of a thread's run takes this share of the work of the part before: a thread that is done
+// waits at most for the other's part in hand, and the last parts, the ones taken over, are the smallest
+// (the 8th is 1/28 of a run). Unequal parts also have less surface between them than equal ones.
+constexpr double kPartShrink = 0.75;
 // What a step's integration found (integrate).
 constexpr unsigned kEscaped = 1, kMovedBeyondSkin = 2;
 
-/// Splits particles [0, n) into `parts` contiguous ranges of about equal work; `cost(i)` is the work of
-/// particles [0, i), non-decreasing with cost(0) = 0. Returns the parts + 1 range bounds. The work per
-/// particle is uneven: in the half pair list the lower index owns each pair (the first half of the particles
-/// owns about three quarters of the pairs), and only particles near walls have wall candidates.
+/// Splits particles [0, n) into contiguous ranges, range p ending where the work reaches share[p + 1] of
+/// the total (share ascends from 0 to 1); `cost(i)` is the work of particles [0, i), non-decreasing with
+/// cost(0) = 0. Returns the share.size() range bounds. The work per particle is uneven: in the half pair
+/// list the lower index owns each pair (the first half of the particles owns about three quarters of the
+/// pairs), and only particles near walls have wall candidates.
 template <class Cost>
-std::vector<std::size_t> split_by_cost(std::size_t n, std::size_t parts, Cost cost) {
-  std::vector<std::size_t> bound(parts + 1, n);
+std::vector<std::size_t> split_by_cost(std::size_t n, std::span<const double> share, Cost cost) {
+  std::vector<std::size_t> bound(share.size(), n);
   bound[0] = 0;
   const double total = cost(n);
   for (std::size_t p = 1; p < bound.size() - 1; ++p) {
-    const double target = total * static_cast<double>(p) / static_cast<double>(parts);
+    const double target = total * share[p];
     std::size_t low = bound[p - 1], high = n;
     while (low < high) {  // the first i whose cost reaches the target
       const std::size_t mid = low + (high - low) / 2;
@@ -84,6 +89,23 @@ std::vector<std::size_t> split_by_cost(std::size_t n, std::size_t parts, Cost co
     bound[p] = low;
   }
   return bound;
+}
+
+/// Where the parts of `threads` runs of `per_thread` parts end, as shares of the step's work: the runs
+/// take equal shares, and within a run each part kPartShrink times the share of the one before.
+std::vector<double> part_shares(std::size_t threads, std::size_t per_thread) {
+  std::vector<double> within(per_thread + 1, 0.0);
+  double weight = 1.0;
+  for (std::size_t k = 0; k < per_thread; ++k, weight *= kPartShrink) within[k + 1] = within[k] + weight;
+  std::vector<double> share;
+  for (std::size_t t = 0; t < threads; ++t) {
+    for (std::size_t k = 0; k < per_thread; ++k) {
+      share.push_back((static_cast<double>(t) + within[k] / within[per_thread]) /
+                      static_cast<double>(threads));
+    }
+  }
+  share.push_back(1.0);
+  return share;
 }
 
 /// The parts of one parallel phase, handed out to a team of threads: each thread owns a contiguous run of
@@ -151,6 +173,12 @@ enum class BoundaryState : std::uint8_t {
   apart,     ///< no contact: nothing to book
   touching,  ///< the spheres touch: force, moments and dissipation apply
   released,  ///< the contact ended: its spring energy is booked as dissipated
+};
+
+/// A boundary pair as its partner's part books it: the partner and the pair's boundary slot.
+struct IncomingPair {
+  std::int32_t partner = 0;
+  std::int32_t slot = 0;
 };
 
 /// A contact that ended this step: its pair and the spring energy it lost.
@@ -318,7 +346,7 @@ struct Engine::Impl {
   std::vector<contact::History> pair_history;
   std::vector<std::uint8_t> pair_touching;
 
-  // A step's parts (see contacts_and_integration): contiguous particle ranges of about equal work, made
+  // A step's parts (see contacts_and_integration): contiguous particle ranges (see part_shares), made
   // again after each neighbour build and whenever the thread count changes.
   std::vector<std::size_t> part_bound;           // part p is particles [part_bound[p], part_bound[p + 1])
   std::vector<std::size_t> part_boundary_begin;  // part p owns the boundary pairs of slots [begin[p], begin[p + 1])
@@ -326,6 +354,8 @@ struct Engine::Impl {
   std::vector<std::int32_t> boundary_slot;       // per pair: its slot, or -1
   std::vector<PairContact> boundary_contact;     // per slot: this step's contact, when it touches or ended
   std::vector<BoundaryState> boundary_state;     // per slot: which of the three
+  std::vector<IncomingPair> incoming;            // boundary pairs by partner, then by owner, ascending
+  std::vector<std::size_t> part_incoming_begin;  // part p's partners: incoming [begin[p], begin[p + 1])
   PartQueue boundary_queue, part_queue;          // who takes which part in the step's two phases
   bool lists_outdated = false;                   // a particle moved beyond half the skin since the last build
 
@@ -437,6 +467,7 @@ struct Engine::Impl {
   void adopt_pairs(PairList list, const std::vector<std::int32_t>& source) {
     std::vector<contact::History> history(list.size());
     std::vector<std::uint8_t> touching(list.size(), 0);
+#pragma omp parallel for schedule(static)
     for (std::size_t k = 0; k < list.size(); ++k) {
       if (source[k] < 0) continue;
       history[k] = pair_history[static_cast<std::size_t>(source[k])];
@@ -459,11 +490,11 @@ struct Engine::Impl {
     stage_times.neighbor_build += seconds_since(start);
   }
 
-  /// Splits the particles into `parts` ranges of about equal work and lists the boundary pairs: those
-  /// whose partner lies in a later part than their owner.
-  void plan_parts(std::size_t parts) {
+  /// Splits the particles into `threads` runs of `per_thread` parts (see part_shares) and lists the boundary
+  /// pairs, those whose partner lies in a later part than their owner, by owner and by partner.
+  void plan_parts(std::size_t threads, std::size_t per_thread) {
     const std::size_t n = count();
-    part_bound = split_by_cost(n, parts, [&](std::size_t i) {
+    part_bound = split_by_cost(n, part_shares(threads, per_thread), [&](std::size_t i) {
       return kCostPerParticle * static_cast<double>(i) + kCostPerPair * pairs.offset[i] +
              kCostPerWallCandidate * candidate_offset[i];
     });
@@ -479,6 +510,18 @@ struct Engine::Impl {
         }
       }
       part_boundary_begin.push_back(boundary_pair.size());
+    }
+    incoming.clear();
+    part_incoming_begin.assign(1, 0);
+    for (std::size_t p = 0; p + 1 < part_bound.size(); ++p) {
+      for (std::size_t j = part_bound[p]; j < part_bound[p + 1]; ++j) {
+        for (auto r = pairs.reverse_offset[j]; r < pairs.reverse_offset[j + 1]; ++r) {
+          const auto k = static_cast<std::size_t>(pairs.reverse_pair[static_cast<std::size_t>(r)]);
+          if (static_cast<std::size_t>(pairs.owner[k]) >= part_bound[p]) break;  // the rest lie in this part
+          incoming.push_back({static_cast<std::int32_t>(j), boundary_slot[k]});
+        }
+      }
+      part_incoming_begin.push_back(incoming.size());
     }
     boundary_contact.resize(boundary_pair.size());
     boundary_state.resize(boundary_pair.size());
@@ -517,19 +560,20 @@ struct Engine::Impl {
     candidate_state = std::move(state);
   }
 
-  /// Contacts and integration of one step. The particles are split into contiguous parts of about equal
-  /// work (plan_parts), kPartsPerThread a thread, handed out by a PartQueue. A pair whose spheres lie in one
-  /// part is evaluated by that part's thread, which adds the contact to both spheres (no per-pair results
-  /// kept beyond a batch of contacts). A boundary pair, between two parts, is evaluated first and kept,
-  /// so that afterwards each thread writes only its own particles: no atomics, no locks. Each sphere's force
-  /// and moment are summed in one order whatever the parts (see part_pair_forces), so results are bitwise the
-  /// same for any thread count. Boundary pairs are few when neighbours are near in index (particles stored in
-  /// space order); any order gives the same result.
+  /// Contacts and integration of one step. The particles are split into contiguous parts, a run of
+  /// kPartsPerThread a thread of shrinking size (plan_parts), handed out by a PartQueue. A pair whose spheres
+  /// lie in one part is evaluated by that part's thread, which adds the contact to both spheres (no per-pair
+  /// results kept beyond a batch of contacts). A boundary pair, between two parts, is evaluated first and
+  /// kept, so that afterwards each thread writes only its own particles: no atomics, no locks. Each sphere's
+  /// force and moment are summed in one order whatever the parts (see part_pair_forces), so results are
+  /// bitwise the same for any thread count. Boundary pairs are few when neighbours are near in index
+  /// (particles stored in space order); any order gives the same result.
   void contacts_and_integration() {
     const std::size_t n = count();
     const int team = n >= kParallelThreshold ? omp_get_max_threads() : 1;
-    const std::size_t parts = team == 1 ? 1 : static_cast<std::size_t>(team) * kPartsPerThread;
-    if (part_bound.size() != parts + 1) plan_parts(parts);
+    const std::size_t per_thread = team == 1 ? 1 : kPartsPerThread;
+    const std::size_t parts = static_cast<std::size_t>(team) * per_thread;
+    if (part_bound.size() != parts + 1) plan_parts(static_cast<std::size_t>(team), per_thread);
     boundary_queue.reset(static_cast<std::size_t>(team), parts);
     part_queue.reset(static_cast<std::size_t>(team), parts);
     const auto start = Clock::now();
@@ -566,12 +610,13 @@ struct Engine::Impl {
   }
 
   /// Gathers the contact of pair k (owner i, partner j), whose spheres overlap: `d` = xj - xi, `distance2`
-  /// = |d|^2.
+  /// = |d|^2. A pair that did not touch at the last step has an empty history (a contact that ends
+  /// clears it), which is not read from memory.
   void gather_contact(PairScratch& scratch, std::size_t i, std::size_t j, std::size_t k, const Vec3& d,
                       double distance2) const {
     scratch.batch.add(static_cast<std::int32_t>(k), d, distance2, radius[i], radius[j], mass[i], mass[j],
                       velocity[i], velocity[j], spin[i], spin[j], *rules.ball(group[i], group[j]),
-                      pair_history[k]);
+                      pair_touching[k] ? pair_history[k] : contact::History{});
   }
 
   /// Evaluates the gathered contacts and advances their pairs' histories.
@@ -689,17 +734,13 @@ struct Engine::Impl {
     const contact::History* const histories = pair_history.data();
     const PairContact* const kept = boundary_contact.data();
     const std::size_t pair_count = pairs.size();
-    for (std::size_t j = first; j < last; ++j) {
-      for (auto r = static_cast<std::size_t>(pairs.reverse_offset[j]);
-           r < static_cast<std::size_t>(pairs.reverse_offset[j + 1]); ++r) {
-        const auto k = static_cast<std::size_t>(pairs.reverse_pair[r]);
-        if (static_cast<std::size_t>(pairs.owner[k]) >= first) break;
-        const auto slot = static_cast<std::size_t>(boundary_slot[k]);
-        if (boundary_state[slot] != BoundaryState::touching) continue;
-        const PairContact& c = kept[slot];
-        forces[j] -= c.force;
-        torques[j] += c.moment_partner;
-      }
+    for (std::size_t e = part_incoming_begin[p]; e < part_incoming_begin[p + 1]; ++e) {
+      const auto j = static_cast<std::size_t>(incoming[e].partner);
+      const auto slot = static_cast<std::size_t>(incoming[e].slot);
+      if (boundary_state[slot] != BoundaryState::touching) continue;
+      const PairContact& c = kept[slot];
+      forces[j] -= c.force;
+      torques[j] += c.moment_partner;
     }
 
     contact::BallContactBatch& batch = scratch.batch;
@@ -730,9 +771,12 @@ struct Engine::Impl {
         if (k + kPrefetchAhead < pair_count) {
           const auto ahead = static_cast<std::size_t>(partners[k + kPrefetchAhead]);
           __builtin_prefetch(&positions[ahead]);
-          __builtin_prefetch(&velocities[ahead]);
-          __builtin_prefetch(&spins[ahead]);
-          __builtin_prefetch(&histories[k + kPrefetchAhead]);
+          // Only a pair that touched at the last step is likely to need velocities, spins and history.
+          if (touching[k + kPrefetchAhead]) {
+            __builtin_prefetch(&velocities[ahead]);
+            __builtin_prefetch(&spins[ahead]);
+            __builtin_prefetch(&histories[k + kPrefetchAhead]);
+          }
         }
         if (j >= last) continue;  // a boundary pair: its contact is kept
         const Vec3 d = positions[j] - xi;
