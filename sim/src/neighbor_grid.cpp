@@ -24,6 +24,8 @@ constexpr int max_levels = 16;
 // The search reach is widened by this many cells so that rounding in the box and gap tests never drops a
 // pair the distance test keeps: it exceeds the rounding of a cell coordinate (below 2^30, see plan_levels).
 constexpr double reach_widening_cells = 1.0e-6;
+// Spheres a thread takes at once in the pair search.
+constexpr std::size_t kSearchChunk = 256;
 
 /// floor() for values well inside the int32 range; std::floor is a library call on baseline x86-64.
 std::int32_t floor_to_int(double u) {
@@ -386,14 +388,15 @@ void NeighborGrid::sort_into_cells(std::span<const Vec3> position, std::span<con
 }
 
 void NeighborGrid::search_pairs(std::size_t particle_count) {
-  const int thread = omp_get_thread_num();
-  const int threads = omp_get_num_threads();
-  const auto [slot_begin, slot_end] = thread_block(particle_count, thread, threads);
-  std::vector<std::int64_t>& found = thread_pairs_[static_cast<std::size_t>(thread)];
+  std::vector<std::int64_t>& found = thread_pairs_[static_cast<std::size_t>(omp_get_thread_num())];
   found.clear();
   const int levels = level_count();
 
-  for (std::size_t s = slot_begin; s < slot_end; ++s) {
+  // The work per sphere is uneven (the finest spheres come first and search every coarser level too), so
+  // the spheres are dealt out in chunks as threads get free: which thread finds a pair decides nothing,
+  // the rows are sorted afterwards (assemble_rows).
+#pragma omp for schedule(dynamic, kSearchChunk) nowait
+  for (std::size_t s = 0; s < particle_count; ++s) {
     const SortedSphere sphere{sorted_x_[s], sorted_y_[s], sorted_z_[s], sorted_radius_[s]};
     const double own_cut = sphere.radius + skin_;
     const std::int32_t own_index = sorted_index_[s];
