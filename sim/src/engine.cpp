@@ -49,8 +49,6 @@ constexpr double kEnergyGrowthTolerance = 0.5;
 constexpr std::int64_t kSpaceSortInterval = 1000;
 // Below this many particles a step is too short to pay for waking threads (the result is the same).
 constexpr std::size_t kParallelThreshold = 1024;
-// Room reserved for the facets one sphere touches at once (a corner of a box touches three).
-constexpr std::size_t kMaxTouchesPerSphere = 32;
 // The pair loop asks for the data of the pair this many places ahead: its partner is an index the hardware
 // cannot guess, and the loop otherwise waits on those loads (16% of a step on the peers' b1_100k, one thread;
 // 4 and 16 ahead were no better, prefetching force, torque, radius and mass as well neither).
@@ -187,10 +185,13 @@ struct Release {
   double energy = 0.0;
 };
 
-/// What a thread gathers while it walks a part's pairs (see part_pair_forces).
-struct PairScratch {
+/// What a thread gathers while it walks a part's pairs (see part_pair_forces) and a sphere's wall contacts
+/// (gravity_and_walls); kept from step to step, so that a step allocates nothing.
+struct alignas(64) ThreadScratch {
   contact::BallContactBatch batch;
   std::vector<Release> released;
+  std::vector<FacetTouch> touches;
+  std::vector<std::uint8_t> chosen;
 };
 
 /// State of one candidate facet of one sphere, kept with the candidate list (history survives rebuilds).
@@ -357,6 +358,7 @@ struct Engine::Impl {
   std::vector<IncomingPair> incoming;            // boundary pairs by partner, then by owner, ascending
   std::vector<std::size_t> part_incoming_begin;  // part p's partners: incoming [begin[p], begin[p + 1])
   PartQueue boundary_queue, part_queue;          // who takes which part in the step's two phases
+  std::vector<ThreadScratch> thread_scratch;     // one a thread
   bool lists_outdated = false;                   // a particle moved beyond half the skin since the last build
 
   // Walls.
@@ -576,22 +578,22 @@ struct Engine::Impl {
     if (part_bound.size() != parts + 1) plan_parts(static_cast<std::size_t>(team), per_thread);
     boundary_queue.reset(static_cast<std::size_t>(team), parts);
     part_queue.reset(static_cast<std::size_t>(team), parts);
+    if (thread_scratch.size() < static_cast<std::size_t>(team))
+      thread_scratch.resize(static_cast<std::size_t>(team));
     const auto start = Clock::now();
     double wall_seconds = 0.0, integration_seconds = 0.0;  // as the first thread spent them
     unsigned status = 0;
 #pragma omp parallel num_threads(team) reduction(| : status)
     {
       const auto thread = static_cast<std::size_t>(omp_get_thread_num());
-      std::vector<FacetTouch> touches;
-      touches.reserve(kMaxTouchesPerSphere);
-      std::vector<std::uint8_t> chosen;
-      PairScratch scratch;
+      ThreadScratch& scratch = thread_scratch[thread];
       std::size_t p = 0;
       while (boundary_queue.next(thread, p)) boundary_contacts(p, scratch);
 #pragma omp barrier
       while (part_queue.next(thread, p)) {
         const auto walls_start = Clock::now();
-        for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) gravity_and_walls(i, touches, chosen);
+        for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i)
+          gravity_and_walls(i, scratch.touches, scratch.chosen);
         const auto walls_end = Clock::now();
         part_pair_forces(p, scratch);
         const auto integration_start = Clock::now();
@@ -612,7 +614,7 @@ struct Engine::Impl {
   /// Gathers the contact of pair k (owner i, partner j), whose spheres overlap: `d` = xj - xi, `distance2`
   /// = |d|^2. A pair that did not touch at the last step has an empty history (a contact that ends
   /// clears it), which is not read from memory.
-  void gather_contact(PairScratch& scratch, std::size_t i, std::size_t j, std::size_t k, const Vec3& d,
+  void gather_contact(ThreadScratch& scratch, std::size_t i, std::size_t j, std::size_t k, const Vec3& d,
                       double distance2) const {
     scratch.batch.add(static_cast<std::int32_t>(k), d, distance2, radius[i], radius[j], mass[i], mass[j],
                       velocity[i], velocity[j], spin[i], spin[j], *rules.ball(group[i], group[j]),
@@ -620,7 +622,7 @@ struct Engine::Impl {
   }
 
   /// Evaluates the gathered contacts and advances their pairs' histories.
-  void evaluate_gathered(PairScratch& scratch) {
+  void evaluate_gathered(ThreadScratch& scratch) {
     contact::BallContactBatch& batch = scratch.batch;
     batch.evaluate(dt);
     for (std::size_t s = 0; s < batch.size; ++s) {
@@ -640,7 +642,7 @@ struct Engine::Impl {
   }
 
   /// The contacts of part p's boundary pairs, kept for the parts of both spheres.
-  void boundary_contacts(std::size_t p, PairScratch& scratch) {
+  void boundary_contacts(std::size_t p, ThreadScratch& scratch) {
     contact::BallContactBatch& batch = scratch.batch;
     const auto keep_gathered = [&] {
       evaluate_gathered(scratch);
@@ -718,7 +720,7 @@ struct Engine::Impl {
   /// The part's pairs are walked twice, a batch at a time: first their touching contacts are gathered
   /// until the batch is full, and evaluated together; then every pair up to there is booked in its order,
   /// so the batch changes no sum's order.
-  void part_pair_forces(std::size_t p, PairScratch& scratch) {
+  void part_pair_forces(std::size_t p, ThreadScratch& scratch) {
     const std::size_t first = part_bound[p];
     const std::size_t last = part_bound[p + 1];
     // The arrays' addresses in locals, as in integrate: the stores of a contact cannot move them.
