@@ -388,7 +388,10 @@ void NeighborGrid::sort_into_cells(std::span<const Vec3> position, std::span<con
 }
 
 void NeighborGrid::search_pairs(std::size_t particle_count) {
-  std::vector<std::int64_t>& found = thread_pairs_[static_cast<std::size_t>(omp_get_thread_num())];
+  // The threads' lists lie side by side: a list grows here in a local, so that its end is no cache line
+  // the other threads write too.
+  std::vector<std::int64_t>& kept = thread_pairs_[static_cast<std::size_t>(omp_get_thread_num())];
+  std::vector<std::int64_t> found = std::move(kept);
   found.clear();
   const int levels = level_count();
 
@@ -492,6 +495,7 @@ void NeighborGrid::search_pairs(std::size_t particle_count) {
       }
     }
   }
+  kept = std::move(found);
 }
 
 void NeighborGrid::assemble_rows(std::size_t particle_count, PairList& out) {
