@@ -240,15 +240,13 @@ void check_rules_cover_scene(const Scene& scene) {
   const std::vector<GroupPair> uncovered = uncovered_group_pairs(scene);
   if (uncovered.empty()) return;
   const GroupPair& pair = uncovered.front();
-  const std::string& first = scene.particle_groups[static_cast<std::size_t>(pair.first_group)];
   if (pair.second_is_facet_group) {
-    throw InputError(fmt::format(
-        "{}: no [[contact]] rule between particle group '{}' and facet group '{}': add one",
-        scene.source_path, first, scene.facet_groups[static_cast<std::size_t>(pair.second_group)]));
+    throw InputError(
+        fmt::format("{}: no [[contact]] rule between particle group '{}' and facet group '{}': add one",
+                    scene.source_path, pair.first_name(scene), pair.second_name(scene)));
   }
   throw InputError(fmt::format("{}: no [[contact]] rule between particle groups '{}' and '{}': add one",
-                               scene.source_path, first,
-                               scene.particle_groups[static_cast<std::size_t>(pair.second_group)]));
+                               scene.source_path, pair.first_name(scene), pair.second_name(scene)));
 }
 
 /// FNV-1a over raw bytes.

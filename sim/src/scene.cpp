@@ -4,6 +4,15 @@
 
 namespace debrislab::sim {
 
+const std::string& GroupPair::first_name(const Scene& scene) const {
+  return scene.particle_groups.at(static_cast<std::size_t>(first_group));
+}
+
+const std::string& GroupPair::second_name(const Scene& scene) const {
+  const std::vector<std::string>& names = second_is_facet_group ? scene.facet_groups : scene.particle_groups;
+  return names.at(static_cast<std::size_t>(second_group));
+}
+
 std::vector<GroupPair> uncovered_group_pairs(const Scene& scene) {
   std::vector<std::size_t> members(scene.particle_groups.size(), 0);
   for (const ParticleSpec& p : scene.particles) ++members.at(static_cast<std::size_t>(p.group));

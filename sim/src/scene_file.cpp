@@ -334,11 +334,8 @@ void read_groups(TableReader& groups, Scene& scene) {
 void check_contact_coverage(const Scene& scene, const TableReader& groups) {
   const std::vector<GroupPair> uncovered = uncovered_group_pairs(scene);
   if (uncovered.empty()) return;
-  const GroupPair& pair = uncovered.front();
-  const std::string& first = scene.particle_groups[static_cast<std::size_t>(pair.first_group)];
-  const std::string& second = pair.second_is_facet_group
-                                  ? scene.facet_groups[static_cast<std::size_t>(pair.second_group)]
-                                  : scene.particle_groups[static_cast<std::size_t>(pair.second_group)];
+  const std::string& first = uncovered.front().first_name(scene);
+  const std::string& second = uncovered.front().second_name(scene);
   groups.fail(
       fmt::format("no [[contact]] rule for groups \"{}\" and \"{}\", which can touch: add a [[contact]] "
                   "with between = [\"{}\", \"{}\"]",

@@ -108,6 +108,10 @@ struct GroupPair {
   int first_group = 0;   ///< particle group
   int second_group = 0;  ///< particle group or facet group
   bool second_is_facet_group = false;
+
+  /// The groups' names in `scene`.
+  const std::string& first_name(const Scene& scene) const;
+  const std::string& second_name(const Scene& scene) const;
 };
 
 /// The pairs of groups that can touch and have no rule in `scene.contacts`, in group order: particle groups
