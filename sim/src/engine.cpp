@@ -58,7 +58,8 @@ constexpr std::size_t kPrefetchAhead = 8;
 constexpr std::size_t kPartsPerThread = 8;
 // Each part of a thread's run takes this share of the work of the part before: a thread that is done
 // waits at most for the other's part in hand, and the last parts, the ones taken over, are the smallest
-// (the 8th is 1/28 of a run). Unequal parts also have less surface between them than equal ones.
+// (the 8th is 1/27 of a run). Unequal parts also have less surface between them than equal ones (b2_44k:
+// 15,400 boundary pairs of 155,000 against 17,500).
 constexpr double kPartShrink = 0.75;
 // What a step's integration found (integrate).
 constexpr unsigned kEscaped = 1, kMovedBeyondSkin = 2;
