@@ -53,11 +53,13 @@ std::uint64_t run_hash(const sim::Scene& scene, int threads, int steps) {
 
 }  // namespace
 
-TEST_CASE("the same scene gives bitwise the same state with 1, 2 and 4 threads", "[determinism]") {
-  // Above the engine's threshold for running a step in parallel (1024 particles).
+TEST_CASE("the same scene gives bitwise the same state with 1, 2, 3 and 4 threads", "[determinism]") {
+  // Above the engine's threshold for running a step in parallel (1024 particles); three threads split the
+  // particles into parts unlike any power of two.
   const auto scene = falling_pile(1280, 0.4);
   const std::uint64_t one = run_hash(scene, 1, 3000);
   CHECK(run_hash(scene, 2, 3000) == one);
+  CHECK(run_hash(scene, 3, 3000) == one);
   CHECK(run_hash(scene, 4, 3000) == one);
 }
 
