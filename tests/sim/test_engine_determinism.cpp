@@ -55,12 +55,13 @@ std::uint64_t run_hash(const sim::Scene& scene, int threads, int steps) {
 
 TEST_CASE("the same scene gives bitwise the same state with 1, 2, 3 and 4 threads", "[determinism]") {
   // Above the engine's threshold for running a step in parallel (1024 particles); three threads split the
-  // particles into parts unlike any power of two.
+  // particles into parts unlike any power of two. 0.15 s: the pile has landed and its spheres have several
+  // contacts, across parts too (at 0.03 s the test missed boundary contacts booked in reverse order).
   const auto scene = falling_pile(1280, 0.4);
-  const std::uint64_t one = run_hash(scene, 1, 3000);
-  CHECK(run_hash(scene, 2, 3000) == one);
-  CHECK(run_hash(scene, 3, 3000) == one);
-  CHECK(run_hash(scene, 4, 3000) == one);
+  const std::uint64_t one = run_hash(scene, 1, 15000);
+  CHECK(run_hash(scene, 2, 15000) == one);
+  CHECK(run_hash(scene, 3, 15000) == one);
+  CHECK(run_hash(scene, 4, 15000) == one);
 }
 
 TEST_CASE("energy budget without damping or friction: kinetic + potential + strain is conserved", "[energy]") {
