@@ -577,8 +577,9 @@ struct Engine::Impl {
     if (part_bound.size() != parts + 1) plan_parts(static_cast<std::size_t>(team), per_thread);
     boundary_queue.reset(static_cast<std::size_t>(team), parts);
     part_queue.reset(static_cast<std::size_t>(team), parts);
-    if (thread_scratch.size() < static_cast<std::size_t>(team))
+    if (thread_scratch.size() < static_cast<std::size_t>(team)) {
       thread_scratch.resize(static_cast<std::size_t>(team));
+    }
     const auto start = Clock::now();
     double wall_seconds = 0.0, integration_seconds = 0.0;  // as the first thread spent them
     unsigned status = 0;
@@ -591,8 +592,9 @@ struct Engine::Impl {
 #pragma omp barrier
       while (part_queue.next(thread, p)) {
         const auto walls_start = Clock::now();
-        for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i)
+        for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) {
           gravity_and_walls(i, scratch.touches, scratch.chosen);
+        }
         const auto walls_end = Clock::now();
         part_pair_forces(p, scratch);
         const auto integration_start = Clock::now();
