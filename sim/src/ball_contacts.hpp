@@ -15,7 +15,6 @@
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
-#include <numbers>
 
 #include "contact_law.hpp"
 
@@ -77,9 +76,8 @@ struct BallContactBatch {
     shear_damping[s] = params.shear_damping;
     friction[s] = params.friction;
     rolling_friction[s] = params.rolling_friction;
-    const int mode = static_cast<int>(params.dashpot_mode);
-    tension_allowed[s] = mode == 0 || mode == 2 ? 1.0 : 0.0;
-    dashpot_while_sliding[s] = mode == 0 || mode == 1 ? 1.0 : 0.0;
+    tension_allowed[s] = allows_tension(params.dashpot_mode) ? 1.0 : 0.0;
+    dashpot_while_sliding[s] = contact::dashpot_while_sliding(params.dashpot_mode) ? 1.0 : 0.0;
   }
 
   History history(std::size_t s) const {
@@ -134,14 +132,13 @@ struct BallContactBatch {
         relative_spin[c][s] = w_j[c] - w_i[c];
       }
       // make_contact_law with ball_ball_stiffness, the effective radius and the effective mass.
-      const double rmin = rj[s] < ri[s] ? rj[s] : ri[s];
-      const double kn = std::numbers::pi * rmin * rmin * modulus[s] / (ri[s] + rj[s]);
-      const double ks = kn / stiffness_ratio[s];
+      const Stiffness k = ball_ball_stiffness(ri[s], rj[s], modulus[s], stiffness_ratio[s]);
+      const double kn = k.normal, ks = k.shear;
       const double radius = ri[s] * rj[s] / (ri[s] + rj[s]);
       const double mass = mi[s] * mj[s] / (mi[s] + mj[s]);
-      const double cn = 2.0 * normal_damping[s] * std::sqrt(mass * kn);
+      const double cn = dashpot_coefficient(normal_damping[s], mass, kn);
       shear_stiffness[s] = ks;
-      shear_damper[s] = 2.0 * shear_damping[s] * std::sqrt(mass * ks);
+      shear_damper[s] = dashpot_coefficient(shear_damping[s], mass, ks);
       rolling_stiffness[s] = ks * radius * radius;
       rolling_arm[s] = rolling_friction[s] * radius;
 
@@ -233,8 +230,8 @@ struct BallContactBatch {
   /// The moments on i and j of the contact force, acting at the contact point, and the rolling moment m on i.
   void moments_about_centres(std::size_t s, const double m[3]) {
     double f[3], minus_f[3], a_i[3], a_j[3];
+    load(force, s, f);
     for (int c = 0; c < 3; ++c) {
-      f[c] = force[c][s];
       minus_f[c] = -f[c];
       a_i[c] = arm_i[s] * normal[c][s];
       a_j[c] = arm_j[s] * normal[c][s];
@@ -251,7 +248,7 @@ struct BallContactBatch {
   /// contact::rotate_into_plane of the stored vector v[.][s] about the unit normal n, into `out`.
   static void rotate_into_plane(const Vec3Lanes& v, std::size_t s, const double n[3], double out[3]) {
     double stored[3], projected_v[3];
-    for (int c = 0; c < 3; ++c) stored[c] = v[c][s];
+    load(v, s, stored);
     const double before = dot(stored, stored);
     const double along = dot(stored, n);
     for (int c = 0; c < 3; ++c) projected_v[c] = stored[c] - along * n[c];

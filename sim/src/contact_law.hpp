@@ -144,13 +144,23 @@ struct ContactLaw {
   RollingResistance rolling;
 };
 
+/// The dashpot mode's two switches: the total normal force may pull (modes 0 and 2), the shear dashpot acts
+/// while the contact slides (modes 0 and 1).
+inline bool allows_tension(DashpotMode mode) {
+  return mode == DashpotMode::full || mode == DashpotMode::no_shear_dashpot_sliding;
+}
+inline bool dashpot_while_sliding(DashpotMode mode) {
+  return mode == DashpotMode::full || mode == DashpotMode::no_tension;
+}
+
 /// Builds the law of a contact with effective radius `radius` R and effective mass `mass` mc.
-inline ContactLaw make_contact_law(const ContactParams& params, const Stiffness& k, double radius, double mass) {
-  const int mode = static_cast<int>(params.dashpot_mode);
+inline ContactLaw make_contact_law(const ContactParams& params, const Stiffness& k, double radius,
+                                   double mass) {
   ContactLaw law;
-  law.normal = {k.normal, dashpot_coefficient(params.normal_damping, mass, k.normal), mode == 0 || mode == 2};
+  law.normal = {k.normal, dashpot_coefficient(params.normal_damping, mass, k.normal),
+                allows_tension(params.dashpot_mode)};
   law.shear = {k.shear, dashpot_coefficient(params.shear_damping, mass, k.shear), params.friction,
-               mode == 0 || mode == 1};
+               dashpot_while_sliding(params.dashpot_mode)};
   law.rolling = {k.shear * radius * radius, params.rolling_friction * radius};
   return law;
 }
