@@ -69,9 +69,11 @@ void print_summary(const sim::RunSummary& summary, const std::string& path) {
   }
   fmt::print("simulated       {:.4g} s in {} steps of {} particles, {:.1f} s wall, {:.3g} particle-steps/s\n",
              summary.end_time, summary.steps, particles, summary.wall_seconds, rate);
-  fmt::print("stages          neighbours {:.1f} s, ball contacts {:.1f} s, wall contacts {:.1f} s, integration {:.1f} s{}\n",
-             t.neighbor_build, t.ball_contacts, t.wall_contacts, t.integration,
-             summary.settle_time > 0.0 ? " (settling and flow)" : "");
+  fmt::print(
+      "stages          neighbours {:.1f} s in {} builds, ball contacts {:.1f} s, wall contacts {:.1f} s, "
+      "integration {:.1f} s{}\n",
+      t.neighbor_build, t.neighbor_builds, t.ball_contacts, t.wall_contacts, t.integration,
+      summary.settle_time > 0.0 ? " (settling and flow)" : "");
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);  // ru_maxrss in KiB on Linux
   fmt::print("output          {:.1f} s writing frames and checkpoints; peak memory {:.0f} MiB\n", summary.output_seconds,

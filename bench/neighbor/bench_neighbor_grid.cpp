@@ -1,7 +1,9 @@
-// Times NeighborGrid::build on a LAMMPS "sphere" data file (default: the b2_44k start state) and on a
-// graded 4-60 mm bed, with 1 and 2 threads, in the file's order and in space-filling order.
+// Times NeighborGrid::build on a LAMMPS "sphere" data file (default: the b2_44k start state) or on a frame
+// of a run file, and on a graded 4-60 mm bed, with 1 and 2 threads, in the file's order and in
+// space-filling order.
 //
-//   bench_neighbor_grid [data file] [--skin 0.002] [--repeat 15] [--threads N (default: 1 and 2)]
+//   bench_neighbor_grid [data file | RUN.h5] [--time T (the run's frame nearest T; default: the last)]
+//                       [--skin 0.002] [--repeat 15] [--threads N (default: 1 and 2)]
 //                       [--level-ratio R (cell size ratio of the levels)]
 #include <algorithm>
 #include <chrono>
@@ -19,6 +21,7 @@
 #include <omp.h>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/run_file.hpp"
 #include "neighbor_grid.hpp"
 
 namespace {
@@ -71,6 +74,21 @@ Spheres read_lammps_spheres(const std::string& path) {
 /// A random bed of `count` spheres of 4-60 mm diameter (the flume's 15:1) with equal mass in every diameter
 /// interval, so that small spheres dominate by number as in a graded mix; solid fraction 0.55, overlaps
 /// allowed (the search does not care).
+/// The spheres of a run file at its regular frame nearest `time` (NaN: the last frame).
+Spheres read_run_frame(const std::string& path, double time) {
+  const debrislab::runfile::Reader run(path);
+  const std::vector<double> times = run.frame_times(debrislab::runfile::Stream::regular);
+  if (times.empty()) throw debrislab::InputError(fmt::format("{}: no regular frames", path));
+  const debrislab::runfile::Frame frame =
+      std::isnan(time) ? run.frame(debrislab::runfile::Stream::regular, times.size() - 1)
+                       : run.frame_at(debrislab::runfile::Stream::regular, time);
+  Spheres s;
+  s.radius = run.particles().radius;
+  for (const auto& p : frame.position) s.position.emplace_back(p[0], p[1], p[2]);
+  fmt::print("{}: frame at t = {:.4g} s\n", path, frame.time);
+  return s;
+}
+
 Spheres graded_bed(std::size_t count) {
   std::mt19937_64 rng(2024);
   const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };
@@ -146,6 +164,7 @@ int main(int argc, char** argv) {
   std::string path = "/work/shared/peers/b2_44k.data";
   double skin = 0.002;
   int repeat = 15;
+  double time = std::nan("");
   std::vector<int> thread_counts = {1, 2};
   for (int a = 1; a < argc; ++a) {
     const std::string arg = argv[a];
@@ -157,11 +176,14 @@ int main(int argc, char** argv) {
       level_ratio = std::atof(argv[++a]);
     else if (arg == "--repeat" && a + 1 < argc)
       repeat = std::atoi(argv[++a]);
+    else if (arg == "--time" && a + 1 < argc)
+      time = std::atof(argv[++a]);
     else
       path = arg;
   }
   try {
-    const Spheres peers = read_lammps_spheres(path);
+    const bool run_file = path.size() > 3 && path.compare(path.size() - 3, 3, ".h5") == 0;
+    const Spheres peers = run_file ? read_run_frame(path, time) : read_lammps_spheres(path);
     const double r_min = *std::min_element(peers.radius.begin(), peers.radius.end());
     time_builds("file order", peers, skin, repeat, thread_counts);
     time_builds("space-filling order",

@@ -345,6 +345,12 @@ struct Engine::Impl {
   PairList pairs;
   std::vector<contact::History> pair_history;
   std::vector<std::uint8_t> pair_touching;
+  // The list and histories before the last build, kept so that the next build reuses their memory: on the
+  // full-scale fine gradation (128,000 spheres, 810,000 pairs) fresh ones were mapped anew at every build,
+  // and their page faults cost more than the search.
+  PairList spare_pairs;
+  std::vector<contact::History> spare_history;
+  std::vector<std::uint8_t> spare_touching;
 
   // A step's parts (see contacts_and_integration): contiguous particle ranges (see part_shares), made
   // again after each neighbour build and whenever the thread count changes.
@@ -427,9 +433,8 @@ struct Engine::Impl {
     std::vector<std::int32_t> new_index_of_old(n);
     for (std::size_t k = 0; k < n; ++k) new_index_of_old[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
     if (pairs.particle_count() == n) {
-      PairList renumbered;
-      const std::vector<std::int32_t> origin = renumber_pairs(pairs, new_index_of_old, renumbered);
-      adopt_pairs(std::move(renumbered), origin);
+      const std::vector<std::int32_t> origin = renumber_pairs(pairs, new_index_of_old, spare_pairs);
+      adopt_pairs(spare_pairs, origin);
     }
     if (candidate_offset.size() == n + 1) {
       std::vector<std::int32_t> offset(n + 1, 0), facet_ids;
@@ -457,38 +462,38 @@ struct Engine::Impl {
   /// then near in memory: the pair loops stay in cache, and the parts of a step (contiguous index ranges)
   /// share few pairs. The order depends on the positions alone, so it is the same for any thread count.
   void sort_in_space() {
-    if (count() < 2) return;
     const auto start = Clock::now();
-    apply_order(space_filling_order(position, sort_cell));
+    if (count() >= 2) apply_order(space_filling_order(position, sort_cell));
     stage_times.neighbor_build += seconds_since(start);
     rebuild();
   }
 
-  /// Takes `list` as the pair list; pair k carries the history of the current list's pair source[k] (-1: none).
-  void adopt_pairs(PairList list, const std::vector<std::int32_t>& source) {
-    std::vector<contact::History> history(list.size());
-    std::vector<std::uint8_t> touching(list.size(), 0);
+  /// Takes `list` as the pair list, and leaves the current one in it; pair k carries the history of the
+  /// current list's pair source[k] (-1: none).
+  void adopt_pairs(PairList& list, const std::vector<std::int32_t>& source) {
+    spare_history.resize(list.size());
+    spare_touching.resize(list.size());
 #pragma omp parallel for schedule(static)
     for (std::size_t k = 0; k < list.size(); ++k) {
-      if (source[k] < 0) continue;
-      history[k] = pair_history[static_cast<std::size_t>(source[k])];
-      touching[k] = pair_touching[static_cast<std::size_t>(source[k])];
+      const bool carried = source[k] >= 0;
+      spare_history[k] = carried ? pair_history[static_cast<std::size_t>(source[k])] : contact::History{};
+      spare_touching[k] = carried ? pair_touching[static_cast<std::size_t>(source[k])] : std::uint8_t{0};
     }
-    pairs = std::move(list);
-    pair_history = std::move(history);
-    pair_touching = std::move(touching);
+    std::swap(pairs, list);
+    pair_history.swap(spare_history);
+    pair_touching.swap(spare_touching);
   }
 
   void rebuild() {
     const auto start = Clock::now();
-    PairList fresh;
-    grid.build(position, radius, fresh);
-    const std::vector<std::int32_t> match = match_pairs(pairs, fresh);
-    adopt_pairs(std::move(fresh), match);
+    grid.build(position, radius, spare_pairs);
+    const std::vector<std::int32_t> match = match_pairs(pairs, spare_pairs);
+    adopt_pairs(spare_pairs, match);
     rebuild_wall_candidates();
     part_bound.clear();  // parts are made again for the new lists
     lists_outdated = false;
     stage_times.neighbor_build += seconds_since(start);
+    ++stage_times.neighbor_builds;
   }
 
   /// Splits the particles into `threads` runs of `per_thread` parts (see part_shares) and lists the boundary
@@ -1122,8 +1127,7 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   m.facet_removed.assign(m.facets.size(), 0);
   m.sort_cell = 2.0 * (n > 0 ? *std::min_element(m.radius.begin(), m.radius.end()) : 0.0);
   m.facet_grid = std::make_unique<FacetGrid>(m.facets, largest + m.grid.skin());
-  m.rebuild();
-  m.sort_in_space();
+  m.sort_in_space();  // builds the lists
   m.initial_total = m.budget().total();
 }
 

@@ -158,3 +158,21 @@ TEST_CASE("the neighbour skin changes the speed of a run, not its result", "[det
   thick.neighbor_skin = 0.004;
   CHECK(run_hash(thin, 1, 20000) == run_hash(thick, 1, 20000));
 }
+
+TEST_CASE("a thinner skin builds the neighbour lists more often, and the engine counts the builds",
+          "[determinism]") {
+  auto thin = falling_pile(256, 0.4);
+  thin.neighbor_skin = 0.0005;
+  auto thick = thin;
+  thick.neighbor_skin = 0.004;
+  const auto builds = [](const sim::Scene& scene) {
+    sim::Engine engine(scene);
+    const std::int64_t at_start = engine.stage_times().neighbor_builds;
+    for (int s = 0; s < 2000; ++s) engine.step();
+    CHECK(at_start == 1);
+    return engine.stage_times().neighbor_builds;
+  };
+  const std::int64_t thin_builds = builds(thin), thick_builds = builds(thick);
+  CHECK(thick_builds >= 3);  // the first build and the re-sorts at steps 1000 and 2000
+  CHECK(thin_builds > 2 * thick_builds);
+}

@@ -50,6 +50,7 @@ struct EnergyBudget {
 /// Wall-clock seconds spent in each stage since the engine was made.
 struct StageTimes {
   double neighbor_build = 0.0;
+  std::int64_t neighbor_builds = 0;  ///< lists built: a sphere moved beyond half the skin, or a re-sort
   double ball_contacts = 0.0;
   double wall_contacts = 0.0;
   double integration = 0.0;
