@@ -1176,6 +1176,15 @@ double Engine::kinetic_energy() const {
   return kinetic;
 }
 
+double Engine::mass_beyond_x(double x) const {
+  const Impl& m = *impl_;
+  double mass = 0.0;
+  for (std::size_t i = 0; i < m.count(); ++i) {
+    if (m.position[i].x() > x) mass += m.mass[i];
+  }
+  return mass;
+}
+
 void Engine::set_wall_removal_time(std::size_t wall, double time) {
   for (Facet& facet : impl_->facets) {
     if (static_cast<std::size_t>(facet.wall) == wall) facet.removal_time = time;

@@ -53,13 +53,7 @@ class LabWatch final : public RunWatch {
     const double t = engine.time();
     if (engine.step_count() == 0) writer.set_event("release", t);
     if (!front_passed_) {
-      const auto positions = engine.positions();
-      const auto masses = engine.masses();
-      double past = 0.0;
-      for (std::size_t i = 0; i < positions.size(); ++i) {
-        if (positions[i].x() > outlet_x_) past += masses[i];
-      }
-      if (total_mass_ > 0.0 && past >= rest_.front_mass_share * total_mass_) {
+      if (total_mass_ > 0.0 && engine.mass_beyond_x(outlet_x_) >= rest_.front_mass_share * total_mass_) {
         front_passed_ = true;
         writer.set_event("front_at_outlet", t);
       }

@@ -115,7 +115,9 @@ TEST_CASE("a checkpoint restored into a new engine continues bitwise identically
   CHECK(resumed.state_hash() == reference.state_hash());
 }
 
-TEST_CASE("particles keep their scene index while the engine re-sorts them in space", "[determinism]") {
+TEST_CASE(
+    "particles keep their scene index while the engine re-sorts them in space; sums over them do not care",
+    "[determinism]") {
   // The engine stores particles along a space-filling curve, re-sorted every 1000 steps; positions(),
   // radii() and the rest stay in the scene's order.
   const auto scene = falling_pile(1280, 0.4);
@@ -134,6 +136,17 @@ TEST_CASE("particles keep their scene index while the engine re-sorts them in sp
   }
   CHECK(moved_far == 0);
   CHECK(wrong_radius == 0);
+  // The mass beyond a plane, summed in the stored order, is the scene-order sum within rounding.
+  for (const double x : {0.05, 0.15, 0.25}) {
+    double expected = 0.0;
+    const auto masses = engine.masses();
+    for (std::size_t i = 0; i < after.size(); ++i) {
+      if (after[i].x() > x) expected += masses[i];
+    }
+    CHECK(expected > 0.0);
+    CHECK(engine.mass_beyond_x(x) == Approx(expected).epsilon(1e-12));
+  }
+  CHECK(engine.mass_beyond_x(1.0) == 0.0);
 }
 
 TEST_CASE("a checkpoint whose particle order is not an order of the scene's particles is refused", "[determinism]") {

@@ -103,6 +103,9 @@ class Engine {
   EnergyBudget energy() const;
   /// Translational plus rotational kinetic energy [J] (cheaper than energy(): no contact terms).
   double kinetic_energy() const;
+  /// Mass [kg] of the particles whose centre lies beyond x = `x` (cheaper than positions() and masses():
+  /// no copy into the scene order).
+  double mass_beyond_x(double x) const;
   StageTimes stage_times() const;
 
   /// PFC local damping coefficient (0 switches it off), e.g. for settling before release.
