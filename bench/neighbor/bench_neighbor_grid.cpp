@@ -71,9 +71,6 @@ Spheres read_lammps_spheres(const std::string& path) {
   return s;
 }
 
-/// A random bed of `count` spheres of 4-60 mm diameter (the flume's 15:1) with equal mass in every diameter
-/// interval, so that small spheres dominate by number as in a graded mix; solid fraction 0.55, overlaps
-/// allowed (the search does not care).
 /// The spheres of a run file at its regular frame nearest `time` (NaN: the last frame).
 Spheres read_run_frame(const std::string& path, double time) {
   const debrislab::runfile::Reader run(path);
@@ -89,6 +86,9 @@ Spheres read_run_frame(const std::string& path, double time) {
   return s;
 }
 
+/// A random bed of `count` spheres of 4-60 mm diameter (the flume's 15:1) with equal mass in every diameter
+/// interval, so that small spheres dominate by number as in a graded mix; solid fraction 0.55, overlaps
+/// allowed (the search does not care).
 Spheres graded_bed(std::size_t count) {
   std::mt19937_64 rng(2024);
   const auto uniform = [&rng] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };

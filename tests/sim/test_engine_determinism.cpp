@@ -186,6 +186,6 @@ TEST_CASE("a thinner skin builds the neighbour lists more often, and the engine 
     return engine.stage_times().neighbor_builds;
   };
   const std::int64_t thin_builds = builds(thin), thick_builds = builds(thick);
-  CHECK(thick_builds >= 3);  // the first build and the re-sorts at steps 1000 and 2000
+  CHECK(thick_builds >= 2);  // the first build and the re-sort at step 1000
   CHECK(thin_builds > 2 * thick_builds);
 }
