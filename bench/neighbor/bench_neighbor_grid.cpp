@@ -182,8 +182,7 @@ int main(int argc, char** argv) {
       path = arg;
   }
   try {
-    const bool run_file = path.size() > 3 && path.compare(path.size() - 3, 3, ".h5") == 0;
-    const Spheres peers = run_file ? read_run_frame(path, time) : read_lammps_spheres(path);
+    const Spheres peers = path.ends_with(".h5") ? read_run_frame(path, time) : read_lammps_spheres(path);
     const double r_min = *std::min_element(peers.radius.begin(), peers.radius.end());
     time_builds("file order", peers, skin, repeat, thread_counts);
     time_builds("space-filling order",

@@ -137,9 +137,9 @@ TEST_CASE(
   CHECK(moved_far == 0);
   CHECK(wrong_radius == 0);
   // The mass beyond a plane, summed in the stored order, is the scene-order sum within rounding.
+  const auto masses = engine.masses();
   for (const double x : {0.05, 0.15, 0.25}) {
     double expected = 0.0;
-    const auto masses = engine.masses();
     for (std::size_t i = 0; i < after.size(); ++i) {
       if (after[i].x() > x) expected += masses[i];
     }

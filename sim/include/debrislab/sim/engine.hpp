@@ -47,7 +47,7 @@ struct EnergyBudget {
   double total() const { return kinetic() + potential + strain + dissipated(); }
 };
 
-/// Wall-clock seconds spent in each stage since the engine was made.
+/// Wall-clock seconds spent in each stage since the engine was made, and the neighbour builds among them.
 struct StageTimes {
   double neighbor_build = 0.0;
   std::int64_t neighbor_builds = 0;  ///< lists built: a sphere moved beyond half the skin, or a re-sort
