@@ -18,6 +18,7 @@ add_executable(debrislab
   render_stage.cpp
   report_stage.cpp
   lab_pipeline.cpp
+  openmp_environment.cpp
 )
 target_link_libraries(debrislab PRIVATE
   debrislab_sim debrislab_render debrislab_report debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt)

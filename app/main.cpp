@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "openmp_environment.hpp"
 #include "debrislab/sim/error.hpp"
 
 // RENDERING.md: the renderer provides a no-op glxewInit() in this executable (ENABLE_EXPORTS is on).
@@ -21,6 +22,7 @@ constexpr int exit_bad_input = 2;
 
 int main(int argc, char** argv) {
   using namespace debrislab;
+  app::adopt_wait_policy(argv);
   CLI::App app{
       "debrislab: a headless virtual laboratory for dry landslide-debris flow (DEM), reproducing the chute "
       "experiments of Zhang et al.",

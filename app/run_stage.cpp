@@ -3,6 +3,7 @@
 #include <omp.h>
 #include <sys/resource.h>
 
+#include <chrono>
 #include <cstdio>
 #include <memory>
 
@@ -10,11 +11,38 @@
 
 #include "debrislab/sim/lab.hpp"
 #include "debrislab/sim/scene_file.hpp"
+#include "openmp_environment.hpp"
 #include "progress.hpp"
 
 namespace debrislab::app {
 
 namespace {
+
+/// The process's CPU time (user and system, all threads) [s].
+double cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+/// How much of its threads' cores a run had: its CPU time over wall time x threads, from construction to
+/// share(). A run alone on idle cores has about 0.95 or more; a share far below means other processes
+/// took the cores, and the run took about 1 / share times as long as it would have alone.
+class CoreShare {
+ public:
+  double share(int threads) const {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start_).count();
+    return wall > 0.0 && threads > 0 ? (cpu_seconds() - cpu_start_) / (wall * threads) : 1.0;
+  }
+
+ private:
+  std::chrono::steady_clock::time_point wall_start_ = std::chrono::steady_clock::now();
+  double cpu_start_ = cpu_seconds();
+};
+
+/// Below this share of its cores a run says that the machine's load slowed it.
+constexpr double kBusyShare = 0.6;
 
 /// Options that show the progress of every phase of a run on stderr.
 class RunProgress {
@@ -56,7 +84,7 @@ class RunProgress {
   std::int64_t first_step_ = 0;
 };
 
-void print_summary(const sim::RunSummary& summary, const std::string& path) {
+void print_summary(const sim::RunSummary& summary, const std::string& path, int threads, const CoreShare& cores) {
   const runfile::Reader reader(path);
   const std::size_t particles = reader.particles().radius.size();
   const sim::StageTimes& t = summary.stage_times;
@@ -78,6 +106,15 @@ void print_summary(const sim::RunSummary& summary, const std::string& path) {
   getrusage(RUSAGE_SELF, &usage);  // ru_maxrss in KiB on Linux
   fmt::print("output          {:.1f} s writing frames and checkpoints; peak memory {:.0f} MiB\n", summary.output_seconds,
              static_cast<double>(usage.ru_maxrss) / 1024.0);
+  const double share = cores.share(threads);
+  fmt::print("threads         {} (OpenMP waits: {}); the run had {:.0f}% of {} core{}\n", threads,
+             wait_policy_description(), 100.0 * share, threads, threads == 1 ? "" : "s");
+  if (share < kBusyShare) {
+    fmt::print(stderr,
+               "debrislab: warning: the run's {} thread{} had only {:.0f}% of {} core{}: other processes were "
+               "using them, so the run took about {:.1f} times as long as on idle cores\n",
+               threads, threads == 1 ? "" : "s", 100.0 * share, threads, threads == 1 ? "" : "s", 1.0 / share);
+  }
   const sim::EnergyBudget& e = summary.energy;
   fmt::print("energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling {:.3g})\n",
              e.kinetic(), e.dissipated(), e.dissipated_damping, e.dissipated_friction, e.dissipated_rolling);
@@ -92,6 +129,7 @@ void print_summary(const sim::RunSummary& summary, const std::string& path) {
 sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads) {
   sim::RunOptions options;
   options.output_path = output;
+  const CoreShare cores;
   RunProgress progress(options, threads);
   sim::RunSummary summary;
   if (plan.is_lab) {
@@ -102,17 +140,18 @@ sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& ou
     summary = sim::run_scene(parsed, options);
   }
   progress.finish(summary);
-  print_summary(summary, output);
+  print_summary(summary, output, options.thread_count, cores);
   return summary;
 }
 
 sim::RunSummary resume_run_file(const std::string& path, int threads) {
   sim::RunOptions options;
   options.output_path = path;
+  const CoreShare cores;
   RunProgress progress(options, threads);
   const sim::RunSummary summary = sim::resume_run(path, options);
   progress.finish(summary);
-  print_summary(summary, path);
+  print_summary(summary, path, options.thread_count, cores);
   return summary;
 }
 
