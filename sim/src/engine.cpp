@@ -369,6 +369,11 @@ struct Engine::Impl {
   // Walls.
   std::vector<Facet> facets;
   std::vector<std::uint8_t> facet_removed;
+  std::vector<Triangle> facet_base;      // each facet's scene position, before its wall's motion
+  std::vector<Vec3> facet_velocity;      // each facet's velocity now (zero for a wall standing still)
+  std::vector<WallMotion> wall_motion;   // per wall of the scene
+  std::vector<Vec3> listed_displacement; // per wall: its displacement when the wall candidates were listed
+  std::vector<double> wall_work;         // per particle: work done on it by moving walls [J]
   std::unique_ptr<FacetGrid> facet_grid;
   std::vector<std::int32_t> candidate_offset, candidate_facet;
   std::vector<WallContactState> candidate_state;
@@ -430,6 +435,7 @@ struct Engine::Impl {
     };
     permute(position), permute(velocity), permute(spin), permute(radius), permute(mass), permute(inv_mass);
     permute(inv_inertia), permute(group), permute(dissipated), permute(dissipated_local), permute(id);
+    permute(wall_work);
     std::vector<std::int32_t> new_index_of_old(n);
     for (std::size_t k = 0; k < n; ++k) new_index_of_old[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
     if (pairs.particle_count() == n) {
@@ -533,6 +539,10 @@ struct Engine::Impl {
     boundary_state.resize(boundary_pair.size());
   }
 
+  /// Lists each sphere's candidate facets: those within its radius plus the skin. A sphere moves at most the
+  /// skin from here before the next listing (half the skin since the last neighbour build, which may lie half
+  /// a skin back), and a moving wall at most half the skin (place_moving_walls lists again then): a moving
+  /// facet is listed within the radius plus twice the skin.
   void rebuild_wall_candidates() {
     const std::size_t n = count();
     std::vector<std::int32_t> offset(n + 1, 0);
@@ -543,7 +553,8 @@ struct Engine::Impl {
       for (const std::int32_t f : facet_grid->near(position[i])) {
         if (facet_removed[static_cast<std::size_t>(f)]) continue;
         const ClosestPoint cp = closest_point(facets[static_cast<std::size_t>(f)], position[i]);
-        if ((cp.point - position[i]).squaredNorm() < (radius[i] + skin) * (radius[i] + skin)) near[i].push_back(f);
+        const double reach = radius[i] + (wall_motion[static_cast<std::size_t>(facets[static_cast<std::size_t>(f)].wall)].moves() ? 2.0 * skin : skin);
+        if ((cp.point - position[i]).squaredNorm() < reach * reach) near[i].push_back(f);
       }
     }
     for (std::size_t i = 0; i < n; ++i) offset[i + 1] = offset[i] + static_cast<std::int32_t>(near[i].size());
@@ -564,6 +575,7 @@ struct Engine::Impl {
     candidate_offset = std::move(offset);
     candidate_facet = std::move(facet_ids);
     candidate_state = std::move(state);
+    for (std::size_t w = 0; w < wall_motion.size(); ++w) listed_displacement[w] = wall_motion[w].displacement(time);
   }
 
   /// Contacts and integration of one step. The particles are split into contiguous parts, a run of
@@ -893,9 +905,13 @@ struct Engine::Impl {
       if (!state.touching) inherit_history(begin, end, chosen, normal, state);
       const contact::ContactLaw law = facet_law(i, facets[static_cast<std::size_t>(t.facet)]);
       const Vec3 arm = d;
-      const Vec3 vc = -(velocity[i] + spin[i].cross(arm));
+      const Vec3& wall_velocity = facet_velocity[static_cast<std::size_t>(t.facet)];
+      const bool wall_moves = wall_velocity != Vec3::Zero();
+      Vec3 vc = -(velocity[i] + spin[i].cross(arm));
+      if (wall_moves) vc += wall_velocity;
       const contact::ContactForce cf =
           contact::evaluate(law, ri - distance, normal, vc, -spin[i], dt, state.history, dissipated[i]);
+      if (wall_moves) wall_work[i] += cf.force.dot(wall_velocity) * dt;
       state.touching = true;
       state.normal = normal;
       force[i] += cf.force;
@@ -997,6 +1013,43 @@ struct Engine::Impl {
     throw RunError("a particle left the domain (not found again)");
   }
 
+  /// Puts the facets of moving walls where their motion has them at the current time, with their velocity,
+  /// and lists the wall candidates again once a wall has moved half the skin since they were listed.
+  void place_moving_walls() {
+    bool relist = false;
+    for (std::size_t f = 0; f < facets.size(); ++f) {
+      const WallMotion& motion = wall_motion[static_cast<std::size_t>(facets[f].wall)];
+      if (!motion.moves()) continue;
+      const Vec3 d = motion.displacement(time);
+      facets[f].a = facet_base[f].a + d;
+      facets[f].b = facet_base[f].b + d;
+      facets[f].c = facet_base[f].c + d;
+      facet_velocity[f] = motion.velocity_at(time);
+    }
+    for (std::size_t w = 0; w < wall_motion.size(); ++w) {
+      if (wall_motion[w].moves() && (wall_motion[w].displacement(time) - listed_displacement[w]).norm() > 0.5 * grid.skin()) relist = true;
+    }
+    if (relist && !candidate_offset.empty()) rebuild_wall_candidates();
+  }
+
+  /// The facet grid for the walls' facets, each registered over the whole path of its motion.
+  void make_facet_grid() {
+    double largest = 0.0;
+    for (double r : radius) largest = std::max(largest, r);
+    std::vector<Vec3> sweep(facets.size(), Vec3::Zero());
+    for (std::size_t f = 0; f < facets.size(); ++f) {
+      const WallMotion& motion = wall_motion[static_cast<std::size_t>(facets[f].wall)];
+      if (motion.moves()) sweep[f] = motion.velocity * (motion.end - motion.start);
+    }
+    std::vector<Facet> at_start = facets;
+    for (std::size_t f = 0; f < facets.size(); ++f) {
+      at_start[f].a = facet_base[f].a;
+      at_start[f].b = facet_base[f].b;
+      at_start[f].c = facet_base[f].c;
+    }
+    facet_grid = std::make_unique<FacetGrid>(at_start, largest + grid.skin(), sweep);
+  }
+
   void remove_walls_due() {
     for (std::size_t f = 0; f < facets.size(); ++f) {
       if (facet_removed[f] || time < facets[f].removal_time) continue;
@@ -1046,6 +1099,7 @@ struct Engine::Impl {
       e.dissipated_friction += dissipated[i].friction;
       e.dissipated_rolling += dissipated[i].rolling;
       e.dissipated_local += dissipated_local[i];
+      e.wall_work += wall_work[i];
     }
     for (std::size_t i = 0; i < count(); ++i) {
       for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
@@ -1068,6 +1122,7 @@ struct Engine::Impl {
 
   void step() {
     remove_walls_due();
+    place_moving_walls();
     if (steps > 0 && steps % kSpaceSortInterval == 0) {
       sort_in_space();
     } else if (lists_outdated) {
@@ -1117,16 +1172,25 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
     m.id[i] = static_cast<std::int32_t>(i);
   }
 
-  double largest = 0.0;
-  for (double r : m.radius) largest = std::max(largest, r);
+  m.wall_work.assign(n, 0.0);
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+    const WallMotion& motion = scene.walls[w].motion;
+    if (motion.moves() && !std::isfinite(motion.end)) {
+      throw InputError(fmt::format("{}: wall '{}' moves without end: expected a finite end time of its motion",
+                                   scene.source_path, scene.walls[w].name));
+    }
+    m.wall_motion.push_back(motion);
     for (const Triangle& t : scene.walls[w].triangles) {
       m.facets.push_back(make_facet(t, scene.walls[w].facet_group, static_cast<int>(w), scene.walls[w].removal_time));
+      m.facet_base.push_back(t);
     }
   }
+  m.listed_displacement.assign(m.wall_motion.size(), Vec3::Zero());
+  m.facet_velocity.assign(m.facets.size(), Vec3::Zero());
   m.facet_removed.assign(m.facets.size(), 0);
   m.sort_cell = 2.0 * (n > 0 ? *std::min_element(m.radius.begin(), m.radius.end()) : 0.0);
-  m.facet_grid = std::make_unique<FacetGrid>(m.facets, largest + m.grid.skin());
+  m.make_facet_grid();
+  m.place_moving_walls();
   m.sort_in_space();  // builds the lists
   m.initial_total = m.budget().total();
 }
@@ -1191,12 +1255,30 @@ void Engine::set_wall_removal_time(std::size_t wall, double time) {
   }
 }
 
+void Engine::set_wall_motion(std::size_t wall, const WallMotion& motion) {
+  Impl& m = *impl_;
+  if (motion.moves() && !std::isfinite(motion.end)) {
+    throw InputError(fmt::format("wall {} moves without end: expected a finite end time of its motion", wall));
+  }
+  m.wall_motion.at(wall) = motion;
+  for (std::size_t f = 0; f < m.facets.size(); ++f) {
+    if (static_cast<std::size_t>(m.facets[f].wall) != wall) continue;
+    m.facets[f].a = m.facet_base[f].a + motion.displacement(m.time);
+    m.facets[f].b = m.facet_base[f].b + motion.displacement(m.time);
+    m.facets[f].c = m.facet_base[f].c + motion.displacement(m.time);
+    m.facet_velocity[f] = motion.velocity_at(m.time);
+  }
+  m.make_facet_grid();
+  m.rebuild_wall_candidates();
+}
+
 void Engine::restart_clock() {
   Impl& m = *impl_;
   m.time = 0.0;
   m.steps = 0;
   m.dissipated.assign(m.count(), {});
   m.dissipated_local.assign(m.count(), 0.0);
+  m.wall_work.assign(m.count(), 0.0);
   m.removed_with_walls = 0.0;
   m.peak_kinetic = 0.0;
   m.initial_total = m.budget().total();
@@ -1250,6 +1332,7 @@ runfile::Checkpoint Engine::checkpoint() const {
     energy.insert(energy.end(), {m.dissipated[i].damping, m.dissipated[i].friction, m.dissipated[i].rolling,
                                  m.dissipated_local[i]});
   }
+  cp.reals["wall_work"] = m.wall_work;
   cp.reals["scalars"] = {m.local_damping, m.removed_with_walls, m.peak_kinetic, m.initial_total};
   cp.integers["facet_removed"].assign(m.facet_removed.begin(), m.facet_removed.end());
   return cp;
@@ -1313,6 +1396,15 @@ void Engine::restore(const runfile::Checkpoint& cp) {
     m.dissipated[i] = {energy[4 * i], energy[4 * i + 1], energy[4 * i + 2]};
     m.dissipated_local[i] = energy[4 * i + 3];
   }
+
+  // Run files written before walls could move have no wall work: zero.
+  if (const auto work = cp.reals.find("wall_work"); work != cp.reals.end()) {
+    if (work->second.size() != n) throw InputError("checkpoint: array 'wall_work' has the wrong size");
+    m.wall_work = work->second;
+  } else {
+    m.wall_work.assign(n, 0.0);
+  }
+  m.place_moving_walls();
 
   // The touching contacts' history goes back into the rebuilt lists.
   m.rebuild();

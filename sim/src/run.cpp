@@ -88,7 +88,7 @@ std::vector<double> energy_row(const Engine& engine) {
   const EnergyBudget e = engine.energy();
   return {engine.time(),        e.kinetic_translational, e.kinetic_rotational,  e.potential,
           e.strain,             e.dissipated_damping,    e.dissipated_friction, e.dissipated_rolling,
-          e.dissipated_local,   e.removed_with_walls};
+          e.dissipated_local,   e.removed_with_walls,    e.wall_work};
 }
 
 /// The frame schedule: regular frames at multiples of the output interval, high-speed frames at the camera
@@ -250,7 +250,8 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
 const std::vector<std::string>& energy_columns() {
   static const std::vector<std::string> columns = {
       "time",         "kinetic_translational", "kinetic_rotational", "potential",        "strain",
-      "dissipated_damping", "dissipated_friction",   "dissipated_rolling", "dissipated_local", "removed_with_walls"};
+      "dissipated_damping", "dissipated_friction",   "dissipated_rolling", "dissipated_local", "removed_with_walls",
+      "wall_work"};
   return columns;
 }
 

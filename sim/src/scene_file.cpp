@@ -155,6 +155,17 @@ WallSpec read_wall(TableReader& wall, int index, const Scene& scene) {
   if (const auto removal = wall.optional_number("remove_at", rules::non_negative_time)) {
     spec.removal_time = *removal;
   }
+  if (auto motion = wall.table("motion")) {
+    // A prescribed translation: velocity from start to end (scenes/README.md, "Moving walls").
+    spec.motion.velocity = motion->vec3("velocity", "a velocity [vx, vy, vz] in m/s");
+    spec.motion.start = motion->number_or("start", 0.0, rules::non_negative_time);
+    spec.motion.end = motion->number("end", rules::positive_time);
+    if (!(spec.motion.end > spec.motion.start)) {
+      motion->fail_value("end", fmt::format("an end time after start = {} s", spec.motion.start));
+    }
+    if (!spec.motion.velocity.allFinite()) motion->fail_value("velocity", "finite components in m/s");
+    motion->reject_unknown_keys();
+  }
   if (type == "plane") {
     spec.triangles = plane_triangles(wall);
   } else if (type == "triangle") {

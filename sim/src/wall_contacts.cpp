@@ -14,16 +14,19 @@ constexpr std::int64_t kMaxCellsPerAxis = 128;
 
 }  // namespace
 
-FacetGrid::FacetGrid(std::span<const Facet> facets, double reach) {
+FacetGrid::FacetGrid(std::span<const Facet> facets, double reach, std::span<const Vec3> sweep) {
+  // Facet f at the start (f.a, f.b, f.c) and at the end (plus sweep[f]) of its path.
+  const auto moved = [&](std::size_t fi) { return sweep.empty() ? Vec3(Vec3::Zero()) : sweep[fi]; };
   if (facets.empty()) {
     cell_offset_.assign(2, 0);
     return;
   }
   Vec3 lower = facets[0].a, upper = facets[0].a;
-  for (const Facet& f : facets) {
+  for (std::size_t fi = 0; fi < facets.size(); ++fi) {
+    const Facet& f = facets[fi];
     for (const Vec3* v : {&f.a, &f.b, &f.c}) {
-      lower = lower.cwiseMin(*v);
-      upper = upper.cwiseMax(*v);
+      lower = lower.cwiseMin(*v).cwiseMin(*v + moved(fi));
+      upper = upper.cwiseMax(*v).cwiseMax(*v + moved(fi));
     }
   }
   lower.array() -= reach;
@@ -41,8 +44,10 @@ FacetGrid::FacetGrid(std::span<const Facet> facets, double reach) {
   std::vector<std::vector<std::int32_t>> per_cell(static_cast<std::size_t>(cell_count));
   for (std::size_t fi = 0; fi < facets.size(); ++fi) {
     const Facet& f = facets[fi];
-    const Vec3 lo = f.a.cwiseMin(f.b).cwiseMin(f.c).array() - reach;
-    const Vec3 hi = f.a.cwiseMax(f.b).cwiseMax(f.c).array() + reach;
+    const Vec3 d = moved(fi);
+    const Vec3 lo = f.a.cwiseMin(f.b).cwiseMin(f.c).cwiseMin(f.a + d).cwiseMin(f.b + d).cwiseMin(f.c + d).array() - reach;
+    const Vec3 hi = f.a.cwiseMax(f.b).cwiseMax(f.c).cwiseMax(f.a + d).cwiseMax(f.b + d).cwiseMax(f.c + d).array() + reach;
+    const double plane_travel = std::abs(d.dot(f.unit_normal));
     const auto index = [&](double v, double origin, std::int64_t n) {
       return std::clamp(static_cast<std::int64_t>((v - origin) / cell_size_), std::int64_t{0}, n - 1);
     };
@@ -51,7 +56,10 @@ FacetGrid::FacetGrid(std::span<const Facet> facets, double reach) {
       for (std::int64_t iy = index(lo.y(), lower_.y(), ny_); iy <= index(hi.y(), lower_.y(), ny_); ++iy) {
         for (std::int64_t ix = index(lo.x(), lower_.x(), nx_); ix <= index(hi.x(), lower_.x(), nx_); ++ix) {
           const Vec3 centre = lower_ + cell_size_ * Vec3(ix + 0.5, iy + 0.5, iz + 0.5);
-          if (std::abs((centre - f.a).dot(f.unit_normal)) > half_diagonal + reach) continue;
+          // On the path the plane passes every distance between the start's and the end's.
+          const double start = (centre - f.a).dot(f.unit_normal);
+          const double nearest = std::max(0.0, std::abs(start - 0.5 * d.dot(f.unit_normal)) - 0.5 * plane_travel);
+          if (nearest > half_diagonal + reach) continue;
           per_cell[static_cast<std::size_t>((iz * ny_ + iy) * nx_ + ix)].push_back(static_cast<std::int32_t>(fi));
         }
       }

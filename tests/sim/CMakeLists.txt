@@ -12,6 +12,7 @@ debrislab_add_test(NAME test_sim LABEL sim
     test_gradation.cpp
     test_flume.cpp
     test_lab_run.cpp
+    test_moving_walls.cpp
   LIBS debrislab_sim hdf5::hdf5 fmt::fmt)
 # Verification tests exercise the parts of the contact law, which are private to the library.
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)

@@ -39,12 +39,14 @@ struct EnergyBudget {
   double dissipated_rolling = 0.0;  ///< by rolling-resistance slip
   double dissipated_local = 0.0;    ///< by PFC local damping
   double removed_with_walls = 0.0;  ///< strain energy of contacts with walls at the moment they were removed
+  double wall_work = 0.0;           ///< work done on the particles by moving walls (an energy source)
 
   double kinetic() const { return kinetic_translational + kinetic_rotational; }
   double dissipated() const {
     return dissipated_damping + dissipated_friction + dissipated_rolling + dissipated_local + removed_with_walls;
   }
-  double total() const { return kinetic() + potential + strain + dissipated(); }
+  /// Conserved: constant but for what moving walls put in, which wall_work takes out again.
+  double total() const { return kinetic() + potential + strain + dissipated() - wall_work; }
 };
 
 /// Wall-clock seconds spent in each stage since the engine was made, and the neighbour builds among them.
@@ -113,6 +115,9 @@ class Engine {
   /// Moves the time at which wall `wall` (an index into the scene's walls) is removed; +inf keeps it.
   /// A wall already removed stays removed.
   void set_wall_removal_time(std::size_t wall, double time);
+  /// Gives wall `wall` a new motion (WallMotion{} holds it still), e.g. to keep a gate closed while a fill
+  /// settles. Its facets keep their scene position as the start of the motion.
+  void set_wall_motion(std::size_t wall, const WallMotion& motion);
   /// Starts a new phase at the current state: time and step count back to zero, the energy bookkeeping
   /// restarted (dissipation so far is forgotten, the current total is the new reference). Positions,
   /// velocities and contact history are kept. The lab calls this at the release of its settled fill.

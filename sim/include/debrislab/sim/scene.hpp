@@ -3,6 +3,7 @@
 // rule coverage both producers and the engine check.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -51,6 +52,28 @@ struct Triangle {
   Vec3 a, b, c;
 };
 
+/// A prescribed translation of a wall (as LIGGGHTS's `fix move/mesh linear` or a PFC wall velocity): the wall
+/// moves at `velocity` from time `start` to time `end` and stands still before and after. Spheres touching it
+/// see its velocity in the contact law; the work it does on them is booked in the energy budget.
+struct WallMotion {
+  Vec3 velocity = Vec3::Zero();  ///< [m/s]
+  double start = 0.0;            ///< [s]
+  double end = std::numeric_limits<double>::infinity();  ///< [s]
+
+  bool moves() const { return velocity != Vec3::Zero() && end > start; }
+  /// How far the wall is from its scene position at time `t`.
+  Vec3 displacement(double t) const {
+    const double moving = t <= start ? 0.0 : (t < end ? t - start : end - start);
+    return moving * velocity;
+  }
+  /// The wall's velocity at time `t`.
+  Vec3 velocity_at(double t) const { return t >= start && t < end ? velocity : Vec3::Zero(); }
+  /// How far the wall still travels after time `t`.
+  double remaining_travel(double t) const {
+    return moves() ? velocity.norm() * std::max(0.0, end - std::max(t, start)) : 0.0;
+  }
+};
+
 /// A wall: one surface made of triangles, all in one facet group. Facets of one wall (and of touching
 /// walls) give a sphere one consistent contact across shared edges and vertices.
 struct WallSpec {
@@ -58,6 +81,7 @@ struct WallSpec {
   int facet_group = 0;  ///< index into Scene::facet_groups
   std::vector<Triangle> triangles;
   double removal_time = std::numeric_limits<double>::infinity();  ///< the wall is gone from this time on
+  WallMotion motion;  ///< still unless set; triangles are its position before the motion starts
 };
 
 /// Contact parameters for a pair of named groups. `second_is_facet_group` selects ball-facet.
