@@ -4,6 +4,7 @@ debrislab_add_test(NAME test_app LABEL app
     test_progress.cpp
     test_cli.cpp
     test_lab_cli.cpp
+    test_openmp_environment.cpp
   LIBS debrislab_progress debrislab_sim fmt::fmt)
 target_compile_definitions(test_app PRIVATE DEBRISLAB_EXECUTABLE="$<TARGET_FILE:debrislab>")
 add_dependencies(test_app debrislab)
