@@ -1,15 +1,16 @@
 #!/bin/sh
 # Rolling-resistance sweep for the calibration (scenes/CALIBRATION.md): runs a lab scene once per
-# coefficient (ball-ball and ball-facet alike), reports each run, and prints the three calibration figures:
-# time the front enters the valley, time accumulation completes, and the share of the mass that left the
-# chute which lies inside the trench (between the crests and the end walls).
+# coefficient (ball-ball and ball-facet alike), reports each run, and prints the four calibration figures:
+# the time the front enters the valley, the time accumulation completes, the share of the mass that left the
+# chute lying inside the trench (between the crests and the end walls), and the share of the deposit's mass
+# within 0.1 m of the end walls.
 #
-#   bench/calibration/sweep.sh DEBRISLAB SCENE.toml OUTDIR "0.05 0.1 0.2" [THREADS]
+#   bench/calibration/sweep.sh DEBRISLAB SCENE.toml OUTDIR "0.1 0.2 0.3" [THREADS]
 set -eu
 debrislab=$1 scene=$2 out=$3 values=$4 threads=${5:-1}
 mkdir -p "$out"
 stem=$(basename "$scene" .toml)
-printf '%-8s %-10s %-10s %-10s %-10s %-10s\n' rolling enter_s complete_s trench beyond wall_s
+printf '%-8s %-10s %-10s %-10s %-10s %-10s\n' rolling enter_s complete_s trench end_wall wall_s
 for mu in $values; do
   variant="$out/${stem}_rr$mu.toml"
   # The scene with its [lab.rolling_friction] table replaced (the gradation curves stay those of scenes/).
@@ -22,8 +23,6 @@ for mu in $values; do
   "$debrislab" report "$run" -o "$out/${stem}_rr$mu.report" > /dev/null
   csv="$out/${stem}_rr$mu.report/metrics.csv"
   value() { awk -F, -v id="$1" '$(NF-2) == id { print $NF }' "$csv"; }
-  enter=$(value time_enter_valley_s) complete=$(value time_accumulation_complete_s)
-  slope=$(value slope_mass_share) beyond=$(value beyond_mass_share)
-  trench=$(awk -v s="$slope" -v b="$beyond" 'BEGIN { printf "%.3f", (1 - s - b) / (1 - s) }')
-  printf '%-8s %-10.3f %-10.3f %-10s %-10.3f %-10s\n' "$mu" "$enter" "$complete" "$trench" "$beyond" "$wall"
+  printf '%-8s %-10.3f %-10.3f %-10.3f %-10.4f %-10s\n' "$mu" "$(value time_enter_valley_s)" \
+    "$(value time_accumulation_complete_s)" "$(value trench_mass_share)" "$(value end_wall_mass_share)" "$wall"
 done

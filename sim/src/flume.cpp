@@ -266,7 +266,15 @@ Scene build_flume(const LabScene& lab) {
   scene.walls.push_back(
       bin_wall("bin_side_high_y", f.gate_s, f.bin_high_y, back_s, f.bin_high_y, -Vec3::UnitY()));
   WallSpec gate = bin_wall("bin_gate", f.gate_s, f.bin_low_y, f.gate_s, f.bin_high_y, f.start_up);
-  gate.removal_time = 0.0;
+  if (lab.gate_lift_speed > 0.0) {
+    // Lifted in its own plane until its lower edge clears the top of the fill column, then gone.
+    gate.motion.velocity = lab.gate_lift_speed * f.start_normal;
+    gate.motion.start = 0.0;
+    gate.motion.end = column / lab.gate_lift_speed;
+    gate.removal_time = gate.motion.end;
+  } else {
+    gate.removal_time = 0.0;
+  }
   scene.walls.push_back(gate);
 
   const double top_z = f.startup_point(lab.startup_length, 0.0, 0.0).z();
@@ -305,6 +313,7 @@ std::map<std::string, double> flume_parameters(const LabScene& lab) {
   p["bin_width"] = lab.bin_width;
   p["bin_height"] = lab.bin_height;
   p["bin_column_height"] = f.bin.column_height;
+  p["gate_lift_speed"] = lab.gate_lift_speed;
   p["bin_volume"] = lab.bin_length * lab.bin_width * lab.bin_height;
   for (int corner = 0; corner < 8; ++corner) {
     const Vec3 point = f.bin.origin + ((corner & 1) ? lab.bin_length : 0.0) * f.bin.along +

@@ -23,6 +23,7 @@ namespace rules = detail::rules;
 constexpr NumberRule inclination{0.0, 90.0, false, false, "an inclination in degrees, in (0, 90)"};
 constexpr NumberRule solid_fraction{0.0, 1.0, false, false, "a solid volume fraction in (0, 1)"};
 constexpr NumberRule positive_speed{0.0, std::numeric_limits<double>::infinity(), false, false, "a speed in m/s, above 0"};
+constexpr NumberRule gate_speed{0.0, 1.0e3, true, true, "a lifting speed in m/s, 0 (the gate removed at once) or more"};
 constexpr NumberRule energy_share{0.0, 1.0, false, false, "a share of the peak kinetic energy in (0, 1)"};
 constexpr NumberRule mass_share{0.0, 1.0, false, false, "a share of the debris mass in (0, 1)"};
 
@@ -204,6 +205,7 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
     scene.bin_width = bin->number_or("width", scene.bin_width, rules::positive_length);
     scene.bin_height = bin->number_or("height", scene.bin_height, rules::positive_length);
     scene.fill_fraction = bin->number_or("fill_fraction", scene.fill_fraction, solid_fraction);
+    scene.gate_lift_speed = bin->number_or("gate_lift_speed", scene.gate_lift_speed, gate_speed);
     bin->reject_unknown_keys();
   }
   // A bin that does not fit the chute: the error names the bin's key when the file gives it.

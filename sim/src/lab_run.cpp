@@ -114,6 +114,7 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
   const std::size_t gate = gate_wall(scene);
   const LabSettling& rule = lab.settle;
   engine.set_wall_removal_time(gate, kNever);
+  engine.set_wall_motion(gate, WallMotion{});
   engine.set_local_damping(rule.local_damping);
   if (options.on_phase) options.on_phase({"settling", engine.time(), rule.max_time, engine.step_count()});
 
@@ -141,9 +142,11 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
     }
   }
   Settling result{engine.time(), rms, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
-  engine.set_wall_removal_time(gate, 0.0);
   engine.set_local_damping(scene.local_damping);
   engine.restart_clock();
+  // The release at t = 0: the gate removed now, or lifted from now on (LabScene::gate_lift_speed).
+  engine.set_wall_removal_time(gate, scene.walls[gate].removal_time);
+  engine.set_wall_motion(gate, scene.walls[gate].motion);
   return result;
 }
 

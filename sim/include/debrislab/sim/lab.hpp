@@ -41,8 +41,13 @@ struct LabFrictionTable {
 LabFrictionTable paper_friction(Gradation gradation);
 
 /// The rolling-resistance coefficient the paper does not give, ball-ball and ball-facet: calibrated on test
-/// group 2 at full scale against the paper's timeline and deposit (scenes/CALIBRATION.md).
-inline constexpr double calibrated_rolling_friction = 0.3;
+/// group 2 against the paper's timeline and deposit (scenes/CALIBRATION.md).
+inline constexpr double calibrated_rolling_friction = 0.2;
+
+/// The dashpot mode of a lab scene's contacts: PFC's default dp_mode 0 (the paper gives Table 2's damping
+/// ratios and no mode). It decides the deposit more than any coefficient: only with the shear dashpot acting
+/// while a contact slides does the deposit stay in the valley's middle (scenes/CALIBRATION.md).
+inline constexpr DashpotMode lab_dashpot_mode = DashpotMode::full;
 
 /// Settling of the bin's fill before release: a phase of its own, with the gate closed and PFC local
 /// damping on, before the paper's time axis starts. Its time does not count in the run's duration.
@@ -94,6 +99,10 @@ struct LabScene {
   double bin_width = 0.4;       ///< across the chute [m]
   double bin_height = 0.3;      ///< normal to the bed [m]
   double fill_fraction = 0.65;  ///< solid volume / bin volume (paper section 4.1)
+  /// [m/s] How the gate opens at t = 0: lifted along the bin's height (in its own plane) at this speed until
+  /// its lower edge clears the fill column, then removed; 0 removes it at once. The paper does not say how
+  /// fast its gate was lifted (scenes/CALIBRATION.md).
+  double gate_lift_speed = 0.0;
 
   Gradation gradation = Gradation::even;
   double scale =
@@ -101,7 +110,7 @@ struct LabScene {
 
   // Contact law (paper Table 2) and friction (Table 3 for the gradation unless overridden)
   double density = 2650.0;
-  ContactParams material;  ///< modulus, stiffness ratio, damping, dashpot mode; friction fields unused
+  ContactParams material{.dashpot_mode = lab_dashpot_mode};  ///< modulus, stiffness ratio, damping, dashpot mode; friction fields unused
   LabFrictionTable friction;
   LabFrictionTable rolling_friction;
 
