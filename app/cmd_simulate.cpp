@@ -1,5 +1,7 @@
 // debrislab simulate: run one scene to a run file, or resume a run file from its last checkpoint.
 #include <filesystem>
+
+#include <fmt/format.h>
 #include <memory>
 #include <string>
 
@@ -15,8 +17,37 @@ namespace {
 struct SimulateOptions {
   std::string scene;
   std::string output;  ///< run file; default: the scene's name with .h5, in the working directory
+  bool output_given = false;
   std::string resume;  ///< run file to continue
+  bool force = false;  ///< replace an existing run file
 };
+
+namespace fs = std::filesystem;
+
+/// Refuses an output that would destroy something: an existing file (unless `force`), anything that is not a
+/// regular file, the scene itself, or a name whose XDMF sidecar would be the run file.
+void check_output(const std::string& output, const std::string& scene, bool force) {
+  if (output.empty()) throw InputError("simulate: -o is empty: expected a run file name such as run.h5");
+  const fs::path path(output);
+  if (path.extension() == ".xdmf") {
+    throw InputError(fmt::format("simulate: -o {}: expected a run file name not ending in .xdmf (the run "
+                                 "file's XDMF sidecar gets that name beside it)",
+                                 output));
+  }
+  std::error_code error;
+  const fs::file_status status = fs::status(path, error);
+  if (!fs::exists(status)) return;
+  if (fs::equivalent(path, scene, error)) {
+    throw InputError(fmt::format("simulate: -o {} is the scene file itself: expected another name for the "
+                                 "run file", output));
+  }
+  if (!fs::is_regular_file(status)) {
+    throw InputError(fmt::format("simulate: -o {} exists and is not a regular file: expected a run file name", output));
+  }
+  if (!force) {
+    throw InputError(fmt::format("simulate: {} exists: give another -o, or --force to replace it", output));
+  }
+}
 
 void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
   if (!options.resume.empty()) {
@@ -25,8 +56,8 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
   }
   if (options.scene.empty()) throw InputError("simulate: give a scene file, or --resume RUN.h5");
   const ScenePlan plan = plan_scene_file(options.scene);  // bad input ends here with exit code 2
-  const std::string output =
-      options.output.empty() ? std::filesystem::path(options.scene).stem().string() + ".h5" : options.output;
+  const std::string output = options.output_given ? options.output : fs::path(options.scene).stem().string() + ".h5";
+  check_output(output, options.scene, options.force);
   simulate_scene_file(plan, output, global.threads);
 }
 
@@ -38,7 +69,9 @@ void add_simulate_command(CLI::App& parent, const GlobalOptions& global) {
                                             "ParaView), or continue an interrupted run");
   auto options = std::make_shared<SimulateOptions>();
   command->add_option("scene", options->scene, "scene file (.toml): a generic DEM scene or a lab scene");
-  command->add_option("-o,--output", options->output, "run file to write (default: <scene name>.h5 here)");
+  command->add_option("-o,--output", options->output, "run file to write (default: <scene name>.h5 here)")
+      ->each([options](const std::string&) { options->output_given = true; });
+  command->add_flag("--force", options->force, "replace the run file if it exists");
   command->add_option("--resume", options->resume,
                       "continue RUN.h5 from its last checkpoint; the result is bitwise the same as an "
                       "uninterrupted run");

@@ -68,7 +68,8 @@ std::vector<std::string> simulate_command(const LabScene& scene, int threads) {
   if (scene.existing == Existing::resumable) {
     argv.insert(argv.end(), {"--resume", scene.run_path});
   } else {
-    argv.insert(argv.end(), {scene.plan->path, "-o", scene.run_path});
+    // lab decided to simulate the scene again: its old run file, if any, is replaced.
+    argv.insert(argv.end(), {scene.plan->path, "-o", scene.run_path, "--force"});
   }
   return argv;
 }

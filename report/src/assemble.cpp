@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <map>
+#include <set>
 
 #include "debrislab/report/charts.hpp"
 #include "debrislab/report/report.hpp"
@@ -71,16 +73,18 @@ Figure figure_for(const fs::path& png) {
 }  // namespace
 
 std::vector<GroupMetrics> group_metrics(const ReportInput& input) {
-  std::vector<GroupMetrics> groups;
+  std::vector<GroupMetrics> runs;
+  std::vector<std::uint64_t> seeds;
   for (const RunReport& run : input.runs) {
     GroupMetrics g = run.identity;
     for (const Metric& m : run.metrics.metrics) {
       g.values[m.id] = m.value;
       g.resolutions[m.id] = m.resolution;
     }
-    groups.push_back(g);
+    runs.push_back(g);
+    seeds.push_back(run.provenance.seed);
   }
-  return groups;
+  return pool_replicates(runs, seeds);
 }
 
 RunFigures collect_figures(const std::string& figures_directory, const std::string& run_name) {
@@ -175,7 +179,54 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     table.rows.push_back({c.id, c.claim, c.section, c.test, evidence, verdict_name(c.verdict)});
   }
   claims_section.blocks.push_back(table);
+  {
+    // What the verdicts rest on: how many seeds each group pooled, and at which scale.
+    std::map<std::string, std::vector<std::string>> seeds_of;
+    std::vector<std::string> group_order;
+    std::set<std::string> scales;
+    for (const RunReport& run : input.runs) {
+      const std::string name = column_name(run);
+      if (!seeds_of.count(name)) group_order.push_back(name);
+      seeds_of[name].push_back(std::to_string(run.provenance.seed));
+      if (const auto scale = run.parameters.find("scale"); scale != run.parameters.end()) {
+        scales.insert(fmt::format("{:g}", scale->second));
+      }
+    }
+    std::string basis;
+    for (const std::string& name : group_order) {
+      std::string list;
+      for (const std::string& s : seeds_of[name]) list += (list.empty() ? "" : ", ") + s;
+      basis += fmt::format("{}{}: {} seed{} ({})", basis.empty() ? "" : "; ", name, seeds_of[name].size(),
+                           seeds_of[name].size() == 1 ? "" : "s", list);
+    }
+    std::string scale_list;
+    for (const std::string& s : scales) scale_list += (scale_list.empty() ? "" : ", ") + s;
+    claims_section.blocks.push_back(Paragraph{fmt::format(
+        "The verdicts rest on {} run{}: {}. Scale (every diameter multiplied by): {}. Runs of one group that "
+        "differ only by seed are pooled: a comparison reads their means, shown as mean +/- sample standard "
+        "deviation, is too close to tell when the means differ by no more than the spread of a difference "
+        "of single runs, and says in how many seeds it holds.",
+        input.runs.size(), input.runs.size() == 1 ? "" : "s", basis, scale_list.empty() ? "n/a" : scale_list)});
+  }
   doc.sections.push_back(claims_section);
+
+  // Every claim that does not agree, with its figures and what is known of why.
+  Section differ{"Where the lab and the paper differ", 1, {}};
+  const bool all_agree =
+      std::all_of(claims.begin(), claims.end(), [](const ClaimResult& c) { return c.verdict == Verdict::agrees; });
+  differ.blocks.push_back(Paragraph{all_agree ? "Every claim agrees."
+                                              : "Each claim that does not agree: what was measured, and what is "
+                                                "known of why the lab differs there and what would move it."});
+  doc.sections.push_back(differ);
+  for (const ClaimResult& c : claims) {
+    if (c.verdict == Verdict::agrees) continue;
+    Section part{fmt::format("{}: {} ({})", c.id, c.claim, verdict_name(c.verdict)), 2, {}};
+    std::string evidence;
+    for (const auto& line : c.evidence) evidence += (evidence.empty() ? "" : "\n") + line;
+    part.blocks.push_back(Paragraph{"Measured: " + evidence});
+    if (!c.difference.empty()) part.blocks.push_back(Paragraph{c.difference});
+    doc.sections.push_back(std::move(part));
+  }
 
   Section glossary{"Metric definitions", 1, {}};
   Table definitions{"", {"id", "unit", "definition"}, {}};

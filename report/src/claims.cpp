@@ -7,6 +7,7 @@
 #include <cmath>
 #include <functional>
 #include <limits>
+#include <map>
 
 namespace debrislab::report {
 
@@ -24,26 +25,63 @@ constexpr double kTimeTolerance = 0.25;
 constexpr double kCentredOffset = 0.125;
 constexpr double kSpreadRatio = 1.2;
 
-using Extract = std::function<double(const GroupMetrics&)>;
-
-// A metric as the comparisons along coarseness and angle read it: its value and its resolution.
+// A metric as the comparisons read it: its id, and a transform of each value (|angle|).
 struct Measure {
-  Extract value;
-  Extract resolution = [](const GroupMetrics&) { return 0.0; };
+  std::string id;
+  std::function<double(double)> transform = [](double x) { return x; };
+
+  /// Each replicate's transformed value (NaN where the run had none).
+  std::vector<double> samples(const GroupMetrics& g) const {
+    std::vector<double> v = g.sample_values(id);
+    for (double& x : v) x = transform(x);
+    return v;
+  }
+  /// The mean over the replicates with a value; NaN when none has one.
+  double value(const GroupMetrics& g) const {
+    double sum = 0.0;
+    int n = 0;
+    for (const double x : samples(g)) {
+      if (std::isnan(x)) continue;
+      sum += x;
+      ++n;
+    }
+    return n > 0 ? sum / n : kNaN;
+  }
+  /// The sample standard deviation over the replicates with a value (0 for fewer than two).
+  double spread(const GroupMetrics& g) const {
+    const double mean = value(g);
+    double squares = 0.0;
+    int n = 0;
+    for (const double x : samples(g)) {
+      if (std::isnan(x)) continue;
+      squares += (x - mean) * (x - mean);
+      ++n;
+    }
+    return n > 1 ? std::sqrt(squares / (n - 1)) : 0.0;
+  }
+  double resolution(const GroupMetrics& g) const { return g.resolution(id); }
 };
 
 Measure metric(const std::string& id) {
-  return {[id](const GroupMetrics& g) { return g.value(id); },
-          [id](const GroupMetrics& g) { return g.resolution(id); }};
+  return {id};
 }
 
 std::string figure(double value) {
   return std::isnan(value) ? "n/a" : fmt::format("{:.4g}", value);
 }
 
+/// The mean, with its spread when the group pools several seeds: "0.345" or "0.345 +/- 0.012".
+std::string figure(const GroupMetrics& g, const Measure& measure) {
+  const double v = measure.value(g);
+  if (g.replicates < 2 || std::isnan(v)) return figure(v);
+  return fmt::format("{} +/- {:.2g}", figure(v), measure.spread(g));
+}
+
 std::string group_name(const GroupMetrics& g) {
   std::string name = g.label.empty() ? fmt::format("group {}", g.group) : g.label;
-  return fmt::format("{} ({:g} deg, {})", name, g.start_angle_deg, gradation_name(g.gradation));
+  std::string text = fmt::format("{} ({:g} deg, {}", name, g.start_angle_deg, gradation_name(g.gradation));
+  if (g.replicates > 1) text += fmt::format(", {} seeds", g.replicates);
+  return text + ")";
 }
 
 // Outcome of one comparison: holds, fails, too close to tell or could not run, with the line of figures
@@ -76,14 +114,37 @@ std::string mark(Verdict verdict) {
   return "not tested";
 }
 
-// The step from `before` to `after` of a metric that should rise (or fall): holds, fails, or is too close to
-// tell when the two differ by no more than the resolution of either.
+// The step from `first` to `second` of a metric that should rise (or fall): holds, fails, or is too close to
+// tell when the means differ by no more than the spread of a difference of single runs or the resolution.
 Verdict step(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure, bool rising) {
   const double before = measure.value(first), after = measure.value(second);
   const double resolution = std::max(measure.resolution(first), measure.resolution(second));
+  const double spread = std::hypot(measure.spread(first), measure.spread(second));
   // Values on a grid of steps differ by whole steps up to rounding: one step counts as within the resolution.
-  if (std::abs(after - before) <= resolution * (1.0 + 1.0e-9)) return Verdict::undecided;
+  if (std::abs(after - before) <= std::max(resolution * (1.0 + 1.0e-9), spread)) return Verdict::undecided;
   return (rising ? after > before : after < before) ? Verdict::agrees : Verdict::disagrees;
+}
+
+// In how many seeds every step of `members` holds, replicates paired in seed order: "; holds in 2 of 3
+// seeds", or "" when the groups are single runs.
+std::string seeds_note(const std::vector<const GroupMetrics*>& members, const Measure& measure, bool rising) {
+  std::size_t seeds = std::numeric_limits<std::size_t>::max();
+  bool pooled = false;
+  for (const GroupMetrics* g : members) {
+    seeds = std::min(seeds, measure.samples(*g).size());
+    pooled = pooled || g->replicates > 1;
+  }
+  if (!pooled || members.size() < 2 || seeds == 0) return "";
+  int holding = 0;
+  for (std::size_t s = 0; s < seeds; ++s) {
+    bool holds = true;
+    for (std::size_t k = 1; k < members.size(); ++k) {
+      const double before = measure.samples(*members[k - 1])[s], after = measure.samples(*members[k])[s];
+      holds = holds && (rising ? after > before : after < before);
+    }
+    holding += holds ? 1 : 0;
+  }
+  return fmt::format("; holds in {} of {} seeds", holding, seeds);
 }
 
 // The largest resolution of `measure` over `members`, as a note for the line of figures ("" when none).
@@ -93,9 +154,10 @@ std::string resolution_note(const std::vector<const GroupMetrics*>& members, con
   return resolution > 0.0 ? fmt::format(", resolution {}", figure(resolution)) : "";
 }
 
-// Every group must satisfy `condition` on the values `extract` gives.
+// Every group must satisfy `condition` on the means of `values`; with several seeds the line also says in
+// how many seeds the condition holds.
 std::vector<Outcome> per_group(const std::vector<GroupMetrics>& groups, const std::string& what,
-                               const std::vector<std::pair<std::string, Extract>>& values,
+                               const std::vector<std::pair<std::string, Measure>>& values,
                                const std::function<bool(const std::vector<double>&)>& condition,
                                const std::function<bool(const GroupMetrics&)>& applies = nullptr) {
   std::vector<Outcome> outcomes;
@@ -104,14 +166,26 @@ std::vector<Outcome> per_group(const std::vector<GroupMetrics>& groups, const st
     std::vector<double> v;
     std::string line = group_name(g) + ": ";
     bool complete = true;
+    std::size_t seeds = std::numeric_limits<std::size_t>::max();
     for (std::size_t k = 0; k < values.size(); ++k) {
-      v.push_back(values[k].second(g));
+      v.push_back(values[k].second.value(g));
       complete = complete && !std::isnan(v.back());
-      line += fmt::format("{}{} = {}", k == 0 ? "" : ", ", values[k].first, figure(v.back()));
+      seeds = std::min(seeds, values[k].second.samples(g).size());
+      line += fmt::format("{}{} = {}", k == 0 ? "" : ", ", values[k].first, figure(g, values[k].second));
     }
     Outcome o;
     o.verdict = !complete ? Verdict::not_tested : condition(v) ? Verdict::agrees : Verdict::disagrees;
-    o.line = line + " (" + what + ": " + mark(o.verdict) + ")";
+    std::string note;
+    if (g.replicates > 1 && seeds > 0 && seeds != std::numeric_limits<std::size_t>::max()) {
+      int holding = 0;
+      for (std::size_t s = 0; s < seeds; ++s) {
+        std::vector<double> one;
+        for (const auto& [name, measure] : values) one.push_back(measure.samples(g)[s]);
+        holding += condition(one) ? 1 : 0;
+      }
+      note = fmt::format("; holds in {} of {} seeds", holding, seeds);
+    }
+    o.line = line + " (" + what + ": " + mark(o.verdict) + note + ")";
     outcomes.push_back(o);
   }
   return outcomes;
@@ -138,14 +212,14 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
     std::vector<Verdict> steps;
     for (std::size_t k = 0; k < members.size(); ++k) {
       const double v = measure.value(*members[k]);
-      o.line += fmt::format(" {} {}", gradation_name(members[k]->gradation), figure(v));
+      o.line += fmt::format(" {} {}", gradation_name(members[k]->gradation), figure(*members[k], measure));
       if (std::isnan(v)) complete = false;
       if (k == 0) continue;
       if (members[k]->gradation == members[k - 1]->gradation) complete = false;  // two runs of one gradation
       steps.push_back(step(*members[k - 1], *members[k], measure, rising));
     }
     o.verdict = complete ? worst(steps) : Verdict::not_tested;
-    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + ")";
+    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + seeds_note(members, measure, rising) + ")";
     outcomes.push_back(o);
   }
   return outcomes;
@@ -171,22 +245,72 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
     std::vector<Verdict> steps;
     for (std::size_t k = 0; k < members.size(); ++k) {
       const double v = measure.value(*members[k]);
-      o.line += fmt::format(" {:g} deg {}", members[k]->start_angle_deg, figure(v));
+      o.line += fmt::format(" {:g} deg {}", members[k]->start_angle_deg, figure(*members[k], measure));
       if (std::isnan(v)) complete = false;
       if (k == 0) continue;
       if (members[k]->start_angle_deg == members[k - 1]->start_angle_deg) complete = false;
       steps.push_back(step(*members[k - 1], *members[k], measure, true));
     }
     o.verdict = complete ? worst(steps) : Verdict::not_tested;
-    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + ")";
+    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + seeds_note(members, measure, true) + ")";
     outcomes.push_back(o);
   }
   return outcomes;
 }
 
+// What is known of why the lab can differ from the paper on claim `id`, from the calibration
+// (scenes/CALIBRATION.md, "Where the lab and the paper differ"): shown with a claim that does not agree.
+std::string difference_of(const std::string& id) {
+  static const std::map<std::string, std::string> known = {
+      {"C1",
+       "Sorting comes from kinetic sieving in the flow and from the coarse grains' inertia at the bank. Spheres "
+       "with one rolling-resistance coefficient for every size lose energy at the same rate per unit mass "
+       "whatever their size (5/7 mur g), so the lab has no size-dependent friction that would hold the fines "
+       "back; a rolling resistance growing as grains get smaller, or shape, would."},
+      {"C2",
+       "The timeline is the calibration's target for group 2 at full scale (scenes/CALIBRATION.md); at a reduced "
+       "scale the largest spheres are few and the times move by a few hundredths of a second."},
+      {"C3",
+       "The early deposit is read when the valley holds 10% of its final mass; a first surge that lands off the "
+       "chute's axis, or a deposit that is already as wide as the chute when first read, fails the test although "
+       "the plan view shows a deposit round the axis."},
+      {"C4",
+       "The front is the first 1% of the mass past the outlet: in the lab it is made by the grains at the front of "
+       "the bin, which slide and roll on the chute at a rate that does not depend on their size (the contact law "
+       "has no size-dependent friction), so the entering time barely moves with the gradation. The paper's fine "
+       "material lost more energy on the way (section 3.3), which the lab reproduces only in the completion "
+       "time."},
+      {"C5",
+       "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee (the "
+       "bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both angles tend "
+       "to the same speed, so the deposits lie within a few centimetres of each other, less than the seed "
+       "spread at a reduced scale."},
+      {"C6",
+       "The coarse share of the middle third and the reach up the opposite bank move with the few largest "
+       "spheres, which the seed changes; the differences between the angles are small beside that spread."},
+      {"C7",
+       "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
+       "opposite bank move it as much as the gradation does."},
+      {"C8",
+       "Width comes from the outline of the deposit's particles, which a few particles that ran along the valley "
+       "widen; a width clipped by an end wall is not given. The paper's outlines were drawn by eye from photos."},
+      {"C9",
+       "The fine-zone area counts grid cells more than half fine by mass; at a reduced scale the fine class "
+       "(d <= 10 mm x scale) is a small share of the coarse gradation's mass, so its zone is a few cells."},
+      {"C10",
+       "The bank heights are the highest profile points in a 0.1 m band round the chute axis; a single large "
+       "sphere on the profile sets them, so they move with the seed."},
+      {"C11",
+       "The profile angle is a least-squares line through the centre-line profile across the trench, which "
+       "the V's own shape dominates."},
+  };
+  const auto found = known.find(id);
+  return found == known.end() ? std::string() : found->second;
+}
+
 ClaimResult make(const std::string& id, const std::string& claim, const std::string& section,
                  const std::string& test, const std::vector<std::vector<Outcome>>& parts) {
-  ClaimResult result{id, claim, section, test, {}, Verdict::not_tested};
+  ClaimResult result{id, claim, section, test, {}, difference_of(id), Verdict::not_tested};
   std::vector<Outcome> all;
   for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
   std::vector<Verdict> verdicts;
@@ -243,6 +367,55 @@ double GroupMetrics::value(const std::string& id) const {
   return found == values.end() ? kNaN : found->second;
 }
 
+std::vector<double> GroupMetrics::sample_values(const std::string& id) const {
+  if (const auto found = samples.find(id); found != samples.end()) return found->second;
+  if (const auto found = values.find(id); found != values.end()) return {found->second};
+  return {};
+}
+
+std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs, const std::vector<std::uint64_t>& seeds) {
+  // Runs of one group in seed order; the groups in the order of their first run.
+  std::vector<std::size_t> order(runs.size());
+  for (std::size_t k = 0; k < runs.size(); ++k) order[k] = k;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return a < seeds.size() && b < seeds.size() ? seeds[a] < seeds[b] : a < b;
+  });
+  const auto same_group = [](const GroupMetrics& a, const GroupMetrics& b) {
+    return a.group == b.group && a.start_angle_deg == b.start_angle_deg && a.gradation == b.gradation &&
+           (a.group > 0 || a.label == b.label);
+  };
+  std::vector<GroupMetrics> pooled;
+  std::vector<std::vector<const GroupMetrics*>> members;
+  for (const GroupMetrics& run : runs) {
+    const auto found = std::find_if(pooled.begin(), pooled.end(), [&](const GroupMetrics& g) { return same_group(g, run); });
+    if (found == pooled.end()) {
+      pooled.push_back(run);
+      members.emplace_back();
+    }
+  }
+  for (const std::size_t k : order) {
+    for (std::size_t p = 0; p < pooled.size(); ++p) {
+      if (same_group(pooled[p], runs[k])) members[p].push_back(&runs[k]);
+    }
+  }
+  for (std::size_t p = 0; p < pooled.size(); ++p) {
+    GroupMetrics& g = pooled[p];
+    g.replicates = static_cast<int>(members[p].size());
+    if (g.replicates < 2) continue;
+    g.values.clear();
+    g.samples.clear();
+    for (const GroupMetrics* run : members[p]) {
+      for (const auto& [id, value] : run->values) g.samples[id];  // every id any replicate has
+      for (const auto& [id, resolution] : run->resolutions) g.resolutions[id] = std::max(g.resolutions[id], resolution);
+    }
+    for (auto& [id, values] : g.samples) {
+      for (const GroupMetrics* run : members[p]) values.push_back(run->value(id));
+      g.values[id] = Measure{id}.value(g);
+    }
+  }
+  return pooled;
+}
+
 double GroupMetrics::resolution(const std::string& id) const {
   const auto found = resolutions.find(id);
   return found == resolutions.end() ? 0.0 : found->second;
@@ -252,9 +425,7 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
   const auto greater_than_one = [](const std::vector<double>& v) {
     return std::all_of(v.begin(), v.end(), [](double x) { return x > 1.0; });
   };
-  const Measure absolute_angle = {
-      [](const GroupMetrics& g) { return std::abs(g.value("profile_angle_deg")); },
-      metric("profile_angle_deg").resolution};
+  const Measure absolute_angle = {"profile_angle_deg", [](double x) { return std::abs(x); }};
   std::vector<ClaimResult> claims;
   claims.push_back(make("C1",
                         "Sorting: coarse particles at the front and the surface of the deposit, fine ones at "
@@ -262,8 +433,8 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
                         "3.1, concl. 1",
                         "every group: front/back and surface/bottom mean-diameter ratios > 1",
                         {per_group(groups, "both > 1",
-                                   {{"front/back", metric("front_back_diameter_ratio").value},
-                                    {"surface/bottom", metric("surface_bottom_diameter_ratio").value}},
+                                   {{"front/back", metric("front_back_diameter_ratio")},
+                                    {"surface/bottom", metric("surface_bottom_diameter_ratio")}},
                                    greater_than_one)}));
   claims.push_back(make(
       "C2",
@@ -271,8 +442,8 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
       "3.1", "60 deg even group: entering time within 25% of 0.8 s and completion within 25% of 2.0 s",
       {per_group(
           groups, "within 25%",
-          {{"entering s", metric("time_enter_valley_s").value},
-           {"complete s", metric("time_accumulation_complete_s").value}},
+          {{"entering s", metric("time_enter_valley_s")},
+           {"complete s", metric("time_accumulation_complete_s")}},
           [](const std::vector<double>& v) {
             return std::abs(v[0] - kPaperEnterTime) <= kTimeTolerance * kPaperEnterTime &&
                    std::abs(v[1] - kPaperCompleteTime) <= kTimeTolerance * kPaperCompleteTime;
@@ -285,8 +456,8 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
       "every group: early deposit within 0.125 m of the chute centre, width then grows by >= 20%",
       {per_group(
           groups, "centred and spreading",
-          {{"early offset m", metric("early_centre_offset_m").value},
-           {"spreading ratio", metric("spread_ratio").value}},
+          {{"early offset m", metric("early_centre_offset_m")},
+           {"spreading ratio", metric("spread_ratio")}},
           [](const std::vector<double>& v) { return v[0] <= kCentredOffset && v[1] >= kSpreadRatio; })}));
   claims.push_back(
       make("C4",

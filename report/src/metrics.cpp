@@ -104,11 +104,22 @@ std::vector<Metric> metric_definitions() {
        "mass upslope of the chute outlet (x < outlet x) / total mass", kNaN},
       {"beyond_mass_share", "Mass beyond the valley", "1",
        "mass beyond the opposite crest (x > crest) / total mass", kNaN},
+      {"trench_mass_share", "Trench share of the mass that left the chute", "1",
+       "mass between the crests / mass past the chute outlet: (1 - slope share - beyond share) / (1 - slope share)",
+       kNaN},
+      {"end_wall_mass_share", "Deposit mass at the valley ends", "1",
+       "deposit mass within 0.1 m of either end wall (y = 0, y = valley length) / deposit mass: 0 for a "
+       "deposit whose outline closes inside the valley",
+       kNaN},
       {"deposit_particle_count", "Deposit particles", "1", "number of particles in the deposit", kNaN},
       {"deposit_length_m", "Length along X", "m",
        "extent along X of the largest component of the plan outline", kNaN},
-      {"deposit_width_m", "Width along Y", "m", "extent along Y of the largest component of the plan outline",
+      {"deposit_width_m", "Width along Y", "m",
+       "extent along Y of the largest component of the plan outline; not given (n/a) when that outline comes "
+       "within 0.1 m of an end wall, where the valley clips it",
        kNaN},
+      {"outline_at_end_wall", "Outline clipped by an end wall", "1",
+       "1 when the largest component of the plan outline comes within 0.1 m of an end wall, else 0", kNaN},
       {"plan_area_m2", "Plan area", "m2",
        "area inside the plan outline (alpha shape of the particles' plan discs), all components", kNaN},
       {"outline_irregularity", "Outline irregularity", "1", "1 - plan area / area of its convex hull", kNaN},
@@ -416,15 +427,21 @@ RunMetrics compute_metrics(const RunInput& run) {
     if (state.position[i][0] > half) beyond_mass += m;
   }
   double deposit_mass = 0.0;
+  double end_wall_mass = 0.0;
   Vec3 moment{0.0, 0.0, 0.0};
   for (const std::size_t i : deposit) {
     const double m = particle_mass(particles, i);
     deposit_mass += m;
+    const double y = state.position[i][1];
+    if (y < g.end_wall_band || y > g.valley_length - g.end_wall_band) end_wall_mass += m;
     for (int axis = 0; axis < 3; ++axis) moment[axis] += m * state.position[i][axis];
   }
   set("deposit_mass_share", total_mass > 0.0 ? deposit_mass / total_mass : kNaN);
   set("slope_mass_share", total_mass > 0.0 ? slope_mass / total_mass : kNaN);
   set("beyond_mass_share", total_mass > 0.0 ? beyond_mass / total_mass : kNaN);
+  set("trench_mass_share",
+      total_mass > slope_mass ? (total_mass - slope_mass - beyond_mass) / (total_mass - slope_mass) : kNaN);
+  set("end_wall_mass_share", deposit_mass > 0.0 ? end_wall_mass / deposit_mass : kNaN);
   set("deposit_particle_count", static_cast<double>(deposit.size()));
 
   result.thickness = thickness_grid(g, particles, state, deposit);
@@ -434,7 +451,11 @@ RunMetrics compute_metrics(const RunInput& run) {
   const bool has_deposit = deposit_mass > 0.0;
   const double length = has_deposit ? result.outline.main_max_x - result.outline.main_min_x : kNaN;
   set("deposit_length_m", length);
-  set("deposit_width_m", has_deposit ? result.outline.main_max_y - result.outline.main_min_y : kNaN);
+  // A width clipped by an end wall is the valley's, not the deposit's: it is not given.
+  const bool clipped = has_deposit && (result.outline.main_min_y < g.end_wall_band ||
+                                        result.outline.main_max_y > g.valley_length - g.end_wall_band);
+  set("outline_at_end_wall", has_deposit ? (clipped ? 1.0 : 0.0) : kNaN);
+  set("deposit_width_m", has_deposit && !clipped ? result.outline.main_max_y - result.outline.main_min_y : kNaN);
   set("plan_area_m2", has_deposit ? result.outline.area : kNaN);
   set("outline_irregularity", has_deposit && result.outline.convex_hull_area > 0.0
                                   ? 1.0 - result.outline.area / result.outline.convex_hull_area

@@ -160,3 +160,39 @@ TEST_CASE("check reports every bad scene of a list, then exits with code 2", "[c
   CHECK_THAT(result.output, Contains("critical step"));  // the good one's plan
   CHECK_THAT(result.output, Contains("2 of 3 scene files are invalid"));
 }
+
+TEST_CASE("simulate never replaces a file by accident", "[app][output]") {
+  using debrislab::test::run;
+  const auto folder = debrislab::test::scratch_folder("simulate_output");
+  const std::string scene = (folder / "two.toml").string();
+  std::filesystem::copy_file(DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml", scene);
+  const std::string out = (folder / "run.h5").string();
+  REQUIRE(run("simulate '" + scene + "' -o '" + out + "'").exit_code == 0);
+  const auto before = std::filesystem::last_write_time(out);
+
+  const auto again = run("simulate '" + scene + "' -o '" + out + "'");
+  CHECK(again.exit_code == 2);
+  CHECK_THAT(again.output, Catch::Contains("run.h5 exists: give another -o, or --force to replace it"));
+  CHECK(std::filesystem::last_write_time(out) == before);
+  CHECK(run("simulate '" + scene + "' -o '" + out + "' --force").exit_code == 0);
+
+  const std::string scene_text = debrislab::test::file_text(scene);
+  const auto onto_scene = run("simulate '" + scene + "' -o '" + scene + "' --force");
+  CHECK(onto_scene.exit_code == 2);
+  CHECK_THAT(onto_scene.output, Catch::Contains("is the scene file itself"));
+  CHECK(debrislab::test::file_text(scene) == scene_text);
+
+  const auto sidecar = run("simulate '" + scene + "' -o '" + (folder / "run.xdmf").string() + "'");
+  CHECK(sidecar.exit_code == 2);
+  CHECK_THAT(sidecar.output, Catch::Contains("not ending in .xdmf"));
+  CHECK_FALSE(std::filesystem::exists(folder / "run.xdmf.partial"));
+
+  const auto empty = run("simulate '" + scene + "' -o ''");
+  CHECK(empty.exit_code == 2);
+  CHECK_THAT(empty.output, Catch::Contains("-o is empty"));
+
+  const auto device = run("simulate '" + scene + "' -o /dev/null --force");
+  CHECK(device.exit_code == 2);
+  CHECK_THAT(device.output, Catch::Contains("is not a regular file"));
+  CHECK(std::filesystem::is_character_file("/dev/null"));
+}

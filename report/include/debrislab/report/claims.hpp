@@ -5,13 +5,17 @@
 //   - along coarseness: for each start-up angle, the groups ordered mainly fine < even < mainly coarse must
 //     show a strictly monotonic metric (C4, C7-C11);
 //   - along the start-up angle: for each gradation, the larger angle must give the larger metric (C5, C6).
-// Two values that differ by no more than their metric's resolution (Metric::resolution: a grid cell, an
-// event's check interval) are too close to tell apart. A comparison with missing groups or NaN values is not
+// Groups may pool several runs (seeds, pool_replicates): a comparison then reads the means, and two means
+// that differ by no more than the spread of a difference of single runs (sqrt(sd1^2 + sd2^2), the sample
+// standard deviations over the seeds) or than the metric's resolution (Metric::resolution: a grid cell, an
+// event's check interval) are too close to tell apart. Each comparison also says in how many seeds it holds
+// (replicates paired in seed order). A comparison with missing groups or NaN values is not
 // tested. A claim disagrees when any tested comparison fails, is undecided when none fails but one is too
 // close to tell, agrees when every tested comparison holds (its figures are shown either way), and is not
 // tested when none could run.
 #pragma once
 
+#include <cstdint>
 #include <map>
 #include <string>
 #include <vector>
@@ -31,10 +35,15 @@ struct GroupMetrics {
   int group = 0;      ///< the paper's group number (0: none)
   double start_angle_deg = 0.0;
   Gradation gradation = Gradation::unknown;
-  std::map<std::string, double> values;
+  int replicates = 1;  ///< runs pooled into this group: the same group, start-up angle and gradation (seeds)
+  std::map<std::string, double> values;       ///< metric id -> value; with replicates, their mean
   std::map<std::string, double> resolutions;  ///< metric id -> Metric::resolution
-  /// The value of metric `id`, NaN if absent.
+  /// metric id -> each replicate's value, in seed order (absent: the one value in `values`)
+  std::map<std::string, std::vector<double>> samples;
+  /// The value of metric `id` (the replicates' mean), NaN if absent.
   double value(const std::string& id) const;
+  /// Each replicate's value of metric `id`: `samples`, else the one value, else none.
+  std::vector<double> sample_values(const std::string& id) const;
   /// The resolution of metric `id`, 0 if absent.
   double resolution(const std::string& id) const;
 };
@@ -49,8 +58,16 @@ struct ClaimResult {
   std::string section;                ///< where the paper makes it
   std::string test;                   ///< the stated comparison
   std::vector<std::string> evidence;  ///< the measured figures, one line per comparison, with its outcome
+  /// What is known of why the lab can differ from the paper here, and which parameter or metric moves it
+  /// (shown in the report's "Where the lab and the paper differ" when the claim does not agree).
+  std::string difference;
   Verdict verdict = Verdict::not_tested;
 };
+
+/// Pools runs of one group (the same group number, start-up angle and gradation: replicates that differ by
+/// seed) into one GroupMetrics: each metric's mean over the replicates where it is finite, and its samples.
+/// `seeds` orders the replicates; groups keep the order of their first run.
+std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs, const std::vector<std::uint64_t>& seeds);
 
 /// Checks every claim C1-C11 on the groups present.
 std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups);

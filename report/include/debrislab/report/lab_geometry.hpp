@@ -40,6 +40,7 @@ struct LabGeometry {
   double grid_cell = 0.02;             ///< m, cell of the thickness grid
   double profile_half_width = 0.05;    ///< m, half width of the band around the chute centre line
   double profile_step = 0.01;          ///< m, spacing of the profile samples along X
+  double end_wall_band = 0.10;         ///< m, band along each end wall of end_wall_mass_share
   double lacey_cell = 0.04;            ///< m, edge of the cubes of the Lacey mixing index
   int lacey_min_particles = 10;        ///< cells with fewer particles are left out of the Lacey index
   double outline_alpha_radius = 0.04;  ///< m, radius of the alpha shape that draws the plan outline
