@@ -43,6 +43,9 @@ if(NOT DEBRISLAB_GIT_REVISION)
   set(DEBRISLAB_GIT_REVISION "unknown")
 endif()
 set(DEBRISLAB_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+# The shared folder beside the source tree: the peers' start states and meshes that the peer tests and the
+# benchmarks read. Override with -DDEBRISLAB_SHARED_DIR=... where it lies elsewhere.
+set(DEBRISLAB_SHARED_DIR "${CMAKE_CURRENT_SOURCE_DIR}/../shared" CACHE PATH "the shared folder with peers/")
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)

@@ -1,4 +1,4 @@
-# debrislab_render: the off-screen renderer (see /work/shared/RENDERING.md for why it makes its own GL
+# debrislab_render: the off-screen renderer (render/README.md says why it makes its own GL
 # context). Public headers carry no VTK, GL or CGAL types; all of that stays in src/.
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor FiltersCore FiltersSources FiltersModeling FiltersGeometry

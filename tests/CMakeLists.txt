@@ -12,7 +12,8 @@ function(debrislab_add_test)
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE debrislab_catch_main debrislab_options ${T_LIBS})
   target_compile_definitions(${T_NAME} PRIVATE
-    DEBRISLAB_SOURCE_DIR="${DEBRISLAB_SOURCE_DIR}" DEBRISLAB_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    DEBRISLAB_SOURCE_DIR="${DEBRISLAB_SOURCE_DIR}" DEBRISLAB_BINARY_DIR="${CMAKE_BINARY_DIR}"
+    DEBRISLAB_SHARED_DIR="${DEBRISLAB_SHARED_DIR}")
   # ctest runs two tests at once on two cores: OpenMP threads that spin while waiting would starve each
   # other, so tests wait passively.
   catch_discover_tests(${T_NAME} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")

@@ -96,10 +96,10 @@ debrislab::sim::Scene make_scene(const std::string& peers, const std::string& na
 
 int main(int argc, char** argv) {
   CLI::App app("DEM throughput on the peers' start states");
-  std::string peers = "../shared/peers";
+  std::string peers = DEBRISLAB_SHARED_DIR "/peers";
   std::string name = "b2_44k";
   std::vector<int> threads = {1, 2};
-  app.add_option("--peers", peers, "folder with the peers' data files and meshes");
+  app.add_option("--peers", peers, "folder with the peers' data files and meshes")->capture_default_str();
   app.add_option("--case", name, "b1_20k, b1_100k or b2_44k");
   app.add_option("--threads", threads, "thread counts to time")->delimiter(',');
   CLI11_PARSE(app, argc, argv);

@@ -161,7 +161,7 @@ void time_builds(const char* label, const Spheres& s, double skin, int repeat,
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string path = "/work/shared/peers/b2_44k.data";
+  std::string path = DEBRISLAB_SHARED_DIR "/peers/b2_44k.data";
   double skin = 0.002;
   int repeat = 15;
   double time = std::nan("");

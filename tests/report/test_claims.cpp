@@ -154,3 +154,33 @@ TEST_CASE("claims: values within their metric's resolution are too close to tell
   claims = check_claims(groups);
   CHECK(find(claims, "C4").verdict == Verdict::undecided);
 }
+
+TEST_CASE("claims: seeds of one group are pooled; a difference within their spread is too close to tell",
+          "[report][claims]") {
+  // Three seeds of each of the six groups, each seed the agreeing set shifted by a small noise.
+  std::vector<GroupMetrics> runs;
+  std::vector<std::uint64_t> seeds;
+  const double noise[] = {-1.0, 0.0, 1.0};
+  for (int seed = 0; seed < 3; ++seed) {
+    for (GroupMetrics g : agreeing_groups()) {
+      for (auto& [id, value] : g.values) value += 1e-4 * noise[seed];
+      runs.push_back(g);
+      seeds.push_back(static_cast<std::uint64_t>(seed + 1));
+    }
+  }
+  const std::vector<GroupMetrics> pooled = pool_replicates(runs, seeds);
+  REQUIRE(pooled.size() == 6);
+  CHECK(pooled[0].replicates == 3);
+  CHECK(pooled[0].sample_values("centroid_x_m").size() == 3);
+  CHECK(pooled[0].value("centroid_x_m") == Approx(-0.02).margin(1e-12));
+  auto claims = check_claims(pooled);
+  for (const auto& c : claims) CHECK(c.verdict == Verdict::agrees);
+  CHECK_THAT(find(claims, "C7").evidence.front(), Catch::Contains("+/-") && Catch::Contains("holds in 3 of 3 seeds"));
+
+  // Seeds that scatter by more than the steps of C7 make it too close to tell.
+  for (std::size_t k = 0; k < runs.size(); ++k) runs[k].values["centroid_x_m"] += 0.1 * noise[k / 6];
+  claims = check_claims(pool_replicates(runs, seeds));
+  CHECK(find(claims, "C7").verdict == Verdict::undecided);
+  // A claim that does not agree says what is known of why.
+  CHECK_FALSE(find(claims, "C7").difference.empty());
+}

@@ -355,3 +355,30 @@ TEST_CASE("plan outline of a deposit large enough to be thinned inside", "[repor
   CHECK(m.value("plan_area_m2") == Approx(0.45).epsilon(0.01));  // 1%: the rim polygon cuts the corners
   CHECK(m.outline.loops.size() == 1);                            // no hole where the interior was thinned
 }
+
+TEST_CASE("trench and end-wall shares; a width clipped by an end wall is not given", "[report][metrics]") {
+  RunInput run = empty_run();
+  add_particle(run, {0.0, 1.2, 0.01}, 0.01);    // deposit, middle of the valley
+  add_particle(run, {0.0, 0.05, 0.01}, 0.01);   // deposit, 5 cm from the end wall at y = 0
+  add_particle(run, {-0.8, 1.25, 0.7}, 0.01);   // left on the slope
+  add_particle(run, {0.6, 1.25, 0.33}, 0.01);   // beyond the opposite crest
+  const RunMetrics m = compute_metrics(run);
+  // Of the three that left the chute, two lie between the crests.
+  CHECK(m.value("trench_mass_share") == Approx(2.0 / 3.0).epsilon(1e-12));
+  CHECK(m.value("end_wall_mass_share") == Approx(0.5).epsilon(1e-12));
+
+  // A patch well inside the valley has its width; the same patch reaching y = 0.05 has none.
+  const double r = 0.005;
+  RunInput inside = empty_run();
+  fill_lattice(inside, {-0.1, 1.0, 0.2}, {0.1, 1.5, 0.21}, 0.01, [&](const Vec3&) { return r; });
+  const RunMetrics in = compute_metrics(inside);
+  CHECK(in.value("outline_at_end_wall") == 0.0);
+  CHECK(in.value("deposit_width_m") == Approx(0.5).margin(0.01));
+  CHECK(in.value("end_wall_mass_share") == 0.0);
+  RunInput clipped = empty_run();
+  fill_lattice(clipped, {-0.1, 0.05, 0.2}, {0.1, 1.5, 0.21}, 0.01, [&](const Vec3&) { return r; });
+  const RunMetrics cl = compute_metrics(clipped);
+  CHECK(cl.value("outline_at_end_wall") == 1.0);
+  CHECK(std::isnan(cl.value("deposit_width_m")));
+  CHECK(cl.value("end_wall_mass_share") > 0.0);
+}

@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/flume.hpp"
+#include "debrislab/sim/lab.hpp"
 #include "debrislab/sim/scene_file.hpp"
 #include "world.hpp"
 
@@ -57,7 +59,8 @@ TEST_CASE("a sphere struck by a wall moving at V leaves at (1 + e) V", "[physics
     // The wall's work is what the sphere gained plus what the dashpot took: the total stays put.
     const sim::EnergyBudget e = engine.energy();
     CHECK(e.wall_work > e.kinetic());
-    CHECK(e.total() == Approx(0.0).margin(1e-6 * e.wall_work));
+    // Central differences book the wall's work to first order in the step: 1e-3 of it over the contact.
+    CHECK(e.total() == Approx(0.0).margin(1e-3 * e.wall_work));
   }
 }
 
@@ -106,10 +109,11 @@ TEST_CASE("a plate sliding under a sphere drags it by friction until it rolls wi
   CHECK(engine.velocities()[0].x() == Approx(0.3 * kG * 0.02).epsilon(0.02));
   engine.advance_to(0.3);
   CHECK(engine.velocities()[0].x() == Approx(2.0 / 7.0 * speed).epsilon(0.01));
-  // At its end the plate stops: the sphere rolls on at 2/7 V... then the plate is still, the sphere keeps
-  // rolling without slip (no rolling resistance).
-  engine.advance_to(1.05);
-  CHECK(engine.velocities()[0].x() == Approx(2.0 / 7.0 * speed).epsilon(0.02));
+  // At t = 1 s the plate stops under the rolling sphere. Its angular momentum about the contact point,
+  // m r (2/7 V) + 2/5 m r^2 (-5/7 V / r), is zero: friction brings it to rest.
+  engine.advance_to(1.3);
+  CHECK(std::abs(engine.velocities()[0].x()) < 0.01 * speed);
+  CHECK(engine.angular_velocities()[0].norm() * r < 0.01 * speed);
 }
 
 TEST_CASE("a run resumed during a wall's motion continues bit for bit", "[moving-walls]") {
@@ -174,4 +178,35 @@ size = [0.5, 0.5]
              Catch::Contains("an end time after start = 0.2 s"));
   CHECK_THAT(message("motion = { velocity = [0.0, 0.5], end = 0.1 }\n"), Catch::Contains("velocity"));
   CHECK_THAT(message("motion = { velocity = [0.0, 0.0, 0.5], end = 0.1, speed = 2 }\n"), Catch::Contains("speed"));
+}
+
+TEST_CASE("a lab gate lifted at a given speed moves in its own plane and goes once clear", "[moving-walls][lab]") {
+  const sim::LabScene lab = sim::parse_lab_scene("[lab]\nscale = 2.5\n[lab.bin]\ngate_lift_speed = 0.5\n", "lab.toml");
+  CHECK(lab.gate_lift_speed == 0.5);
+  const sim::Scene scene = sim::build_flume(lab);
+  const sim::WallSpec* gate = nullptr;
+  for (const auto& w : scene.walls) {
+    if (w.name == "bin_gate") gate = &w;
+  }
+  REQUIRE(gate != nullptr);
+  const double start = lab.start_angle_deg * M_PI / 180.0;
+  CHECK(gate->motion.velocity.x() == Approx(0.5 * std::sin(start)));
+  CHECK(gate->motion.velocity.z() == Approx(0.5 * std::cos(start)));
+  CHECK(gate->motion.start == 0.0);
+  CHECK(gate->motion.end == Approx(sim::bin_frame(lab).column_height / 0.5));
+  CHECK(gate->removal_time == gate->motion.end);
+  // The gate's plane contains its velocity: it slides past the fill, it does not push it.
+  const Vec3 n = (gate->triangles[0].b - gate->triangles[0].a).cross(gate->triangles[0].c - gate->triangles[0].a);
+  CHECK(std::abs(n.normalized().dot(gate->motion.velocity)) < 1e-12);
+
+  const sim::LabScene instant = sim::parse_lab_scene("[lab]\nscale = 2.5\n", "lab.toml");
+  for (const auto& w : sim::build_flume(instant).walls) {
+    if (w.name == "bin_gate") CHECK((w.removal_time == 0.0 && !w.motion.moves()));
+  }
+  try {
+    sim::parse_lab_scene("[lab]\n[lab.bin]\ngate_lift_speed = -1\n", "lab.toml");
+    FAIL("no error");
+  } catch (const InputError& e) {
+    CHECK_THAT(std::string(e.what()), Catch::Contains("gate_lift_speed") && Catch::Contains("a lifting speed in m/s"));
+  }
 }

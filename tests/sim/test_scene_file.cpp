@@ -461,11 +461,10 @@ TEST_CASE("STL: the shipped ASCII mesh and the peers' meshes", "[scene_file][stl
   const std::vector<Triangle> scaled = read_stl_file(DEBRISLAB_SOURCE_DIR "/scenes/meshes/chute.stl", 1000.0);
   CHECK(scaled[0].a.x() == Approx(-400.0));
 
-  // The peers' meshes are outside the repository; where they exist, every facet must be read.
-  const fs::path peers = "/work/shared/peers/mesh";
+  // The peers' meshes are in the shared folder beside the source tree (CMake's DEBRISLAB_SHARED_DIR).
+  const fs::path peers = DEBRISLAB_SHARED_DIR "/peers/mesh";
   if (!fs::exists(peers)) {
-    WARN("skipped the peer meshes: " << peers << " does not exist here");
-    return;
+    FAIL("the peers' meshes are missing: " << peers << " does not exist (configure with -DDEBRISLAB_SHARED_DIR=...)");
   }
   int files = 0;
   for (const auto& entry : fs::directory_iterator(peers)) {
@@ -590,11 +589,10 @@ between = ["bed", "bed"]
   CHECK(scene.particles.size() == 3);
 }
 
-TEST_CASE("LAMMPS: the peers' 44,000-sphere start state, where it exists", "[scene_file][lammps]") {
-  const std::string path = "/work/shared/peers/b2_44k.data";
+TEST_CASE("LAMMPS: the peers' 44,000-sphere start state", "[scene_file][lammps]") {
+  const std::string path = DEBRISLAB_SHARED_DIR "/peers/b2_44k.data";
   if (!fs::exists(path)) {
-    WARN("skipped: " << path << " does not exist here");
-    return;
+    FAIL("the peers' start state is missing: " << path << " does not exist (configure with -DDEBRISLAB_SHARED_DIR=...)");
   }
   const std::vector<ParticleSpec> particles = read_lammps_data_file(path, 0);
   REQUIRE(particles.size() == 44000);
