@@ -70,11 +70,18 @@ std::string figure(double value) {
   return std::isnan(value) ? "n/a" : fmt::format("{:.4g}", value);
 }
 
-/// The mean, with its spread when the group pools several seeds: "0.345" or "0.345 +/- 0.012".
+/// The mean, with its spread when the group pools several seeds: "0.345" or "0.345 +/- 0.012", and how many
+/// seeds had a value when some had none ("1.81 +/- 0 (1 of 3 seeds)").
 std::string figure(const GroupMetrics& g, const Measure& measure) {
   const double v = measure.value(g);
   if (g.replicates < 2 || std::isnan(v)) return figure(v);
-  return fmt::format("{} +/- {:.2g}", figure(v), measure.spread(g));
+  const std::vector<double> samples = measure.samples(g);
+  const auto valued = std::count_if(samples.begin(), samples.end(), [](double x) { return !std::isnan(x); });
+  std::string text = fmt::format("{} +/- {:.2g}", figure(v), measure.spread(g));
+  if (static_cast<std::size_t>(valued) < samples.size()) {
+    text += fmt::format(" ({} of {} seeds)", valued, samples.size());
+  }
+  return text;
 }
 
 std::string group_name(const GroupMetrics& g) {
@@ -275,25 +282,35 @@ std::string difference_of(const std::string& id) {
        "chute's axis, or a deposit that is already as wide as the chute when first read, fails the test although "
        "the plan view shows a deposit round the axis."},
       {"C4",
-       "The front is the first 1% of the mass past the outlet: in the lab it is made by the grains at the front of "
-       "the bin, which slide and roll on the chute at a rate that does not depend on their size (the contact law "
-       "has no size-dependent friction), so the entering time barely moves with the gradation. The paper's fine "
-       "material lost more energy on the way (section 3.3), which the lab reproduces only in the completion "
-       "time."},
+       "The lab's entering times do not fall with coarseness (scale 2.5, 3 seeds: 60 deg 0.759, 0.780, 0.765 s; "
+       "50 deg 0.796, 0.809, 0.852 s), while its completion times do (2.35, 2.09, 2.04 s). The front is the first "
+       "1% of the mass past the outlet, a handful of spheres of the coarse fill at that scale. In dashpot mode 0 "
+       "a grain sliding on the chute is braked by the shear dashpot more than by its Coulomb limit, so Table 3's "
+       "lower chute friction for the coarse material (0.12 against 0.18) hardly speeds its front; the dashpot "
+       "brakes a grain by a force that, over its weight, falls as 1 / r, which favours the coarse front only "
+       "where its grains slide. What would move it: a gate opening that releases the coarse fill faster, or "
+       "full scale (not run for the coarse groups here)."},
       {"C5",
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee (the "
        "bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both angles tend "
        "to the same speed, so the deposits lie within a few centimetres of each other, less than the seed "
        "spread at a reduced scale."},
       {"C6",
-       "The coarse share of the middle third and the reach up the opposite bank move with the few largest "
-       "spheres, which the seed changes; the differences between the angles are small beside that spread."},
+       "The reach up the opposite bank is larger at 50 deg than at 60 deg (0.24 against 0.21 and 0.20 m, a step "
+       "of the 0.02 m grid being 0.02 m of height), and the coarse share of the middle third is equal within its "
+       "spread. The start-up angle acts only over the 0.1 m between the gate and the knee (the bin sits at the "
+       "top of the 0.6 m start-up zone), so the flows reach the outlet at nearly the same speed; a bin placed "
+       "lower on the start-up zone, or the whole fill released on it, would let the angle matter more."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
        "opposite bank move it as much as the gradation does."},
       {"C8",
-       "Width comes from the outline of the deposit's particles, which a few particles that ran along the valley "
-       "widen; a width clipped by an end wall is not given. The paper's outlines were drawn by eye from photos."},
+       "The comparison reads 'flatter' as a lower maximum thickness, which is highest for the even material in "
+       "the lab. The paper says 'flat and narrow' of the plan contour (section 3.3, Fig. 7a: 'the contour shape "
+       "gradually becomes flat and narrow'), which a thickness does not measure; without the paper's figures the "
+       "reading is kept and marked here. The widths fall with coarseness (60 deg: 1.81, 1.78, 1.71 m) but within "
+       "their spread, and the outline irregularity falls instead of rising: the coarse outline is drawn round "
+       "fewer, larger discs."},
       {"C9",
        "The fine-zone area counts grid cells more than half fine by mass; at a reduced scale the fine class "
        "(d <= 10 mm x scale) is a small share of the coarse gradation's mass, so its zone is a few cells."},
