@@ -172,7 +172,7 @@ TEST_CASE("claims: seeds of one group are pooled; a difference within their spre
   REQUIRE(pooled.size() == 6);
   CHECK(pooled[0].replicates == 3);
   CHECK(pooled[0].sample_values("centroid_x_m").size() == 3);
-  CHECK(pooled[0].value("centroid_x_m") == Approx(-0.02).margin(1e-12));
+  CHECK(pooled[0].value("centroid_x_m") == Approx(0.01).margin(1e-12));  // group 1: -0.02 + 0.03 at 60 deg
   auto claims = check_claims(pooled);
   for (const auto& c : claims) CHECK(c.verdict == Verdict::agrees);
   CHECK_THAT(find(claims, "C7").evidence.front(), Catch::Contains("+/-") && Catch::Contains("holds in 3 of 3 seeds"));
