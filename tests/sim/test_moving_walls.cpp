@@ -29,6 +29,21 @@ sim::Scene struck_sphere(double damping, DashpotMode mode, double speed, double 
   return scene;
 }
 
+/// A sphere of radius kRadius resting (at its equilibrium overlap) on a level square plate centred on `centre`
+/// with half side `half_size`, friction 0.3, that moves at `velocity` from t = 0 to t = 1 s; gravity on.
+constexpr double kRadius = 0.01;
+sim::Scene sphere_on_plate(const Vec3& centre, double half_size, const Vec3& velocity) {
+  const auto wall_law = test::law(0.4, 0.3, DashpotMode::no_tension_no_sliding_dashpot);
+  sim::Scene scene = test::make_world(wall_law, wall_law, 1.0e-5);
+  scene.gravity = Vec3(0.0, 0.0, -kG);
+  const double overlap = test::sphere_mass(kRadius) * kG / (M_PI * kRadius * 1.0e7);
+  test::add_sphere(scene, Vec3(0.0, 0.0, kRadius - overlap), kRadius);
+  test::add_square(scene, centre, Vec3::UnitZ(), half_size);
+  scene.walls[0].motion.velocity = velocity;
+  scene.walls[0].motion.end = 1.0;
+  return scene;
+}
+
 }  // namespace
 
 TEST_CASE("a sphere struck by a wall moving at V leaves at (1 + e) V", "[physics][moving-walls]") {
@@ -68,16 +83,8 @@ TEST_CASE("a sphere resting on a plate that drops away falls freely until it cat
           "[physics][moving-walls]") {
   // The plate moves down at v from t = 0: the sphere, no longer carried, falls at g (no tension in mode 3)
   // and meets the plate again at t = 2 v / g.
-  const auto wall_law = test::law(0.4, 0.3, DashpotMode::no_tension_no_sliding_dashpot);
-  sim::Scene scene = test::make_world(wall_law, wall_law, 1.0e-5);
-  scene.gravity = Vec3(0.0, 0.0, -kG);
-  const double r = 0.01;
-  const double overlap = test::sphere_mass(r) * kG / (M_PI * r * 1.0e7);
-  test::add_sphere(scene, Vec3(0.0, 0.0, r - overlap), r);
-  test::add_square(scene, Vec3::Zero(), Vec3::UnitZ(), 0.2);
   const double v = 0.2;
-  scene.walls[0].motion.velocity = Vec3(0.0, 0.0, -v);
-  scene.walls[0].motion.end = 1.0;
+  const sim::Scene scene = sphere_on_plate(Vec3::Zero(), 0.2, Vec3(0.0, 0.0, -v));
   sim::Engine engine(scene);
   const double z0 = engine.positions()[0].z();
   const double t = 0.03;  // well before the catch at 2 v / g = 0.041 s
@@ -94,16 +101,9 @@ TEST_CASE("a plate sliding under a sphere drags it by friction until it rolls wi
           "[physics][moving-walls]") {
   // A plate moving at V under a sphere at rest: friction mu m g accelerates the centre and spins it up until
   // the contact point moves with the plate, at v = 2/7 V (angular momentum about the contact point).
-  const auto wall_law = test::law(0.4, 0.3, DashpotMode::no_tension_no_sliding_dashpot);
-  sim::Scene scene = test::make_world(wall_law, wall_law, 1.0e-5);
-  scene.gravity = Vec3(0.0, 0.0, -kG);
-  const double r = 0.01;
-  const double overlap = test::sphere_mass(r) * kG / (M_PI * r * 1.0e7);
-  test::add_sphere(scene, Vec3(0.0, 0.0, r - overlap), r);
-  test::add_square(scene, Vec3(-0.3, 0.0, 0.0), Vec3::UnitZ(), 0.5);
   const double speed = 0.7;
-  scene.walls[0].motion.velocity = Vec3(speed, 0.0, 0.0);
-  scene.walls[0].motion.end = 1.0;
+  const double r = kRadius;
+  const sim::Scene scene = sphere_on_plate(Vec3(-0.3, 0.0, 0.0), 0.5, Vec3(speed, 0.0, 0.0));
   sim::Engine engine(scene);
   engine.advance_to(0.02);  // sliding: a = mu g until 2/7 V / (mu g) = 0.068 s
   CHECK(engine.velocities()[0].x() == Approx(0.3 * kG * 0.02).epsilon(0.02));
