@@ -27,6 +27,7 @@ struct ReportOptions {
   std::string output;
   std::string figures;
   std::string title = "debrislab experiment report";
+  bool allow_incomplete = false;
 };
 
 void run_report(const ReportOptions& options) {
@@ -38,7 +39,7 @@ void run_report(const ReportOptions& options) {
     throw InputError(
         fmt::format("--figures '{}': not a folder; expected the renderer's output folder", figures));
   }
-  write_report_stage(options.runs, options.output, figures, options.title);
+  write_report_stage(options.runs, options.output, figures, options.title, options.allow_incomplete);
 }
 
 }  // namespace
@@ -54,6 +55,9 @@ void add_report_command(CLI::App& parent, const GlobalOptions& /*global*/) {
   command->add_option("--figures", options->figures,
                       "folder of rendered figures (default: <output>/figures if it exists)");
   command->add_option("--title", options->title, "title of the report");
+  command->add_flag("--allow-incomplete", options->allow_incomplete,
+                    "report runs that failed or stopped before their end (refused otherwise), marked as "
+                    "incomplete in every table and section");
   command->callback([options] { run_report(*options); });
 }
 

@@ -30,19 +30,23 @@ void check_output(const std::string& output, const std::string& scene, bool forc
   if (output.empty()) throw InputError("simulate: -o is empty: expected a run file name such as run.h5");
   const fs::path path(output);
   if (path.extension() == ".xdmf") {
-    throw InputError(fmt::format("simulate: -o {}: expected a run file name not ending in .xdmf (the run "
-                                 "file's XDMF sidecar gets that name beside it)",
-                                 output));
+    throw InputError(
+        fmt::format("simulate: -o {}: expected a run file name not ending in .xdmf (the run "
+                    "file's XDMF sidecar gets that name beside it)",
+                    output));
   }
   std::error_code error;
   const fs::file_status status = fs::status(path, error);
   if (!fs::exists(status)) return;
   if (fs::equivalent(path, scene, error)) {
-    throw InputError(fmt::format("simulate: -o {} is the scene file itself: expected another name for the "
-                                 "run file", output));
+    throw InputError(
+        fmt::format("simulate: -o {} is the scene file itself: expected another name for the "
+                    "run file",
+                    output));
   }
   if (!fs::is_regular_file(status)) {
-    throw InputError(fmt::format("simulate: -o {} exists and is not a regular file: expected a run file name", output));
+    throw InputError(
+        fmt::format("simulate: -o {} exists and is not a regular file: expected a run file name", output));
   }
   if (!force) {
     throw InputError(fmt::format("simulate: {} exists: give another -o, or --force to replace it", output));
@@ -56,7 +60,8 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
   }
   if (options.scene.empty()) throw InputError("simulate: give a scene file, or --resume RUN.h5");
   const ScenePlan plan = plan_scene_file(options.scene);  // bad input ends here with exit code 2
-  const std::string output = options.output_given ? options.output : fs::path(options.scene).stem().string() + ".h5";
+  const std::string output =
+      options.output_given ? options.output : fs::path(options.scene).stem().string() + ".h5";
   check_output(output, options.scene, options.force);
   simulate_scene_file(plan, output, global.threads);
 }

@@ -8,8 +8,8 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "openmp_environment.hpp"
 #include "debrislab/sim/error.hpp"
+#include "openmp_environment.hpp"
 
 // RENDERING.md: the renderer provides a no-op glxewInit() in this executable (ENABLE_EXPORTS is on).
 

@@ -16,9 +16,10 @@ namespace debrislab::app {
 namespace fs = std::filesystem;
 
 void write_report_stage(const std::vector<std::string>& runs, const std::string& output, const std::string& figures,
-                        const std::string& title) {
+                        const std::string& title, bool allow_incomplete) {
   report::ReportInput input;
   input.title = title;
+  std::vector<std::string> incomplete;
   for (const std::string& path : runs) {
     if (!fs::is_regular_file(path)) {
       throw InputError(
@@ -28,7 +29,20 @@ void write_report_stage(const std::vector<std::string>& runs, const std::string&
     const runfile::Reader reader(path);
     report::RunReport run = report::read_run_report(reader, path);
     run.figures = report::collect_figures(figures, fs::path(path).stem().string());
+    if (!run.provenance.incomplete.empty()) {
+      incomplete.push_back(fmt::format("{}: {}", path, run.provenance.incomplete));
+      fmt::print(stderr, "debrislab: warning: {}: {}\n", path, run.provenance.incomplete);
+    }
     input.runs.push_back(std::move(run));
+  }
+  if (!incomplete.empty() && !allow_incomplete) {
+    std::string list;
+    for (const std::string& line : incomplete) list += "\n  " + line;
+    throw RunError(fmt::format(
+        "report: {} of {} run files are incomplete, and their last frames are not the deposits the claims "
+        "are about:{}\nResume or simulate them again, or give --allow-incomplete to report them marked as "
+        "incomplete",
+        incomplete.size(), runs.size(), list));
   }
   // Group order, as the paper's tables; runs without a group number keep their command-line order at the end.
   std::stable_sort(input.runs.begin(), input.runs.end(),

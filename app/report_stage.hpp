@@ -8,8 +8,9 @@ namespace debrislab::app {
 
 /// Reads `runs`, computes their metrics, checks the paper's claims and writes the report into `output`,
 /// with the figures found under `figures` (empty: none; layout in report::collect_figures). Prints where
-/// everything went.
+/// everything went. A run that failed or stopped before its end is refused (RunError naming it) unless
+/// `allow_incomplete`; then the report marks it wherever it appears.
 void write_report_stage(const std::vector<std::string>& runs, const std::string& output, const std::string& figures,
-                        const std::string& title);
+                        const std::string& title, bool allow_incomplete = false);
 
 }  // namespace debrislab::app

@@ -22,7 +22,9 @@ namespace {
 double cpu_seconds() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
-  const auto seconds = [](const timeval& t) { return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec); };
+  const auto seconds = [](const timeval& t) {
+    return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+  };
   return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
 
@@ -84,7 +86,8 @@ class RunProgress {
   std::int64_t first_step_ = 0;
 };
 
-void print_summary(const sim::RunSummary& summary, const std::string& path, int threads, const CoreShare& cores) {
+void print_summary(const sim::RunSummary& summary, const std::string& path, int threads,
+                   const CoreShare& cores) {
   const runfile::Reader reader(path);
   const std::size_t particles = reader.particles().radius.size();
   const sim::StageTimes& t = summary.stage_times;
@@ -110,10 +113,11 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
   fmt::print("threads         {} (OpenMP waits: {}); the run had {:.0f}% of {} core{}\n", threads,
              wait_policy_description(), 100.0 * share, threads, threads == 1 ? "" : "s");
   if (share < kBusyShare) {
-    fmt::print(stderr,
-               "debrislab: warning: the run's {} thread{} had only {:.0f}% of {} core{}: other processes were "
-               "using them, so the run took about {:.1f} times as long as on idle cores\n",
-               threads, threads == 1 ? "" : "s", 100.0 * share, threads, threads == 1 ? "" : "s", 1.0 / share);
+    fmt::print(
+        stderr,
+        "debrislab: warning: the run's {} thread{} had only {:.0f}% of {} core{}: other processes were "
+        "using them, so the run took about {:.1f} times as long as on idle cores\n",
+        threads, threads == 1 ? "" : "s", 100.0 * share, threads, threads == 1 ? "" : "s", 1.0 / share);
   }
   const sim::EnergyBudget& e = summary.energy;
   fmt::print("energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling {:.3g})\n",

@@ -116,7 +116,7 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   Section provenance{"Provenance", 1, {}};
   Table runs{"Runs",
              {"run", "run file", "code version", "scene", "scene SHA-256", "seed", "threads", "time step s",
-              "simulated s", "wall time s"},
+              "simulated s", "wall time s", "status"},
              {}};
   for (const RunReport& run : input.runs) {
     const RunProvenance& p = run.provenance;
@@ -124,13 +124,20 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                          p.scene_path, p.scene_hash.substr(0, 16), std::to_string(p.seed),
                          std::to_string(p.thread_count), fmt::format("{:.3g}", p.time_step),
                          fmt::format("{:.3g}", p.simulated_time),
-                         p.wall_time >= 0.0 ? fmt::format("{:.1f}", p.wall_time) : "n/a"});
+                         p.wall_time >= 0.0 ? fmt::format("{:.1f}", p.wall_time) : "n/a",
+                         p.incomplete.empty() ? "complete" : "INCOMPLETE: " + p.incomplete});
   }
   provenance.blocks.push_back(runs);
   doc.sections.push_back(provenance);
 
   for (const RunReport& run : input.runs) {
-    Section section{run_title(run), 1, {}};
+    Section section{run_title(run) + (run.provenance.incomplete.empty() ? "" : " [INCOMPLETE RUN]"), 1, {}};
+    if (!run.provenance.incomplete.empty()) {
+      section.blocks.push_back(Paragraph{fmt::format(
+          "This run is incomplete: {}. Its figures and metrics are those of its last frame (t = {:.4g} s), not "
+          "of a finished deposit.",
+          run.provenance.incomplete, run.provenance.simulated_time)});
+    }
     if (!run.parameters.empty() || !run.labels.empty()) {
       Table parameters{"Scene parameters", {"parameter", "value"}, {}};
       for (const auto& [key, value] : run.labels) parameters.rows.push_back({key, value});
@@ -201,22 +208,33 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     }
     std::string scale_list;
     for (const std::string& s : scales) scale_list += (scale_list.empty() ? "" : ", ") + s;
+    std::string incomplete;
+    for (const RunReport& run : input.runs) {
+      if (!run.provenance.incomplete.empty()) incomplete += (incomplete.empty() ? "" : ", ") + column_name(run);
+    }
+    if (!incomplete.empty()) {
+      claims_section.blocks.push_back(Paragraph{
+          "INCOMPLETE RUNS are among these verdicts (" + incomplete +
+          "): their last frames are not finished deposits, so the verdicts that use them are not the lab's."});
+    }
     claims_section.blocks.push_back(Paragraph{fmt::format(
         "The verdicts rest on {} run{}: {}. Scale (every diameter multiplied by): {}. Runs of one group that "
         "differ only by seed are pooled: a comparison reads their means, shown as mean +/- sample standard "
         "deviation, is too close to tell when the means differ by no more than the spread of a difference "
         "of single runs, and says in how many seeds it holds.",
-        input.runs.size(), input.runs.size() == 1 ? "" : "s", basis, scale_list.empty() ? "n/a" : scale_list)});
+        input.runs.size(), input.runs.size() == 1 ? "" : "s", basis,
+        scale_list.empty() ? "n/a" : scale_list)});
   }
   doc.sections.push_back(claims_section);
 
   // Every claim that does not agree, with its figures and what is known of why.
   Section differ{"Where the lab and the paper differ", 1, {}};
-  const bool all_agree =
-      std::all_of(claims.begin(), claims.end(), [](const ClaimResult& c) { return c.verdict == Verdict::agrees; });
-  differ.blocks.push_back(Paragraph{all_agree ? "Every claim agrees."
-                                              : "Each claim that does not agree: what was measured, and what is "
-                                                "known of why the lab differs there and what would move it."});
+  const bool all_agree = std::all_of(claims.begin(), claims.end(),
+                                     [](const ClaimResult& c) { return c.verdict == Verdict::agrees; });
+  differ.blocks.push_back(Paragraph{all_agree
+                                        ? "Every claim agrees."
+                                        : "Each claim that does not agree: what was measured, and what is "
+                                          "known of why the lab differs there and what would move it."});
   doc.sections.push_back(differ);
   for (const ClaimResult& c : claims) {
     if (c.verdict == Verdict::agrees) continue;

@@ -226,7 +226,8 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
       steps.push_back(step(*members[k - 1], *members[k], measure, rising));
     }
     o.verdict = complete ? worst(steps) : Verdict::not_tested;
-    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + seeds_note(members, measure, rising) + ")";
+    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) +
+              seeds_note(members, measure, rising) + ")";
     outcomes.push_back(o);
   }
   return outcomes;
@@ -259,7 +260,8 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
       steps.push_back(step(*members[k - 1], *members[k], measure, true));
     }
     o.verdict = complete ? worst(steps) : Verdict::not_tested;
-    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + seeds_note(members, measure, true) + ")";
+    o.line +=
+        resolution_note(members, measure) + " (" + mark(o.verdict) + seeds_note(members, measure, true) + ")";
     outcomes.push_back(o);
   }
   return outcomes;
@@ -270,46 +272,66 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
 std::string difference_of(const std::string& id) {
   static const std::map<std::string, std::string> known = {
       {"C1",
-       "Sorting comes from kinetic sieving in the flow and from the coarse grains' inertia at the bank. Spheres "
+       "Sorting comes from kinetic sieving in the flow and from the coarse grains' inertia at the bank. "
+       "Spheres "
        "with one rolling-resistance coefficient for every size lose energy at the same rate per unit mass "
        "whatever their size (5/7 mur g), so the lab has no size-dependent friction that would hold the fines "
        "back; a rolling resistance growing as grains get smaller, or shape, would."},
       {"C2",
-       "The timeline is the calibration's target for group 2 at full scale (scenes/CALIBRATION.md); at a reduced "
+       "The timeline is the calibration's target for group 2 at full scale (scenes/CALIBRATION.md); at a "
+       "reduced "
        "scale the largest spheres are few and the times move by a few hundredths of a second."},
       {"C3",
-       "The early deposit is read when the valley holds 10% of its final mass; a first surge that lands off the "
-       "chute's axis, or a deposit that is already as wide as the chute when first read, fails the test although "
+       "The early deposit is read when the valley holds 10% of its final mass; a first surge that lands off "
+       "the "
+       "chute's axis, or a deposit that is already as wide as the chute when first read, fails the test "
+       "although "
        "the plan view shows a deposit round the axis."},
       {"C4",
-       "The lab's entering times do not fall with coarseness (scale 2.5, 3 seeds: 60 deg 0.759, 0.780, 0.765 s; "
-       "50 deg 0.796, 0.809, 0.852 s), while its completion times do (2.35, 2.09, 2.04 s). The front is the first "
-       "1% of the mass past the outlet, a handful of spheres of the coarse fill at that scale. In dashpot mode 0 "
-       "a grain sliding on the chute is braked by the shear dashpot more than by its Coulomb limit, so Table 3's "
-       "lower chute friction for the coarse material (0.12 against 0.18) hardly speeds its front; the dashpot "
+       "The lab's entering times do not fall with coarseness (scale 2.5, 3 seeds: 60 deg 0.759, 0.780, 0.765 "
+       "s; "
+       "50 deg 0.796, 0.809, 0.852 s), while its completion times do (2.35, 2.09, 2.04 s). The front is the "
+       "first "
+       "1% of the mass past the outlet, a handful of spheres of the coarse fill at that scale. In dashpot "
+       "mode 0 "
+       "a grain sliding on the chute is braked by the shear dashpot more than by its Coulomb limit, so Table "
+       "3's "
+       "lower chute friction for the coarse material (0.12 against 0.18) hardly speeds its front; the "
+       "dashpot "
        "brakes a grain by a force that, over its weight, falls as 1 / r, which favours the coarse front only "
        "where its grains slide. What would move it: a gate opening that releases the coarse fill faster, or "
        "full scale (not run for the coarse groups here)."},
       {"C5",
-       "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee (the "
-       "bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both angles tend "
+       "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
+       "(the "
+       "bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both angles "
+       "tend "
        "to the same speed, so the deposits lie within a few centimetres of each other, less than the seed "
        "spread at a reduced scale."},
       {"C6",
-       "The reach up the opposite bank is larger at 50 deg than at 60 deg (0.24 against 0.21 and 0.20 m, a step "
-       "of the 0.02 m grid being 0.02 m of height), and the coarse share of the middle third is equal within its "
-       "spread. The start-up angle acts only over the 0.1 m between the gate and the knee (the bin sits at the "
-       "top of the 0.6 m start-up zone), so the flows reach the outlet at nearly the same speed; a bin placed "
+       "The reach up the opposite bank is larger at 50 deg than at 60 deg (0.24 against 0.21 and 0.20 m, a "
+       "step "
+       "of the 0.02 m grid being 0.02 m of height), and the coarse share of the middle third is equal within "
+       "its "
+       "spread. The start-up angle acts only over the 0.1 m between the gate and the knee (the bin sits at "
+       "the "
+       "top of the 0.6 m start-up zone), so the flows reach the outlet at nearly the same speed; a bin "
+       "placed "
        "lower on the start-up zone, or the whole fill released on it, would let the angle matter more."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
        "opposite bank move it as much as the gradation does."},
       {"C8",
-       "The comparison reads 'flatter' as a lower maximum thickness, which is highest for the even material in "
-       "the lab. The paper says 'flat and narrow' of the plan contour (section 3.3, Fig. 7a: 'the contour shape "
-       "gradually becomes flat and narrow'), which a thickness does not measure; without the paper's figures the "
-       "reading is kept and marked here. The widths fall with coarseness (60 deg: 1.81, 1.78, 1.71 m) but within "
-       "their spread, and the outline irregularity falls instead of rising: the coarse outline is drawn round "
+       "The comparison reads 'flatter' as a lower maximum thickness, which is highest for the even material "
+       "in "
+       "the lab. The paper says 'flat and narrow' of the plan contour (section 3.3, Fig. 7a: 'the contour "
+       "shape "
+       "gradually becomes flat and narrow'), which a thickness does not measure; without the paper's figures "
+       "the "
+       "reading is kept and marked here. The widths fall with coarseness (60 deg: 1.81, 1.78, 1.71 m) but "
+       "within "
+       "their spread, and the outline irregularity falls instead of rising: the coarse outline is drawn "
+       "round "
        "fewer, larger discs."},
       {"C9",
        "The fine-zone area counts grid cells more than half fine by mass; at a reduced scale the fine class "
@@ -390,7 +412,8 @@ std::vector<double> GroupMetrics::sample_values(const std::string& id) const {
   return {};
 }
 
-std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs, const std::vector<std::uint64_t>& seeds) {
+std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs,
+                                          const std::vector<std::uint64_t>& seeds) {
   // Runs of one group in seed order; the groups in the order of their first run.
   std::vector<std::size_t> order(runs.size());
   for (std::size_t k = 0; k < runs.size(); ++k) order[k] = k;
@@ -404,7 +427,8 @@ std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs,
   std::vector<GroupMetrics> pooled;
   std::vector<std::vector<const GroupMetrics*>> members;
   for (const GroupMetrics& run : runs) {
-    const auto found = std::find_if(pooled.begin(), pooled.end(), [&](const GroupMetrics& g) { return same_group(g, run); });
+    const auto found =
+        std::find_if(pooled.begin(), pooled.end(), [&](const GroupMetrics& g) { return same_group(g, run); });
     if (found == pooled.end()) {
       pooled.push_back(run);
       members.emplace_back();
@@ -423,7 +447,8 @@ std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs,
     g.samples.clear();
     for (const GroupMetrics* run : members[p]) {
       for (const auto& [id, value] : run->values) g.samples[id];  // every id any replicate has
-      for (const auto& [id, resolution] : run->resolutions) g.resolutions[id] = std::max(g.resolutions[id], resolution);
+      for (const auto& [id, resolution] : run->resolutions)
+        g.resolutions[id] = std::max(g.resolutions[id], resolution);
     }
     for (auto& [id, values] : g.samples) {
       for (const GroupMetrics* run : members[p]) values.push_back(run->value(id));
@@ -473,8 +498,7 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
       "every group: early deposit within 0.125 m of the chute centre, width then grows by >= 20%",
       {per_group(
           groups, "centred and spreading",
-          {{"early offset m", metric("early_centre_offset_m")},
-           {"spreading ratio", metric("spread_ratio")}},
+          {{"early offset m", metric("early_centre_offset_m")}, {"spreading ratio", metric("spread_ratio")}},
           [](const std::vector<double>& v) { return v[0] <= kCentredOffset && v[1] >= kSpreadRatio; })}));
   claims.push_back(
       make("C4",

@@ -105,7 +105,8 @@ std::vector<Metric> metric_definitions() {
       {"beyond_mass_share", "Mass beyond the valley", "1",
        "mass beyond the opposite crest (x > crest) / total mass", kNaN},
       {"trench_mass_share", "Trench share of the mass that left the chute", "1",
-       "mass between the crests / mass past the chute outlet: (1 - slope share - beyond share) / (1 - slope share)",
+       "mass between the crests / mass past the chute outlet: (1 - slope share - beyond share) / (1 - slope "
+       "share)",
        kNaN},
       {"end_wall_mass_share", "Deposit mass at the valley ends", "1",
        "deposit mass within 0.1 m of either end wall (y = 0, y = valley length) / deposit mass: 0 for a "
@@ -453,9 +454,10 @@ RunMetrics compute_metrics(const RunInput& run) {
   set("deposit_length_m", length);
   // A width clipped by an end wall is the valley's, not the deposit's: it is not given.
   const bool clipped = has_deposit && (result.outline.main_min_y < g.end_wall_band ||
-                                        result.outline.main_max_y > g.valley_length - g.end_wall_band);
+                                       result.outline.main_max_y > g.valley_length - g.end_wall_band);
   set("outline_at_end_wall", has_deposit ? (clipped ? 1.0 : 0.0) : kNaN);
-  set("deposit_width_m", has_deposit && !clipped ? result.outline.main_max_y - result.outline.main_min_y : kNaN);
+  set("deposit_width_m",
+      has_deposit && !clipped ? result.outline.main_max_y - result.outline.main_min_y : kNaN);
   set("plan_area_m2", has_deposit ? result.outline.area : kNaN);
   set("outline_irregularity", has_deposit && result.outline.convex_hull_area > 0.0
                                   ? 1.0 - result.outline.area / result.outline.convex_hull_area

@@ -369,11 +369,11 @@ struct Engine::Impl {
   // Walls.
   std::vector<Facet> facets;
   std::vector<std::uint8_t> facet_removed;
-  std::vector<Triangle> facet_base;      // each facet's scene position, before its wall's motion
-  std::vector<Vec3> facet_velocity;      // each facet's velocity now (zero for a wall standing still)
-  std::vector<WallMotion> wall_motion;   // per wall of the scene
-  std::vector<Vec3> listed_displacement; // per wall: its displacement when the wall candidates were listed
-  std::vector<double> wall_work;         // per particle: work done on it by moving walls [J]
+  std::vector<Triangle> facet_base;       // each facet's scene position, before its wall's motion
+  std::vector<Vec3> facet_velocity;       // each facet's velocity now (zero for a wall standing still)
+  std::vector<WallMotion> wall_motion;    // per wall of the scene
+  std::vector<Vec3> listed_displacement;  // per wall: its displacement when the wall candidates were listed
+  std::vector<double> wall_work;          // per particle: work done on it by moving walls [J]
   std::unique_ptr<FacetGrid> facet_grid;
   std::vector<std::int32_t> candidate_offset, candidate_facet;
   std::vector<WallContactState> candidate_state;
@@ -552,8 +552,10 @@ struct Engine::Impl {
     for (std::size_t i = 0; i < n; ++i) {
       for (const std::int32_t f : facet_grid->near(position[i])) {
         if (facet_removed[static_cast<std::size_t>(f)]) continue;
-        const ClosestPoint cp = closest_point(facets[static_cast<std::size_t>(f)], position[i]);
-        const double reach = radius[i] + (wall_motion[static_cast<std::size_t>(facets[static_cast<std::size_t>(f)].wall)].moves() ? 2.0 * skin : skin);
+        const Facet& facet = facets[static_cast<std::size_t>(f)];
+        const ClosestPoint cp = closest_point(facet, position[i]);
+        const bool moves = wall_motion[static_cast<std::size_t>(facet.wall)].moves();
+        const double reach = radius[i] + (moves ? 2.0 * skin : skin);
         if ((cp.point - position[i]).squaredNorm() < reach * reach) near[i].push_back(f);
       }
     }
@@ -575,7 +577,9 @@ struct Engine::Impl {
     candidate_offset = std::move(offset);
     candidate_facet = std::move(facet_ids);
     candidate_state = std::move(state);
-    for (std::size_t w = 0; w < wall_motion.size(); ++w) listed_displacement[w] = wall_motion[w].displacement(time);
+    for (std::size_t w = 0; w < wall_motion.size(); ++w) {
+      listed_displacement[w] = wall_motion[w].displacement(time);
+    }
   }
 
   /// Contacts and integration of one step. The particles are split into contiguous parts, a run of
@@ -1027,7 +1031,8 @@ struct Engine::Impl {
       facet_velocity[f] = motion.velocity_at(time);
     }
     for (std::size_t w = 0; w < wall_motion.size(); ++w) {
-      if (wall_motion[w].moves() && (wall_motion[w].displacement(time) - listed_displacement[w]).norm() > 0.5 * grid.skin()) relist = true;
+      const double moved = (wall_motion[w].displacement(time) - listed_displacement[w]).norm();
+      if (wall_motion[w].moves() && moved > 0.5 * grid.skin()) relist = true;
     }
     if (relist && !candidate_offset.empty()) rebuild_wall_candidates();
   }
@@ -1176,8 +1181,9 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
     const WallMotion& motion = scene.walls[w].motion;
     if (motion.moves() && !std::isfinite(motion.end)) {
-      throw InputError(fmt::format("{}: wall '{}' moves without end: expected a finite end time of its motion",
-                                   scene.source_path, scene.walls[w].name));
+      throw InputError(
+          fmt::format("{}: wall '{}' moves without end: expected a finite end time of its motion",
+                      scene.source_path, scene.walls[w].name));
     }
     m.wall_motion.push_back(motion);
     for (const Triangle& t : scene.walls[w].triangles) {
@@ -1258,7 +1264,8 @@ void Engine::set_wall_removal_time(std::size_t wall, double time) {
 void Engine::set_wall_motion(std::size_t wall, const WallMotion& motion) {
   Impl& m = *impl_;
   if (motion.moves() && !std::isfinite(motion.end)) {
-    throw InputError(fmt::format("wall {} moves without end: expected a finite end time of its motion", wall));
+    throw InputError(
+        fmt::format("wall {} moves without end: expected a finite end time of its motion", wall));
   }
   m.wall_motion.at(wall) = motion;
   for (std::size_t f = 0; f < m.facets.size(); ++f) {

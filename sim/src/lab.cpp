@@ -23,7 +23,8 @@ namespace rules = detail::rules;
 constexpr NumberRule inclination{0.0, 90.0, false, false, "an inclination in degrees, in (0, 90)"};
 constexpr NumberRule solid_fraction{0.0, 1.0, false, false, "a solid volume fraction in (0, 1)"};
 constexpr NumberRule positive_speed{0.0, std::numeric_limits<double>::infinity(), false, false, "a speed in m/s, above 0"};
-constexpr NumberRule gate_speed{0.0, 1.0e3, true, true, "a lifting speed in m/s, 0 (the gate removed at once) or more"};
+constexpr NumberRule gate_speed{0.0, 1.0e3, true, true,
+                                "a lifting speed in m/s, 0 (the gate removed at once) or more"};
 constexpr NumberRule energy_share{0.0, 1.0, false, false, "a share of the peak kinetic energy in (0, 1)"};
 constexpr NumberRule mass_share{0.0, 1.0, false, false, "a share of the debris mass in (0, 1)"};
 

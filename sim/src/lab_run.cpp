@@ -141,7 +141,8 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
           lab.source_path, rule.max_time, rms, rule.rms_speed, rule.hold_time));
     }
   }
-  Settling result{engine.time(), rms, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
+  Settling result{engine.time(), rms,
+                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
   engine.set_local_damping(scene.local_damping);
   engine.restart_clock();
   // The release at t = 0: the gate removed now, or lifted from now on (LabScene::gate_lift_speed).

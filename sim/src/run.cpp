@@ -86,9 +86,17 @@ runfile::Frame make_frame(const Engine& engine) {
 
 std::vector<double> energy_row(const Engine& engine) {
   const EnergyBudget e = engine.energy();
-  return {engine.time(),        e.kinetic_translational, e.kinetic_rotational,  e.potential,
-          e.strain,             e.dissipated_damping,    e.dissipated_friction, e.dissipated_rolling,
-          e.dissipated_local,   e.removed_with_walls,    e.wall_work};
+  return {engine.time(),
+          e.kinetic_translational,
+          e.kinetic_rotational,
+          e.potential,
+          e.strain,
+          e.dissipated_damping,
+          e.dissipated_friction,
+          e.dissipated_rolling,
+          e.dissipated_local,
+          e.removed_with_walls,
+          e.wall_work};
 }
 
 /// The frame schedule: regular frames at multiples of the output interval, high-speed frames at the camera
@@ -248,10 +256,17 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
 }  // namespace detail
 
 const std::vector<std::string>& energy_columns() {
-  static const std::vector<std::string> columns = {
-      "time",         "kinetic_translational", "kinetic_rotational", "potential",        "strain",
-      "dissipated_damping", "dissipated_friction",   "dissipated_rolling", "dissipated_local", "removed_with_walls",
-      "wall_work"};
+  static const std::vector<std::string> columns = {"time",
+                                                   "kinetic_translational",
+                                                   "kinetic_rotational",
+                                                   "potential",
+                                                   "strain",
+                                                   "dissipated_damping",
+                                                   "dissipated_friction",
+                                                   "dissipated_rolling",
+                                                   "dissipated_local",
+                                                   "removed_with_walls",
+                                                   "wall_work"};
   return columns;
 }
 

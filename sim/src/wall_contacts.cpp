@@ -45,8 +45,10 @@ FacetGrid::FacetGrid(std::span<const Facet> facets, double reach, std::span<cons
   for (std::size_t fi = 0; fi < facets.size(); ++fi) {
     const Facet& f = facets[fi];
     const Vec3 d = moved(fi);
-    const Vec3 lo = f.a.cwiseMin(f.b).cwiseMin(f.c).cwiseMin(f.a + d).cwiseMin(f.b + d).cwiseMin(f.c + d).array() - reach;
-    const Vec3 hi = f.a.cwiseMax(f.b).cwiseMax(f.c).cwiseMax(f.a + d).cwiseMax(f.b + d).cwiseMax(f.c + d).array() + reach;
+    const Vec3 lo =
+        f.a.cwiseMin(f.b).cwiseMin(f.c).cwiseMin(f.a + d).cwiseMin(f.b + d).cwiseMin(f.c + d).array() - reach;
+    const Vec3 hi =
+        f.a.cwiseMax(f.b).cwiseMax(f.c).cwiseMax(f.a + d).cwiseMax(f.b + d).cwiseMax(f.c + d).array() + reach;
     const double plane_travel = std::abs(d.dot(f.unit_normal));
     const auto index = [&](double v, double origin, std::int64_t n) {
       return std::clamp(static_cast<std::int64_t>((v - origin) / cell_size_), std::int64_t{0}, n - 1);
@@ -58,7 +60,8 @@ FacetGrid::FacetGrid(std::span<const Facet> facets, double reach, std::span<cons
           const Vec3 centre = lower_ + cell_size_ * Vec3(ix + 0.5, iy + 0.5, iz + 0.5);
           // On the path the plane passes every distance between the start's and the end's.
           const double start = (centre - f.a).dot(f.unit_normal);
-          const double nearest = std::max(0.0, std::abs(start - 0.5 * d.dot(f.unit_normal)) - 0.5 * plane_travel);
+          const double nearest =
+              std::max(0.0, std::abs(start - 0.5 * d.dot(f.unit_normal)) - 0.5 * plane_travel);
           if (nearest > half_diagonal + reach) continue;
           per_cell[static_cast<std::size_t>((iz * ny_ + iy) * nx_ + ix)].push_back(static_cast<std::int32_t>(fi));
         }

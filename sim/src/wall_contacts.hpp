@@ -14,7 +14,8 @@ namespace debrislab::sim {
 class FacetGrid {
  public:
   /// `reach`: the largest sphere radius plus the skin; facets are bucketed with that margin. `sweep`, empty
-  /// or one a facet: how far facet f moves in a straight line from where it is; it is bucketed along that path.
+  /// or one a facet: how far facet f moves in a straight line from where it is; it is bucketed along that
+  /// path.
   FacetGrid(std::span<const Facet> facets, double reach, std::span<const Vec3> sweep = {});
   /// Candidate facets within `reach` of `p` (not yet filtered by distance), ascending, no duplicates.
   std::span<const std::int32_t> near(const Vec3& p) const;

@@ -196,3 +196,41 @@ TEST_CASE("simulate never replaces a file by accident", "[app][output]") {
   CHECK_THAT(device.output, Catch::Contains("is not a regular file"));
   CHECK(std::filesystem::is_character_file("/dev/null"));
 }
+
+TEST_CASE("report refuses a failed run unless asked, and then marks it", "[app][report]") {
+  using debrislab::test::run;
+  const auto folder = debrislab::test::scratch_folder("report_incomplete");
+  const std::string scene = (folder / "escape.toml").string();
+  // One sphere flying out of a small domain: the run fails at about 0.05 s with the event "failed".
+  debrislab::test::write_text(scene, R"([simulation]
+duration = 0.5
+output_interval = 0.01
+time_step = 1.0e-4
+gravity = [0.0, 0.0, 0.0]
+[simulation.domain]
+lower = [-1.0, -1.0, -1.0]
+upper = [1.0, 1.0, 1.0]
+[groups]
+particles = ["grain"]
+[[particle]]
+position = [0.0, 0.0, 0.0]
+velocity = [20.0, 0.0, 0.0]
+radius = 0.01
+)");
+  const std::string out = (folder / "escape.h5").string();
+  const auto simulated = run("simulate '" + scene + "' -o '" + out + "'");
+  REQUIRE(simulated.exit_code == 1);
+  REQUIRE(std::filesystem::exists(out));
+
+  const auto refused = run("report '" + out + "' -o '" + (folder / "refused").string() + "'");
+  CHECK(refused.exit_code == 1);
+  CHECK_THAT(refused.output, Catch::Contains("escape.h5: the run failed at t = ") &&
+                                 Catch::Contains("--allow-incomplete"));
+  CHECK_FALSE(std::filesystem::exists(folder / "refused" / "index.html"));
+
+  const auto marked = run("report '" + out + "' -o '" + (folder / "marked").string() + "' --allow-incomplete");
+  CHECK(marked.exit_code == 0);
+  const std::string html = debrislab::test::file_text((folder / "marked" / "index.html").string());
+  CHECK_THAT(html, Catch::Contains("INCOMPLETE: the run failed at t = ") && Catch::Contains("[INCOMPLETE RUN]") &&
+                       Catch::Contains("INCOMPLETE RUNS are among these verdicts"));
+}

@@ -19,8 +19,9 @@ std::string displayed(const std::string& output, const std::string& name) {
 }  // namespace
 
 TEST_CASE("with no setting of the user's, OpenMP threads spin 300 times and then sleep", "[app][openmp]") {
-  const auto r = debrislab::test::run_shell(std::string("env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT OMP_DISPLAY_ENV=verbose '") +
-                                            DEBRISLAB_EXECUTABLE + "' --version");
+  const auto r = debrislab::test::run_shell(
+      std::string("env -u OMP_WAIT_POLICY -u GOMP_SPINCOUNT OMP_DISPLAY_ENV=verbose '") +
+      DEBRISLAB_EXECUTABLE + "' --version");
   REQUIRE(r.exit_code == 0);
   CHECK(displayed(r.output, "GOMP_SPINCOUNT") == "300");
   CHECK(r.output.find("debrislab ") != std::string::npos);
@@ -44,6 +45,7 @@ TEST_CASE("the run summary says how many threads ran and how they wait", "[app][
                                             DEBRISLAB_EXECUTABLE + "' --threads 1 simulate '" +
                                             DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml' -o run.h5");
   REQUIRE(r.exit_code == 0);
-  CHECK_THAT(r.output, Catch::Contains("threads         1 (OpenMP waits: spin 300, then sleep (debrislab's default))"));
+  CHECK_THAT(r.output,
+             Catch::Contains("threads         1 (OpenMP waits: spin 300, then sleep (debrislab's default))"));
   CHECK_THAT(r.output, Catch::Contains("% of 1 core"));
 }

@@ -175,7 +175,8 @@ TEST_CASE("claims: seeds of one group are pooled; a difference within their spre
   CHECK(pooled[0].value("centroid_x_m") == Approx(0.01).margin(1e-12));  // group 1: -0.02 + 0.03 at 60 deg
   auto claims = check_claims(pooled);
   for (const auto& c : claims) CHECK(c.verdict == Verdict::agrees);
-  CHECK_THAT(find(claims, "C7").evidence.front(), Catch::Contains("+/-") && Catch::Contains("holds in 3 of 3 seeds"));
+  CHECK_THAT(find(claims, "C7").evidence.front(),
+             Catch::Contains("+/-") && Catch::Contains("holds in 3 of 3 seeds"));
 
   // Seeds that scatter by more than the steps of C7 make it too close to tell.
   for (std::size_t k = 0; k < runs.size(); ++k) runs[k].values["centroid_x_m"] += 0.1 * noise[k / 6];

@@ -358,10 +358,10 @@ TEST_CASE("plan outline of a deposit large enough to be thinned inside", "[repor
 
 TEST_CASE("trench and end-wall shares; a width clipped by an end wall is not given", "[report][metrics]") {
   RunInput run = empty_run();
-  add_particle(run, {0.0, 1.2, 0.01}, 0.01);    // deposit, middle of the valley
-  add_particle(run, {0.0, 0.05, 0.01}, 0.01);   // deposit, 5 cm from the end wall at y = 0
-  add_particle(run, {-0.8, 1.25, 0.7}, 0.01);   // left on the slope
-  add_particle(run, {0.6, 1.25, 0.33}, 0.01);   // beyond the opposite crest
+  add_particle(run, {0.0, 1.2, 0.01}, 0.01);   // deposit, middle of the valley
+  add_particle(run, {0.0, 0.05, 0.01}, 0.01);  // deposit, 5 cm from the end wall at y = 0
+  add_particle(run, {-0.8, 1.25, 0.7}, 0.01);  // left on the slope
+  add_particle(run, {0.6, 1.25, 0.33}, 0.01);  // beyond the opposite crest
   const RunMetrics m = compute_metrics(run);
   // Of the three that left the chute, two lie between the crests.
   CHECK(m.value("trench_mass_share") == Approx(2.0 / 3.0).epsilon(1e-12));

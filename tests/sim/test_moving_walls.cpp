@@ -29,8 +29,9 @@ sim::Scene struck_sphere(double damping, DashpotMode mode, double speed, double 
   return scene;
 }
 
-/// A sphere of radius kRadius resting (at its equilibrium overlap) on a level square plate centred on `centre`
-/// with half side `half_size`, friction 0.3, that moves at `velocity` from t = 0 to t = 1 s; gravity on.
+/// A sphere of radius kRadius resting (at its equilibrium overlap) on a level square plate centred on
+/// `centre` with half side `half_size`, friction 0.3, that moves at `velocity` from t = 0 to t = 1 s; gravity
+/// on.
 constexpr double kRadius = 0.01;
 sim::Scene sphere_on_plate(const Vec3& centre, double half_size, const Vec3& velocity) {
   const auto wall_law = test::law(0.4, 0.3, DashpotMode::no_tension_no_sliding_dashpot);
@@ -152,8 +153,8 @@ point = [0.0, 0.0, 0.0]
 normal = [0.0, 0.0, 1.0]
 size = [0.5, 0.5]
 )";
-  const sim::Scene scene =
-      sim::parse_scene(head + "motion = { velocity = [0.0, 0.0, 0.5], start = 0.01, end = 0.03 }\n", "s.toml");
+  const sim::Scene scene = sim::parse_scene(
+      head + "motion = { velocity = [0.0, 0.0, 0.5], start = 0.01, end = 0.03 }\n", "s.toml");
   REQUIRE(scene.walls.size() == 1);
   const sim::WallMotion& m = scene.walls[0].motion;
   CHECK(m.velocity == Vec3(0.0, 0.0, 0.5));
@@ -177,11 +178,14 @@ size = [0.5, 0.5]
   CHECK_THAT(message("motion = { velocity = [0.0, 0.0, 0.5], start = 0.2, end = 0.1 }\n"),
              Catch::Contains("an end time after start = 0.2 s"));
   CHECK_THAT(message("motion = { velocity = [0.0, 0.5], end = 0.1 }\n"), Catch::Contains("velocity"));
-  CHECK_THAT(message("motion = { velocity = [0.0, 0.0, 0.5], end = 0.1, speed = 2 }\n"), Catch::Contains("speed"));
+  CHECK_THAT(message("motion = { velocity = [0.0, 0.0, 0.5], end = 0.1, speed = 2 }\n"),
+             Catch::Contains("speed"));
 }
 
-TEST_CASE("a lab gate lifted at a given speed moves in its own plane and goes once clear", "[moving-walls][lab]") {
-  const sim::LabScene lab = sim::parse_lab_scene("[lab]\nscale = 2.5\n[lab.bin]\ngate_lift_speed = 0.5\n", "lab.toml");
+TEST_CASE("a lab gate lifted at a given speed moves in its own plane and goes once clear",
+          "[moving-walls][lab]") {
+  const sim::LabScene lab =
+      sim::parse_lab_scene("[lab]\nscale = 2.5\n[lab.bin]\ngate_lift_speed = 0.5\n", "lab.toml");
   CHECK(lab.gate_lift_speed == 0.5);
   const sim::Scene scene = sim::build_flume(lab);
   const sim::WallSpec* gate = nullptr;
@@ -196,7 +200,8 @@ TEST_CASE("a lab gate lifted at a given speed moves in its own plane and goes on
   CHECK(gate->motion.end == Approx(sim::bin_frame(lab).column_height / 0.5));
   CHECK(gate->removal_time == gate->motion.end);
   // The gate's plane contains its velocity: it slides past the fill, it does not push it.
-  const Vec3 n = (gate->triangles[0].b - gate->triangles[0].a).cross(gate->triangles[0].c - gate->triangles[0].a);
+  const Vec3 n =
+      (gate->triangles[0].b - gate->triangles[0].a).cross(gate->triangles[0].c - gate->triangles[0].a);
   CHECK(std::abs(n.normalized().dot(gate->motion.velocity)) < 1e-12);
 
   const sim::LabScene instant = sim::parse_lab_scene("[lab]\nscale = 2.5\n", "lab.toml");
@@ -207,6 +212,7 @@ TEST_CASE("a lab gate lifted at a given speed moves in its own plane and goes on
     sim::parse_lab_scene("[lab]\n[lab.bin]\ngate_lift_speed = -1\n", "lab.toml");
     FAIL("no error");
   } catch (const InputError& e) {
-    CHECK_THAT(std::string(e.what()), Catch::Contains("gate_lift_speed") && Catch::Contains("a lifting speed in m/s"));
+    CHECK_THAT(std::string(e.what()),
+               Catch::Contains("gate_lift_speed") && Catch::Contains("a lifting speed in m/s"));
   }
 }

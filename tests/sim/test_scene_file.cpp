@@ -464,7 +464,8 @@ TEST_CASE("STL: the shipped ASCII mesh and the peers' meshes", "[scene_file][stl
   // The peers' meshes are in the shared folder beside the source tree (CMake's DEBRISLAB_SHARED_DIR).
   const fs::path peers = DEBRISLAB_SHARED_DIR "/peers/mesh";
   if (!fs::exists(peers)) {
-    FAIL("the peers' meshes are missing: " << peers << " does not exist (configure with -DDEBRISLAB_SHARED_DIR=...)");
+    FAIL("the peers' meshes are missing: " << peers
+                                           << " does not exist (configure with -DDEBRISLAB_SHARED_DIR=...)");
   }
   int files = 0;
   for (const auto& entry : fs::directory_iterator(peers)) {
@@ -592,7 +593,8 @@ between = ["bed", "bed"]
 TEST_CASE("LAMMPS: the peers' 44,000-sphere start state", "[scene_file][lammps]") {
   const std::string path = DEBRISLAB_SHARED_DIR "/peers/b2_44k.data";
   if (!fs::exists(path)) {
-    FAIL("the peers' start state is missing: " << path << " does not exist (configure with -DDEBRISLAB_SHARED_DIR=...)");
+    FAIL("the peers' start state is missing: "
+         << path << " does not exist (configure with -DDEBRISLAB_SHARED_DIR=...)");
   }
   const std::vector<ParticleSpec> particles = read_lammps_data_file(path, 0);
   REQUIRE(particles.size() == 44000);

@@ -67,7 +67,8 @@ struct ClaimResult {
 /// Pools runs of one group (the same group number, start-up angle and gradation: replicates that differ by
 /// seed) into one GroupMetrics: each metric's mean over the replicates where it is finite, and its samples.
 /// `seeds` orders the replicates; groups keep the order of their first run.
-std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs, const std::vector<std::uint64_t>& seeds);
+std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs,
+                                          const std::vector<std::uint64_t>& seeds);
 
 /// Checks every claim C1-C11 on the groups present.
 std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups);

@@ -32,6 +32,9 @@ struct RunProvenance {
   double time_step = 0.0;       ///< s
   double simulated_time = 0.0;  ///< s, time of the last frame
   double wall_time = -1.0;      ///< s, from the run's "wall_time_s" parameter or event; < 0 if unknown
+  /// Why the run is not complete, "" when it is: it failed (event "failed") or it stopped before its end
+  /// (no event "end": killed, or still running). Its metrics are then those of its last frame.
+  std::string incomplete;
 };
 
 /// The figures of one run, as files (see collect_figures).

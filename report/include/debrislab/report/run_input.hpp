@@ -3,6 +3,8 @@
 // reader of synthetic frames.
 #pragma once
 
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <string>
 
@@ -96,6 +98,14 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
     p.wall_time = wall->second;
   if (const auto wall = input.events.find("wall_time_s"); wall != input.events.end())
     p.wall_time = wall->second;
+  if (const auto failed = input.events.find("failed"); failed != input.events.end()) {
+    p.incomplete = fmt::format("the run failed at t = {:.4g} s", failed->second);
+  } else if (!input.events.contains("end")) {
+    p.incomplete = fmt::format(
+        "the run stopped at t = {:.4g} s before its end (killed, or still running: debrislab simulate --resume "
+        "continues it)",
+        input.final.time);
+  }
   return report;
 }
 

@@ -110,7 +110,9 @@ struct LabScene {
 
   // Contact law (paper Table 2) and friction (Table 3 for the gradation unless overridden)
   double density = 2650.0;
-  ContactParams material{.dashpot_mode = lab_dashpot_mode};  ///< modulus, stiffness ratio, damping, dashpot mode; friction fields unused
+  ContactParams material{
+      .dashpot_mode =
+          lab_dashpot_mode};  ///< modulus, stiffness ratio, damping, dashpot mode; friction fields unused
   LabFrictionTable friction;
   LabFrictionTable rolling_friction;
 

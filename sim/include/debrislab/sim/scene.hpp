@@ -56,8 +56,8 @@ struct Triangle {
 /// moves at `velocity` from time `start` to time `end` and stands still before and after. Spheres touching it
 /// see its velocity in the contact law; the work it does on them is booked in the energy budget.
 struct WallMotion {
-  Vec3 velocity = Vec3::Zero();  ///< [m/s]
-  double start = 0.0;            ///< [s]
+  Vec3 velocity = Vec3::Zero();                          ///< [m/s]
+  double start = 0.0;                                    ///< [s]
   double end = std::numeric_limits<double>::infinity();  ///< [s]
 
   bool moves() const { return velocity != Vec3::Zero() && end > start; }
