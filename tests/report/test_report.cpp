@@ -52,7 +52,8 @@ class SyntheticReader {
     }
     return f;
   }
-  std::map<std::string, double> events() const { return {{"front_at_outlet", 0.2}}; }
+  // A finished run: its events end with "end".
+  std::map<std::string, double> events() const { return {{"front_at_outlet", 0.2}, {"end", 1.0}}; }
   /// As a run file written before the front was defined by its mass share.
   void drop_front_mass_share() { header_.parameters.erase("front_mass_share"); }
 
