@@ -21,6 +21,21 @@ namespace debrislab::app {
 
 namespace {
 
+/// PFC's words for a dashpot mode.
+const char* dashpot_mode_words(sim::DashpotMode mode) {
+  switch (mode) {
+    case sim::DashpotMode::full:
+      return "full dashpots, as PFC's default";
+    case sim::DashpotMode::no_tension:
+      return "no tension";
+    case sim::DashpotMode::no_shear_dashpot_sliding:
+      return "no shear dashpot while sliding";
+    case sim::DashpotMode::no_tension_no_sliding_dashpot:
+      break;
+  }
+  return "no tension, no shear dashpot while sliding";
+}
+
 std::string read_scene_text(const std::string& path) {
   std::error_code code;
   if (std::filesystem::is_directory(path, code)) {
@@ -170,7 +185,16 @@ ScenePlan plan_lab(const std::string& text, const std::string& path) {
                               lab.friction.ball_ball, lab.friction.ball_landslide, lab.friction.ball_valley,
                               lab.rolling_friction.ball_ball, lab.rolling_friction.ball_landslide,
                               lab.rolling_friction.ball_valley));
+  plan.lines.emplace_back(
+      "contacts", fmt::format("Ec {:g} Pa, kn/ks {:g}, damping {:g} normal and {:g} shear, dashpot mode {} ({})",
+                              lab.material.modulus, lab.material.stiffness_ratio, lab.material.normal_damping,
+                              lab.material.shear_damping, static_cast<int>(lab.material.dashpot_mode),
+                              dashpot_mode_words(lab.material.dashpot_mode)));
   plan.lines.emplace_back("walls", "the flume (facet groups landslide and valley), the bin and its gate, a fence round the ground");
+  plan.lines.emplace_back("gate", lab.gate_lift_speed > 0.0
+                                      ? fmt::format("lifted at {:g} m/s from t = 0, removed once clear of the fill",
+                                                    lab.gate_lift_speed)
+                                      : std::string("removed at once at t = 0"));
   plan.lines.emplace_back(
       "phases", fmt::format("settling with the gate closed (local damping {}, until the rms speed stays below {} m/s "
                             "for {} s, at most {} s), then flow from t = 0 until the kinetic energy stays below "
