@@ -19,6 +19,7 @@ add_executable(debrislab
   report_stage.cpp
   lab_pipeline.cpp
   openmp_environment.cpp
+  did_you_mean.cpp
 )
 target_link_libraries(debrislab PRIVATE
   debrislab_sim debrislab_render debrislab_report debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt)

@@ -140,6 +140,11 @@ render::LineChart profile_chart(const std::vector<render::RunInput>& runs) {
 }
 
 void run_render(const RenderOptions& options) {
+  for (const double t : options.times) {
+    if (!std::isfinite(t) || t < 0.0) {
+      throw InputError(fmt::format("render: --times {}: expected times in s, zero or more", t));
+    }
+  }
   const render::ImageSize size = parse_size(options.size);
   const render::GlBackend backend = render::parse_gl_backend(options.backend);
   const auto start = std::chrono::steady_clock::now();

@@ -54,6 +54,11 @@ void check_output(const std::string& output, const std::string& scene, bool forc
 }
 
 void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
+  if (!options.resume.empty() && (!options.scene.empty() || options.output_given)) {
+    throw InputError(fmt::format("simulate: --resume {} continues that run file as it is: expected no scene file "
+                                 "and no -o with it",
+                                 options.resume));
+  }
   if (!options.resume.empty()) {
     resume_run_file(options.resume, global.threads);
     return;

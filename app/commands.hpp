@@ -1,6 +1,9 @@
 // The subcommands of the debrislab command line. Each add_* registers one subcommand on the parent.
 #pragma once
 
+#include <string>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 namespace debrislab::app {
@@ -16,5 +19,13 @@ void add_render_command(CLI::App& parent, const GlobalOptions& global);
 void add_report_command(CLI::App& parent, const GlobalOptions& global);
 void add_lab_command(CLI::App& parent, const GlobalOptions& global);
 void add_demo_command(CLI::App& parent, const GlobalOptions& global);
+
+}  // namespace debrislab::app
+
+namespace debrislab::app {
+
+/// ": did you mean 'X'?" for the name in `names` closest to `given` (edit distance at most a third of its
+/// length, at least 2), "" when none is that close.
+std::string did_you_mean(const std::string& given, const std::vector<std::string>& names);
 
 }  // namespace debrislab::app

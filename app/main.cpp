@@ -1,9 +1,13 @@
 // The debrislab command line. Exit codes: 0 done, 1 the run failed (RunError), 2 bad input (InputError and
 // command-line errors).
+#include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <omp.h>
 #include <CLI/CLI.hpp>
 
@@ -47,6 +51,17 @@ int main(int argc, char** argv) {
   app::add_demo_command(app, global);
 
   try {
+    // A first argument that is neither an option nor a subcommand: name the closest subcommand.
+    if (argc > 1 && argv[1][0] != '-') {
+      std::vector<std::string> names;
+      for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+        names.push_back(sub->get_name());
+      }
+      if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+        throw InputError(fmt::format("'{}' is not a subcommand of debrislab (they are {}){}", argv[1],
+                                     fmt::join(names, ", "), app::did_you_mean(argv[1], names)));
+      }
+    }
     app.parse(argc, argv);
   } catch (const CLI::ParseError& error) {
     // --help and --version arrive here as "errors" with exit code 0.

@@ -234,3 +234,25 @@ radius = 0.01
   CHECK_THAT(html, Catch::Contains("INCOMPLETE: the run failed at t = ") && Catch::Contains("[INCOMPLETE RUN]") &&
                        Catch::Contains("INCOMPLETE RUNS are among these verdicts"));
 }
+
+TEST_CASE("a misspelt subcommand, --times nan and --resume with a scene are refused clearly", "[app][cli]") {
+  using debrislab::test::run;
+  const auto misspelt = run("simulat scenes/demo.toml");
+  CHECK(misspelt.exit_code == 2);
+  CHECK_THAT(misspelt.output, Catch::Contains("'simulat' is not a subcommand of debrislab") &&
+                                  Catch::Contains("did you mean 'simulate'?"));
+  const auto unknown = run("frobnicate");
+  CHECK(unknown.exit_code == 2);
+  CHECK_THAT(unknown.output, Catch::Contains("(they are check, simulate, render, report, lab, demo)"));
+  CHECK_THAT(unknown.output, !Catch::Contains("did you mean"));
+
+  const auto folder = debrislab::test::scratch_folder("cli_refusals");
+  const std::string out = (folder / "two.h5").string();
+  REQUIRE(run("simulate '" DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml' -o '" + out + "'").exit_code == 0);
+  const auto nan_time = run("render '" + out + "' -o '" + (folder / "fig").string() + "' --times nan");
+  CHECK(nan_time.exit_code == 2);
+  CHECK_THAT(nan_time.output, Catch::Contains("--times nan: expected times in s, zero or more"));
+  const auto resume = run("simulate '" DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml' --resume '" + out + "'");
+  CHECK(resume.exit_code == 2);
+  CHECK_THAT(resume.output, Catch::Contains("continues that run file as it is: expected no scene file and no -o"));
+}
