@@ -15,7 +15,7 @@
 #include "debrislab/sim/error.hpp"
 #include "openmp_environment.hpp"
 
-// RENDERING.md: the renderer provides a no-op glxewInit() in this executable (ENABLE_EXPORTS is on).
+// docs/rendering.md: the renderer provides a no-op glxewInit() in this executable (ENABLE_EXPORTS is on).
 
 namespace {
 

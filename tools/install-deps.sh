@@ -8,7 +8,7 @@ packages=(
   g++ cmake ninja-build pkg-config git
   # sim
   libeigen3-dev libhdf5-dev hdf5-tools
-  # render: Debian's VTK is an X build; the project makes its own EGL / OSMesa context (see docs/RENDERING.md)
+  # render: Debian's VTK is an X build; the project makes its own EGL / OSMesa context (see docs/rendering.md)
   libvtk9-dev libegl-dev libegl1 libegl-mesa0 libgl1-mesa-dri libgbm1 libosmesa6 libosmesa6-dev
   libcgal-dev zlib1g-dev
   # scene files, command line, formatting, data out

@@ -302,7 +302,7 @@ std::unique_ptr<GlContext> create_gl_context(GlBackend backend) {
 }  // namespace debrislab::render::detail
 
 // Debian's GLEW is a GLX build. Two exported symbols in the executable make it work on our contexts
-// (RENDERING.md); they live in this file because the renderer always links it, so a static
+// (docs/rendering.md); they live in this file because the renderer always links it, so a static
 // debrislab_render still brings them into the executable's symbol table (ENABLE_EXPORTS ON).
 extern "C" {
 

@@ -1,5 +1,5 @@
 // The OpenGL context VTK draws into. Debian's VTK is an X-only build, so the renderer creates the context
-// itself on Mesa's software rasteriser and hands it to vtkGenericOpenGLRenderWindow (RENDERING.md).
+// itself on Mesa's software rasteriser and hands it to vtkGenericOpenGLRenderWindow (docs/rendering.md).
 //
 // Both libraries are opened with dlopen at run time rather than linked: a missing Mesa package then becomes
 // a message naming the package instead of a loader error, and libOSMesa's own gl* symbols (it exports the

@@ -40,7 +40,7 @@ LabLayout layout_from_parameters(const std::map<std::string, double>& parameters
       *field->second = value;
   }
   // Without the crest, the banks are the paper's 45 deg; without a centre, the chute sits in the valley's
-  // middle (DESIGN.md).
+  // middle (docs/design.md).
   if (parameters.count("crest_half_width") == 0) layout.crest_half_width = layout.valley_depth;
   if (parameters.count("chute_centre_y") == 0) layout.chute_centre_y = layout.valley_length / 2.0;
   return layout;

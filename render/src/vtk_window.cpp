@@ -102,7 +102,7 @@ Image OffscreenWindow::read_pixels() {
   grab->SetInput(window_);
   grab->SetInputBufferTypeToRGB();
   grab->ReadFrontBufferOff();
-  grab->ShouldRerenderOff();  // a re-render would change ~0.2% of the pixels (RENDERING.md)
+  grab->ShouldRerenderOff();  // a re-render would change ~0.2% of the pixels (docs/rendering.md)
   grab->Update();
   vtkImageData* data = grab->GetOutput();
   const int* dims = data->GetDimensions();

@@ -13,7 +13,7 @@ class vtkRenderer;
 
 namespace debrislab::render::detail {
 
-/// One vtkGenericOpenGLRenderWindow on one GlContext (RENDERING.md): the window never owns or creates a
+/// One vtkGenericOpenGLRenderWindow on one GlContext (docs/rendering.md): the window never owns or creates a
 /// context; observers make ours current when VTK asks.
 class OffscreenWindow {
  public:

@@ -1,4 +1,5 @@
-// Plan outline and area of the deposit with CGAL's 2D alpha shapes (CGAL stays out of sim, see DESIGN.md).
+// Plan outline and area of the deposit with CGAL's 2D alpha shapes (CGAL stays out of sim, see
+// docs/design.md).
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>

@@ -2,7 +2,7 @@
 debrislab_add_test(NAME test_render LABEL render
   SOURCES test_render.cpp test_image.cpp test_figures.cpp test_run_input.cpp golden_scenes.cpp
   LIBS debrislab_render debrislab_sim fmt::fmt)
-# The GL forwarders and glxewInit must be in the executable's dynamic symbol table (RENDERING.md).
+# The GL forwarders and glxewInit must be in the executable's dynamic symbol table (docs/rendering.md).
 set_target_properties(test_render PROPERTIES ENABLE_EXPORTS ON)
 
 add_executable(render_golden render_golden.cpp golden_scenes.cpp)

@@ -33,7 +33,7 @@ Image render_deposit_top(GlBackend backend) {
 }  // namespace
 
 TEST_CASE("EGL and OSMesa render one scene to identical pixels", "[render][backend]") {
-  // The renderers live one after the other: GLEW's entry points are process-wide (RENDERING.md).
+  // The renderers live one after the other: GLEW's entry points are process-wide (docs/rendering.md).
   const Image egl = render_deposit_top(GlBackend::egl);
   const Image osmesa = render_deposit_top(GlBackend::osmesa);
   REQUIRE(egl.width == 480);

@@ -1,4 +1,4 @@
-// Verification of the engine against analytic answers (DESIGN.md, "The physical model").
+// Verification of the engine against analytic answers (docs/design.md, "The physical model").
 // Tolerances are stated per test; they cover the central-difference discretisation at the chosen steps.
 #include <catch2/catch.hpp>
 

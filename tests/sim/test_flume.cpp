@@ -1,5 +1,5 @@
-// The lab flume's walls (DESIGN.md "The lab scene", paper section 2.2), the bin fill's placement, and a short
-// settling run in the closed bin.
+// The lab flume's walls (docs/design.md "The lab scene", paper section 2.2), the bin fill's placement, and a
+// short settling run in the closed bin.
 #include <catch2/catch.hpp>
 
 #include <algorithm>

@@ -60,7 +60,7 @@ struct ImageComparison {
 
 inline constexpr int golden_channel_tolerance = 16;
 /// The one default threshold of the golden tests: at most 0.5% of the pixels may differ. It absorbs the
-/// 0.07-0.12% of pixels llvmpipe draws differently on a CPU without AVX (RENDERING.md).
+/// 0.07-0.12% of pixels llvmpipe draws differently on a CPU without AVX (docs/rendering.md).
 inline constexpr double golden_default_threshold = 0.005;
 
 /// Compares `actual` with `expected` by the golden metric.

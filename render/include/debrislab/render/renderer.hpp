@@ -11,14 +11,14 @@
 
 namespace debrislab::render {
 
-/// How the GL context is made (RENDERING.md): EGL surfaceless is the default, OSMesa the second.
+/// How the GL context is made (docs/rendering.md): EGL surfaceless is the default, OSMesa the second.
 enum class GlBackend { egl, osmesa };
 
 std::string to_string(GlBackend backend);
 /// Parses "egl" or "osmesa"; throws InputError otherwise.
 GlBackend parse_gl_backend(const std::string& text);
 
-/// The paper's views (DESIGN.md "Rendering").
+/// The paper's views (render/README.md).
 enum class View {
   side,       ///< along the valley axis, landslide bank left, opposite bank right (Fig. 4a, 8, 12)
   top,        ///< looking down, landslide side at the bottom (Fig. 4b, 7, 12)

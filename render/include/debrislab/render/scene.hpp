@@ -25,7 +25,7 @@ struct FacetSet {
   std::vector<std::string> group_names;
 };
 
-/// The lab's dimensions (DESIGN.md "The lab scene"), used to frame the views and to build test flumes.
+/// The lab's dimensions (docs/design.md "The lab scene"), used to frame the views and to build test flumes.
 /// Defaults are the paper's; run_input.hpp overrides them from the run file's parameters.
 struct LabLayout {
   double valley_depth = 0.32;       ///< [m] the V trench, bottom line at x = 0, z = 0

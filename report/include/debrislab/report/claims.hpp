@@ -1,4 +1,4 @@
-// The paper's claims checked against the groups' metrics (DESIGN.md "The paper's claims, checked").
+// The paper's claims checked against the groups' metrics (docs/design.md "Metrics and the paper's claims").
 //
 // Each claim is one or more stated comparisons of metrics across the groups present:
 //   - per group: a condition every group must meet (C1, C2, C3);

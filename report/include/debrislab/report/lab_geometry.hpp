@@ -1,4 +1,4 @@
-// The lab geometry the metrics need, as plain numbers (paper section 2.2 and DESIGN.md "The lab scene").
+// The lab geometry the metrics need, as plain numbers (paper section 2.2 and docs/design.md "The lab scene").
 //
 // Coordinates as in the paper: X horizontal towards the opposite bank (the flow direction), Y along the
 // valley axis, Z up, origin at the left end of the valley-bottom line. The valley is a V trench with its

@@ -1,4 +1,4 @@
-// Deposit metrics of one run, computed from plain data (DESIGN.md "Metrics").
+// Deposit metrics of one run, computed from plain data (definitions: report/README.md).
 //
 // Input: per-particle constants, the state at release and at the end of the run, a per-frame summary of the
 // regular frames (front position, kinetic energy, extent of the debris in the valley) and the run's named

@@ -1,4 +1,5 @@
-// The lab flume as walls (DESIGN.md "The lab scene", paper section 2.2) and the placement of the bin's fill.
+// The lab flume as walls (docs/design.md "The lab scene", paper section 2.2) and the placement of the bin's
+// fill.
 //
 // Paper coordinates: origin at the left end of the valley-bottom axis, X towards the opposite bank, Y along
 // the valley, Z up. The sliding zone rises from the near crest (the chute outlet) towards -X, the start-up

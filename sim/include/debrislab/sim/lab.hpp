@@ -1,7 +1,8 @@
 // The lab scene: the paper's chute experiment described by its parameters (a scene file with a top-level
 // [lab] table, schema in scenes/README.md) rather than by explicit particles and walls. Defaults are the
-// paper's (Zhang et al., sections 2.2 and 4.1, Tables 1-3; DESIGN.md "The lab scene"). SI units, angles in
-// degrees where the name says so. The flume geometry and the bin fill are built from this by the lab builder.
+// paper's (Zhang et al., sections 2.2 and 4.1, Tables 1-3; docs/design.md "The lab scene"). SI units, angles
+// in degrees where the name says so. The flume geometry and the bin fill are built from this by the lab
+// builder.
 #pragma once
 
 #include <cstdint>

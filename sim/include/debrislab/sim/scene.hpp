@@ -19,10 +19,10 @@ using Vec3 = Eigen::Vector3d;
 
 /// PFC's dp_mode for the linear model's dashpots (PFC 5.0 manual, "Linear Model", dashpot modes).
 enum class DashpotMode : int {
-  full = 0,                        ///< normal and shear dashpots always on, tension allowed
-  no_tension = 1,                  ///< total normal force clipped at zero
-  no_shear_dashpot_sliding = 2,    ///< shear dashpot off while the contact slides
-  no_tension_no_sliding_dashpot = 3,  ///< 1 and 2 together (the default: see DESIGN.md)
+  full = 0,                           ///< normal and shear dashpots always on, tension allowed
+  no_tension = 1,                     ///< total normal force clipped at zero
+  no_shear_dashpot_sliding = 2,       ///< shear dashpot off while the contact slides
+  no_tension_no_sliding_dashpot = 3,  ///< 1 and 2 (generic scenes; lab scenes use 0: docs/design.md)
 };
 
 /// Contact parameters of one pair of groups (ball-ball or ball-facet). Defaults: the paper's Table 2.
