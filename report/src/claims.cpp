@@ -137,8 +137,10 @@ Verdict step(const GroupMetrics& first, const GroupMetrics& second, const Measur
 std::string seeds_note(const std::vector<const GroupMetrics*>& members, const Measure& measure, bool rising) {
   std::size_t seeds = std::numeric_limits<std::size_t>::max();
   bool pooled = false;
+  std::vector<std::vector<double>> samples;  // per member, in seed order
   for (const GroupMetrics* g : members) {
-    seeds = std::min(seeds, measure.samples(*g).size());
+    samples.push_back(measure.samples(*g));
+    seeds = std::min(seeds, samples.back().size());
     pooled = pooled || g->replicates > 1;
   }
   if (!pooled || members.size() < 2 || seeds == 0) return "";
@@ -146,7 +148,7 @@ std::string seeds_note(const std::vector<const GroupMetrics*>& members, const Me
   for (std::size_t s = 0; s < seeds; ++s) {
     bool holds = true;
     for (std::size_t k = 1; k < members.size(); ++k) {
-      const double before = measure.samples(*members[k - 1])[s], after = measure.samples(*members[k])[s];
+      const double before = samples[k - 1][s], after = samples[k][s];
       holds = holds && (rising ? after > before : after < before);
     }
     holding += holds ? 1 : 0;

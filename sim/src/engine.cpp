@@ -1023,18 +1023,23 @@ struct Engine::Impl {
     bool relist = false;
     for (std::size_t f = 0; f < facets.size(); ++f) {
       const WallMotion& motion = wall_motion[static_cast<std::size_t>(facets[f].wall)];
-      if (!motion.moves()) continue;
-      const Vec3 d = motion.displacement(time);
-      facets[f].a = facet_base[f].a + d;
-      facets[f].b = facet_base[f].b + d;
-      facets[f].c = facet_base[f].c + d;
-      facet_velocity[f] = motion.velocity_at(time);
+      if (motion.moves()) place_facet(f, motion);
     }
     for (std::size_t w = 0; w < wall_motion.size(); ++w) {
+      if (!wall_motion[w].moves()) continue;
       const double moved = (wall_motion[w].displacement(time) - listed_displacement[w]).norm();
-      if (wall_motion[w].moves() && moved > 0.5 * grid.skin()) relist = true;
+      if (moved > 0.5 * grid.skin()) relist = true;
     }
     if (relist && !candidate_offset.empty()) rebuild_wall_candidates();
+  }
+
+  /// Puts facet `f` where `motion` has it at the current time, with its velocity.
+  void place_facet(std::size_t f, const WallMotion& motion) {
+    const Vec3 d = motion.displacement(time);
+    facets[f].a = facet_base[f].a + d;
+    facets[f].b = facet_base[f].b + d;
+    facets[f].c = facet_base[f].c + d;
+    facet_velocity[f] = motion.velocity_at(time);
   }
 
   /// The facet grid for the walls' facets, each registered over the whole path of its motion.
@@ -1141,6 +1146,17 @@ struct Engine::Impl {
   }
 };
 
+namespace {
+
+/// A wall's motion must end: the facet grid registers each facet along its whole path.
+void require_end(const WallMotion& motion, const std::string& wall) {
+  if (motion.moves() && !std::isfinite(motion.end)) {
+    throw InputError(fmt::format("{} moves without end: expected a finite end time of its motion", wall));
+  }
+}
+
+}  // namespace
+
 Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   Impl& m = *impl_;
   m.rules.assign(scene, scene.contacts);
@@ -1180,11 +1196,7 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   m.wall_work.assign(n, 0.0);
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
     const WallMotion& motion = scene.walls[w].motion;
-    if (motion.moves() && !std::isfinite(motion.end)) {
-      throw InputError(
-          fmt::format("{}: wall '{}' moves without end: expected a finite end time of its motion",
-                      scene.source_path, scene.walls[w].name));
-    }
+    require_end(motion, fmt::format("{}: wall '{}'", scene.source_path, scene.walls[w].name));
     m.wall_motion.push_back(motion);
     for (const Triangle& t : scene.walls[w].triangles) {
       m.facets.push_back(make_facet(t, scene.walls[w].facet_group, static_cast<int>(w), scene.walls[w].removal_time));
@@ -1263,17 +1275,10 @@ void Engine::set_wall_removal_time(std::size_t wall, double time) {
 
 void Engine::set_wall_motion(std::size_t wall, const WallMotion& motion) {
   Impl& m = *impl_;
-  if (motion.moves() && !std::isfinite(motion.end)) {
-    throw InputError(
-        fmt::format("wall {} moves without end: expected a finite end time of its motion", wall));
-  }
+  require_end(motion, fmt::format("wall {}", wall));
   m.wall_motion.at(wall) = motion;
   for (std::size_t f = 0; f < m.facets.size(); ++f) {
-    if (static_cast<std::size_t>(m.facets[f].wall) != wall) continue;
-    m.facets[f].a = m.facet_base[f].a + motion.displacement(m.time);
-    m.facets[f].b = m.facet_base[f].b + motion.displacement(m.time);
-    m.facets[f].c = m.facet_base[f].c + motion.displacement(m.time);
-    m.facet_velocity[f] = motion.velocity_at(m.time);
+    if (static_cast<std::size_t>(m.facets[f].wall) == wall) m.place_facet(f, motion);
   }
   m.make_facet_grid();
   m.rebuild_wall_candidates();
