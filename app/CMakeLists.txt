@@ -19,6 +19,7 @@ add_executable(debrislab
   report_stage.cpp
   lab_pipeline.cpp
   openmp_environment.cpp
+  stop_signals.cpp
   did_you_mean.cpp
 )
 target_link_libraries(debrislab PRIVATE

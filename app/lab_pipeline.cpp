@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <omp.h>
+#include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <thread>
 
 #include <fmt/format.h>
 
@@ -21,6 +23,7 @@
 #include "debrislab/sim/run_file.hpp"
 #include "report_stage.hpp"
 #include "run_stage.hpp"
+#include "stop_signals.hpp"
 
 namespace debrislab::app {
 
@@ -125,7 +128,18 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
   };
   std::map<pid_t, Running> running;
   std::size_t next = 0;
+  // SIGINT or SIGTERM: no new run starts, the running ones get the signal too (a Ctrl-C at the terminal
+  // reached them already) and checkpoint, and once all have ended the lab stops, resumable.
+  catch_stop_signals();
+  int forwarded = 0;
   while (next < pending.size() || !running.empty()) {
+    const int stop = stop_signal()->load();
+    if (stop != 0 && forwarded == 0) {
+      for (const auto& [pid, run] : running) kill(pid, stop);
+      forwarded = stop;
+      next = pending.size();
+    }
+    if (stop != 0 && running.empty()) break;
     while (next < pending.size() && running.size() < static_cast<std::size_t>(jobs)) {
       LabScene& scene = *pending[next++];
       const std::string log = (runs / (scene.stem + ".log")).string();
@@ -135,8 +149,13 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
                  scene.existing == Existing::resumable ? ", resuming its run file" : "", log);
       std::fflush(stdout);
     }
+    // Polled, so that a signal is seen while the children run (the handler restarts a blocking wait).
     int status = 0;
-    const pid_t pid = waitpid(-1, &status, 0);
+    const pid_t pid = waitpid(-1, &status, WNOHANG);
+    if (pid == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      continue;
+    }
     if (pid < 0) {
       if (errno == EINTR) continue;
       throw RunError(fmt::format("lab: waiting for the simulations: {}", std::strerror(errno)));
@@ -150,6 +169,8 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
       scene.existing = Existing::simulated_side_by_side;
       fmt::print("finished        {} in {:.1f} min\n{}", scene.plan->path, minutes, summary_in_log(done.log));
+    } else if (forwarded != 0 && WIFEXITED(status) && WEXITSTATUS(status) == 128 + forwarded) {
+      fmt::print("interrupted     {} after {:.1f} min: {}\n", scene.plan->path, minutes, last_line(done.log));
     } else {
       const std::string how = WIFEXITED(status) ? fmt::format("exit code {}", WEXITSTATUS(status))
                                                 : fmt::format("signal {}", WTERMSIG(status));
@@ -157,6 +178,11 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
       fmt::print("failed          {} after {:.1f} min: {}; its log: {}\n", scene.plan->path, minutes, how, done.log);
     }
     std::fflush(stdout);
+  }
+  if (forwarded != 0) {
+    throw Interrupted(forwarded, fmt::format("lab stopped by signal {}: the runs it interrupted keep their "
+                                             "checkpoints, and the same command resumes them",
+                                             forwarded));
   }
 }
 

@@ -1,5 +1,5 @@
 // The debrislab command line. Exit codes: 0 done, 1 the run failed (RunError), 2 bad input (InputError and
-// command-line errors).
+// command-line errors), 128 + N stopped by signal N (SIGINT 130, SIGTERM 143) with its run resumable.
 #include <algorithm>
 #include <cstdio>
 #include <exception>
@@ -72,6 +72,9 @@ int main(int argc, char** argv) {
   } catch (const RunError& error) {
     fmt::print(stderr, "debrislab: run failed: {}\n", error.what());
     return exit_run_failed;
+  } catch (const Interrupted& stop) {
+    fmt::print(stderr, "\ndebrislab: {}\n", stop.what());
+    return 128 + stop.signal();
   } catch (const std::exception& error) {
     fmt::print(stderr, "debrislab: run failed (internal error): {}\n", error.what());
     return exit_run_failed;

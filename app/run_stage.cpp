@@ -4,8 +4,10 @@
 #include <sys/resource.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <memory>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -13,6 +15,7 @@
 #include "debrislab/sim/scene_file.hpp"
 #include "openmp_environment.hpp"
 #include "progress.hpp"
+#include "stop_signals.hpp"
 
 namespace debrislab::app {
 
@@ -122,6 +125,17 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
   const sim::EnergyBudget& e = summary.energy;
   fmt::print("energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling {:.3g})\n",
              e.kinetic(), e.dissipated(), e.dissipated_damping, e.dissipated_friction, e.dissipated_rolling);
+  if (summary.lost_count > 0) {
+    double total_mass = 0.0;
+    for (std::size_t i = 0; i < particles; ++i) {
+      total_mass += 4.0 / 3.0 * std::numbers::pi * std::pow(reader.particles().radius[i], 3) *
+                    reader.particles().density[i];
+    }
+    fmt::print("lost            {} particle{} ({:.4g} kg, {:.3g}% of the mass) left the domain and were deleted "
+               "(the run file's series \"lost\" lists them)\n",
+               summary.lost_count, summary.lost_count == 1 ? "" : "s", summary.lost_mass,
+               total_mass > 0.0 ? 100.0 * summary.lost_mass / total_mass : 0.0);
+  }
   for (const auto& [name, time] : reader.events()) {
     if (name != "wall_time_s") fmt::print("event           {} at t = {:.4g} s\n", name, time);
   }
@@ -133,6 +147,8 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
 sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads) {
   sim::RunOptions options;
   options.output_path = output;
+  catch_stop_signals();
+  options.stop_signal = stop_signal();
   const CoreShare cores;
   RunProgress progress(options, threads);
   sim::RunSummary summary;
@@ -151,6 +167,8 @@ sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& ou
 sim::RunSummary resume_run_file(const std::string& path, int threads) {
   sim::RunOptions options;
   options.output_path = path;
+  catch_stop_signals();
+  options.stop_signal = stop_signal();
   const CoreShare cores;
   RunProgress progress(options, threads);
   const sim::RunSummary summary = sim::resume_run(path, options);

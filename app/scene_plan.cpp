@@ -190,7 +190,11 @@ ScenePlan plan_lab(const std::string& text, const std::string& path) {
                               lab.material.modulus, lab.material.stiffness_ratio, lab.material.normal_damping,
                               lab.material.shear_damping, static_cast<int>(lab.material.dashpot_mode),
                               dashpot_mode_words(lab.material.dashpot_mode)));
-  plan.lines.emplace_back("walls", "the flume (facet groups landslide and valley), the bin and its gate, a fence round the ground");
+  plan.lines.emplace_back("walls", "the flume (facet groups landslide and valley), the bin and its gate, a fence "
+                                   "round the ground, the laboratory floor");
+  plan.lines.emplace_back("lost", lab.lost == sim::LostParticles::delete_
+                                      ? "a sphere that leaves the domain is deleted and counted"
+                                      : "a sphere that leaves the domain stops the run");
   plan.lines.emplace_back("gate", lab.gate_lift_speed > 0.0
                                       ? fmt::format("lifted at {:g} m/s from t = 0, removed once clear of the fill",
                                                     lab.gate_lift_speed)

@@ -1,5 +1,6 @@
 #include "debrislab/render/run_input.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -51,12 +52,28 @@ struct RunInput::Impl {
   std::string path;
   runfile::Reader reader;
   LabLayout layout;
+  std::vector<double> lost_time;  // per particle: when the run deleted it as lost (+inf: never)
 };
 
 RunInput::RunInput(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such run file", path));
   impl_ = std::make_unique<Impl>(path);
   impl_->layout = layout_from_parameters(impl_->reader.header().parameters);
+  const runfile::Reader& reader = impl_->reader;
+  impl_->lost_time.assign(reader.particles().radius.size(), HUGE_VAL);
+  const auto names = reader.series_names();
+  if (std::find(names.begin(), names.end(), "lost") != names.end()) {
+    const auto columns = reader.series_columns("lost");
+    const auto column = std::find(columns.begin(), columns.end(), "particle");
+    for (const auto& row : reader.series("lost")) {
+      const double id = column == columns.end() ? -1.0 : row[static_cast<std::size_t>(column - columns.begin())];
+      if (!(id >= 0.0 && id < static_cast<double>(impl_->lost_time.size()))) {
+        throw InputError(fmt::format("{}: series 'lost' names particle {}; expected an index below {}", path, id,
+                                     impl_->lost_time.size()));
+      }
+      impl_->lost_time[static_cast<std::size_t>(id)] = row[0];
+    }
+  }
 }
 
 RunInput::~RunInput() = default;
@@ -90,11 +107,16 @@ ParticleSet RunInput::particles(FrameStream stream, std::size_t index) const {
     throw InputError(fmt::format("{}: frame {} holds {} positions for {} particles", impl_->path, index,
                                  frame.position.size(), radius.size()));
   }
+  // Particles the run had deleted as lost by then are left out.
   ParticleSet set;
   set.time = frame.time;
-  set.radius = radius;
+  set.radius.reserve(radius.size());
   set.position.reserve(frame.position.size());
-  for (const auto& p : frame.position) set.position.push_back({p[0], p[1], p[2]});
+  for (std::size_t i = 0; i < frame.position.size(); ++i) {
+    if (impl_->lost_time[i] <= frame.time) continue;
+    set.radius.push_back(radius[i]);
+    set.position.push_back({frame.position[i][0], frame.position[i][1], frame.position[i][2]});
+  }
   return set;
 }
 

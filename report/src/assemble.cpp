@@ -116,7 +116,7 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   Section provenance{"Provenance", 1, {}};
   Table runs{"Runs",
              {"run", "run file", "code version", "scene", "scene SHA-256", "seed", "threads", "time step s",
-              "simulated s", "wall time s", "status"},
+              "simulated s", "wall time s", "lost particles", "status"},
              {}};
   for (const RunReport& run : input.runs) {
     const RunProvenance& p = run.provenance;
@@ -125,6 +125,9 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                          std::to_string(p.thread_count), fmt::format("{:.3g}", p.time_step),
                          fmt::format("{:.3g}", p.simulated_time),
                          p.wall_time >= 0.0 ? fmt::format("{:.1f}", p.wall_time) : "n/a",
+                         p.lost_count == 0 ? std::string("none")
+                                           : fmt::format("{} ({:.3g} kg, {:.2g}% of the mass)", p.lost_count,
+                                                         p.lost_mass, 100.0 * p.lost_mass / p.total_mass),
                          p.incomplete.empty() ? "complete" : "INCOMPLETE: " + p.incomplete});
   }
   provenance.blocks.push_back(runs);
@@ -137,6 +140,14 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
           "This run is incomplete: {}. Its figures and metrics are those of its last frame (t = {:.4g} s), not "
           "of a finished deposit.",
           run.provenance.incomplete, run.provenance.simulated_time)});
+    }
+    if (run.provenance.lost_count > 0) {
+      section.blocks.push_back(Paragraph{fmt::format(
+          "{} particle{} ({:.3g} kg, {:.2g}% of the mass) left the domain and {} deleted (the run file's series "
+          "\"lost\" says when and where); the metrics and figures below are over the other particles.",
+          run.provenance.lost_count, run.provenance.lost_count == 1 ? "" : "s", run.provenance.lost_mass,
+          100.0 * run.provenance.lost_mass / run.provenance.total_mass,
+          run.provenance.lost_count == 1 ? "was" : "were")});
     }
     if (!run.parameters.empty() || !run.labels.empty()) {
       Table parameters{"Scene parameters", {"parameter", "value"}, {}};

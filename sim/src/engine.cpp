@@ -339,6 +339,7 @@ struct Engine::Impl {
                                  // that the order, and with it every sum, is the same for any skin)
   std::vector<contact::Dissipation> dissipated;  // accumulated per particle, summed in index order
   std::vector<double> dissipated_local;
+  std::vector<std::uint8_t> lost_flag;  // deleted as lost: parked outside the domain, inverse mass 0
 
   // Ball-ball pairs, with history.
   NeighborGrid grid;
@@ -386,6 +387,10 @@ struct Engine::Impl {
   std::int64_t steps = 0;
   double local_damping = 0.0;
   double removed_with_walls = 0.0;
+  // Particles deleted as lost (Domain::lost = delete), in the order they left, and their energy then.
+  std::vector<LostParticle> lost;
+  double removed_with_particles = 0.0;
+  double park_spacing = 1.0;  // [m] between the parking places of deleted particles: no two can touch
   double peak_kinetic = 0.0;
   double initial_total = 0.0;
   StageTimes stage_times;
@@ -435,7 +440,7 @@ struct Engine::Impl {
     };
     permute(position), permute(velocity), permute(spin), permute(radius), permute(mass), permute(inv_mass);
     permute(inv_inertia), permute(group), permute(dissipated), permute(dissipated_local), permute(id);
-    permute(wall_work);
+    permute(wall_work), permute(lost_flag);
     std::vector<std::int32_t> new_index_of_old(n);
     for (std::size_t k = 0; k < n; ++k) new_index_of_old[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
     if (pairs.particle_count() == n) {
@@ -630,7 +635,7 @@ struct Engine::Impl {
     stage_times.integration += integration_seconds;
     stage_times.ball_contacts += seconds_since(start) - wall_seconds - integration_seconds;
     lists_outdated = (status & kMovedBeyondSkin) != 0;
-    if (status & kEscaped) report_escape();
+    if (status & kEscaped) handle_escapes();
   }
 
   /// Gathers the contact of pair k (owner i, partner j), whose spheres overlap: `d` = xj - xi, `distance2`
@@ -992,29 +997,57 @@ struct Engine::Impl {
       positions[i] = x;
       if (!x.allFinite() || !v.allFinite() || (x.array() < lower.array()).any() ||
           (x.array() > upper.array()).any()) {
-        status |= kEscaped;
+        if (!lost_flag[i]) status |= kEscaped;
       }
       if (grid.moved_beyond_skin(i, x)) status |= kMovedBeyondSkin;
     }
     return status;
   }
 
-  [[noreturn]] void report_escape() const {
+  /// After a step in which a particle became non-finite or left the domain: a non-finite one is a blow-up
+  /// (RunError); one outside the domain stops the run too, or is deleted (Domain::lost). Particles are
+  /// visited in the stored order, which is the same for any thread count.
+  void handle_escapes() {
     for (std::size_t i = 0; i < count(); ++i) {
       const Vec3& x = position[i];
+      if (lost_flag[i]) continue;
       if (!x.allFinite() || !velocity[i].allFinite()) {
         throw RunError(fmt::format("particle {} (r = {:.3g} mm) has a non-finite position or velocity at t = {:.6g} s "
                                    "(step {}): the time step is probably too large for the contact stiffness",
                                    id[i], radius[i] * 1e3, time, steps));
       }
       if ((x.array() < domain.lower.array()).any() || (x.array() > domain.upper.array()).any()) {
+        if (domain.lost == LostParticles::delete_) {
+          delete_lost(i);
+          continue;
+        }
         throw RunError(fmt::format(
             "particle {} (r = {:.3g} mm) left the domain at t = {:.6g} s (step {}), at ({:.4g}, {:.4g}, {:.4g}) m "
             "moving at {:.3g} m/s: a wall is probably missing or too thin for the speed, or the domain is too small",
-            id[i], radius[i] * 1e3, time, steps, x.x(), x.y(), x.z(), velocity[i].norm()));
+            id[i], radius[i] * 1e3, time + dt, steps + 1, x.x(), x.y(), x.z(), velocity[i].norm()));
       }
     }
-    throw RunError("a particle left the domain (not found again)");
+  }
+
+  /// Takes particle i out of the run: recorded as it left (this step's time, position and velocity), its
+  /// energy booked as removed, then parked at rest outside the domain, each at a place of its own far
+  /// enough from the others that nothing touches it, with inverse mass 0 so that gravity does not move it.
+  void delete_lost(std::size_t i) {
+    const double energy = 0.5 * mass[i] * velocity[i].squaredNorm() + 0.5 / inv_inertia[i] * spin[i].squaredNorm() -
+                          mass[i] * gravity.dot(position[i]);
+    lost.push_back({id[i], time + dt, mass[i], radius[i], position[i], velocity[i], energy});
+    removed_with_particles += energy;
+    lost_flag[i] = 1;
+    inv_mass[i] = 0.0;
+    velocity[i] = Vec3::Zero();
+    spin[i] = Vec3::Zero();
+    position[i] = park_place(lost.size() - 1);
+    lists_outdated = true;  // it moved beyond the skin; its pairs and wall candidates go at the next build
+  }
+
+  /// The parking place of the k-th deleted particle: below the domain's lower corner, in a row along -x.
+  Vec3 park_place(std::size_t k) const {
+    return domain.lower - Vec3(1.0 + park_spacing * static_cast<double>(k), 1.0, 1.0);
   }
 
   /// Puts the facets of moving walls where their motion has them at the current time, with their velocity,
@@ -1104,7 +1137,7 @@ struct Engine::Impl {
     for (std::size_t i = 0; i < count(); ++i) {
       e.kinetic_translational += 0.5 * mass[i] * velocity[i].squaredNorm();
       e.kinetic_rotational += 0.5 / inv_inertia[i] * spin[i].squaredNorm();
-      e.potential -= mass[i] * gravity.dot(position[i]);
+      if (!lost_flag[i]) e.potential -= mass[i] * gravity.dot(position[i]);
       e.dissipated_damping += dissipated[i].damping;
       e.dissipated_friction += dissipated[i].friction;
       e.dissipated_rolling += dissipated[i].rolling;
@@ -1127,6 +1160,7 @@ struct Engine::Impl {
       }
     }
     e.removed_with_walls = removed_with_walls;
+    e.removed_with_particles = removed_with_particles;
     return e;
   }
 
@@ -1194,6 +1228,8 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
   }
 
   m.wall_work.assign(n, 0.0);
+  m.lost_flag.assign(n, 0);
+  if (n > 0) m.park_spacing = 2.0 * *std::max_element(m.radius.begin(), m.radius.end()) + 1.0;
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
     const WallMotion& motion = scene.walls[w].motion;
     require_end(motion, fmt::format("{}: wall '{}'", scene.source_path, scene.walls[w].name));
@@ -1234,7 +1270,13 @@ std::size_t Engine::contact_count() const {
 }
 
 std::span<const Vec3> Engine::positions() const {
-  return impl_->in_scene_order(impl_->position, impl_->scene_position, impl_->state_version);
+  const Impl& m = *impl_;
+  const bool copied = m.scene_position.version != m.state_version;
+  const std::span<const Vec3> positions = m.in_scene_order(m.position, m.scene_position, m.state_version);
+  if (copied) {
+    for (const LostParticle& p : m.lost) m.scene_position.values[static_cast<std::size_t>(p.id)] = p.position;
+  }
+  return positions;
 }
 std::span<const Vec3> Engine::velocities() const {
   return impl_->in_scene_order(impl_->velocity, impl_->scene_velocity, impl_->state_version);
@@ -1292,11 +1334,13 @@ void Engine::restart_clock() {
   m.dissipated_local.assign(m.count(), 0.0);
   m.wall_work.assign(m.count(), 0.0);
   m.removed_with_walls = 0.0;
+  m.removed_with_particles = 0.0;
   m.peak_kinetic = 0.0;
   m.initial_total = m.budget().total();
 }
 
 StageTimes Engine::stage_times() const { return impl_->stage_times; }
+std::span<const LostParticle> Engine::lost_particles() const { return impl_->lost; }
 void Engine::set_local_damping(double alpha) { impl_->local_damping = alpha; }
 
 runfile::Checkpoint Engine::checkpoint() const {
@@ -1347,6 +1391,15 @@ runfile::Checkpoint Engine::checkpoint() const {
   cp.reals["wall_work"] = m.wall_work;
   cp.reals["scalars"] = {m.local_damping, m.removed_with_walls, m.peak_kinetic, m.initial_total};
   cp.integers["facet_removed"].assign(m.facet_removed.begin(), m.facet_removed.end());
+  // Deleted particles: who, and as they left (their parked state is in the arrays above).
+  std::vector<std::int64_t>& lost_ids = cp.integers["lost_id"];
+  std::vector<double>& lost_state = cp.reals["lost_state"];
+  for (const LostParticle& p : m.lost) {
+    lost_ids.push_back(p.id);
+    lost_state.insert(lost_state.end(), {p.time, p.position.x(), p.position.y(), p.position.z(), p.velocity.x(),
+                                         p.velocity.y(), p.velocity.z(), p.energy});
+  }
+  cp.reals["removed_with_particles"] = {m.removed_with_particles};
   return cp;
 }
 
@@ -1407,6 +1460,33 @@ void Engine::restore(const runfile::Checkpoint& cp) {
   for (std::size_t i = 0; i < n; ++i) {
     m.dissipated[i] = {energy[4 * i], energy[4 * i + 1], energy[4 * i + 2]};
     m.dissipated_local[i] = energy[4 * i + 3];
+  }
+
+  // Deleted particles (run files written before particles could be deleted have none).
+  m.lost.clear();
+  m.lost_flag.assign(n, 0);
+  for (std::size_t i = 0; i < n; ++i) m.inv_mass[i] = 1.0 / m.mass[i];
+  m.removed_with_particles = 0.0;
+  if (const auto ids = cp.integers.find("lost_id"); ids != cp.integers.end()) {
+    const auto& state = reals("lost_state");
+    if (state.size() != 8 * ids->second.size()) throw InputError("checkpoint: array 'lost_state' has the wrong size");
+    std::vector<std::int32_t> slot(n);
+    for (std::size_t k = 0; k < n; ++k) slot[static_cast<std::size_t>(m.id[k])] = static_cast<std::int32_t>(k);
+    for (std::size_t p = 0; p < ids->second.size(); ++p) {
+      const std::int64_t scene_index = ids->second[p];
+      if (scene_index < 0 || static_cast<std::size_t>(scene_index) >= n) {
+        throw InputError(fmt::format("checkpoint: lost particle {} is not one of the scene's {}", scene_index, n));
+      }
+      const auto i = static_cast<std::size_t>(slot[static_cast<std::size_t>(scene_index)]);
+      const double* s = &state[8 * p];
+      m.lost.push_back({static_cast<std::int32_t>(scene_index), s[0], m.mass[i], m.radius[i],
+                        Vec3(s[1], s[2], s[3]), Vec3(s[4], s[5], s[6]), s[7]});
+      m.lost_flag[i] = 1;
+      m.inv_mass[i] = 0.0;
+    }
+    const auto& removed = reals("removed_with_particles");
+    if (removed.size() != 1) throw InputError("checkpoint: array 'removed_with_particles' has the wrong size");
+    m.removed_with_particles = removed[0];
   }
 
   // Run files written before walls could move have no wall work: zero.

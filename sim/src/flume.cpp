@@ -282,6 +282,22 @@ Scene build_flume(const LabScene& lab) {
       Vec3(std::min(lab.ground_near_x, f.startup_point(lab.startup_length, 0, 0).x()) - 1.0, -1.0, -1.0);
   scene.domain.upper =
       Vec3(lab.ground_far_x + 1.0, length + 1.0, std::max(top_z + column, f.depth + lab.ground_fence_height) + 1.0);
+
+  // The laboratory floor, at the ground's level under the chute and the bin (outside the fence), across the
+  // domain's whole width: a sphere thrown over a side wall lands on it instead of falling out of the domain.
+  // Last of the walls, so that the facets before it keep their indices (and runs that never reach it their
+  // bits).
+  {
+    WallSpec floor;
+    floor.name = "boundary_floor";
+    floor.facet_group = valley_group;
+    const double x0 = scene.domain.lower.x(), x1 = lab.ground_near_x;
+    const double y0 = scene.domain.lower.y(), y1 = scene.domain.upper.y();
+    add_quad(floor, Vec3(x0, y0, f.depth), Vec3(x1, y0, f.depth), Vec3(x1, y1, f.depth), Vec3(x0, y1, f.depth),
+             Vec3::UnitZ());
+    scene.walls.push_back(floor);
+  }
+  scene.domain.lost = lab.lost;
   return scene;
 }
 

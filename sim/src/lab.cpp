@@ -145,6 +145,7 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
   scene.time_step = lab.number_or("time_step", 0.0, rules::positive_time);
   scene.safety_factor = lab.number_or("safety_factor", scene.safety_factor, rules::safety_factor);
   scene.neighbor_skin = lab.number_or("neighbor_skin", scene.neighbor_skin, rules::non_negative_length);
+  scene.lost = read_lost_particles(lab, "lost", scene.lost);
 
   if (auto flume = lab.table("flume")) {
     const bool start_given = flume->has("start_angle_deg");

@@ -123,6 +123,13 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
   double below_since = kNaN;
   double rms = kNaN;
   while (true) {
+    if (options.stop_signal != nullptr && options.stop_signal->load() != 0) {
+      throw Interrupted(options.stop_signal->load(),
+                        fmt::format("stopped by signal {} while the bin's fill was settling (t = {:.4g} s of "
+                                    "settling): the run file is written from the release on, so there is "
+                                    "nothing to resume; run the scene again",
+                                    options.stop_signal->load(), engine.time()));
+    }
     engine.step();
     if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0) options.on_progress(engine);
     if (engine.step_count() % every != 0) continue;

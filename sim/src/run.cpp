@@ -174,6 +174,19 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     return engine.time() >= scene.duration - 0.5 * engine.time_step() || (watch != nullptr && watch->finished());
   };
 
+  // Particles deleted as lost go into the "lost" series as they leave; a resumed run has those before its
+  // checkpoint already.
+  std::size_t lost_written = resuming ? engine.lost_particles().size() : 0;
+  const auto write_lost = [&] {
+    const std::span<const LostParticle> lost = engine.lost_particles();
+    for (; lost_written < lost.size(); ++lost_written) {
+      const LostParticle& p = lost[lost_written];
+      writer.append_series("lost", lost_columns(),
+                           {p.time, static_cast<double>(p.id), p.mass, p.radius, p.position.x(), p.position.y(),
+                            p.position.z(), p.velocity.x(), p.velocity.y(), p.velocity.z(), p.energy});
+    }
+  };
+
   auto last_checkpoint = std::chrono::steady_clock::now() - std::chrono::hours(1);
   double output_seconds = 0.0;  // frames, series and checkpoints, written on this thread
   const auto timed = [&](auto&& write) {
@@ -218,11 +231,22 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
 
   try {
     if (!resuming) {
+      write_lost();  // any the lab's settling lost, with times on its own clock
       if (watch != nullptr) watch->observe(engine, writer);
       write_due_frames();
     }
     while (!at_end()) {
+      if (options.stop_signal != nullptr && options.stop_signal->load() != 0) {
+        write_checkpoint();
+        writer.close();
+        throw Interrupted(options.stop_signal->load(),
+                          fmt::format("stopped by signal {} at t = {:.6g} s (step {}); {} keeps a checkpoint "
+                                      "there: `debrislab simulate --resume {}` continues the run",
+                                      options.stop_signal->load(), engine.time(), engine.step_count(),
+                                      writer.path(), writer.path()));
+      }
       engine.step();
+      if (engine.lost_particles().size() > lost_written) write_lost();
       if (watch != nullptr) watch->observe(engine, writer);
       write_due_frames();
       if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0) options.on_progress(engine);
@@ -250,6 +274,8 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
   summary.stage_times = engine.stage_times();
   summary.output_seconds = output_seconds;
   summary.energy = engine.energy();
+  summary.lost_count = engine.lost_particles().size();
+  for (const LostParticle& p : engine.lost_particles()) summary.lost_mass += p.mass;
   return summary;
 }
 
@@ -267,6 +293,12 @@ const std::vector<std::string>& energy_columns() {
                                                    "dissipated_local",
                                                    "removed_with_walls",
                                                    "wall_work"};
+  return columns;
+}
+
+const std::vector<std::string>& lost_columns() {
+  static const std::vector<std::string> columns = {"time", "particle", "mass",  "radius", "x", "y",
+                                                   "z",    "vx",       "vy",    "vz",     "energy"};
   return columns;
 }
 

@@ -308,6 +308,7 @@ void read_simulation(TableReader& simulation, Scene& scene) {
   if (auto domain = simulation.table("domain")) {
     scene.domain.lower = domain->vec3_or("lower", scene.domain.lower, "the lower corner [x, y, z] in metres");
     scene.domain.upper = domain->vec3_or("upper", scene.domain.upper, "the upper corner [x, y, z] in metres");
+    scene.domain.lost = read_lost_particles(*domain, "lost", scene.domain.lost);
     for (int axis = 0; axis < 3; ++axis) {
       if (!(scene.domain.upper[axis] > scene.domain.lower[axis])) {
         domain->fail_value("upper", "an upper corner above 'lower' on every axis");

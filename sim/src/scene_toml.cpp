@@ -163,6 +163,14 @@ std::string TableReader::string_or(std::string_view key, std::string fallback, c
   return text->get();
 }
 
+LostParticles read_lost_particles(TableReader& table, std::string_view key, LostParticles fallback) {
+  constexpr const char* expected = "\"stop\" (the run stops) or \"delete\" (the particle is deleted and counted)";
+  const std::string name = table.string_or(key, fallback == LostParticles::stop ? "stop" : "delete", expected);
+  if (name == "stop") return LostParticles::stop;
+  if (name == "delete") return LostParticles::delete_;
+  table.fail_value(key, expected);
+}
+
 Vec3 TableReader::vec3(std::string_view key, const char* expected) {
   if (!has(key)) fail(fmt::format("missing key '{}': expected {}", key, expected));
   return vec3_or(key, Vec3::Zero(), expected);

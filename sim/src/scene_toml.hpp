@@ -110,6 +110,9 @@ class TableReader {
   std::set<std::string, std::less<>> read_;
 };
 
+/// The key `key` naming what becomes of a particle that leaves the domain: "stop" or "delete".
+LostParticles read_lost_particles(TableReader& table, std::string_view key, LostParticles fallback);
+
 /// True when a triangle's area is negligible against its longest edge squared (no contact normal).
 bool is_degenerate_triangle(const Triangle& triangle);
 

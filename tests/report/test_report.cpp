@@ -1,6 +1,7 @@
 // The whole report from synthetic run files: reading through a reader, metrics.json/csv, HTML and PDF
 // together.
 #include <catch2/catch.hpp>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -96,6 +97,38 @@ TEST_CASE("reading a run through a reader: history, events, identity, provenance
   CHECK(from_frames != 0.2);
   CHECK(from_frames > 0.0);
   CHECK(from_frames < 0.5);
+}
+
+/// A run that deleted one particle as lost: particle 0, whose frames would put it far from the flume.
+class ReaderWithLoss : public SyntheticReader {
+ public:
+  using SyntheticReader::SyntheticReader;
+  std::vector<std::string> series_names() const { return {"energy", "lost"}; }
+  std::vector<std::string> series_columns(const std::string&) const { return {"time", "particle", "mass"}; }
+  std::vector<std::vector<double>> series(const std::string&) const { return {{0.05, 0.0, 1.0e-3}}; }
+  runfile::Frame frame(runfile::Stream stream, std::size_t index) const {
+    runfile::Frame f = SyntheticReader::frame(stream, index);
+    f.position[0] = {-30.0f, -30.0f, -30.0f};
+    return f;
+  }
+};
+
+TEST_CASE("particles a run deleted as lost are left out of the metrics and counted", "[report][runfile][lost]") {
+  const SyntheticReader whole(2, "even", 60.0, 0.0);
+  const ReaderWithLoss lossy(2, "even", 60.0, 0.0);
+  const RunInput all = read_run_input(whole, "/runs/group2.h5");
+  const RunInput input = read_run_input(lossy, "/runs/group2.h5");
+  CHECK(all.lost_count == 0);
+  CHECK(input.lost_count == 1);
+  REQUIRE(input.particles.radius.size() + 1 == all.particles.radius.size());
+  CHECK(input.final.position.size() == input.particles.radius.size());
+  CHECK(input.final.position[0] == all.final.position[1]);  // the first kept particle is the second one
+  CHECK(input.total_mass == Approx(all.total_mass));
+  CHECK(input.lost_mass == Approx(4.0 / 3.0 * M_PI * std::pow(all.particles.radius[0], 3) * 2650.0));
+  const RunReport report = read_run_report(lossy, "/runs/group2.h5");
+  CHECK(report.provenance.lost_count == 1);
+  // Particle 0 at (-30, -30, -30) m would count as left on the slope: left out, the deposit is all there is.
+  CHECK(report.metrics.value("deposit_mass_share") == Approx(1.0));
 }
 
 TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agree", "[report][writers]") {

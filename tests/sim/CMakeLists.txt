@@ -13,6 +13,7 @@ debrislab_add_test(NAME test_sim LABEL sim
     test_flume.cpp
     test_lab_run.cpp
     test_moving_walls.cpp
+    test_lost_particles.cpp
   LIBS debrislab_sim hdf5::hdf5 fmt::fmt)
 # Verification tests exercise the parts of the contact law, which are private to the library.
 target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)

@@ -57,6 +57,10 @@ struct RunInput {
   ParticleState final;    ///< end of the run
   std::vector<FrameSummary> history;     ///< regular frames, ascending time
   std::map<std::string, double> events;  ///< run-file events (front_at_outlet, accumulation_complete, ...)
+  /// Particles the run deleted as they left the domain: left out of `particles` and every state above.
+  std::size_t lost_count = 0;
+  double lost_mass = 0.0;   ///< kg
+  double total_mass = 0.0;  ///< kg, of every particle the run started with, the lost ones included
 };
 
 /// One metric: what it is, its unit, a one-line definition and its value (NaN when it cannot be computed).

@@ -35,6 +35,10 @@ struct RunProvenance {
   /// Why the run is not complete, "" when it is: it failed (event "failed") or it stopped before its end
   /// (no event "end": killed, or still running). Its metrics are then those of its last frame.
   std::string incomplete;
+  /// Particles the run deleted as they left the domain (its series "lost"); the metrics leave them out.
+  std::size_t lost_count = 0;
+  double lost_mass = 0.0;   ///< kg
+  double total_mass = 0.0;  ///< kg, of every particle the run started with
 };
 
 /// The figures of one run, as files (see collect_figures).

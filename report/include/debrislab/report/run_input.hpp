@@ -5,8 +5,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <filesystem>
+#include <numbers>
 #include <string>
+#include <vector>
 
 #include "debrislab/report/claims.hpp"
 #include "debrislab/report/metrics.hpp"
@@ -16,38 +21,89 @@
 
 namespace debrislab::report {
 
-/// A frame of the run file as the metrics' ParticleState (float32 widened to float64).
-inline ParticleState to_state(const runfile::Frame& frame) {
+/// A frame of the run file as the metrics' ParticleState (float32 widened to float64), with the particles
+/// whose `kept` entry is 0 left out (all kept when `kept` is empty).
+inline ParticleState to_state(const runfile::Frame& frame, const std::vector<std::uint8_t>& kept = {}) {
   ParticleState state;
   state.time = frame.time;
   state.position.reserve(frame.position.size());
-  for (const auto& p : frame.position) state.position.push_back({p[0], p[1], p[2]});
   state.velocity.reserve(frame.velocity.size());
-  for (const auto& v : frame.velocity) state.velocity.push_back({v[0], v[1], v[2]});
+  for (std::size_t i = 0; i < frame.position.size(); ++i) {
+    if (!kept.empty() && !kept[i]) continue;
+    state.position.push_back({frame.position[i][0], frame.position[i][1], frame.position[i][2]});
+    if (i < frame.velocity.size()) {
+      state.velocity.push_back({frame.velocity[i][0], frame.velocity[i][1], frame.velocity[i][2]});
+    }
+  }
   return state;
 }
 
+/// The scene indices of the particles a run deleted as they left the domain (its series "lost", columns
+/// time, particle, mass, ...); none for a reader without series.
+template <class RunReader>
+std::vector<std::size_t> lost_particle_ids(const RunReader& reader, const std::string& path) {
+  std::vector<std::size_t> ids;
+  if constexpr (requires { reader.series_names(); }) {
+    const auto names = reader.series_names();
+    if (std::find(names.begin(), names.end(), "lost") == names.end()) return ids;
+    const auto columns = reader.series_columns("lost");
+    const auto column = std::find(columns.begin(), columns.end(), "particle");
+    if (column == columns.end()) {
+      throw InputError("run file '" + path + "': series 'lost' has no column 'particle'");
+    }
+    const auto c = static_cast<std::size_t>(column - columns.begin());
+    const std::size_t n = reader.particles().radius.size();
+    for (const auto& row : reader.series("lost")) {
+      const double id = row[c];
+      if (!(id >= 0.0 && id < static_cast<double>(n)) || id != std::floor(id)) {
+        throw InputError(fmt::format("run file '{}': series 'lost' names particle {}; expected an index below {}",
+                                     path, id, n));
+      }
+      ids.push_back(static_cast<std::size_t>(id));
+    }
+  }
+  return ids;
+}
+
 /// Reads what the metrics need: constants, first and last regular frame, a summary of every regular frame,
-/// the events; the geometry from the header's parameters. Throws InputError if the run has no frames.
+/// the events; the geometry from the header's parameters. Particles the run deleted as lost are left out of
+/// everything (and counted). Throws InputError if the run has no frames.
 template <class RunReader>
 RunInput read_run_input(const RunReader& reader, const std::string& path) {
   RunInput run;
   run.name = std::filesystem::path(path).stem().string();
   run.geometry = LabGeometry::from_parameters(reader.header().parameters);
-  run.particles.radius = reader.particles().radius;
-  run.particles.density = reader.particles().density;
+  const std::vector<double>& radius = reader.particles().radius;
+  const std::vector<double>& density = reader.particles().density;
+  std::vector<std::uint8_t> kept;
+  if (const std::vector<std::size_t> lost = lost_particle_ids(reader, path); !lost.empty()) {
+    kept.assign(radius.size(), 1);
+    for (const std::size_t i : lost) kept[i] = 0;
+  }
+  for (std::size_t i = 0; i < radius.size() && i < density.size(); ++i) {
+    const double mass = 4.0 / 3.0 * std::numbers::pi * radius[i] * radius[i] * radius[i] * density[i];
+    run.total_mass += mass;
+    if (!kept.empty() && !kept[i]) {
+      ++run.lost_count;
+      run.lost_mass += mass;
+      continue;
+    }
+    run.particles.radius.push_back(radius[i]);
+    run.particles.density.push_back(density[i]);
+  }
   const auto times = reader.frame_times(runfile::Stream::regular);
   if (times.empty()) {
     throw InputError("run file '" + path +
                      "': /frames/regular holds no frame; expected a run that wrote frames");
   }
   for (std::size_t k = 0; k < times.size(); ++k) {
-    ParticleState state = to_state(reader.frame(runfile::Stream::regular, k));
-    if (state.position.size() != run.particles.radius.size()) {
+    const runfile::Frame frame = reader.frame(runfile::Stream::regular, k);
+    if (frame.position.size() != radius.size()) {
       throw InputError("run file '" + path + "': frame " + std::to_string(k) + " has " +
-                       std::to_string(state.position.size()) + " positions; expected " +
-                       std::to_string(run.particles.radius.size()) + " (one per particle)");
+                       std::to_string(frame.position.size()) + " positions; expected " +
+                       std::to_string(radius.size()) + " (one per particle)");
     }
+    ParticleState state = to_state(frame, kept);
     run.history.push_back(summarize_frame(run.geometry, run.particles, state));
     if (k == 0) run.initial = state;
     if (k + 1 == times.size()) run.final = std::move(state);
@@ -94,6 +150,9 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
   p.thread_count = header.thread_count;
   p.time_step = header.time_step;
   p.simulated_time = input.final.time;
+  p.lost_count = input.lost_count;
+  p.lost_mass = input.lost_mass;
+  p.total_mass = input.total_mass;
   if (const auto wall = header.parameters.find("wall_time_s"); wall != header.parameters.end())
     p.wall_time = wall->second;
   if (const auto wall = input.events.find("wall_time_s"); wall != input.events.end())

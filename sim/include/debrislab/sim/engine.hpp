@@ -40,13 +40,16 @@ struct EnergyBudget {
   double dissipated_local = 0.0;    ///< by PFC local damping
   double removed_with_walls = 0.0;  ///< strain energy of contacts with walls at the moment they were removed
   double wall_work = 0.0;           ///< work done on the particles by moving walls (an energy source)
+  double removed_with_particles = 0.0;  ///< kinetic and potential energy of particles deleted as lost
 
   double kinetic() const { return kinetic_translational + kinetic_rotational; }
   double dissipated() const {
     return dissipated_damping + dissipated_friction + dissipated_rolling + dissipated_local + removed_with_walls;
   }
   /// Conserved: constant but for what moving walls put in, which wall_work takes out again.
-  double total() const { return kinetic() + potential + strain + dissipated() - wall_work; }
+  double total() const {
+    return kinetic() + potential + strain + dissipated() - wall_work + removed_with_particles;
+  }
 };
 
 /// Wall-clock seconds spent in each stage since the engine was made, and the neighbour builds among them.
@@ -56,6 +59,17 @@ struct StageTimes {
   double ball_contacts = 0.0;
   double wall_contacts = 0.0;
   double integration = 0.0;
+};
+
+/// A particle that left the domain and was deleted (Domain::lost = delete), as it was when it left.
+struct LostParticle {
+  std::int32_t id = 0;  ///< index in the scene's particles
+  double time = 0.0;    ///< [s] of the step at which it left
+  double mass = 0.0;    ///< [kg]
+  double radius = 0.0;  ///< [m]
+  Vec3 position = Vec3::Zero();  ///< where it left (outside the domain)
+  Vec3 velocity = Vec3::Zero();
+  double energy = 0.0;  ///< [J] its kinetic and potential energy then (EnergyBudget::removed_with_particles)
 };
 
 /// The critical time step of a scene: the stiffest contact of its lightest sphere.
@@ -80,8 +94,10 @@ class Engine {
   Engine(const Engine&) = delete;
   Engine& operator=(const Engine&) = delete;
 
-  /// Advances one time step. Throws RunError on a blow-up (NaN, a particle outside the domain, energy
-  /// growing with no source), naming the particle, the time and the likely cause.
+  /// Advances one time step. Throws RunError on a blow-up (NaN, energy growing with no source, a particle
+  /// outside the domain when the domain's `lost` is stop), naming the particle, the time and the likely
+  /// cause. With `lost` delete a particle outside the domain is taken out of the run: it no longer moves or
+  /// touches anything, and lost_particles() lists it.
   void step();
   /// Steps until time() >= `time` (within half a step).
   void advance_to(double time);
@@ -95,7 +111,7 @@ class Engine {
 
   /// Per-particle state in the scene's particle order, valid until the next step or restore (copied from the
   /// stored order by the first call after a change; do not call from two threads at once).
-  std::span<const Vec3> positions() const;
+  std::span<const Vec3> positions() const;  ///< a deleted particle's is where it left the domain
   /// Velocities at the last half step (central differences).
   std::span<const Vec3> velocities() const;
   std::span<const Vec3> angular_velocities() const;
@@ -109,6 +125,8 @@ class Engine {
   /// no copy into the scene order).
   double mass_beyond_x(double x) const;
   StageTimes stage_times() const;
+  /// The particles deleted so far, in the order they left (Domain::lost = delete).
+  std::span<const LostParticle> lost_particles() const;
 
   /// PFC local damping coefficient (0 switches it off), e.g. for settling before release.
   void set_local_damping(double alpha);

@@ -128,6 +128,9 @@ struct LabScene {
   LabSettling settle;
   LabRest rest;
   std::uint64_t seed = 0;
+  /// A sphere thrown out of the set-up is deleted and counted (the laboratory floor under the set-up catches
+  /// nearly all; a run need not die of one sphere). "stop" makes it an error instead.
+  LostParticles lost = LostParticles::delete_;
 };
 
 /// True when `text` is TOML with a top-level [lab] table (false for text that is not TOML at all).

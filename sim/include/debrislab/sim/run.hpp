@@ -3,6 +3,7 @@
 // that an interrupted run resumes and ends bitwise identical to an uninterrupted one.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -36,6 +37,9 @@ struct RunOptions {
   /// Least wall time between two checkpoints [s]; a checkpoint goes with a regular frame once this much
   /// time has passed since the last one (0: with every regular frame), and with the last frame.
   double checkpoint_interval_seconds = 30.0;
+  /// When set and non-zero (a signal's number, stored by a signal handler), the run stops after the step
+  /// under way: it writes a checkpoint and the sidecar, and throws Interrupted saying how to resume.
+  const std::atomic<int>* stop_signal = nullptr;
   /// Extra numeric parameters and labels recorded in the run file (the lab geometry, for instance).
   std::map<std::string, double> parameters;
   std::map<std::string, std::string> labels;
@@ -51,7 +55,14 @@ struct RunSummary {
   EnergyBudget energy;
   double settle_time = 0.0;          ///< [s] simulated settling before release (lab runs)
   double settle_wall_seconds = 0.0;
+  std::size_t lost_count = 0;  ///< particles deleted as lost over the whole run (Domain::lost)
+  double lost_mass = 0.0;      ///< [kg] their mass
 };
+
+/// The columns of the run file's "lost" series: one row a particle deleted as lost, as it left the domain
+/// (time, scene index, mass, radius, position, velocity, and the kinetic plus potential energy it took away:
+/// the energy series' budget leaves it out, this column closes it).
+const std::vector<std::string>& lost_columns();
 
 /// Runs `scene` from its start to its duration, writing `options.output_path`.
 RunSummary run_scene(const Scene& scene, const RunOptions& options);

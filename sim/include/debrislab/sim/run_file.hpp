@@ -19,7 +19,8 @@
 //   /frames/<stream>/velocity  [K,N,3] float32
 //   /frames/<stream>/angular_velocity [K,N,3] float32
 //   /series/<name>         [K,C] float64    time series (energy budget), column names as attribute "columns";
-//                                           the first column is the time
+//                                           the first column is the time; "lost" (when particles were
+//                                           deleted as they left the domain): one row each (sim/run.hpp)
 //   /events                attributes: named times (release, front_at_outlet, accumulation_complete, end,
 //                          failed) and wall_time_s, the wall-clock seconds the run took (resumes included)
 //   /checkpoint            the last complete engine state in float64, for --resume: attributes time, step;

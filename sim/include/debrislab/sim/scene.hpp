@@ -92,10 +92,17 @@ struct ContactRule {
   ContactParams params;
 };
 
-/// Axis-aligned box outside which a particle counts as lost (a blow-up).
+/// What becomes of a particle that leaves the domain.
+enum class LostParticles {
+  stop,    ///< the run stops with an error naming it (a blow-up, or a wall missing)
+  delete_  ///< it is taken out of the run and counted (PFC's and LIGGGHTS's way): Engine::lost_particles()
+};
+
+/// Axis-aligned box outside which a particle counts as lost.
 struct Domain {
   Vec3 lower = Vec3::Constant(-1.0e3);
   Vec3 upper = Vec3::Constant(1.0e3);
+  LostParticles lost = LostParticles::stop;
 };
 
 /// The high-speed camera window: frames at `rate` per second between `start` and `end`.
