@@ -6,6 +6,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "debrislab/sim/run_file.hpp"
 #include "debrislab/sim/error.hpp"
 #include "run_stage.hpp"
 #include "scene_plan.hpp"
@@ -60,6 +61,14 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
                                  options.resume));
   }
   if (!options.resume.empty()) {
+    if (fs::exists(options.resume)) {
+      const auto events = runfile::Reader(options.resume).events();
+      if (const auto end = events.find("end"); end != events.end()) {
+        fmt::print("run file        {} finished at t = {:.6g} s: nothing to resume (the file is left as it is)\n",
+                   options.resume, end->second);
+        return;
+      }
+    }
     resume_run_file(options.resume, global.threads);
     return;
   }

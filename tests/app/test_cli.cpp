@@ -2,11 +2,15 @@
 // scene, and malformed scenes that must give a clear message and exit code 2, never a crash.
 #include <catch2/catch.hpp>
 
+#include <fmt/format.h>
+
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <utility>
 
 #include "cli.hpp"
+#include "debrislab/sim/run_file.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -255,4 +259,44 @@ TEST_CASE("a misspelt subcommand, --times nan and --resume with a scene are refu
   const auto resume = run("simulate '" DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml' --resume '" + out + "'");
   CHECK(resume.exit_code == 2);
   CHECK_THAT(resume.output, Catch::Contains("continues that run file as it is: expected no scene file and no -o"));
+}
+
+TEST_CASE("SIGTERM and SIGINT end a run with a checkpoint and a sidecar, and it resumes to its end",
+          "[app][signals]") {
+  const fs::path folder = scratch_folder("signals");
+  std::string scene = valid_scene;
+  scene.replace(scene.find("duration = 0.1"), 14, "duration = 100\noutput_interval = 0.5");  // about 5 s
+  const std::string scene_path = write_scene(folder, "long.toml", scene);
+  for (const auto& [name, number] : {std::pair{"TERM", 15}, std::pair{"INT", 2}}) {
+    const std::string run_path = (folder / (std::string(name) + ".h5")).string();
+    // Started in the background, signalled once its run file exists and has run a while.
+    const Result stopped = run_shell(fmt::format(
+        "'{}' --threads 1 simulate '{}' -o '{}' > '{}.log' 2>&1 & pid=$!; "
+        "for i in $(seq 1 400); do [ -f '{}' ] && break; sleep 0.05; done; sleep 0.5; kill -{} $pid; "
+        "wait $pid; echo \"exit $?\"; cat '{}.log'",
+        DEBRISLAB_EXECUTABLE, scene_path, run_path, run_path, run_path, name, run_path));
+    INFO(stopped.output);
+    CHECK_THAT(stopped.output, Contains(fmt::format("exit {}", 128 + number)));
+    CHECK_THAT(stopped.output, Contains(fmt::format("stopped by signal {} at t = ", number)) &&
+                                   Contains("debrislab simulate --resume " + run_path));
+    CHECK(fs::exists(folder / (std::string(name) + ".xdmf")));
+    {
+      const debrislab::runfile::Reader reader(run_path);
+      CHECK(reader.has_checkpoint());
+      CHECK(reader.checkpoint().time > 0.0);
+      CHECK(reader.checkpoint().time < 100.0);
+      CHECK(reader.events().count("failed") == 0);
+      CHECK(reader.events().count("end") == 0);
+    }
+    const Result resumed = run("--threads 1 simulate --resume '" + run_path + "'");
+    INFO(resumed.output);
+    CHECK(resumed.exit_code == 0);
+    const auto events = debrislab::runfile::Reader(run_path).events();
+    CHECK(events.at("end") == Approx(100.0));
+    // A finished run is not run again, and its file stays as it is.
+    const Result again = run("--threads 1 simulate --resume '" + run_path + "'");
+    CHECK(again.exit_code == 0);
+    CHECK_THAT(again.output, Contains("nothing to resume"));
+    CHECK(debrislab::runfile::Reader(run_path).events() == events);
+  }
 }
