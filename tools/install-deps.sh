@@ -16,7 +16,7 @@ packages=(
   # report
   libcairo2-dev libpango1.0-dev poppler-utils fonts-dejavu-core
   # tests
-  catch2 chromium
+  catch2 chromium libxdmf-dev
 )
 
 missing=()

@@ -17,6 +17,7 @@
 
 #include "debrislab/sim/error.hpp"
 #include "run_file_hdf5.hpp"
+#include "xdmf.hpp"
 
 namespace debrislab::runfile {
 
@@ -604,6 +605,7 @@ struct StreamDatasets {
   std::array<Appendable, 3> arrays;  // position, velocity, angular_velocity
   hsize_t frames = 0;                // committed frames
   double last_time = -std::numeric_limits<double>::infinity();
+  std::vector<double> times;         // of the committed frames, for the XDMF sidecar
 
   hsize_t capacity() const {
     hsize_t rows = time.capacity;
@@ -699,6 +701,22 @@ struct Writer::Impl {
   hsize_t particle_count = 0;
   std::array<StreamDatasets, 2> streams;
   std::map<std::string, Series> series;
+  Facets facets;                    // as stored, for the XDMF sidecar
+  bool has_particle_index = false;  // /particles/index (files written before it have none)
+
+  /// Writes the XDMF sidecar for the frames committed so far.
+  void write_sidecar() const {
+    detail::XdmfLayout layout;
+    layout.h5_name = std::filesystem::path(ctx.path).filename().string();
+    layout.particles = particle_count;
+    layout.has_particle_index = has_particle_index;
+    layout.facets = &facets;
+    for (std::size_t s = 0; s < streams.size(); ++s) {
+      layout.streams[s].times = streams[s].times;
+      for (std::size_t a = 0; a < 3; ++a) layout.streams[s].stored_rows[a] = streams[s].arrays[a].capacity;
+    }
+    detail::write_xdmf_text(ctx.path, detail::xdmf_text(layout));
+  }
 
   // H5Fflush writes the superblock, with the new end of allocated space, before it extends the file to
   // that size; space allocated but not yet written (chunks allocated ahead) would then lie past the end of
@@ -811,6 +829,9 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
     write_array(ctx, group.get(), "density", {n}, particles.density.data());
     write_array(ctx, group.get(), "group", {n}, particles.group.data());
     write_array(ctx, group.get(), "size_class", {n}, particles.size_class.data());
+    std::vector<std::int32_t> index(n);
+    for (std::size_t i = 0; i < n; ++i) index[i] = static_cast<std::int32_t>(i);
+    write_array(ctx, group.get(), "index", {n}, index.data());
     write_texts_attribute(ctx, group.get(), "group_names", particles.group_names, false);
   }
   {
@@ -846,12 +867,18 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
     throw RunError(
         fmt::format("{}: cannot rename the new run file to {} ({})", partial_path, path, error.message()));
   }
+  // The sidecar from the start, so that a run still going (or killed) opens in ParaView; it replaces the
+  // sidecar of an earlier run of that name.
+  impl_->facets = facets;
+  impl_->has_particle_index = true;
+  impl_->write_sidecar();
 }
 
 Writer Writer::reopen(const std::string& path, double time) {
   Writer writer;
   Impl& impl = *writer.impl_;
   impl.ctx.path = path;
+  impl.facets = Reader(path).facets();
   impl.file = open_run_file(impl.ctx, H5F_ACC_RDWR);
   const Context& ctx = impl.ctx;
   const hid_t file = impl.file.get();
@@ -867,7 +894,9 @@ Writer Writer::reopen(const std::string& path, double time) {
     forget_rows(ctx, datasets.time, kept);
     datasets.frames = kept;
     datasets.last_time = kept > 0 ? times[kept - 1] : -std::numeric_limits<double>::infinity();
+    datasets.times.assign(times.begin(), times.begin() + static_cast<std::ptrdiff_t>(kept));
   }
+  impl.has_particle_index = H5Lexists(file, "/particles/index", H5P_DEFAULT) > 0;
 
   const Handle series_group = open_group(ctx, file, "series");
   for (const std::string& name : link_names(ctx, series_group.get())) {
@@ -897,6 +926,7 @@ Writer Writer::reopen(const std::string& path, double time) {
     }
   }
   impl.flush();
+  impl.write_sidecar();
   return writer;
 }
 
@@ -931,6 +961,7 @@ void Writer::append_frame(Stream stream, const Frame& frame) {
   impl.flush();
   datasets.frames = row + 1;
   datasets.last_time = frame.time;
+  datasets.times.push_back(frame.time);
 }
 
 void Writer::append_series(const std::string& name, const std::vector<std::string>& columns,
@@ -1033,6 +1064,7 @@ void Writer::write_checkpoint(const Checkpoint& checkpoint) {
   ctx.check_status(H5Olink(group.get(), file, "checkpoint", H5P_DEFAULT, H5P_DEFAULT),
                    "cannot install the new checkpoint");
   impl.flush();
+  impl.write_sidecar();  // a run killed after this opens in ParaView up to here
 }
 
 void Writer::close() {
@@ -1042,7 +1074,7 @@ void Writer::close() {
   for (auto& [name, series] : impl_->series) set_capacity(impl_->ctx, series.data, series.rows);
   impl_->flush();
   if (!impl_->file.reset()) impl_->ctx.fail("cannot close the file");
-  write_xdmf(impl_->ctx.path);
+  impl_->write_sidecar();
 }
 
 // =========================================================================================================

@@ -36,8 +36,8 @@ std::filesystem::path scratch(const std::string& name) {
 
 LabScene small_lab() { return read_lab_scene_file(small_lab_path); }
 
-struct Interrupted : std::runtime_error {
-  Interrupted() : std::runtime_error("interrupted") {}
+struct Crashed : std::runtime_error {
+  Crashed() : std::runtime_error("crashed") {}
 };
 
 double radians(double degrees) { return degrees * M_PI / 180.0; }
@@ -180,9 +180,9 @@ TEST_CASE("an interrupted lab run resumes to the same final state, bit for bit",
   broken.on_phase = [&](const RunPhase& phase) { flowing = phase.name == "flow"; };
   // Stop in the flow phase between two frames, as a crash would.
   broken.on_progress = [&](const Engine& engine) {
-    if (flowing && engine.time() > 0.73) throw Interrupted();
+    if (flowing && engine.time() > 0.73) throw Crashed();
   };
-  CHECK_THROWS_AS(run_lab(lab, broken), Interrupted);
+  CHECK_THROWS_AS(run_lab(lab, broken), Crashed);
   {
     const runfile::Reader reader(broken.output_path);
     REQUIRE(reader.has_checkpoint());

@@ -43,11 +43,11 @@ std::string write_scene(const std::string& name, const std::string& text = pile_
   return path.string();
 }
 
-struct Interrupted : std::runtime_error {
-  Interrupted() : std::runtime_error("interrupted") {}
+struct Crashed : std::runtime_error {
+  Crashed() : std::runtime_error("crashed") {}
 };
 
-/// Options for a run into `output` that checkpoints at every regular frame and throws Interrupted at step
+/// Options for a run into `output` that checkpoints at every regular frame and throws Crashed at step
 /// `step`, as a crash would.
 sim::RunOptions interrupted_at(const std::string& output, std::int64_t step) {
   sim::RunOptions options;
@@ -55,7 +55,7 @@ sim::RunOptions interrupted_at(const std::string& output, std::int64_t step) {
   options.progress_interval_steps = 100;
   options.checkpoint_interval_seconds = 0.0;
   options.on_progress = [step](const sim::Engine& engine) {
-    if (engine.step_count() == step) throw Interrupted();
+    if (engine.step_count() == step) throw Crashed();
   };
   return options;
 }
@@ -110,7 +110,7 @@ TEST_CASE("a run interrupted after a checkpoint resumes to the same final state,
 
   // Stop between two checkpoints, as a crash would: t = 0.0713 s, after the frame at 0.06.
   const sim::RunOptions broken = interrupted_at(scene_path + ".broken.h5", 7100);
-  CHECK_THROWS_AS(sim::run_scene(scene, broken), Interrupted);
+  CHECK_THROWS_AS(sim::run_scene(scene, broken), Crashed);
   {
     const runfile::Reader reader(broken.output_path);
     REQUIRE(reader.has_checkpoint());
@@ -153,7 +153,7 @@ TEST_CASE("a resume refuses a scene whose mesh changed since the run started", "
   const auto floor = std::filesystem::path(scene_path).parent_path() / "mesh_resume_floor.stl";
   write_floor(floor, 0.0);
   const sim::RunOptions broken = interrupted_at(scene_path + ".h5", 2500);
-  CHECK_THROWS_AS(sim::run_scene(sim::read_scene_file(scene_path), broken), Interrupted);
+  CHECK_THROWS_AS(sim::run_scene(sim::read_scene_file(scene_path), broken), Crashed);
   write_floor(floor, 0.1);  // the floor tilted since
   CHECK_THROWS_WITH(sim::resume_run(broken.output_path, {}),
                     Catch::Contains(broken.output_path + ": cannot resume") &&

@@ -407,7 +407,7 @@ void kill_and_check(const std::filesystem::path& dir, int trial, std::mt19937_64
   CHECK(time_dump == 0);
   // The sidecar can be written for a killed run too.
   const std::string xdmf = read_text_file(rf::write_xdmf(path));
-  CHECK(count_occurrences(xdmf, "<Grid Name=\"frame_") == times.size());
+  CHECK(count_occurrences(xdmf, "<Grid Name=\"regular_") == times.size());
 }
 
 void run_kill_trials(const std::string& name, int trials, std::uint64_t seed) {
@@ -477,62 +477,6 @@ TEST_CASE("opening a missing or foreign file throws InputError naming the path",
              Catch::Contains("no series \"energy\""));
   CHECK_FALSE(reader.has_checkpoint());
   CHECK_THROWS_AS(reader.checkpoint(), debrislab::InputError);
-}
-
-TEST_CASE("the XDMF sidecar describes the frames and facets of the run file", "[run_file]") {
-  const auto dir = scratch_dir("xdmf");
-  const std::string path = (dir / "run.h5").string();
-  const SyntheticRun run = synthetic_run(7, 3);
-  const std::vector<double> times = {0.0, 0.1, 0.2, 1.0 / 3.0};
-  {
-    rf::Writer writer(path, run.header, run.particles, run.facets);
-    for (std::size_t k = 0; k < times.size(); ++k)
-      writer.append_frame(rf::Stream::regular, synthetic_frame(7, k, times[k]));
-    writer.append_frame(rf::Stream::highspeed, synthetic_frame(7, 9, 0.05));
-  }  // the writer writes the sidecar when it closes
-  const std::filesystem::path sidecar = dir / "run.xdmf";
-  REQUIRE(std::filesystem::exists(sidecar));
-  REQUIRE(rf::write_xdmf(path) == sidecar.string());
-  const std::string xml = read_text_file(sidecar);
-
-  CHECK(count_occurrences(xml, "<Xdmf ") == 1);
-  CHECK(count_occurrences(xml, "Version=\"3.0\"") == 1);
-  CHECK(count_occurrences(xml, "CollectionType=\"Temporal\"") == 1);
-  CHECK(count_occurrences(xml, "<Grid Name=\"frame_") == times.size());
-  // Every frame: points, then radius, size class, velocity and angular velocity as node attributes.
-  CHECK(count_occurrences(xml, "<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"7\"") ==
-        times.size());
-  CHECK(count_occurrences(xml, "Dimensions=\"4 7 3\"") == 3 * times.size());
-  CHECK(count_occurrences(xml, "run.h5:/frames/regular/position") == times.size());
-  CHECK(count_occurrences(xml, "run.h5:/frames/regular/velocity") == times.size());
-  CHECK(count_occurrences(xml, "run.h5:/frames/regular/angular_velocity") == times.size());
-  CHECK(count_occurrences(xml, "run.h5:/frames/highspeed") == 0);
-  CHECK(count_occurrences(xml, "<Attribute Name=\"radius\" AttributeType=\"Scalar\" Center=\"Node\">") ==
-        times.size());
-  CHECK(count_occurrences(xml,
-                          "<DataItem Dimensions=\"7\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
-                          "run.h5:/particles/radius") == times.size());
-  CHECK(count_occurrences(xml, "<Attribute Name=\"velocity\" AttributeType=\"Vector\" Center=\"Node\">") ==
-        times.size());
-  for (std::size_t k = 0; k < times.size(); ++k) {
-    CHECK(count_occurrences(xml, fmt::format(">{} 0 0 1 1 1 1 7 3<", k)) == 3);
-  }
-  // Time values in order and exact (17 significant digits).
-  std::vector<double> xml_times;
-  for (std::size_t at = xml.find("<Time Value=\""); at != std::string::npos;
-       at = xml.find("<Time Value=\"", at + 1)) {
-    xml_times.push_back(std::strtod(xml.c_str() + at + 13, nullptr));
-  }
-  CHECK(xml_times == times);
-  // The walls: 3 triangles whose 9 corners come from /facets/vertices.
-  CHECK(count_occurrences(xml, "<Topology TopologyType=\"Triangle\" NumberOfElements=\"3\"") == 1);
-  CHECK(count_occurrences(xml,
-                          "Dimensions=\"3 3 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"
-                          "run.h5:/facets/vertices") == 1);
-  CHECK(count_occurrences(xml, "6 7 8\n") == 1);
-  if (run_shell("command -v xmllint > /dev/null 2>&1") == 0) {
-    CHECK(run_shell(fmt::format("xmllint --noout '{}'", sidecar.string())) == 0);
-  }
 }
 
 // Append time of a full-scale frame (44,000 particles, the paper's even gradation): test_sim "[.bench]".

@@ -25,7 +25,9 @@
 //                          failed) and wall_time_s, the wall-clock seconds the run took (resumes included)
 //   /checkpoint            the last complete engine state in float64, for --resume: attributes time, step;
 //                          datasets reals/<name> [n] float64 and integers/<name> [n] int64
-// An XDMF sidecar (RUN.xdmf beside RUN.h5) describes the frames so that ParaView opens them as a time series.
+// An XDMF sidecar (RUN.xdmf beside RUN.h5) describes the frames so that ParaView opens them as a time series
+// (sim/src/xdmf.cpp); the writer writes it when it creates the file, at every checkpoint and when it closes.
+//   /particles/index       [N] int32        0 .. N-1, the sidecar's point cells
 //
 // Crash safety (a run killed with SIGKILL). The file is written without SWMR: the file of a killed SWMR
 // writer keeps its "open for writing" superblock flag and h5dump 1.10 refuses it until `h5clear -s`; a file
@@ -144,7 +146,8 @@ class Writer {
   /// Replaces the stored checkpoint (written atomically: the old one stays valid until the new one is
   /// complete).
   void write_checkpoint(const Checkpoint& checkpoint);
-  /// Flushes and closes the file and writes the XDMF sidecar; the destructor does the same, ignoring errors.
+  /// Flushes and closes the file and writes the XDMF sidecar again; the destructor does the same, ignoring
+  /// errors.
   void close();
   const std::string& path() const;
 
@@ -190,7 +193,8 @@ class Reader {
   std::unique_ptr<Impl> impl_;
 };
 
-/// Writes the XDMF sidecar describing the frames of `run_path` (RUN.h5 -> RUN.xdmf) and returns its path.
+/// Writes the XDMF sidecar describing the frames of `run_path` as they are now (RUN.h5 -> RUN.xdmf) and
+/// returns its path.
 std::string write_xdmf(const std::string& run_path);
 
 }  // namespace debrislab::runfile
