@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "debrislab/sim/lab.hpp"
+#include "debrislab/sim/run_file.hpp"
 #include "debrislab/sim/scene_file.hpp"
 #include "openmp_environment.hpp"
 #include "progress.hpp"
@@ -145,6 +146,7 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
 }  // namespace
 
 sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads) {
+  const runfile::WriteLock lock(output);  // before a lab scene's settling: a second run is refused at once
   sim::RunOptions options;
   options.output_path = output;
   catch_stop_signals();
@@ -165,6 +167,7 @@ sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& ou
 }
 
 sim::RunSummary resume_run_file(const std::string& path, int threads) {
+  const runfile::WriteLock lock(path);
   sim::RunOptions options;
   options.output_path = path;
   catch_stop_signals();

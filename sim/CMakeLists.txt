@@ -3,6 +3,7 @@
 add_library(debrislab_sim
   src/run_file.cpp
   src/xdmf.cpp
+  src/write_lock.cpp
   src/sha256.cpp
   src/neighbor_grid.cpp
   src/scene.cpp

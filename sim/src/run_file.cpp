@@ -703,6 +703,22 @@ struct Writer::Impl {
   std::map<std::string, Series> series;
   Facets facets;                    // as stored, for the XDMF sidecar
   bool has_particle_index = false;  // /particles/index (files written before it have none)
+  std::string partial_path;         // a new run's file until it is published under ctx.path
+  bool published = true;
+
+  /// Renames a new run's file over the final name (an earlier run of that name goes only now) and writes
+  /// its sidecar.
+  void publish() {
+    if (published) return;
+    std::error_code error;
+    std::filesystem::rename(partial_path, ctx.path, error);
+    if (error) {
+      throw RunError(
+          fmt::format("{}: cannot rename the new run file to {} ({})", partial_path, ctx.path, error.message()));
+    }
+    published = true;
+    write_sidecar();
+  }
 
   /// Writes the XDMF sidecar for the frames committed so far.
   void write_sidecar() const {
@@ -861,17 +877,11 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
   create_group(ctx, file, "events", 16);  // room in its header for a dozen event attributes
   impl_->flush();
 
-  std::error_code error;
-  std::filesystem::rename(partial_path, path, error);
-  if (error) {
-    throw RunError(
-        fmt::format("{}: cannot rename the new run file to {} ({})", partial_path, path, error.message()));
-  }
-  // The sidecar from the start, so that a run still going (or killed) opens in ParaView; it replaces the
-  // sidecar of an earlier run of that name.
+  // Published (renamed to `path`, with its sidecar) at its first checkpoint: see the header.
   impl_->facets = facets;
   impl_->has_particle_index = true;
-  impl_->write_sidecar();
+  impl_->partial_path = partial_path;
+  impl_->published = false;
 }
 
 Writer Writer::reopen(const std::string& path, double time) {
@@ -1064,7 +1074,11 @@ void Writer::write_checkpoint(const Checkpoint& checkpoint) {
   ctx.check_status(H5Olink(group.get(), file, "checkpoint", H5P_DEFAULT, H5P_DEFAULT),
                    "cannot install the new checkpoint");
   impl.flush();
-  impl.write_sidecar();  // a run killed after this opens in ParaView up to here
+  if (impl.published) {
+    impl.write_sidecar();  // a run killed after this opens in ParaView up to here
+  } else {
+    impl.publish();
+  }
 }
 
 void Writer::close() {
@@ -1074,7 +1088,11 @@ void Writer::close() {
   for (auto& [name, series] : impl_->series) set_capacity(impl_->ctx, series.data, series.rows);
   impl_->flush();
   if (!impl_->file.reset()) impl_->ctx.fail("cannot close the file");
-  impl_->write_sidecar();
+  if (impl_->published) {
+    impl_->write_sidecar();
+  } else {
+    impl_->publish();
+  }
 }
 
 // =========================================================================================================

@@ -300,3 +300,25 @@ TEST_CASE("SIGTERM and SIGINT end a run with a checkpoint and a sidecar, and it 
     CHECK(debrislab::runfile::Reader(run_path).events() == events);
   }
 }
+
+TEST_CASE("a second simulate on a run file being written is refused, with or without --force", "[app][output]") {
+  const fs::path folder = scratch_folder("two_writers");
+  std::string scene = valid_scene;
+  scene.replace(scene.find("duration = 0.1"), 14, "duration = 100\noutput_interval = 0.5");
+  const std::string scene_path = write_scene(folder, "long.toml", scene);
+  const std::string run_path = (folder / "run.h5").string();
+  // The first run in the background; the second while it writes; then the first is stopped.
+  const Result both = run_shell(fmt::format(
+      "'{exe}' --threads 1 simulate '{scene}' -o '{run}' > '{run}.log' 2>&1 & pid=$!; "
+      "for i in $(seq 1 400); do [ -f '{run}' ] && break; sleep 0.05; done; "
+      "'{exe}' --threads 1 simulate '{scene}' -o '{run}' --force 2>&1; echo \"second exit $?\"; "
+      "kill -TERM $pid; wait $pid; echo \"first exit $?\"",
+      fmt::arg("exe", DEBRISLAB_EXECUTABLE), fmt::arg("scene", scene_path), fmt::arg("run", run_path)));
+  INFO(both.output);
+  CHECK_THAT(both.output, Contains("second exit 2") && Contains("first exit 143"));
+  CHECK_THAT(both.output, Contains(run_path + " is being written by another run (process "));
+  // The first run's file is whole and resumable, and nobody's lock is left behind.
+  const debrislab::runfile::Reader reader(run_path);
+  CHECK(reader.has_checkpoint());
+  CHECK_FALSE(fs::exists(run_path + ".lock"));
+}

@@ -522,3 +522,44 @@ TEST_CASE("frame append time at full scale (44000 particles)", "[.bench][run_fil
       static_cast<double>(frames * particle_count * 36) / 1e6));
   CHECK(reader.frame_times(rf::Stream::regular).size() == frames);
 }
+
+TEST_CASE("a new run replaces an earlier file of its name only at its first checkpoint", "[run_file][output]") {
+  const auto dir = scratch_dir("replace");
+  const std::string path = (dir / "run.h5").string();
+  const SyntheticRun run = synthetic_run(3, 2);
+  {
+    rf::Writer earlier(path, run.header, run.particles, run.facets);
+    for (std::size_t k = 0; k < 4; ++k) earlier.append_frame(rf::Stream::regular, synthetic_frame(3, k, 0.1 * k));
+  }
+  rf::Writer writer(path, run.header, run.particles, run.facets);
+  writer.append_frame(rf::Stream::regular, synthetic_frame(3, 7, 0.0));
+  // Not yet resumable: the earlier run is still there, whole.
+  CHECK(rf::Reader(path).frame_times(rf::Stream::regular).size() == 4);
+  CHECK(std::filesystem::exists(path + ".partial"));
+  rf::Checkpoint checkpoint;
+  checkpoint.time = 0.0;
+  checkpoint.reals["x"] = {1.0};
+  writer.write_checkpoint(checkpoint);
+  CHECK(rf::Reader(path).frame_times(rf::Stream::regular).size() == 1);
+  CHECK_FALSE(std::filesystem::exists(path + ".partial"));
+}
+
+TEST_CASE("one writer per run file: a second lock on it is refused naming the holder", "[run_file][output]") {
+  const auto dir = scratch_dir("lock");
+  const std::string path = (dir / "run.h5").string();
+  {
+    const rf::WriteLock first(path);
+    CHECK(std::filesystem::exists(path + ".lock"));
+    try {
+      const rf::WriteLock second(path);
+      FAIL("a second lock on the run file was granted");
+    } catch (const debrislab::InputError& e) {
+      const std::string message = e.what();
+      CHECK_THAT(message, Catch::Contains(path) && Catch::Contains("another run") &&
+                              Catch::Contains(std::to_string(getpid())));
+    }
+  }
+  // Released with the first: the lock file is gone, and the next run takes it.
+  CHECK_FALSE(std::filesystem::exists(path + ".lock"));
+  const rf::WriteLock again(path);
+}

@@ -32,8 +32,9 @@
 // Crash safety (a run killed with SIGKILL). The file is written without SWMR: the file of a killed SWMR
 // writer keeps its "open for writing" superblock flag and h5dump 1.10 refuses it until `h5clear -s`; a file
 // in the HDF5 1.8 format has no such flag. Instead:
-//  - the file is created as RUN.h5.partial and renamed once its header, constants and empty datasets are on
-//    disk, so a run killed while starting leaves no broken RUN.h5;
+//  - the file is created as RUN.h5.partial and renamed over RUN.h5 when its first checkpoint is on disk (or
+//    when it closes without one), so a run killed before it could be resumed leaves an earlier RUN.h5 as
+//    it was, and never a broken one;
 //  - frames and series rows go into chunks allocated ahead (16 frames, 1024 rows at a time) and filled with
 //    NaN in the time column: an append is plain raw writes, the arrays first and then the time that commits
 //    the frame, and changes no HDF5 metadata; the rows a reader counts are the leading ones with a finite
@@ -191,6 +192,23 @@ class Reader {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+};
+
+/// One writer per run file: an exclusive lock (flock) on RUN.h5.lock beside it, held while the object lives.
+/// The lock names the final file, not the temporary one a new run is written under, so that a second run of
+/// the same name is refused before it starts (and before a lab scene's settling). The lock file holds the
+/// holder's process id, for the message; it is removed when the lock is released.
+class WriteLock {
+ public:
+  /// Takes the lock, or throws InputError naming the run file and the process that holds it.
+  explicit WriteLock(const std::string& run_path);
+  ~WriteLock();
+  WriteLock(const WriteLock&) = delete;
+  WriteLock& operator=(const WriteLock&) = delete;
+
+ private:
+  std::string lock_path_;
+  int descriptor_ = -1;
 };
 
 /// Writes the XDMF sidecar describing the frames of `run_path` as they are now (RUN.h5 -> RUN.xdmf) and
