@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -186,6 +187,47 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
   }
 }
 
+// The figures a lab renders into a folder are listed in a manifest there, and only those are removed before the
+// folder is rendered again: files a user put there stay.
+constexpr const char* kManifest = ".debrislab-made";
+
+std::set<fs::path> files_under(const fs::path& folder) {
+  std::set<fs::path> files;
+  std::error_code error;
+  for (auto it = fs::recursive_directory_iterator(folder, error); !error && it != fs::end(it); it.increment(error)) {
+    if (it->is_regular_file(error)) files.insert(fs::relative(it->path(), folder, error));
+  }
+  return files;
+}
+
+/// Lists the files under `folder` that were not there `before`: those the lab made.
+void write_manifest(const fs::path& folder, const std::set<fs::path>& before) {
+  std::ofstream out(folder / kManifest, std::ios::trunc);
+  for (const fs::path& file : files_under(folder)) {
+    if (!before.contains(file) && file != kManifest) out << file.string() << '\n';
+  }
+  out.close();
+  if (!out) throw RunError(fmt::format("lab: cannot write {}", (folder / kManifest).string()));
+}
+
+/// Removes the files the manifest of `folder` lists (each inside the folder), the manifest, and the folder
+/// when nothing else is left in it.
+void remove_made_files(const fs::path& folder) {
+  std::ifstream in(folder / kManifest);
+  if (!in) return;
+  const fs::path root = fs::weakly_canonical(folder);
+  std::string line;
+  std::error_code error;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const fs::path file = fs::weakly_canonical(folder / line, error);
+    const auto [end, inside] = std::mismatch(root.begin(), root.end(), file.begin(), file.end());
+    if (!error && end == root.end() && inside != file.end()) fs::remove(file, error);
+  }
+  fs::remove(folder / kManifest, error);
+  if (fs::is_empty(folder, error)) fs::remove(folder, error);
+}
+
 /// Simulates or resumes `scene` in this process; a run that fails gets its failure.
 void simulate_here(LabScene& scene, int threads) {
   try {
@@ -212,6 +254,11 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
   for (std::size_t k = 0; k < scenes.size(); ++k) {
     lab[k].plan = &scenes[k];
     lab[k].stem = fs::path(scenes[k].path).stem().string();
+    if (lab[k].stem.empty() || lab[k].stem == "." || lab[k].stem == "..") {
+      throw InputError(fmt::format("lab: the scene {} has the name '{}', which cannot name its run file and its "
+                                   "figure folder: expected a scene file name such as group2.toml",
+                                   scenes[k].path, lab[k].stem));
+    }
     lab[k].run_path = (runs / (lab[k].stem + ".h5")).string();
     lab[k].existing = existing_run(lab[k].run_path, scenes[k].path);
     const auto [it, fresh] = stems.emplace(lab[k].stem, scenes[k].path);
@@ -251,13 +298,15 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
         break;
     }
     const fs::path run_figures = figures / scene.stem;
-    fs::remove_all(run_figures);  // a failed run's old figures would show another run
+    remove_made_files(run_figures);  // a failed run's old figures would show another run
     if (!scene.failure.empty()) {
       fmt::print("not rendered    its simulation failed\n");
       failures.push_back(scene.failure);
       continue;
     }
+    const std::set<fs::path> before = files_under(run_figures);
     render_figure_set(scene.run_path, run_figures.string(), options.figures);
+    write_manifest(run_figures, before);
     run_paths.push_back(scene.run_path);
   }
   if (!failures.empty()) {

@@ -46,13 +46,33 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
   CHECK_THAT(first.output, Contains("event           front_at_outlet"));
   CHECK_THAT(first.output, Contains("claims:"));
 
-  // Again: the run file is complete for the same scene and is kept, the figures and report are rebuilt.
+  // Again: the run file is complete for the same scene and is kept, the figures and report are rebuilt. The
+  // lab removes only the figures it made: a file a user put beside them stays.
   const auto written = fs::last_write_time(out / "runs" / "small_lab.h5");
+  write_text((out / "figures" / "small_lab" / "notes.txt").string(), "mine");
   const Result second = run("--threads 1 lab '" + small_lab + "' -o '" + out.string() + "'");
   INFO(second.output);
   REQUIRE(second.exit_code == 0);
   CHECK_THAT(second.output, Contains("is complete for this scene: kept"));
   CHECK(fs::last_write_time(out / "runs" / "small_lab.h5") == written);
+  CHECK(file_text((out / "figures" / "small_lab" / "notes.txt").string()) == "mine");
+  CHECK(fs::is_regular_file(out / "figures" / "small_lab" / "geometry.png"));
+  CHECK(file_text((out / "figures" / "small_lab" / ".debrislab-made").string()).find("notes.txt") ==
+        std::string::npos);
+}
+
+TEST_CASE("lab refuses a scene whose name cannot name its run file and figures, and deletes nothing",
+          "[cli][lab][output]") {
+  const fs::path out = scratch_folder("dot_dot");
+  fs::copy_file(small_lab, out / "...toml");
+  fs::create_directories(out / "lab");
+  write_text((out / "lab" / "keep.txt").string(), "mine");
+  const Result result =
+      run("lab '" + small_lab + "' '" + (out / "...toml").string() + "' -o '" + (out / "lab").string() + "'");
+  INFO(result.output);
+  CHECK(result.exit_code == 2);
+  CHECK_THAT(result.output, Contains("has the name '..'"));
+  CHECK(file_text((out / "lab" / "keep.txt").string()) == "mine");
 }
 
 TEST_CASE("a lab run killed with SIGKILL is readable up to its last frame and resumes bit for bit", "[cli][lab]") {
@@ -184,8 +204,11 @@ TEST_CASE("a scene that fails stops neither the others' runs nor their figures, 
   for (const std::string jobs : {"1", "2"}) {
     INFO("--jobs " << jobs);
     const fs::path lab = out / ("jobs" + jobs);
-    // Figures left by an earlier run of the failing scene go: they would show another run.
+    // Figures an earlier lab made for the failing scene go (they would show another run), and with them the
+    // folder it made.
     fs::create_directories(lab / "figures" / "bad");
+    write_text((lab / "figures" / "bad" / "deposit_top.png").string(), "an earlier run's figure");
+    write_text((lab / "figures" / "bad" / ".debrislab-made").string(), "deposit_top.png\n");
     // The failing scene first: the one after it still runs.
     const Result result =
         run("--threads 2 lab --jobs " + jobs + " '" + bad + "' '" + good + "' -o '" + lab.string() + "'");
