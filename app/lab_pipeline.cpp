@@ -252,6 +252,13 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
   std::vector<LabScene> lab(scenes.size());
   std::map<std::string, std::string> stems;  // run files are named by the scene's stem: two must not share one
   for (std::size_t k = 0; k < scenes.size(); ++k) {
+    if (!scenes[k].is_lab) {
+      throw InputError(fmt::format(
+          "{}: a generic scene, not a lab scene (no [lab] table): the lab's figures, metrics and the paper's "
+          "claims are defined for the flume; run it with `debrislab simulate` and look at it with `debrislab "
+          "render` or in ParaView",
+          scenes[k].path));
+    }
     lab[k].plan = &scenes[k];
     lab[k].stem = fs::path(scenes[k].path).stem().string();
     if (lab[k].stem.empty() || lab[k].stem == "." || lab[k].stem == "..") {

@@ -27,6 +27,13 @@ void write_report_stage(const std::vector<std::string>& runs, const std::string&
     }
     fmt::print("reading {}\n", path);
     const runfile::Reader reader(path);
+    if (!reader.header().parameters.contains("outlet_x")) {
+      throw InputError(fmt::format(
+          "run file '{}' is a run of a generic scene ({}), not of a lab scene: the report's metrics and the "
+          "paper's claims are defined for the lab's flume. Look at it with `debrislab render` or in ParaView "
+          "({})",
+          path, reader.header().scene_path, fs::path(path).replace_extension(".xdmf").string()));
+    }
     report::RunReport run = report::read_run_report(reader, path);
     run.figures = report::collect_figures(figures, fs::path(path).stem().string());
     if (!run.provenance.incomplete.empty()) {

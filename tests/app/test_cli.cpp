@@ -201,11 +201,12 @@ TEST_CASE("simulate never replaces a file by accident", "[app][output]") {
   CHECK(std::filesystem::is_character_file("/dev/null"));
 }
 
-TEST_CASE("report refuses a failed run unless asked, and then marks it", "[app][report]") {
+TEST_CASE("report refuses a generic run, and an incomplete lab run unless asked, and then marks it",
+          "[app][report]") {
   using debrislab::test::run;
   const auto folder = debrislab::test::scratch_folder("report_incomplete");
   const std::string scene = (folder / "escape.toml").string();
-  // One sphere flying out of a small domain: the run fails at about 0.05 s with the event "failed".
+  // A generic scene: one sphere flying out of a small domain, the run fails at about 0.05 s.
   debrislab::test::write_text(scene, R"([simulation]
 duration = 0.5
 output_interval = 0.01
@@ -221,21 +222,36 @@ position = [0.0, 0.0, 0.0]
 velocity = [20.0, 0.0, 0.0]
 radius = 0.01
 )");
-  const std::string out = (folder / "escape.h5").string();
-  const auto simulated = run("simulate '" + scene + "' -o '" + out + "'");
-  REQUIRE(simulated.exit_code == 1);
-  REQUIRE(std::filesystem::exists(out));
+  const std::string generic = (folder / "escape.h5").string();
+  REQUIRE(run("simulate '" + scene + "' -o '" + generic + "'").exit_code == 1);
+  REQUIRE(std::filesystem::exists(generic));
+  const auto not_lab = run("report '" + generic + "' -o '" + (folder / "generic").string() + "'");
+  CHECK(not_lab.exit_code == 2);
+  CHECK_THAT(not_lab.output, Catch::Contains("is a run of a generic scene") && Catch::Contains("escape.xdmf"));
+  CHECK_FALSE(std::filesystem::exists(folder / "generic" / "index.html"));
+  const auto lab_of_generic = run("lab '" + scene + "' -o '" + (folder / "lab").string() + "'");
+  CHECK(lab_of_generic.exit_code == 2);
+  CHECK_THAT(lab_of_generic.output, Catch::Contains("a generic scene, not a lab scene"));
 
+  // A lab run stopped by SIGTERM in its flow: incomplete.
+  const std::string out = (folder / "stopped.h5").string();
+  const auto stopped = debrislab::test::run_shell(fmt::format(
+      "'{exe}' --threads 1 simulate '{scene}' -o '{run}' > '{run}.log' 2>&1 & pid=$!; "
+      "for i in $(seq 1 600); do [ -f '{run}' ] && break; sleep 0.05; done; sleep 0.5; kill -TERM $pid; "
+      "wait $pid; echo \"exit $?\"",
+      fmt::arg("exe", DEBRISLAB_EXECUTABLE), fmt::arg("scene", DEBRISLAB_SOURCE_DIR "/tests/data/small_lab.toml"),
+      fmt::arg("run", out)));
+  REQUIRE_THAT(stopped.output, Catch::Contains("exit 143"));
   const auto refused = run("report '" + out + "' -o '" + (folder / "refused").string() + "'");
   CHECK(refused.exit_code == 1);
-  CHECK_THAT(refused.output, Catch::Contains("escape.h5: the run failed at t = ") &&
+  CHECK_THAT(refused.output, Catch::Contains("stopped.h5: the run stopped at t = ") &&
                                  Catch::Contains("--allow-incomplete"));
   CHECK_FALSE(std::filesystem::exists(folder / "refused" / "index.html"));
 
   const auto marked = run("report '" + out + "' -o '" + (folder / "marked").string() + "' --allow-incomplete");
   CHECK(marked.exit_code == 0);
   const std::string html = debrislab::test::file_text((folder / "marked" / "index.html").string());
-  CHECK_THAT(html, Catch::Contains("INCOMPLETE: the run failed at t = ") && Catch::Contains("[INCOMPLETE RUN]") &&
+  CHECK_THAT(html, Catch::Contains("INCOMPLETE: the run stopped at t = ") && Catch::Contains("[INCOMPLETE RUN]") &&
                        Catch::Contains("INCOMPLETE RUNS are among these verdicts"));
 }
 
