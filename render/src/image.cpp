@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -19,6 +20,7 @@
 #include <vtkUnsignedCharArray.h>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 
 namespace debrislab::render {
 namespace {
@@ -46,10 +48,14 @@ void write_chunk(std::FILE* file, const std::string& path, const char type[4], c
   if (size > 0) crc = crc32_z(crc, data, size);
   std::vector<std::uint8_t> tail;
   put_u32(tail, static_cast<std::uint32_t>(crc));
+  errno = 0;
   const bool ok = std::fwrite(head.data(), 1, head.size(), file) == head.size() &&
                   (size == 0 || std::fwrite(data, 1, size, file) == size) &&
                   std::fwrite(tail.data(), 1, tail.size(), file) == tail.size();
-  if (!ok) throw RunError(fmt::format("cannot write PNG file {}: disk full or not writable", path));
+  if (!ok) {
+    throw RunError(fmt::format("cannot write PNG image {}: {}", path,
+                               errno != 0 ? std::strerror(errno) : "the write failed"));
+  }
 }
 
 /// Filters every row (choosing None, Sub or Up by the smallest sum of absolute residuals, the usual
@@ -101,14 +107,6 @@ void check_image(const Image& image, const std::string& path) {
   }
 }
 
-std::FILE* open_for_writing(const std::string& path) {
-  std::FILE* file = std::fopen(path.c_str(), "wb");
-  if (file == nullptr) {
-    throw RunError(fmt::format("cannot create {}: {}", path, std::strerror(errno)));
-  }
-  return file;
-}
-
 constexpr std::array<std::uint8_t, 8> png_signature = {137, 80, 78, 71, 13, 10, 26, 10};
 
 void write_header(std::FILE* file, const std::string& path, int width, int height) {
@@ -127,7 +125,8 @@ void write_header(std::FILE* file, const std::string& path, int width, int heigh
 void write_png(const Image& image, const std::string& path, int compression_level) {
   check_image(image, path);
   const std::vector<std::uint8_t> deflated = compress_image(image, compression_level);
-  std::FILE* file = open_for_writing(path);
+  OutputFile output(path, "PNG image");
+  std::FILE* file = open_output(output);
   try {
     write_header(file, path, image.width, image.height);
     write_chunk(file, path, "IDAT", deflated.data(), deflated.size());
@@ -136,7 +135,8 @@ void write_png(const Image& image, const std::string& path, int compression_leve
     std::fclose(file);
     throw;
   }
-  if (std::fclose(file) != 0) throw RunError(fmt::format("cannot finish writing {}", path));
+  close_output(output, file);
+  output.commit();
 }
 
 Image read_png(const std::string& path) {
@@ -170,7 +170,9 @@ Image read_png(const std::string& path) {
 }
 
 struct AnimatedPngWriter::Impl {
+  explicit Impl(const std::string& path) : path(path), output(path, "animated PNG") {}
   std::string path;
+  OutputFile output;  // renamed into place by finish(): an animation cut short leaves none
   std::FILE* file = nullptr;
   int width = 0;
   int height = 0;
@@ -184,14 +186,13 @@ struct AnimatedPngWriter::Impl {
 
 AnimatedPngWriter::AnimatedPngWriter(const std::string& path, int width, int height, int frame_count,
                                      double frames_per_second, int compression_level)
-    : impl_(std::make_unique<Impl>()) {
+    : impl_(std::make_unique<Impl>(path)) {
   if (frame_count < 1 || width < 1 || height < 1 || !(frames_per_second > 0.0)) {
     throw RunError(
         fmt::format("animated PNG {}: need at least one frame of positive size at a positive rate, "
                     "got {} frames of {} x {} at {} fps",
                     path, frame_count, width, height, frames_per_second));
   }
-  impl_->path = path;
   impl_->width = width;
   impl_->height = height;
   impl_->frame_count = frame_count;
@@ -206,7 +207,7 @@ AnimatedPngWriter::AnimatedPngWriter(const std::string& path, int width, int hei
         static_cast<std::uint16_t>(std::clamp(std::round(1000.0 / frames_per_second), 1.0, 65535.0));
     impl_->delay_denominator = 1000;
   }
-  impl_->file = open_for_writing(path);
+  impl_->file = open_output(impl_->output);
   write_header(impl_->file, path, width, height);
   std::vector<std::uint8_t> actl;
   put_u32(actl, static_cast<std::uint32_t>(frame_count));
@@ -262,9 +263,10 @@ void AnimatedPngWriter::finish() {
                                s.frames_written));
   }
   write_chunk(s.file, s.path, "IEND", nullptr, 0);
-  const int closed = std::fclose(s.file);
+  std::FILE* file = s.file;
   s.file = nullptr;
-  if (closed != 0) throw RunError(fmt::format("cannot finish writing {}", s.path));
+  close_output(s.output, file);
+  s.output.commit();
 }
 
 ImageComparison compare_images(const Image& actual, const Image& expected, int channel_tolerance) {

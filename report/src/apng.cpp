@@ -7,10 +7,12 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "debrislab/report/document.hpp"
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 
 namespace debrislab::report {
 
@@ -139,9 +141,7 @@ void write_animated_png(const std::vector<std::string>& frame_paths, double fps,
     }
   }
   write_chunk(out, "IEND", {});
-  std::ofstream file(path, std::ios::binary);
-  file.write(reinterpret_cast<const char*>(out.data()), static_cast<std::streamsize>(out.size()));
-  if (!file) throw RunError("animation '" + path + "': cannot be written");
+  write_output_file(path, std::string_view(reinterpret_cast<const char*>(out.data()), out.size()), "animation");
 }
 
 }  // namespace debrislab::report

@@ -8,12 +8,14 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <filesystem>
 #include <functional>
 #include <limits>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 
 namespace debrislab::report {
 
@@ -34,21 +36,33 @@ Figure render(const Draw& draw, const std::string& stem, int width, int height, 
   fs::create_directories(fs::path(stem).parent_path());
   const std::string png = stem + ".png";
   const std::string svg = stem + ".svg";
+  // cairo reports a failed write as a status; errno, as the write left it, names the cause.
+  const auto check = [](const OutputFile& file, cairo_status_t status) {
+    if (status == CAIRO_STATUS_SUCCESS) return;
+    if (status == CAIRO_STATUS_WRITE_ERROR) file.fail_with_errno();
+    file.fail(cairo_status_to_string(status));
+  };
+  OutputFile png_file(png, "chart");
   cairo_surface_t* image = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
   cairo_t* cr = cairo_create(image);
   draw(cr, width, height);
   cairo_destroy(cr);
-  const cairo_status_t written = cairo_surface_write_to_png(image, png.c_str());
+  errno = 0;
+  const cairo_status_t written = cairo_surface_write_to_png(image, png_file.temporary().c_str());
   cairo_surface_destroy(image);
-  if (written != CAIRO_STATUS_SUCCESS) throw RunError("chart '" + png + "': cannot be written");
-  cairo_surface_t* vector = cairo_svg_surface_create(svg.c_str(), width, height);
+  check(png_file, written);
+  OutputFile svg_file(svg, "chart");
+  cairo_surface_t* vector = cairo_svg_surface_create(svg_file.temporary().c_str(), width, height);
   cr = cairo_create(vector);
   draw(cr, width, height);
   cairo_destroy(cr);
+  errno = 0;
   cairo_surface_finish(vector);
   const cairo_status_t finished = cairo_surface_status(vector);
   cairo_surface_destroy(vector);
-  if (finished != CAIRO_STATUS_SUCCESS) throw RunError("chart '" + svg + "': cannot be written");
+  check(svg_file, finished);
+  png_file.commit();
+  svg_file.commit();
   return Figure{caption, png, svg};
 }
 

@@ -2,11 +2,12 @@
 #include <fmt/format.h>
 
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "debrislab/report/report.hpp"
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 
 namespace debrislab::report {
 
@@ -90,13 +91,11 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
                           {"verdict", verdict_name(c.verdict)}});
   }
   root["claims"] = claim_rows;
-  std::ofstream out(path);
-  out << root.dump(1) << '\n';
-  if (!out) throw RunError("metrics file '" + path + "': cannot be written");
+  write_output_file(path, root.dump(1) + "\n", "metrics file");
 }
 
 void write_metrics_csv(const ReportInput& input, const std::string& path) {
-  std::ofstream out(path);
+  std::ostringstream out;
   out << "run,group,start_angle_deg,gradation,metric,unit,value\n";
   for (const RunReport& run : input.runs) {
     for (const Metric& m : run.metrics.metrics) {
@@ -106,7 +105,7 @@ void write_metrics_csv(const ReportInput& input, const std::string& path) {
           << (std::isnan(m.value) ? "" : fmt::format("{:.17g}", m.value)) << '\n';
     }
   }
-  if (!out) throw RunError("metrics file '" + path + "': cannot be written");
+  write_output_file(path, out.str(), "metrics file");
 }
 
 }  // namespace debrislab::report

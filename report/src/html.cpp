@@ -3,11 +3,11 @@
 #include <fmt/format.h>
 
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "debrislab/report/document.hpp"
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 
 namespace debrislab::report {
 
@@ -161,11 +161,11 @@ std::string write_html(const Document& document, const std::string& directory) {
     body << "</section>\n";
   }
   const fs::path index = fs::path(directory) / "index.html";
-  std::ofstream out(index);
+  std::ostringstream out;
   out << "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>"
       << escape(document.title) << "</title>\n<style>" << kStyle << "</style>\n</head>\n<body>\n"
       << body.str() << "<script>" << kImageCheck << "</script>\n</body>\n</html>\n";
-  if (!out) throw RunError("report '" + index.string() + "': cannot be written");
+  write_output_file(index.string(), out.str(), "report");
   return index.string();
 }
 

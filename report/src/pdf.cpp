@@ -6,11 +6,13 @@
 #include <pango/pangocairo.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <filesystem>
 #include <memory>
 
 #include "debrislab/report/document.hpp"
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 
 namespace debrislab::report {
 
@@ -25,11 +27,11 @@ constexpr double kCellPad = 3.0;
 
 class PdfWriter {
  public:
-  explicit PdfWriter(const std::string& path, const std::string& title) : title_(title) {
-    surface_ = cairo_pdf_surface_create(path.c_str(), kPageWidth, kPageHeight);
+  explicit PdfWriter(const std::string& path, const std::string& title) : title_(title), file_(path, "report") {
+    surface_ = cairo_pdf_surface_create(file_.temporary().c_str(), kPageWidth, kPageHeight);
     if (cairo_surface_status(surface_) != CAIRO_STATUS_SUCCESS) {
       cairo_surface_destroy(surface_);
-      throw RunError("report '" + path + "': cannot be created");
+      file_.fail_with_errno();
     }
     cairo_pdf_surface_set_metadata(surface_, CAIRO_PDF_METADATA_TITLE, title.c_str());
     cairo_pdf_surface_set_metadata(surface_, CAIRO_PDF_METADATA_CREATOR, "debrislab");
@@ -52,9 +54,12 @@ class PdfWriter {
   int finish() {
     footer();
     cairo_show_page(cr_);
+    errno = 0;
     cairo_surface_finish(surface_);
-    if (cairo_surface_status(surface_) != CAIRO_STATUS_SUCCESS)
-      throw RunError("report PDF: cairo failed to write");
+    const cairo_status_t status = cairo_surface_status(surface_);
+    if (status == CAIRO_STATUS_WRITE_ERROR) file_.fail_with_errno();
+    if (status != CAIRO_STATUS_SUCCESS) file_.fail(cairo_status_to_string(status));
+    file_.commit();
     return page_;
   }
 
@@ -310,6 +315,7 @@ class PdfWriter {
   }
 
   std::string title_;
+  OutputFile file_;  // renamed into place by finish(): a PDF cut short leaves none
   cairo_surface_t* surface_ = nullptr;
   cairo_t* cr_ = nullptr;
   PangoLayout* layout_ = nullptr;

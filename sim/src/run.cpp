@@ -258,8 +258,12 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     }
   } catch (const RunError&) {
     // A blow-up keeps what was written: the frames so far, the time it stopped, and a sidecar to view them.
-    writer.set_event("failed", engine.time());
-    writer.close();
+    // When the file itself failed (a full disk), that may fail too: the first error is the one to tell.
+    try {
+      writer.set_event("failed", engine.time());
+      writer.close();
+    } catch (const RunError&) {
+    }
     throw;
   }
   writer.set_event("end", engine.time());

@@ -28,17 +28,29 @@ void silence_hdf5_errors() {
 }
 
 std::string hdf5_error_text() {
-  std::string text;
-  // Walking upward starts at the innermost failure, the one that says what actually went wrong.
+  // Walking upward starts at the innermost failure, the one that says what actually went wrong; but when a
+  // system call failed (a full disk, a file that is not writable), the file driver's entry carries errno's
+  // text ("..., errno = 28, error message = 'No space left on device'"), which says it best.
+  struct Found {
+    std::string innermost, system;
+  } found;
   H5Ewalk2(
       H5E_DEFAULT, H5E_WALK_UPWARD,
       [](unsigned depth, const H5E_error2_t* error, void* out) -> herr_t {
-        if (depth == 0 && error->desc != nullptr) *static_cast<std::string*>(out) = error->desc;
+        auto& f = *static_cast<Found*>(out);
+        if (error->desc == nullptr) return 0;
+        const std::string_view desc = error->desc;
+        if (depth == 0) f.innermost = desc;
+        constexpr std::string_view marker = "error message = '";
+        if (const std::size_t at = desc.find(marker); at != std::string_view::npos && f.system.empty()) {
+          const std::size_t begin = at + marker.size();
+          f.system = desc.substr(begin, desc.find('\'', begin) - begin);
+        }
         return 0;
       },
-      &text);
+      &found);
   H5Eclear2(H5E_DEFAULT);
-  return text;
+  return found.system.empty() ? found.innermost : found.system;
 }
 
 }  // namespace detail

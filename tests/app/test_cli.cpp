@@ -338,3 +338,35 @@ TEST_CASE("a second simulate on a run file being written is refused, with or wit
   CHECK(reader.has_checkpoint());
   CHECK_FALSE(fs::exists(run_path + ".lock"));
 }
+
+TEST_CASE("a full disk is named as such, and leaves no file that looks complete", "[app][output][root]") {
+  if (geteuid() != 0) {
+    WARN("skipped: mounting a small file system to fill needs root");
+    return;
+  }
+  const fs::path disk = scratch_folder("full_disk");
+  if (run_shell("mount -t tmpfs -o size=400k tmpfs '" + disk.string() + "'").exit_code != 0) {
+    WARN("skipped: cannot mount a tmpfs here");
+    return;
+  }
+  const std::string scene = DEBRISLAB_SOURCE_DIR "/scenes/box_settle.toml";
+  const Result simulated = run("--threads 1 simulate '" + scene + "' -o '" + (disk / "box.h5").string() + "'");
+  // A run big enough to render, made elsewhere, drawn into the full disk.
+  const fs::path elsewhere = scratch_folder("full_disk_run");
+  const std::string run_path = (elsewhere / "box.h5").string();
+  const Result made = run("--threads 1 simulate '" + scene + "' -o '" + run_path + "'");
+  const Result rendered = run("render '" + run_path + "' --size 1280x720 -o '" + (disk / "figures").string() + "'");
+  std::vector<fs::path> partial;
+  for (const auto& entry : fs::recursive_directory_iterator(disk)) {
+    if (entry.path().extension() == ".partial") partial.push_back(entry.path());
+  }
+  run_shell("umount '" + disk.string() + "'");
+  INFO(simulated.output);
+  CHECK(simulated.exit_code == 1);
+  CHECK_THAT(simulated.output, Contains("box.h5") && Contains("No space left on device"));
+  REQUIRE(made.exit_code == 0);
+  INFO(rendered.output);
+  CHECK(rendered.exit_code == 1);
+  CHECK_THAT(rendered.output, Contains("cannot write PNG image") && Contains("No space left on device"));
+  CHECK(partial.empty());
+}
