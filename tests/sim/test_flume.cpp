@@ -92,6 +92,7 @@ TEST_CASE("every flume facet faces the debris side", "[flume]") {
       {"bin_side_low_y", 0, Vec3::UnitY()},
       {"bin_side_high_y", 0, -Vec3::UnitY()},
       {"bin_gate", 0, start_up},
+      {"boundary_floor", 1, Vec3::UnitZ()},
   };
   CHECK(scene.walls.size() == expected.size() + 1);  // and the boundary fence (next test)
   for (const auto& [name, group, normal] : expected) {
