@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -72,6 +73,11 @@ int main(int argc, char** argv) {
   } catch (const RunError& error) {
     fmt::print(stderr, "debrislab: run failed: {}\n", error.what());
     return exit_run_failed;
+  } catch (const std::filesystem::filesystem_error& error) {
+    // An output folder that cannot be made or written (missing parent, a file in the way, no permission).
+    fmt::print(stderr, "debrislab: error: {}: {}: expected a folder debrislab can create and write to\n",
+               error.path1().string(), error.code().message());
+    return exit_bad_input;
   } catch (const Interrupted& stop) {
     fmt::print(stderr, "\ndebrislab: {}\n", stop.what());
     return 128 + stop.signal();

@@ -429,6 +429,24 @@ Scene parse_scene(std::string_view text, const std::string& path_for_messages) {
                       scene.domain.upper.y(), scene.domain.upper.z()));
     }
   }
+  // Two particles at one place have no contact normal: the first step would blow up and blame the time step.
+  std::vector<std::size_t> order(scene.particles.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const auto position_of = [&](std::size_t i) {
+    const Vec3& p = scene.particles[i].position;
+    return std::tuple(p.x(), p.y(), p.z());
+  };
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return position_of(a) < position_of(b) || (position_of(a) == position_of(b) && a < b);
+  });
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    if (position_of(order[k]) == position_of(order[k - 1])) {
+      const Vec3& p = scene.particles[order[k]].position;
+      throw InputError(fmt::format("{}: particles #{} and #{} are both at [{}, {}, {}]: expected every particle at "
+                                   "a place of its own (two centres at one point have no contact normal)",
+                                   path, order[k - 1] + 1, order[k] + 1, p.x(), p.y(), p.z()));
+    }
+  }
   check_contact_coverage(scene, *groups);
   return scene;
 }

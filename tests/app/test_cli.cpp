@@ -370,3 +370,23 @@ TEST_CASE("a full disk is named as such, and leaves no file that looks complete"
   CHECK_THAT(rendered.output, Contains("cannot write PNG image") && Contains("No space left on device"));
   CHECK(partial.empty());
 }
+
+TEST_CASE("an output folder that cannot be made is bad input, named, not an internal error", "[app][output]") {
+  const fs::path folder = scratch_folder("no_folder");
+  write_text((folder / "a_file").string(), "in the way");
+  for (const std::string& command :
+       {"simulate '" + write_scene(folder, "one.toml", valid_scene) + "' -o '" + (folder / "missing" / "run.h5").string() + "'",
+        "render '" + (folder / "missing.h5").string() + "' -o '" + (folder / "a_file" / "figures").string() + "'"}) {
+    const Result result = run(command);
+    INFO(command << "\n" << result.output);
+    CHECK(result.exit_code == 2);
+    CHECK_THAT(result.output, !Contains("internal error"));
+  }
+  // A real run file drawn into a folder under a file.
+  const std::string run_path = (folder / "one.h5").string();
+  REQUIRE(run("simulate '" + (folder / "one.toml").string() + "' -o '" + run_path + "'").exit_code == 0);
+  const Result render = run("render '" + run_path + "' -o '" + (folder / "a_file" / "figures").string() + "'");
+  INFO(render.output);
+  CHECK(render.exit_code == 2);
+  CHECK_THAT(render.output, Contains("a_file/figures") && Contains("Not a directory") && !Contains("internal error"));
+}

@@ -738,3 +738,21 @@ TEST_CASE("bad input: lab scenes", "[scene_file][lab][bad_input]") {
   // A generic-scene read of a lab scene says what it is.
   CHECK_THAT(scene_error("[lab]\n"), Contains("this is a lab scene"));
 }
+
+TEST_CASE("two particles at one place are refused, naming both", "[scene][bad_input]") {
+  const std::string text =
+      "[simulation]\nduration = 0.1\n[groups]\nparticles = [\"grain\"]\n"
+      "[[contact]]\nbetween = [\"grain\", \"grain\"]\n"
+      "[[particle]]\nposition = [0.0, 0.0, 0.0]\nradius = 0.01\n"
+      "[[particle]]\nposition = [0.1, 0.0, 0.0]\nradius = 0.01\n"
+      "[[particle]]\nposition = [0.0, 0.0, 0.0]\nradius = 0.02\n";
+  try {
+    debrislab::sim::parse_scene(text, "twins.toml");
+    FAIL("two particles at one place were accepted");
+  } catch (const debrislab::InputError& e) {
+    const std::string message = e.what();
+    CHECK_THAT(message, Catch::Contains("twins.toml") && Catch::Contains("particles #1 and #3") &&
+                            Catch::Contains("[0, 0, 0]"));
+    CHECK_THAT(message, !Catch::Contains("time step"));
+  }
+}
