@@ -18,12 +18,14 @@ void add_check_command(CLI::App& parent, const GlobalOptions& /*global*/) {
       "the critical step, steps, frames and an estimate of the run time. Exit 2 if any is invalid.");
   auto scenes = std::make_shared<std::vector<std::string>>();
   command->add_option("scenes", *scenes, "scene files (.toml), generic or lab scenes")->required();
-  command->callback([scenes] {
+  auto overrides = std::make_shared<std::vector<std::string>>();
+  add_set_option(command, *overrides);
+  command->callback([scenes, overrides] {
     std::size_t failed = 0;
     for (std::size_t i = 0; i < scenes->size(); ++i) {
       const std::string& path = (*scenes)[i];
       try {
-        const ScenePlan plan = plan_scene_file(path);
+        const ScenePlan plan = plan_scene_file(path, *overrides);
         fmt::print("{}{}", i > 0 ? "\n" : "", format_plan(plan));
       } catch (const InputError& error) {
         ++failed;

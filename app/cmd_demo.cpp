@@ -18,8 +18,10 @@ void add_demo_command(CLI::App& parent, const GlobalOptions& global) {
   command->add_option("--scene", *scene, "the demo scene")->capture_default_str();
   command->add_option("-o,--output", *output, "folder for the run file, figures and the report")
       ->capture_default_str();
-  command->callback([scene, output, &global] {
-    const ScenePlan plan = plan_scene_file(*scene);
+  auto overrides = std::make_shared<std::vector<std::string>>();
+  add_set_option(command, *overrides);
+  command->callback([scene, output, overrides, &global] {
+    const ScenePlan plan = plan_scene_file(*scene, *overrides);
     fmt::print("{}", format_plan(plan));
     std::fflush(stdout);
     LabPipelineOptions options;

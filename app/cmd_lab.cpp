@@ -25,9 +25,11 @@ void add_lab_command(CLI::App& parent, const GlobalOptions& global) {
                    "in OUTPUT/runs/<scene>.log; the run files are the same as with one job")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
-  command->callback([scenes, options, &global] {
+  auto overrides = std::make_shared<std::vector<std::string>>();
+  add_set_option(command, *overrides);
+  command->callback([scenes, options, overrides, &global] {
     std::vector<ScenePlan> plans;
-    for (const std::string& scene : *scenes) plans.push_back(plan_scene_file(scene));  // all valid first
+    for (const std::string& scene : *scenes) plans.push_back(plan_scene_file(scene, *overrides));  // all valid first
     LabPipelineOptions run = *options;
     run.threads = global.threads;
     run_lab_pipeline(plans, run);

@@ -21,6 +21,7 @@ struct SimulateOptions {
   bool output_given = false;
   std::string resume;  ///< run file to continue
   bool force = false;  ///< replace an existing run file
+  std::vector<std::string> overrides;  ///< --set KEY=VALUE
 };
 
 namespace fs = std::filesystem;
@@ -55,9 +56,9 @@ void check_output(const std::string& output, const std::string& scene, bool forc
 }
 
 void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
-  if (!options.resume.empty() && (!options.scene.empty() || options.output_given)) {
-    throw InputError(fmt::format("simulate: --resume {} continues that run file as it is: expected no scene file "
-                                 "and no -o with it",
+  if (!options.resume.empty() && (!options.scene.empty() || options.output_given || !options.overrides.empty())) {
+    throw InputError(fmt::format("simulate: --resume {} continues that run file as it is: expected no scene file, "
+                                 "no -o and no --set with it",
                                  options.resume));
   }
   if (!options.resume.empty()) {
@@ -73,7 +74,7 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
     return;
   }
   if (options.scene.empty()) throw InputError("simulate: give a scene file, or --resume RUN.h5");
-  const ScenePlan plan = plan_scene_file(options.scene);  // bad input ends here with exit code 2
+  const ScenePlan plan = plan_scene_file(options.scene, options.overrides);  // bad input ends here: exit 2
   const std::string output =
       options.output_given ? options.output : fs::path(options.scene).stem().string() + ".h5";
   check_output(output, options.scene, options.force);
@@ -91,6 +92,7 @@ void add_simulate_command(CLI::App& parent, const GlobalOptions& global) {
   command->add_option("-o,--output", options->output, "run file to write (default: <scene name>.h5 here)")
       ->each([options](const std::string&) { options->output_given = true; });
   command->add_flag("--force", options->force, "replace the run file if it exists");
+  add_set_option(command, options->overrides);
   command->add_option("--resume", options->resume,
                       "continue RUN.h5 from its last checkpoint; the result is bitwise the same as an "
                       "uninterrupted run");

@@ -13,6 +13,15 @@ struct GlobalOptions {
   int threads = 0;  ///< 0: OpenMP's default
 };
 
+/// The repeatable --set KEY=VALUE of the commands that read scenes (sim::SceneOverrides).
+inline void add_set_option(CLI::App* command, std::vector<std::string>& overrides) {
+  command->add_option("--set", overrides,
+                      "override a scene key by its TOML path, e.g. --set lab.flume.start_angle_deg=50 --set "
+                      "lab.seed=3 (repeatable; checked as the file is; the run file records the result)")
+      ->type_name("KEY=VALUE")
+      ->allow_extra_args(false);
+}
+
 void add_check_command(CLI::App& parent, const GlobalOptions& global);
 void add_simulate_command(CLI::App& parent, const GlobalOptions& global);
 void add_render_command(CLI::App& parent, const GlobalOptions& global);

@@ -41,12 +41,12 @@ std::string file_text(const std::string& path) {
 
 enum class Existing { none, complete, resumable, simulated_side_by_side };
 
-/// What an existing run file at `run_path` holds for the scene `scene_path`.
-Existing existing_run(const std::string& run_path, const std::string& scene_path) {
+/// What an existing run file at `run_path` holds for the scene text `scene_text` (after its overrides).
+Existing existing_run(const std::string& run_path, const std::string& scene_text) {
   if (!fs::exists(run_path)) return Existing::none;
   try {
     const runfile::Reader reader(run_path);
-    if (reader.header().scene_hash != runfile::sha256_hex(file_text(scene_path))) return Existing::none;
+    if (reader.header().scene_hash != runfile::sha256_hex(scene_text)) return Existing::none;
     const auto events = reader.events();
     if (events.contains("end")) return Existing::complete;
     if (events.contains("failed")) return Existing::none;
@@ -74,6 +74,7 @@ std::vector<std::string> simulate_command(const LabScene& scene, int threads) {
   } else {
     // lab decided to simulate the scene again: its old run file, if any, is replaced.
     argv.insert(argv.end(), {scene.plan->path, "-o", scene.run_path, "--force"});
+    for (const std::string& o : scene.plan->overrides) argv.insert(argv.end(), {"--set", o});
   }
   return argv;
 }
@@ -267,7 +268,7 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
                                    scenes[k].path, lab[k].stem));
     }
     lab[k].run_path = (runs / (lab[k].stem + ".h5")).string();
-    lab[k].existing = existing_run(lab[k].run_path, scenes[k].path);
+    lab[k].existing = existing_run(lab[k].run_path, scenes[k].text);
     const auto [it, fresh] = stems.emplace(lab[k].stem, scenes[k].path);
     if (!fresh) {
       throw InputError(fmt::format("lab: the scenes {} and {} would both write {}: give scene files different names",

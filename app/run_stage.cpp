@@ -155,9 +155,9 @@ sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& ou
   RunProgress progress(options, threads);
   sim::RunSummary summary;
   if (plan.is_lab) {
-    summary = sim::run_lab(sim::read_lab_scene_file(plan.path), options);
+    summary = sim::run_lab(sim::parse_lab_scene(plan.text, plan.path), options);
   } else {
-    const sim::Scene parsed = sim::read_scene_file(plan.path);
+    const sim::Scene parsed = sim::parse_scene(plan.text, plan.path);
     progress.start(parsed.duration, 0.0, 0);
     summary = sim::run_scene(parsed, options);
   }

@@ -100,9 +100,10 @@ void add_run_lines(ScenePlan& plan, const std::string& critical_source) {
                   assumed_particle_steps_per_second / 1e6));
 }
 
-ScenePlan plan_generic(const std::string& text, const std::string& path) {
-  const sim::Scene scene = sim::parse_scene(text, path);
+ScenePlan plan_generic(const std::string& text, const std::string& path, const sim::SceneOverrides& overrides) {
+  const sim::Scene scene = sim::parse_scene(text, path, overrides);
   ScenePlan plan;
+  plan.text = scene.source_text;
   plan.path = path;
   plan.particle_count = static_cast<double>(scene.particles.size());
 
@@ -154,8 +155,8 @@ ScenePlan plan_generic(const std::string& text, const std::string& path) {
   return plan;
 }
 
-ScenePlan plan_lab(const std::string& text, const std::string& path) {
-  const sim::LabScene lab = sim::parse_lab_scene(text, path);
+ScenePlan plan_lab(const std::string& text, const std::string& path, const sim::SceneOverrides& overrides) {
+  const sim::LabScene lab = sim::parse_lab_scene(text, path, overrides);
   const sim::LabEstimate estimate = sim::estimate_lab_scene(lab);
   ScenePlan plan;
   plan.path = path;
@@ -239,9 +240,13 @@ ScenePlan plan_lab(const std::string& text, const std::string& path) {
 
 }  // namespace
 
-ScenePlan plan_scene_file(const std::string& path) {
+ScenePlan plan_scene_file(const std::string& path, const sim::SceneOverrides& overrides) {
   const std::string text = read_scene_text(path);
-  return sim::is_lab_scene(text) ? plan_lab(text, path) : plan_generic(text, path);
+  ScenePlan plan =
+      sim::is_lab_scene(text) ? plan_lab(text, path, overrides) : plan_generic(text, path, overrides);
+  plan.overrides = overrides;
+  for (const std::string& o : overrides) plan.lines.emplace_back("override", "--set " + o);
+  return plan;
 }
 
 std::string format_plan(const ScenePlan& plan) {

@@ -7,6 +7,8 @@
 #include <utility>
 #include <vector>
 
+#include "debrislab/sim/scene.hpp"
+
 namespace debrislab::app {
 
 /// Particle-steps per second assumed for the run-time estimate: what the engine did on one thread of a
@@ -19,6 +21,8 @@ inline constexpr double assumed_settling_seconds = 1.5;
 
 struct ScenePlan {
   std::string path;
+  sim::SceneOverrides overrides;  ///< --set KEY=VALUE, in order
+  std::string text;               ///< the scene text after the overrides: what the run parses and records
   bool is_lab = false;
   double particle_count = 0.0;   ///< exact for a generic scene, an estimate for a lab scene
   double critical_step = 0.0;    ///< [s]
@@ -38,7 +42,7 @@ struct ScenePlan {
 
 /// Reads, validates and plans the scene at `path`. Throws InputError for bad input, including a time step
 /// above the safety factor times the critical step.
-ScenePlan plan_scene_file(const std::string& path);
+ScenePlan plan_scene_file(const std::string& path, const sim::SceneOverrides& overrides = {});
 
 /// The plan as aligned "label  value" lines.
 std::string format_plan(const ScenePlan& plan);

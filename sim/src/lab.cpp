@@ -102,13 +102,14 @@ bool is_lab_scene(std::string_view text) {
   }
 }
 
-LabScene parse_lab_scene(std::string_view text, const std::string& path_for_messages) {
+LabScene parse_lab_scene(std::string_view text, const std::string& path_for_messages,
+                         const SceneOverrides& overrides) {
   const std::string& path = path_for_messages;
   if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
     throw InputError(
         fmt::format("{}:1: the scene file is empty: expected a [lab] table (see scenes/README.md)", path));
   }
-  const toml::table root = detail::parse_toml(text, path);
+  const toml::table root = detail::parse_toml(text, path, overrides);
   TableReader top(root, "top level", path);
   auto lab_table = top.table("lab");
   if (!lab_table) top.fail("missing table [lab]: not a lab scene");
@@ -117,7 +118,7 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
 
   LabScene scene;
   scene.source_path = path;
-  scene.source_text = std::string(text);
+  scene.source_text = detail::scene_text_after(text, path, overrides, root);
   scene.title = lab.string_or("title", "", "a title (a string)");
   scene.test_group =
       static_cast<int>(lab.integer_or("test_group", 0, 1, 6, "a test group of the paper's Table 1, 1..6"));
@@ -288,8 +289,8 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
   return scene;
 }
 
-LabScene read_lab_scene_file(const std::string& path) {
-  return parse_lab_scene(detail::read_text_file(path, "scene file"), path);
+LabScene read_lab_scene_file(const std::string& path, const SceneOverrides& overrides) {
+  return parse_lab_scene(detail::read_text_file(path, "scene file"), path, overrides);
 }
 
 double crest_half_width(const LabScene& lab) {

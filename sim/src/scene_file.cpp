@@ -356,7 +356,7 @@ void check_contact_coverage(const Scene& scene, const TableReader& groups) {
 
 }  // namespace
 
-Scene parse_scene(std::string_view text, const std::string& path_for_messages) {
+Scene parse_scene(std::string_view text, const std::string& path_for_messages, const SceneOverrides& overrides) {
   const std::string& path = path_for_messages;
   if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
     throw InputError(
@@ -364,7 +364,7 @@ Scene parse_scene(std::string_view text, const std::string& path_for_messages) {
                     "and particles (see scenes/README.md)",
                     path));
   }
-  const toml::table root = detail::parse_toml(text, path);
+  const toml::table root = detail::parse_toml(text, path, overrides);
   TableReader top(root, "top level", path);
   if (top.has("lab")) {
     top.fail_key("lab",
@@ -374,7 +374,7 @@ Scene parse_scene(std::string_view text, const std::string& path_for_messages) {
 
   Scene scene;
   scene.source_path = path;
-  scene.source_text = std::string(text);
+  scene.source_text = detail::scene_text_after(text, path, overrides, root);
 
   auto simulation = top.table("simulation");
   if (!simulation) top.fail("missing table [simulation]: expected at least its key 'duration'");
@@ -451,8 +451,8 @@ Scene parse_scene(std::string_view text, const std::string& path_for_messages) {
   return scene;
 }
 
-Scene read_scene_file(const std::string& path) {
-  return parse_scene(detail::read_text_file(path, "scene file"), path);
+Scene read_scene_file(const std::string& path, const SceneOverrides& overrides) {
+  return parse_scene(detail::read_text_file(path, "scene file"), path, overrides);
 }
 
 FrameCounts count_frames(const Scene& scene) {

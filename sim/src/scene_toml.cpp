@@ -1,7 +1,9 @@
 #include "scene_toml.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +14,9 @@
 #include "debrislab/sim/error.hpp"
 
 namespace debrislab::sim::detail {
+
+// The source name of a value a command-line override set: "--set KEY=VALUE".
+constexpr std::string_view kOverrideSource = "--set ";
 
 bool NumberRule::accepts(double value) const {
   if (!std::isfinite(value)) return false;
@@ -105,11 +110,20 @@ int TableReader::line_of(std::string_view key) const {
   return found != nullptr ? static_cast<int>(found->source().begin.line) : line();
 }
 
+std::string TableReader::location_of(std::string_view key) const {
+  // A value a command-line override set names the override (its source), not a line of the file.
+  if (const toml::node* found = table_->get(key); found != nullptr && found->source().path != nullptr &&
+                                                  found->source().path->starts_with(kOverrideSource)) {
+    return fmt::format("{} (for {})", *found->source().path, *path_);
+  }
+  return fmt::format("{}:{}", *path_, line_of(key));
+}
+
 void TableReader::fail_value(std::string_view key, std::string_view expected) const {
   const toml::node* found = table_->get(key);
   const std::string value = found != nullptr ? describe_value(*found) : std::string("(missing)");
-  throw InputError(fmt::format("{}:{}: {} key '{}' = {}: expected {}", *path_, line_of(key), context_, key,
-                               value, expected));
+  throw InputError(fmt::format("{}: {} key '{}' = {}: expected {}", location_of(key), context_, key, value,
+                               expected));
 }
 
 void TableReader::fail(std::string_view message) const {
@@ -117,7 +131,7 @@ void TableReader::fail(std::string_view message) const {
 }
 
 void TableReader::fail_key(std::string_view key, std::string_view message) const {
-  throw InputError(fmt::format("{}:{}: {} key '{}': {}", *path_, line_of(key), context_, key, message));
+  throw InputError(fmt::format("{}: {} key '{}': {}", location_of(key), context_, key, message));
 }
 
 double TableReader::number(std::string_view key, const NumberRule& rule) {
@@ -270,21 +284,100 @@ std::vector<TableReader> TableReader::array_of_tables(std::string_view key, std:
 void TableReader::reject_unknown_keys() const {
   for (const auto& [key, value] : *table_) {
     if (read_.find(key.str()) == read_.end()) {
-      throw InputError(
-          fmt::format("{}:{}: {}: unknown key '{}' = {}: not part of the scene schema "
-                      "(see scenes/README.md)",
-                      *path_, value.source().begin.line, context_, key.str(), describe_value(value)));
+      throw InputError(fmt::format("{}: {}: unknown key '{}' = {}: not part of the scene schema "
+                                   "(see scenes/README.md)",
+                                   location_of(key.str()), context_, key.str(), describe_value(value)));
     }
   }
 }
 
-toml::table parse_toml(std::string_view text, const std::string& path) {
+namespace {
+
+/// Applies one `KEY=VALUE` override to `root` (SceneOverrides).
+void apply_override(toml::table& root, const std::string& override_text, const std::string& path) {
+  const auto bad = [&](std::string_view why) {
+    throw InputError(fmt::format("--set {} (for {}): {}", override_text, path, why));
+  };
+  const std::size_t equals = override_text.find('=');
+  if (equals == std::string::npos || equals == 0) bad("expected KEY=VALUE, KEY a TOML path such as lab.seed");
+  const std::string key = override_text.substr(0, equals);
+  const std::string value = override_text.substr(equals + 1);
+  std::vector<std::string> parts;
+  for (std::size_t begin = 0;;) {
+    const std::size_t dot = key.find('.', begin);
+    parts.push_back(key.substr(begin, dot - begin));
+    if (dot == std::string::npos) break;
+    begin = dot + 1;
+  }
+  if (std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); })) {
+    bad("a key path has no empty parts: expected names joined by dots");
+  }
+  // The value as TOML, its source named after the override; a bare word that is no TOML value is a string.
+  const std::string source = std::string(kOverrideSource) + override_text;
+  toml::table parsed;
   try {
-    return toml::parse(text, std::string_view(path));
+    parsed = toml::parse("value = " + value, source);
+  } catch (const toml::parse_error&) {
+    std::string quoted;
+    for (const char c : value) {
+      if (c == '"' || c == '\\') quoted += '\\';
+      quoted += c;
+    }
+    try {
+      parsed = toml::parse("value = \"" + quoted + "\"", source);
+    } catch (const toml::parse_error&) {
+      bad("expected a TOML value (a number, a quoted string, true or false, an array)");
+    }
+  }
+  toml::table* table = &root;
+  for (std::size_t k = 0; k + 1 < parts.size(); ++k) {
+    toml::node* next = table->get(parts[k]);
+    if (next == nullptr) {
+      table->insert(parts[k], toml::table{});
+      next = table->get(parts[k]);
+    }
+    if (toml::array* array = next->as_array(); array != nullptr) {
+      // An element of an array of tables by its number from 1.
+      char* end = nullptr;
+      const long index = std::strtol(parts[k + 1].c_str(), &end, 10);
+      if (end == parts[k + 1].c_str() || *end != '\0' || index < 1 || static_cast<std::size_t>(index) > array->size() ||
+          !array->get(static_cast<std::size_t>(index - 1))->is_table()) {
+        bad(fmt::format("'{}' is an array of {} tables: expected its element's number from 1 after it", parts[k],
+                        array->size()));
+      }
+      table = array->get(static_cast<std::size_t>(index - 1))->as_table();
+      ++k;
+      if (k + 1 >= parts.size()) bad("expected a key after the element's number");
+      continue;
+    }
+    table = next->as_table();
+    if (table == nullptr) bad(fmt::format("'{}' is a value, not a table: a key cannot lie inside it", parts[k]));
+  }
+  table->insert_or_assign(parts.back(), std::move(*parsed.get("value")));
+}
+
+}  // namespace
+
+toml::table parse_toml(std::string_view text, const std::string& path, const SceneOverrides& overrides) {
+  toml::table root;
+  try {
+    root = toml::parse(text, std::string_view(path));
   } catch (const toml::parse_error& error) {
     throw InputError(
         fmt::format("{}:{}: TOML syntax error: {}", path, error.source().begin.line, error.description()));
   }
+  for (const std::string& override_text : overrides) apply_override(root, override_text, path);
+  return root;
+}
+
+std::string scene_text_after(std::string_view text, const std::string& path, const SceneOverrides& overrides,
+                             const toml::table& root) {
+  if (overrides.empty()) return std::string(text);
+  std::ostringstream out;
+  out << "# " << path << " with";
+  for (const std::string& o : overrides) out << " --set " << o;
+  out << "\n" << root << "\n";
+  return out.str();
 }
 
 std::string read_text_file(const std::string& path, std::string_view what) {

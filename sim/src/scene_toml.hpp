@@ -14,6 +14,7 @@
 #include <toml++/toml.h>
 
 #include "debrislab/sim/scene.hpp"
+#include "debrislab/sim/scene_file.hpp"
 
 namespace debrislab::sim::detail {
 
@@ -100,6 +101,8 @@ class TableReader {
 
   int line() const;
   int line_of(std::string_view key) const;
+  /// "<file>:<line of key>", or the command-line override that set the key's value.
+  std::string location_of(std::string_view key) const;
   const std::string& context() const { return context_; }
   const std::string& path() const { return *path_; }
 
@@ -116,8 +119,15 @@ LostParticles read_lost_particles(TableReader& table, std::string_view key, Lost
 /// True when a triangle's area is negligible against its longest edge squared (no contact normal).
 bool is_degenerate_triangle(const Triangle& triangle);
 
-/// Parses TOML text, turning toml++'s syntax errors into InputError with the file and line.
-toml::table parse_toml(std::string_view text, const std::string& path);
+/// Parses TOML text, turning toml++'s syntax errors into InputError with the file and line, then applies the
+/// command line's overrides (SceneOverrides). Values an override set carry it as their source, so that a
+/// message about one names the override instead of a line of the file.
+toml::table parse_toml(std::string_view text, const std::string& path, const SceneOverrides& overrides = {});
+
+/// The scene text a run records: `text` itself without overrides, else `root` written out as TOML after a
+/// comment naming the file and the overrides.
+std::string scene_text_after(std::string_view text, const std::string& path, const SceneOverrides& overrides,
+                             const toml::table& root);
 
 /// Reads a whole file; a missing or unreadable file is an InputError naming it.
 std::string read_text_file(const std::string& path, std::string_view what);

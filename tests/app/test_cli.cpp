@@ -390,3 +390,43 @@ TEST_CASE("an output folder that cannot be made is bad input, named, not an inte
   CHECK(render.exit_code == 2);
   CHECK_THAT(render.output, Contains("a_file/figures") && Contains("Not a directory") && !Contains("internal error"));
 }
+
+TEST_CASE("--set overrides a scene key: checked like the file, recorded, the same run as the edited scene",
+          "[app][set]") {
+  const fs::path folder = scratch_folder("set");
+  const std::string scene = write_scene(folder, "one.toml", valid_scene);
+  std::string edited_text = valid_scene;
+  edited_text.replace(edited_text.find("radius = 0.01"), 13, "radius = 0.012");
+  edited_text.replace(edited_text.find("duration = 0.1"), 14, "duration = 0.05");
+  const std::string edited = write_scene(folder, "edited.toml", edited_text);
+  const std::string overridden_run = (folder / "overridden.h5").string(), edited_run = (folder / "edited.h5").string();
+  const Result overridden = run("--threads 1 simulate '" + scene + "' -o '" + overridden_run +
+                                "' --set particle.1.radius=0.012 --set simulation.duration=0.05");
+  INFO(overridden.output);
+  REQUIRE(overridden.exit_code == 0);
+  REQUIRE(run("--threads 1 simulate '" + edited + "' -o '" + edited_run + "'").exit_code == 0);
+  const debrislab::runfile::Reader a(overridden_run), b(edited_run);
+  CHECK(a.particles().radius == b.particles().radius);
+  REQUIRE(a.frame_times(debrislab::runfile::Stream::regular) == b.frame_times(debrislab::runfile::Stream::regular));
+  const auto last = a.frame_times(debrislab::runfile::Stream::regular).size() - 1;
+  CHECK(a.frame(debrislab::runfile::Stream::regular, last).position ==
+        b.frame(debrislab::runfile::Stream::regular, last).position);
+  for (const char* state : {"position", "velocity", "angular_velocity"}) {
+    CHECK(a.checkpoint().reals.at(state) == b.checkpoint().reals.at(state));
+  }
+  // The run file holds the scene as run, overrides named, so that it is reproducible from the file alone.
+  CHECK_THAT(a.header().scene_text, Contains("--set particle.1.radius=0.012") && Contains("0.012"));
+  const Result resumed = run("--threads 1 simulate --resume '" + overridden_run + "'");
+  CHECK_THAT(resumed.output, Contains("nothing to resume"));
+
+  // Bad overrides: exit 2 naming the override, the key and the value.
+  for (const auto& [set, expected] :
+       {std::pair{"simulation.duration=-1", "--set simulation.duration=-1"},
+        std::pair{"simulation.duratoin=1", "unknown key 'duratoin'"}, std::pair{"simulation=3", "simulation"},
+        std::pair{"particle.9.radius=0.1", "an array of 1 tables"}, std::pair{"nokeyvalue", "expected KEY=VALUE"}}) {
+    const Result bad = run("check '" + scene + "' --set " + set);
+    INFO(set << "\n" << bad.output);
+    CHECK(bad.exit_code == 2);
+    CHECK_THAT(bad.output, Contains(expected));
+  }
+}

@@ -137,10 +137,11 @@ struct LabScene {
 bool is_lab_scene(std::string_view text);
 
 /// Parses and validates a lab scene; errors are InputError naming the file, line, key, value and expectation.
-LabScene parse_lab_scene(std::string_view text, const std::string& path_for_messages);
+LabScene parse_lab_scene(std::string_view text, const std::string& path_for_messages,
+                         const SceneOverrides& overrides = {});
 
 /// Reads and validates the lab scene file at `path`.
-LabScene read_lab_scene_file(const std::string& path);
+LabScene read_lab_scene_file(const std::string& path, const SceneOverrides& overrides = {});
 
 /// Half width of the V trench at the ground: its crests lie at x = -/+ valley_depth / tan(bank_angle_deg).
 double crest_half_width(const LabScene& lab);

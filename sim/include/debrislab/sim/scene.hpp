@@ -92,6 +92,13 @@ struct ContactRule {
   ContactParams params;
 };
 
+/// Overrides of scene keys from the command line (`--set KEY=VALUE`, applied in order): KEY is the key's TOML
+/// path ("lab.flume.start_angle_deg", "simulation.duration"; an element of an array of tables by its number
+/// from 1, as messages count them: "particle.2.radius"), VALUE a TOML value ("50", "[0.0, 1.0, 0.0]", "true",
+/// "\"coarse\""; a bare word is taken as a string). Tables on the path that are missing are made. The scene
+/// is then checked exactly as if the file said so.
+using SceneOverrides = std::vector<std::string>;
+
 /// What becomes of a particle that leaves the domain.
 enum class LostParticles {
   stop,    ///< the run stops with an error naming it (a blow-up, or a wall missing)

@@ -17,10 +17,11 @@ namespace debrislab::sim {
 
 /// Reads and validates the generic scene file at `path` (relative file references resolve against its
 /// folder).
-Scene read_scene_file(const std::string& path);
+Scene read_scene_file(const std::string& path, const SceneOverrides& overrides = {});
 
 /// Parses and validates scene text; `path_for_messages` names the file in errors and anchors relative paths.
-Scene parse_scene(std::string_view text, const std::string& path_for_messages);
+Scene parse_scene(std::string_view text, const std::string& path_for_messages,
+                  const SceneOverrides& overrides = {});
 
 /// Reads an ASCII or binary STL file (the format is detected from the content) into triangles, scaled by
 /// `scale` (e.g. 0.001 for a mesh in millimetres). Zero-area facets and non-finite coordinates are errors.
