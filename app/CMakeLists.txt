@@ -13,6 +13,7 @@ add_executable(debrislab
   cmd_report.cpp
   cmd_lab.cpp
   cmd_demo.cpp
+  cmd_sweep.cpp
   scene_plan.cpp
   run_stage.cpp
   render_stage.cpp
@@ -23,7 +24,8 @@ add_executable(debrislab
   did_you_mean.cpp
 )
 target_link_libraries(debrislab PRIVATE
-  debrislab_sim debrislab_render debrislab_report debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt)
+  debrislab_sim debrislab_render debrislab_report debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt
+  tomlplusplus::tomlplusplus)
 target_compile_definitions(debrislab PRIVATE
   DEBRISLAB_VERSION="${PROJECT_VERSION}"
   DEBRISLAB_GIT_REVISION="${DEBRISLAB_GIT_REVISION}"

@@ -28,7 +28,7 @@ void add_demo_command(CLI::App& parent, const GlobalOptions& global) {
     options.output = *output;
     options.threads = global.threads;
     options.title = "debrislab demo: test group 2 at reduced scale";
-    const std::string index = run_lab_pipeline({plan}, options);
+    const std::string index = run_lab_pipeline({plan}, options).report_index;
     fmt::print("demo done: open {}\n", index);
   });
 }

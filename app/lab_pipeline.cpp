@@ -246,7 +246,7 @@ void simulate_here(LabScene& scene, int threads) {
 
 }  // namespace
 
-std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipelineOptions& options) {
+LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipelineOptions& options) {
   const fs::path root(options.output);
   const fs::path runs = root / "runs";
   const fs::path figures = root / "figures";
@@ -261,7 +261,7 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
           scenes[k].path));
     }
     lab[k].plan = &scenes[k];
-    lab[k].stem = fs::path(scenes[k].path).stem().string();
+    lab[k].stem = scenes[k].run_name.empty() ? fs::path(scenes[k].path).stem().string() : scenes[k].run_name;
     if (lab[k].stem.empty() || lab[k].stem == "." || lab[k].stem == "..") {
       throw InputError(fmt::format("lab: the scene {} has the name '{}', which cannot name its run file and its "
                                    "figure folder: expected a scene file name such as group2.toml",
@@ -288,10 +288,12 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
     simulate_side_by_side(pending, side_by_side, std::max(1, threads / side_by_side), runs);
   }
 
+  LabOutcome outcome;
   std::vector<std::string> run_paths, failures;
   for (std::size_t k = 0; k < lab.size(); ++k) {
     LabScene& scene = lab[k];
-    fmt::print("[{}/{}] {}\n", k + 1, lab.size(), scene.plan->path);
+    fmt::print("[{}/{}] {}{}\n", k + 1, lab.size(), scene.plan->path,
+               scene.plan->run_name.empty() ? "" : " as " + scene.plan->run_name);
     std::fflush(stdout);
     switch (scene.existing) {
       case Existing::complete:
@@ -305,6 +307,7 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
         if (scene.failure.empty()) simulate_here(scene, options.threads);
         break;
     }
+    outcome.scenes.push_back({scene.run_path, scene.failure});
     const fs::path run_figures = figures / scene.stem;
     remove_made_files(run_figures);  // a failed run's old figures would show another run
     if (!scene.failure.empty()) {
@@ -312,10 +315,20 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
       failures.push_back(scene.failure);
       continue;
     }
+    run_paths.push_back(scene.run_path);
+    if (!options.render) continue;
     const std::set<fs::path> before = files_under(run_figures);
     render_figure_set(scene.run_path, run_figures.string(), options.figures);
     write_manifest(run_figures, before);
-    run_paths.push_back(scene.run_path);
+  }
+  if (!failures.empty() && options.report_without_failed) {
+    if (!run_paths.empty()) {
+      const fs::path report = root / "report";
+      write_report_stage(run_paths, report.string(), options.render ? figures.string() : std::string(),
+                         options.title);
+      outcome.report_index = (report / "index.html").string();
+    }
+    return outcome;
   }
   if (!failures.empty()) {
     std::string list;
@@ -326,8 +339,9 @@ std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipe
                                failures.size(), lab.size(), list, figures.string()));
   }
   const fs::path report = root / "report";
-  write_report_stage(run_paths, report.string(), figures.string(), options.title);
-  return (report / "index.html").string();
+  write_report_stage(run_paths, report.string(), options.render ? figures.string() : std::string(), options.title);
+  outcome.report_index = (report / "index.html").string();
+  return outcome;
 }
 
 }  // namespace debrislab::app

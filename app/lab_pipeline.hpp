@@ -1,6 +1,6 @@
 // `debrislab lab` and `debrislab demo`: every stage for a set of scenes, into one folder.
 //
-//   OUTPUT/runs/<scene>.h5 (+ .xdmf)   the run files
+//   OUTPUT/runs/<run>.h5 (+ .xdmf)     the run files (<run>: ScenePlan::run_name, or the scene's name)
 //   OUTPUT/figures/<scene>/...          each run's figure set (render_stage.hpp)
 //   OUTPUT/report/index.html, report.pdf, metrics.json, metrics.csv
 //
@@ -31,9 +31,23 @@ struct LabPipelineOptions {
   int jobs = 1;     ///< scenes simulated at once
   std::string title;
   FigureSetOptions figures;
+  bool render = true;  ///< render each run's figure set
+  /// When scenes fail: report the others and return, instead of failing without a report (a sweep).
+  bool report_without_failed = false;
 };
 
-/// Runs, renders and reports `scenes` (validated plans); returns the report's index.html.
-std::string run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipelineOptions& options);
+struct SceneOutcome {
+  std::string run_path;
+  std::string failure;  ///< empty when its run file is complete
+};
+
+struct LabOutcome {
+  std::string report_index;  ///< the report's index.html ("" when none was written)
+  std::vector<SceneOutcome> scenes;  ///< in the order of the plans
+};
+
+/// Runs, renders and reports `scenes` (validated plans; each run is named by ScenePlan::run_name or the
+/// scene file's stem).
+LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipelineOptions& options);
 
 }  // namespace debrislab::app

@@ -159,6 +159,7 @@ ScenePlan plan_lab(const std::string& text, const std::string& path, const sim::
   const sim::LabScene lab = sim::parse_lab_scene(text, path, overrides);
   const sim::LabEstimate estimate = sim::estimate_lab_scene(lab);
   ScenePlan plan;
+  plan.text = lab.source_text;
   plan.path = path;
   plan.is_lab = true;
   plan.particle_count = estimate.particle_count;

@@ -23,6 +23,7 @@ struct ScenePlan {
   std::string path;
   sim::SceneOverrides overrides;  ///< --set KEY=VALUE, in order
   std::string text;               ///< the scene text after the overrides: what the run parses and records
+  std::string run_name;           ///< the run's name in a lab or sweep folder; "" for the scene file's stem
   bool is_lab = false;
   double particle_count = 0.0;   ///< exact for a generic scene, an estimate for a lab scene
   double critical_step = 0.0;    ///< [s]

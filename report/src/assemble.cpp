@@ -75,8 +75,14 @@ Figure figure_for(const fs::path& png) {
 std::vector<GroupMetrics> group_metrics(const ReportInput& input) {
   std::vector<GroupMetrics> runs;
   std::vector<std::uint64_t> seeds;
+  // What a run measures rather than what its scene sets: left out of the setup that pooling compares.
+  static const std::set<std::string> measured = {"settle_time_s", "settle_rms_speed", "settle_wall_s",
+                                                 "release_top_x", "release_top_z", "wall_time_s"};
   for (const RunReport& run : input.runs) {
     GroupMetrics g = run.identity;
+    for (const auto& [key, value] : run.parameters) {
+      if (!measured.contains(key)) g.setup[key] = value;
+    }
     for (const Metric& m : run.metrics.metrics) {
       g.values[m.id] = m.value;
       g.resolutions[m.id] = m.resolution;

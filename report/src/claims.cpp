@@ -424,7 +424,7 @@ std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs,
   });
   const auto same_group = [](const GroupMetrics& a, const GroupMetrics& b) {
     return a.group == b.group && a.start_angle_deg == b.start_angle_deg && a.gradation == b.gradation &&
-           (a.group > 0 || a.label == b.label);
+           a.setup == b.setup && (a.group > 0 || a.label == b.label);
   };
   std::vector<GroupMetrics> pooled;
   std::vector<std::vector<const GroupMetrics*>> members;
@@ -440,6 +440,21 @@ std::vector<GroupMetrics> pool_replicates(const std::vector<GroupMetrics>& runs,
     for (std::size_t p = 0; p < pooled.size(); ++p) {
       if (same_group(pooled[p], runs[k])) members[p].push_back(&runs[k]);
     }
+  }
+  // Groups that share a label but not their setup (points of a sweep) are told apart by what differs.
+  for (std::size_t p = 0; p < pooled.size(); ++p) {
+    std::string differs;
+    for (std::size_t q = 0; q < pooled.size(); ++q) {
+      if (q == p || pooled[q].label != pooled[p].label) continue;
+      for (const auto& [key, value] : pooled[p].setup) {
+        const auto other = pooled[q].setup.find(key);
+        if ((other == pooled[q].setup.end() || other->second != value) &&
+            differs.find(key + " ") == std::string::npos) {
+          differs += fmt::format("{}{} {:g}", differs.empty() ? "" : ", ", key, value);
+        }
+      }
+    }
+    if (!differs.empty()) pooled[p].label += " [" + differs + "]";
   }
   for (std::size_t p = 0; p < pooled.size(); ++p) {
     GroupMetrics& g = pooled[p];

@@ -224,3 +224,37 @@ TEST_CASE("a scene that fails stops neither the others' runs nor their figures, 
   // Side by side, the failure's log holds the child's error.
   CHECK_THAT(file_text((out / "jobs2" / "runs" / "bad.log").string()), Contains("has not settled"));
 }
+
+TEST_CASE("sweep runs every point of a sweep file, a bad point fails alone, the same with --jobs 2, and a rerun "
+          "keeps the finished points",
+          "[cli][sweep]") {
+  const fs::path out = scratch_folder("sweep");
+  const std::string sweep = (out / "study.toml").string();
+  write_text(sweep, "[sweep]\ntitle = \"seeds and a bad friction\"\nscenes = [\"" + small_lab +
+                        "\"]\n[sweep.axes]\n\"lab.friction.ball_ball\" = [0.4, -1.0]\n\"lab.seed\" = [1, 2]\n");
+  const std::string serial = (out / "serial").string(), side_by_side = (out / "jobs2").string();
+  const Result first = run("--threads 2 sweep '" + sweep + "' -o '" + serial + "'");
+  const Result second = run("--threads 2 sweep '" + sweep + "' -o '" + side_by_side + "' --jobs 2");
+  INFO(first.output << "\n" << second.output);
+  CHECK(first.exit_code == 1);  // two points have a bad value
+  CHECK(second.exit_code == 1);
+  const std::string manifest = file_text(serial + "/sweep.csv");
+  INFO(manifest);
+  CHECK_THAT(manifest, Contains("point,scene,lab.friction.ball_ball,lab.seed,run_file,status,wall_time_s,message"));
+  CHECK_THAT(manifest, Contains("small_lab_ball_ball-0.4_seed-1,") && Contains("small_lab_ball_ball-0.4_seed-2,"));
+  CHECK_THAT(manifest, Contains("small_lab_ball_ball--1.0_seed-2,"));
+  CHECK_THAT(manifest, Contains(",invalid,,\"--set lab.friction.ball_ball=-1.0"));
+  for (const char* point : {"small_lab_ball_ball-0.4_seed-1", "small_lab_ball_ball-0.4_seed-2"}) {
+    INFO(point);
+    CHECK_THAT(manifest, Contains(std::string(point) + ".h5,complete,"));
+    const runfile::Reader a(serial + "/runs/" + point + ".h5"), b(side_by_side + "/runs/" + point + ".h5");
+    CHECK(a.checkpoint().reals.at("position") == b.checkpoint().reals.at("position"));
+    CHECK_THAT(a.header().scene_text, Contains("--set lab.friction.ball_ball=0.4"));
+  }
+  CHECK(file_text(side_by_side + "/sweep.csv").size() > 0);
+  // The two seeds are one group of the report, pooled.
+  CHECK_THAT(file_text(serial + "/report/index.html"), Contains("2 seeds"));
+  // Again: finished points are kept, nothing is simulated.
+  const Result again = run("--threads 2 sweep '" + sweep + "' -o '" + serial + "'");
+  CHECK_THAT(again.output, Contains("is complete for this scene: kept") && !Contains("settling the bin"));
+}

@@ -35,7 +35,10 @@ struct GroupMetrics {
   int group = 0;      ///< the paper's group number (0: none)
   double start_angle_deg = 0.0;
   Gradation gradation = Gradation::unknown;
-  int replicates = 1;  ///< runs pooled into this group: the same group, start-up angle and gradation (seeds)
+  /// The scene's parameters that define the experiment (the run file's parameters but those a run measures:
+  /// settling, release point, wall time): runs pool only when these are equal too.
+  std::map<std::string, double> setup;
+  int replicates = 1;  ///< runs pooled into this group: the same group, start-up angle, gradation and setup
   std::map<std::string, double> values;       ///< metric id -> value; with replicates, their mean
   std::map<std::string, double> resolutions;  ///< metric id -> Metric::resolution
   /// metric id -> each replicate's value, in seed order (absent: the one value in `values`)

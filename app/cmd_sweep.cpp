@@ -1,0 +1,359 @@
+// debrislab sweep: a parameter study. A sweep file names base scenes and axes (a list of values per scene key);
+// every point (a base scene with one value of each axis: all combinations, or the axes side by side with
+// `combine = "zip"`) is one run, named by its values, simulated as `lab` simulates (side by side with --jobs,
+// resumable, a finished run kept), listed in DIR/sweep.csv with its status, and reported together: runs that
+// differ only by seed are pooled in the claims.
+//
+//   [sweep]
+//   title = "Start-up angle, three seeds"
+//   scenes = ["../scenes/group2.toml"]      # relative to the sweep file
+//   combine = "factorial"                   # or "zip"
+//   [sweep.axes]
+//   "lab.test_group" = [2, 5]
+//   "lab.seed" = [1, 2, 3]
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <toml++/toml.h>
+#include <vector>
+
+#include "commands.hpp"
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
+#include "debrislab/sim/run_file.hpp"
+#include "lab_pipeline.hpp"
+#include "scene_plan.hpp"
+
+namespace debrislab::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SweepOptions {
+  std::string file;
+  std::string output = "sweep-output";
+  int jobs = 1;
+  bool retry_failed = false;
+  bool figures = false;
+};
+
+struct Axis {
+  std::string key;
+  std::vector<std::string> values;  ///< as TOML value text, for --set
+  std::vector<std::string> labels;  ///< as they name a run
+};
+
+struct Sweep {
+  std::string title;
+  std::vector<std::string> scenes;
+  std::vector<Axis> axes;
+  bool zip = false;
+};
+
+struct Point {
+  std::string name;
+  std::string scene;
+  std::vector<std::string> values;  ///< one an axis, as TOML value text
+  sim::SceneOverrides overrides;
+  std::string status;   ///< complete, failed, invalid, not retried
+  std::string message;  ///< why it failed
+  std::string run_path;
+  double wall_seconds = -1.0;
+};
+
+[[noreturn]] void fail(const std::string& path, const toml::node* node, const std::string& message) {
+  const int line = node != nullptr ? static_cast<int>(node->source().begin.line) : 0;
+  throw InputError(fmt::format("{}:{}: {}", path, line, message));
+}
+
+/// A value as --set takes it, and as it names a run ("2.5", "coarse", "0_1").
+std::pair<std::string, std::string> value_text(const std::string& path, const toml::node& value) {
+  std::ostringstream toml_text;
+  std::string label;
+  if (const auto* s = value.as_string()) {
+    toml_text << toml::value<std::string>(s->get());
+    label = s->get();
+  } else if (const auto* a = value.as_array()) {
+    toml_text << *a;
+    for (std::size_t k = 0; k < a->size(); ++k) label += (k > 0 ? "_" : "") + value_text(path, *a->get(k)).second;
+  } else if (const auto* i = value.as_integer()) {
+    toml_text << *i;
+    label = toml_text.str();
+  } else if (const auto* f = value.as_floating_point()) {
+    // The shortest text that reads back as the same double, and stays a TOML float.
+    std::string text = fmt::format("{}", f->get());
+    if (text.find_first_of(".eEni") == std::string::npos) text += ".0";
+    toml_text << text;
+    label = text;
+  } else if (const auto* b = value.as_boolean()) {
+    toml_text << *b;
+    label = toml_text.str();
+  } else {
+    fail(path, &value, "an axis value is a number, a string, a boolean or an array of them");
+  }
+  return {toml_text.str(), label};
+}
+
+Sweep read_sweep(const std::string& path) {
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& error) {
+    throw InputError(fmt::format("{}:{}: {}", path, error.source().begin.line, error.description()));
+  }
+  const toml::table* sweep_table = root["sweep"].as_table();
+  if (sweep_table == nullptr) fail(path, nullptr, "missing table [sweep]: expected scenes and [sweep.axes]");
+  for (const auto& [key, node] : root) {
+    if (key.str() != "sweep") fail(path, &node, fmt::format("unknown table or key '{}': expected [sweep] alone", key.str()));
+  }
+  Sweep sweep;
+  const fs::path folder = fs::path(path).parent_path();
+  for (const auto& [key, node] : *sweep_table) {
+    const std::string name(key.str());
+    if (name == "title") {
+      if (!node.is_string()) fail(path, &node, "[sweep] key 'title': expected a string");
+      sweep.title = node.as_string()->get();
+    } else if (name == "scenes") {
+      const toml::array* scenes = node.as_array();
+      if (scenes == nullptr || scenes->empty()) fail(path, &node, "[sweep] key 'scenes': expected a list of scene files");
+      for (const toml::node& scene : *scenes) {
+        if (!scene.is_string()) fail(path, &scene, "[sweep] key 'scenes': expected scene file names (strings)");
+        const fs::path file(scene.as_string()->get());
+        sweep.scenes.push_back((file.is_absolute() ? file : folder / file).lexically_normal().string());
+      }
+    } else if (name == "combine") {
+      const std::string combine = node.is_string() ? node.as_string()->get() : std::string();
+      if (combine != "factorial" && combine != "zip") {
+        fail(path, &node, "[sweep] key 'combine': expected \"factorial\" (every combination) or \"zip\" (side by side)");
+      }
+      sweep.zip = combine == "zip";
+    } else if (name == "axes") {
+      const toml::table* axes = node.as_table();
+      if (axes == nullptr) fail(path, &node, "[sweep] key 'axes': expected a table [sweep.axes]");
+      for (const auto& [axis_key, values] : *axes) {
+        const toml::array* list = values.as_array();
+        if (list == nullptr || list->empty()) {
+          fail(path, &values, fmt::format("[sweep.axes] key '{}': expected a list of values", axis_key.str()));
+        }
+        Axis axis{std::string(axis_key.str()), {}, {}};
+        for (const toml::node& value : *list) {
+          auto [text, label] = value_text(path, value);
+          axis.values.push_back(text);
+          axis.labels.push_back(label);
+        }
+        sweep.axes.push_back(std::move(axis));
+      }
+      // In the file's order (a TOML table iterates by key).
+      std::stable_sort(sweep.axes.begin(), sweep.axes.end(), [&](const Axis& a, const Axis& b) {
+        return axes->get(a.key)->source().begin.line < axes->get(b.key)->source().begin.line;
+      });
+    } else {
+      fail(path, &node, fmt::format("[sweep]: unknown key '{}': expected title, scenes, combine or axes", name));
+    }
+  }
+  if (sweep.scenes.empty()) fail(path, sweep_table, "[sweep]: missing key 'scenes'");
+  if (sweep.zip) {
+    for (const Axis& axis : sweep.axes) {
+      if (axis.values.size() != sweep.axes.front().values.size()) {
+        fail(path, sweep_table,
+             fmt::format("combine = \"zip\" pairs the axes value by value: '{}' has {} values, '{}' has {}",
+                         axis.key, axis.values.size(), sweep.axes.front().key, sweep.axes.front().values.size()));
+      }
+    }
+  }
+  return sweep;
+}
+
+std::string file_name_part(const std::string& text) {
+  std::string part;
+  for (const char c : text) part += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
+  return part;
+}
+
+/// The points of the sweep: each scene with each combination of the axes' values, named by the scene's stem and
+/// each axis's last key part and value ("group2_start_angle_deg-50_seed-3").
+std::vector<Point> sweep_points(const Sweep& sweep) {
+  std::vector<std::vector<std::size_t>> combinations;
+  if (sweep.axes.empty()) {
+    combinations.emplace_back();
+  } else if (sweep.zip) {
+    for (std::size_t k = 0; k < sweep.axes.front().values.size(); ++k) {
+      combinations.emplace_back(sweep.axes.size(), k);
+    }
+  } else {
+    std::vector<std::size_t> index(sweep.axes.size(), 0);
+    for (;;) {
+      combinations.push_back(index);
+      std::size_t a = sweep.axes.size();
+      while (a > 0 && ++index[a - 1] == sweep.axes[a - 1].values.size()) index[--a] = 0;
+      if (a == 0) break;
+    }
+  }
+  std::vector<Point> points;
+  for (const std::string& scene : sweep.scenes) {
+    for (const auto& combination : combinations) {
+      Point p;
+      p.scene = scene;
+      p.name = fs::path(scene).stem().string();
+      for (std::size_t a = 0; a < sweep.axes.size(); ++a) {
+        const Axis& axis = sweep.axes[a];
+        const std::string& value = axis.values[combination[a]];
+        p.values.push_back(value);
+        p.overrides.push_back(axis.key + "=" + value);
+        const std::string last = axis.key.substr(axis.key.rfind('.') + 1);
+        p.name += "_" + file_name_part(last) + "-" + file_name_part(axis.labels[combination[a]]);
+      }
+      points.push_back(std::move(p));
+    }
+  }
+  return points;
+}
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (const char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
+}
+
+/// The statuses an earlier sweep into the same folder recorded, by point name.
+std::map<std::string, std::string> earlier_statuses(const fs::path& manifest) {
+  std::map<std::string, std::string> statuses;
+  std::ifstream in(manifest);
+  std::string line;
+  std::vector<std::string> header;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::string field;
+    bool quoted = false;
+    for (const char c : line) {
+      if (c == '"') {
+        quoted = !quoted;
+      } else if (c == ',' && !quoted) {
+        fields.push_back(field);
+        field.clear();
+      } else {
+        field += c;
+      }
+    }
+    fields.push_back(field);
+    if (header.empty()) {
+      header = fields;
+      continue;
+    }
+    const auto status = std::find(header.begin(), header.end(), "status");
+    if (status == header.end() || fields.size() != header.size()) continue;
+    statuses[fields[0]] = fields[static_cast<std::size_t>(status - header.begin())];
+  }
+  return statuses;
+}
+
+void write_manifest(const fs::path& path, const Sweep& sweep, const std::vector<Point>& points) {
+  std::string text = "point,scene";
+  for (const Axis& axis : sweep.axes) text += fmt::format(",{}", csv_field(axis.key));
+  text += ",run_file,status,wall_time_s,message\n";
+  for (const Point& p : points) {
+    text += fmt::format("{},{}", csv_field(p.name), csv_field(p.scene));
+    for (const std::string& value : p.values) text += fmt::format(",{}", csv_field(value));
+    text += fmt::format(",{},{},{},{}\n", csv_field(p.run_path), p.status,
+                        p.wall_seconds >= 0.0 ? fmt::format("{:.1f}", p.wall_seconds) : "", csv_field(p.message));
+  }
+  write_output_file(path.string(), text, "sweep manifest");
+}
+
+void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
+  const Sweep sweep = read_sweep(options.file);
+  std::vector<Point> points = sweep_points(sweep);
+  const fs::path root(options.output);
+  fs::create_directories(root);
+  const fs::path manifest = root / "sweep.csv";
+  const std::map<std::string, std::string> earlier = earlier_statuses(manifest);
+  std::map<std::string, std::string> names;
+  std::vector<ScenePlan> plans;
+  std::vector<Point*> planned;
+  for (Point& p : points) {
+    if (const auto [it, fresh] = names.emplace(p.name, p.scene); !fresh) {
+      throw InputError(fmt::format("{}: two points are both named {}: give the scenes different names",
+                                   options.file, p.name));
+    }
+    p.run_path = (root / "runs" / (p.name + ".h5")).string();
+    if (const auto before = earlier.find(p.name);
+        before != earlier.end() && before->second == "failed" && !options.retry_failed) {
+      p.status = "failed";
+      p.message = "failed in an earlier sweep; not run again without --retry-failed";
+      continue;
+    }
+    try {
+      ScenePlan plan = plan_scene_file(p.scene, p.overrides);
+      plan.run_name = p.name;
+      plans.push_back(std::move(plan));
+      planned.push_back(&p);
+    } catch (const InputError& error) {
+      p.status = "invalid";  // a point with a bad value fails alone
+      p.message = error.what();
+      fmt::print(stderr, "debrislab sweep: {}: {}\n", p.name, error.what());
+    }
+  }
+  fmt::print("sweep           {} points ({} to run or keep) into {}\n", points.size(), plans.size(), root.string());
+  std::fflush(stdout);
+  write_manifest(manifest, sweep, points);
+
+  LabPipelineOptions lab;
+  lab.output = options.output;
+  lab.threads = global.threads;
+  lab.jobs = options.jobs;
+  lab.title = sweep.title.empty() ? "debrislab sweep " + fs::path(options.file).stem().string() : sweep.title;
+  lab.render = options.figures;
+  lab.report_without_failed = true;
+  LabOutcome outcome;
+  if (!plans.empty()) outcome = run_lab_pipeline(plans, lab);
+  for (std::size_t k = 0; k < outcome.scenes.size(); ++k) {
+    Point& p = *planned[k];
+    p.status = outcome.scenes[k].failure.empty() ? "complete" : "failed";
+    p.message = outcome.scenes[k].failure;
+    if (p.status == "complete") {
+      const auto events = runfile::Reader(p.run_path).events();
+      if (const auto wall = events.find("wall_time_s"); wall != events.end()) p.wall_seconds = wall->second;
+    }
+  }
+  write_manifest(manifest, sweep, points);
+  const auto failed = std::count_if(points.begin(), points.end(), [](const Point& p) { return p.status != "complete"; });
+  fmt::print("manifest        {}\n", manifest.string());
+  if (!outcome.report_index.empty()) fmt::print("report          {}\n", outcome.report_index);
+  if (failed > 0) {
+    throw RunError(fmt::format("sweep: {} of {} points did not complete (statuses and messages in {}); the same "
+                               "command keeps the complete runs, resumes the interrupted ones{}",
+                               failed, points.size(), manifest.string(),
+                               options.retry_failed ? "" : " and, with --retry-failed, runs the failed ones again"));
+  }
+}
+
+}  // namespace
+
+void add_sweep_command(CLI::App& parent, const GlobalOptions& global) {
+  CLI::App* command = parent.add_subcommand(
+      "sweep",
+      "Run a parameter study: every point of a sweep file (base scenes x axes of scene keys) as one run, listed in "
+      "DIR/sweep.csv and reported together; the same command again keeps finished runs and resumes interrupted ones");
+  auto options = std::make_shared<SweepOptions>();
+  command->add_option("sweep", options->file, "sweep file (.toml): [sweep] scenes, combine and [sweep.axes]")
+      ->required()
+      ->check(CLI::ExistingFile);
+  command->add_option("-o,--output", options->output, "folder for the runs, the manifest and the report")
+      ->capture_default_str();
+  command->add_option("-j,--jobs", options->jobs, "points simulated at once, each in its own process")
+      ->check(CLI::Range(1, 64))
+      ->capture_default_str();
+  command->add_flag("--retry-failed", options->retry_failed, "run again the points an earlier sweep recorded as failed");
+  command->add_flag("--figures", options->figures, "render each point's figure set too");
+  command->callback([options, &global] { run_sweep(*options, global); });
+}
+
+}  // namespace debrislab::app
