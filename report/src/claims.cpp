@@ -301,15 +301,18 @@ std::string difference_of(const std::string& id) {
        "lower chute friction for the coarse material (0.12 against 0.18) hardly speeds its front; the "
        "dashpot "
        "brakes a grain by a force that, over its weight, falls as 1 / r, which favours the coarse front only "
-       "where its grains slide. What would move it: a gate opening that releases the coarse fill faster, or "
-       "full scale (not run for the coarse groups here)."},
+       "where its grains slide. Full scale does not change it: the coarse front enters after the even one "
+       "(group 3 0.752 s, group 2 0.744 s) while its accumulation completes earlier (1.977 against 2.102 s). "
+       "What would move it: a gate opening that releases the coarse fill faster."},
       {"C5",
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
        "(the "
        "bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both angles "
        "tend "
        "to the same speed, so the deposits lie within a few centimetres of each other, less than the seed "
-       "spread at a reduced scale."},
+       "spread at a reduced scale. At full scale (groups 3 and 6, coarse, one seed each) the deposit at 50 deg "
+       "lies as far from the outlet as at 60 deg (0.316 against 0.312 m): the model's start-up angle does not "
+       "move it, and the larger angle's gain on the start-up zone is partly lost at its sharper knee."},
       {"C6",
        "The reach up the opposite bank is larger at 50 deg than at 60 deg (0.24 against 0.21 and 0.20 m, a "
        "step "
@@ -319,7 +322,9 @@ std::string difference_of(const std::string& id) {
        "the "
        "top of the 0.6 m start-up zone), so the flows reach the outlet at nearly the same speed; a bin "
        "placed "
-       "lower on the start-up zone, or the whole fill released on it, would let the angle matter more."},
+       "lower on the start-up zone, or the whole fill released on it, would let the angle matter more. At full "
+       "scale (coarse) it is the same: reach 0.25 m at 60 deg and 0.29 m at 50 deg, coarse share of the middle "
+       "third 0.915 and 0.921."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
        "opposite bank move it as much as the gradation does."},
