@@ -22,6 +22,7 @@ add_executable(debrislab
   openmp_environment.cpp
   stop_signals.cpp
   did_you_mean.cpp
+  mpi_queue.cpp
 )
 target_link_libraries(debrislab PRIVATE
   debrislab_sim debrislab_render debrislab_report debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt
@@ -32,3 +33,14 @@ target_compile_definitions(debrislab PRIVATE
   DEBRISLAB_SCENES_DIR="${DEBRISLAB_SOURCE_DIR}/scenes")
 # docs/rendering.md: the executable must export a no-op glxewInit() so that GLEW's GLX lookup finds it.
 set_target_properties(debrislab PROPERTIES ENABLE_EXPORTS ON)
+
+# Open MPI (Debian's libopenmpi-dev) lets `sweep` spread its points over ranks (mpirun, srun); without it the
+# sweep runs on one machine.
+find_package(MPI COMPONENTS CXX)
+if(MPI_CXX_FOUND)
+  target_link_libraries(debrislab PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(debrislab PRIVATE DEBRISLAB_WITH_MPI)
+  message(STATUS "debrislab: sweep with MPI ${MPI_CXX_VERSION}")
+else()
+  message(STATUS "debrislab: sweep without MPI (Open MPI not found)")
+endif()

@@ -28,6 +28,7 @@
 #include "debrislab/sim/output_file.hpp"
 #include "debrislab/sim/run_file.hpp"
 #include "lab_pipeline.hpp"
+#include "mpi_queue.hpp"
 #include "scene_plan.hpp"
 
 namespace debrislab::app {
@@ -268,17 +269,25 @@ void write_manifest(const fs::path& path, const Sweep& sweep, const std::vector<
   write_output_file(path.string(), text, "sweep manifest");
 }
 
-void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
-  const Sweep sweep = read_sweep(options.file);
-  std::vector<Point> points = sweep_points(sweep);
-  const fs::path root(options.output);
-  fs::create_directories(root);
-  const fs::path manifest = root / "sweep.csv";
-  const std::map<std::string, std::string> earlier = earlier_statuses(manifest);
-  std::map<std::string, std::string> names;
+/// A sweep's points and the plans of those to run (the others invalid, or failed before and not retried).
+struct Study {
+  Sweep sweep;
+  std::vector<Point> points;
   std::vector<ScenePlan> plans;
-  std::vector<Point*> planned;
-  for (Point& p : points) {
+  std::vector<Point*> planned;  ///< the point of each plan
+  fs::path manifest;
+};
+
+/// Reads the sweep and plans its points; messages about invalid points only when `speak`.
+Study plan_study(const SweepOptions& options, bool speak) {
+  Study study;
+  study.sweep = read_sweep(options.file);
+  study.points = sweep_points(study.sweep);
+  const fs::path root(options.output);
+  study.manifest = root / "sweep.csv";
+  const std::map<std::string, std::string> earlier = earlier_statuses(study.manifest);
+  std::map<std::string, std::string> names;
+  for (Point& p : study.points) {
     if (const auto [it, fresh] = names.emplace(p.name, p.scene); !fresh) {
       throw InputError(fmt::format("{}: two points are both named {}: give the scenes different names",
                                    options.file, p.name));
@@ -293,18 +302,18 @@ void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
     try {
       ScenePlan plan = plan_scene_file(p.scene, p.overrides);
       plan.run_name = p.name;
-      plans.push_back(std::move(plan));
-      planned.push_back(&p);
+      study.plans.push_back(std::move(plan));
+      study.planned.push_back(&p);
     } catch (const InputError& error) {
       p.status = "invalid";  // a point with a bad value fails alone
       p.message = error.what();
-      fmt::print(stderr, "debrislab sweep: {}: {}\n", p.name, error.what());
+      if (speak) fmt::print(stderr, "debrislab sweep: {}: {}\n", p.name, error.what());
     }
   }
-  fmt::print("sweep           {} points ({} to run or keep) into {}\n", points.size(), plans.size(), root.string());
-  std::fflush(stdout);
-  write_manifest(manifest, sweep, points);
+  return study;
+}
 
+LabPipelineOptions report_options(const SweepOptions& options, const GlobalOptions& global, const Sweep& sweep) {
   LabPipelineOptions lab;
   lab.output = options.output;
   lab.threads = global.threads;
@@ -312,27 +321,75 @@ void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
   lab.title = sweep.title.empty() ? "debrislab sweep " + fs::path(options.file).stem().string() : sweep.title;
   lab.render = options.figures;
   lab.report_without_failed = true;
-  LabOutcome outcome;
-  if (!plans.empty()) outcome = run_lab_pipeline(plans, lab);
-  for (std::size_t k = 0; k < outcome.scenes.size(); ++k) {
-    Point& p = *planned[k];
-    p.status = outcome.scenes[k].failure.empty() ? "complete" : "failed";
-    p.message = outcome.scenes[k].failure;
+  return lab;
+}
+
+/// Statuses from the pipeline's outcome (one a plan), wall times from the run files; the manifest written,
+/// the report named, and a RunError when a point did not complete.
+void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std::string>& failures) {
+  for (std::size_t k = 0; k < study.planned.size(); ++k) {
+    Point& p = *study.planned[k];
+    const std::string failure = k < failures.size() ? failures[k] : outcome.scenes.at(k).failure;
+    p.status = failure.empty() ? "complete" : "failed";
+    p.message = failure;
     if (p.status == "complete") {
       const auto events = runfile::Reader(p.run_path).events();
       if (const auto wall = events.find("wall_time_s"); wall != events.end()) p.wall_seconds = wall->second;
     }
   }
-  write_manifest(manifest, sweep, points);
-  const auto failed = std::count_if(points.begin(), points.end(), [](const Point& p) { return p.status != "complete"; });
-  fmt::print("manifest        {}\n", manifest.string());
+  write_manifest(study.manifest, study.sweep, study.points);
+  const auto failed =
+      std::count_if(study.points.begin(), study.points.end(), [](const Point& p) { return p.status != "complete"; });
+  fmt::print("manifest        {}\n", study.manifest.string());
   if (!outcome.report_index.empty()) fmt::print("report          {}\n", outcome.report_index);
   if (failed > 0) {
     throw RunError(fmt::format("sweep: {} of {} points did not complete (statuses and messages in {}); the same "
-                               "command keeps the complete runs, resumes the interrupted ones{}",
-                               failed, points.size(), manifest.string(),
-                               options.retry_failed ? "" : " and, with --retry-failed, runs the failed ones again"));
+                               "command keeps the complete runs, resumes the interrupted ones, and runs the failed "
+                               "ones again with --retry-failed",
+                               failed, study.points.size(), study.manifest.string()));
   }
+}
+
+void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
+  Study study = plan_study(options, true);
+  fs::create_directories(options.output);
+  fmt::print("sweep           {} points ({} to run or keep) into {}\n", study.points.size(), study.plans.size(),
+             options.output);
+  std::fflush(stdout);
+  write_manifest(study.manifest, study.sweep, study.points);
+  LabOutcome outcome;
+  if (!study.plans.empty()) outcome = run_lab_pipeline(study.plans, report_options(options, global, study.sweep));
+  finish_study(study, outcome, {});
+}
+
+/// The sweep as one rank of an MPI job: rank 0 hands the points out (a work queue) and then writes the
+/// manifest and the report; every other rank simulates the points it is handed, each on its OpenMP threads.
+void run_sweep_over_ranks(const SweepOptions& options, const GlobalOptions& global) {
+  const MpiSession session;
+  Study study = plan_study(options, session.rank() == 0);
+  if (session.rank() == 0) {
+    fs::create_directories(options.output);
+    fmt::print("sweep           {} points ({} to run or keep) into {}, over {} ranks\n", study.points.size(),
+               study.plans.size(), options.output, session.size() - 1);
+    std::fflush(stdout);
+    write_manifest(study.manifest, study.sweep, study.points);
+  }
+  const std::vector<std::string> failures =
+      run_task_queue(session, static_cast<int>(study.plans.size()), [&](int task) {
+        const auto k = static_cast<std::size_t>(task);
+        fmt::print("rank {}          {}\n", session.rank(), study.planned[k]->name);
+        std::fflush(stdout);
+        return simulate_or_keep(study.plans[k], study.planned[k]->run_path, global.threads);
+      });
+  if (session.rank() != 0) return;
+  // The report over the complete points: their run files are kept as they are.
+  std::vector<ScenePlan> complete;
+  for (std::size_t k = 0; k < study.plans.size(); ++k) {
+    if (failures[k].empty()) complete.push_back(study.plans[k]);
+  }
+  LabOutcome outcome;
+  if (!complete.empty()) outcome = run_lab_pipeline(complete, report_options(options, global, study.sweep));
+  finish_study(study, outcome, failures);
 }
 
 }  // namespace
@@ -353,7 +410,13 @@ void add_sweep_command(CLI::App& parent, const GlobalOptions& global) {
       ->capture_default_str();
   command->add_flag("--retry-failed", options->retry_failed, "run again the points an earlier sweep recorded as failed");
   command->add_flag("--figures", options->figures, "render each point's figure set too");
-  command->callback([options, &global] { run_sweep(*options, global); });
+  command->callback([options, &global] {
+    if (launched_as_mpi_ranks()) {
+      run_sweep_over_ranks(*options, global);
+    } else {
+      run_sweep(*options, global);
+    }
+  });
 }
 
 }  // namespace debrislab::app

@@ -246,6 +246,20 @@ void simulate_here(LabScene& scene, int threads) {
 
 }  // namespace
 
+std::string simulate_or_keep(const ScenePlan& plan, const std::string& run_path, int threads) {
+  LabScene scene;
+  scene.plan = &plan;
+  scene.run_path = run_path;
+  scene.existing = existing_run(run_path, plan.text);
+  if (scene.existing == Existing::complete) {
+    fmt::print("run file        {} is complete for this scene: kept\n", run_path);
+    return {};
+  }
+  fs::create_directories(fs::path(run_path).parent_path());
+  simulate_here(scene, threads);
+  return scene.failure;
+}
+
 LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipelineOptions& options) {
   const fs::path root(options.output);
   const fs::path runs = root / "runs";

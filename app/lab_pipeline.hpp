@@ -46,6 +46,10 @@ struct LabOutcome {
   std::vector<SceneOutcome> scenes;  ///< in the order of the plans
 };
 
+/// Makes `run_path` a complete run of `plan` in this process: kept when it is one already, resumed from its
+/// checkpoint, or simulated. Returns why it failed, "" when it did not.
+std::string simulate_or_keep(const ScenePlan& plan, const std::string& run_path, int threads);
+
 /// Runs, renders and reports `scenes` (validated plans; each run is named by ScenePlan::run_name or the
 /// scene file's stem).
 LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipelineOptions& options);

@@ -17,6 +17,8 @@ packages=(
   libcairo2-dev libpango1.0-dev poppler-utils fonts-dejavu-core
   # tests
   catch2 chromium libxdmf-dev
+  # sweep over MPI ranks (mpirun, srun)
+  libopenmpi-dev openmpi-bin
 )
 
 missing=()

@@ -2,6 +2,8 @@
 // killed with SIGKILL that h5dump and the renderer still read and that --resume finishes bit for bit.
 #include <catch2/catch.hpp>
 
+#include <fmt/format.h>
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -252,6 +254,22 @@ TEST_CASE("sweep runs every point of a sweep file, a bad point fails alone, the 
     CHECK_THAT(a.header().scene_text, Contains("--set lab.friction.ball_ball=0.4"));
   }
   CHECK(file_text(side_by_side + "/sweep.csv").size() > 0);
+  // Over MPI ranks (a work queue: rank 0 hands the points to ranks 1 and 2): the same statuses and bits.
+  REQUIRE(run_shell("command -v mpirun > /dev/null").exit_code == 0);  // openmpi-bin: tools/install-deps.sh
+  const std::string over_ranks = (out / "mpi").string();
+  const Result mpi = run_shell(fmt::format("mpirun {} --oversubscribe -np 3 '{}' --threads 1 sweep '{}' -o '{}'",
+                                           geteuid() == 0 ? "--allow-run-as-root" : "", DEBRISLAB_EXECUTABLE,
+                                           sweep, over_ranks));
+  INFO(mpi.output);
+  CHECK(mpi.exit_code == 1);
+  CHECK_THAT(mpi.output, Contains("over 2 ranks") && Contains("rank 1 ") && Contains("rank 2 "));
+  const std::string mpi_manifest = file_text(over_ranks + "/sweep.csv");
+  CHECK_THAT(mpi_manifest, Contains(",invalid,,\"--set lab.friction.ball_ball=-1.0"));
+  for (const char* point : {"small_lab_ball_ball-0.4_seed-1", "small_lab_ball_ball-0.4_seed-2"}) {
+    CHECK_THAT(mpi_manifest, Contains(std::string(point) + ".h5,complete,"));
+    const runfile::Reader a(serial + "/runs/" + point + ".h5"), b(over_ranks + "/runs/" + point + ".h5");
+    CHECK(a.checkpoint().reals.at("position") == b.checkpoint().reals.at("position"));
+  }
   // The two seeds are one group of the report, pooled.
   CHECK_THAT(file_text(serial + "/report/index.html"), Contains("2 seeds"));
   // Again: finished points are kept, nothing is simulated.
