@@ -224,6 +224,29 @@ std::string csv_field(const std::string& text) {
   return quoted + "\"";
 }
 
+/// The fields of one CSV line (RFC 4180 quoting, no line breaks inside fields).
+std::vector<std::string> csv_fields(const std::string& line) {
+  std::vector<std::string> fields;
+  std::string field;
+  bool quoted = false;
+  for (std::size_t k = 0; k < line.size(); ++k) {
+    const char c = line[k];
+    if (c == '"' && quoted && k + 1 < line.size() && line[k + 1] == '"') {
+      field += '"';
+      ++k;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      fields.push_back(field);
+      field.clear();
+    } else {
+      field += c;
+    }
+  }
+  fields.push_back(field);
+  return fields;
+}
+
 /// The statuses an earlier sweep into the same folder recorded, by point name.
 std::map<std::string, std::string> earlier_statuses(const fs::path& manifest) {
   std::map<std::string, std::string> statuses;
@@ -231,20 +254,7 @@ std::map<std::string, std::string> earlier_statuses(const fs::path& manifest) {
   std::string line;
   std::vector<std::string> header;
   while (std::getline(in, line)) {
-    std::vector<std::string> fields;
-    std::string field;
-    bool quoted = false;
-    for (const char c : line) {
-      if (c == '"') {
-        quoted = !quoted;
-      } else if (c == ',' && !quoted) {
-        fields.push_back(field);
-        field.clear();
-      } else {
-        field += c;
-      }
-    }
-    fields.push_back(field);
+    const std::vector<std::string> fields = csv_fields(line);
     if (header.empty()) {
       header = fields;
       continue;
@@ -324,6 +334,54 @@ LabPipelineOptions report_options(const SweepOptions& options, const GlobalOptio
   return lab;
 }
 
+/// OUT/results.csv: one row a complete point (its name, run file, every swept value, seed) with every metric of
+/// the report's metrics.csv as a column "id [unit]".
+void write_results(const Study& study, const std::string& report_index) {
+  const fs::path metrics = fs::path(report_index).parent_path() / "metrics.csv";
+  std::ifstream in(metrics);
+  std::string line;
+  if (!std::getline(in, line)) return;
+  const std::vector<std::string> header = csv_fields(line);
+  const auto column = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t run_file = column("run_file"), seed = column("seed"), metric = column("metric"),
+                    unit = column("unit"), value = column("value");
+  std::vector<std::string> metric_columns;
+  std::map<std::string, std::map<std::string, std::string>> by_run;  // run file -> column -> value
+  std::map<std::string, std::string> seeds;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = csv_fields(line);
+    if (f.size() != header.size()) continue;
+    const std::string name = f[metric] + " [" + f[unit] + "]";
+    if (std::find(metric_columns.begin(), metric_columns.end(), name) == metric_columns.end()) {
+      metric_columns.push_back(name);
+    }
+    by_run[f[run_file]][name] = f[value];
+    seeds[f[run_file]] = f[seed];
+  }
+  std::string text = "point,run_file";
+  for (const Axis& axis : study.sweep.axes) text += fmt::format(",{}", csv_field(axis.key));
+  text += ",seed";
+  for (const std::string& name : metric_columns) text += fmt::format(",{}", csv_field(name));
+  text += "\n";
+  for (const Point& p : study.points) {
+    const auto run = by_run.find(p.run_path);
+    if (p.status != "complete" || run == by_run.end()) continue;
+    text += fmt::format("{},{}", csv_field(p.name), csv_field(p.run_path));
+    for (const std::string& v : p.values) text += fmt::format(",{}", csv_field(v));
+    text += fmt::format(",{}", seeds[p.run_path]);
+    for (const std::string& name : metric_columns) {
+      const auto found = run->second.find(name);
+      text += fmt::format(",{}", found == run->second.end() ? std::string() : found->second);
+    }
+    text += "\n";
+  }
+  const fs::path results = study.manifest.parent_path() / "results.csv";
+  write_output_file(results.string(), text, "sweep results");
+  fmt::print("results         {}\n", results.string());
+}
+
 /// Statuses from the pipeline's outcome (one a plan), wall times from the run files; the manifest written,
 /// the report named, and a RunError when a point did not complete.
 void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std::string>& failures) {
@@ -338,6 +396,7 @@ void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std
     }
   }
   write_manifest(study.manifest, study.sweep, study.points);
+  if (!outcome.report_index.empty()) write_results(study, outcome.report_index);
   const auto failed =
       std::count_if(study.points.begin(), study.points.end(), [](const Point& p) { return p.status != "complete"; });
   fmt::print("manifest        {}\n", study.manifest.string());

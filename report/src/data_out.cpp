@@ -96,10 +96,11 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
 
 void write_metrics_csv(const ReportInput& input, const std::string& path) {
   std::ostringstream out;
-  out << "run,group,start_angle_deg,gradation,metric,unit,value\n";
+  out << "run,run_file,seed,group,start_angle_deg,gradation,metric,unit,value\n";
   for (const RunReport& run : input.runs) {
     for (const Metric& m : run.metrics.metrics) {
-      out << csv_field(run.identity.label) << ',' << run.identity.group << ','
+      out << csv_field(run.identity.label) << ',' << csv_field(run.provenance.run_path) << ','
+          << run.provenance.seed << ',' << run.identity.group << ','
           << fmt::format("{:g}", run.identity.start_angle_deg) << ','
           << csv_field(gradation_name(run.identity.gradation)) << ',' << m.id << ',' << m.unit << ','
           << (std::isnan(m.value) ? "" : fmt::format("{:.17g}", m.value)) << '\n';

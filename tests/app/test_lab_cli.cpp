@@ -270,8 +270,12 @@ TEST_CASE("sweep runs every point of a sweep file, a bad point fails alone, the 
     const runfile::Reader a(serial + "/runs/" + point + ".h5"), b(over_ranks + "/runs/" + point + ".h5");
     CHECK(a.checkpoint().reals.at("position") == b.checkpoint().reals.at("position"));
   }
-  // The two seeds are one group of the report, pooled.
+  // The two seeds are one group of the report, pooled; results.csv has a row a complete point, a column a metric.
   CHECK_THAT(file_text(serial + "/report/index.html"), Contains("2 seeds"));
+  const std::string results = file_text(serial + "/results.csv");
+  CHECK(results.rfind("point,run_file,lab.friction.ball_ball,lab.seed,seed,", 0) == 0);
+  CHECK_THAT(results, Contains("centroid_x_m [m]") && Contains("\nsmall_lab_ball_ball-0.4_seed-2,") &&
+                          !Contains("ball_ball--1.0"));
   // Again: finished points are kept, nothing is simulated.
   const Result again = run("--threads 2 sweep '" + sweep + "' -o '" + serial + "'");
   CHECK_THAT(again.output, Contains("is complete for this scene: kept") && !Contains("settling the bin"));
