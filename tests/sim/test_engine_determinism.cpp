@@ -43,6 +43,9 @@ sim::Scene falling_pile(int count, double damping) {
   return scene;
 }
 
+/// Engine::state_hash() of falling_pile(1280, 0.4) after 15,000 steps, on any thread count.
+constexpr std::uint64_t kPinnedPileHash = 0xc3be41cb66d7dc4f;
+
 std::uint64_t run_hash(const sim::Scene& scene, int threads, int steps) {
   omp_set_num_threads(threads);
   sim::Engine engine(scene);
@@ -59,6 +62,9 @@ TEST_CASE("the same scene gives bitwise the same state with 1, 2, 3 and 4 thread
   // contacts, across parts too (at 0.03 s the test missed boundary contacts booked in reverse order).
   const auto scene = falling_pile(1280, 0.4);
   const std::uint64_t one = run_hash(scene, 1, 15000);
+  // Pinned: any change of the engine's results shows here (with the bench's hashes on the peers' cases,
+  // bench/README.md). A change that is meant to change results updates it and says why in its commit.
+  CHECK(one == kPinnedPileHash);
   CHECK(run_hash(scene, 2, 15000) == one);
   CHECK(run_hash(scene, 3, 15000) == one);
   CHECK(run_hash(scene, 4, 15000) == one);
