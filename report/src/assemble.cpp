@@ -162,15 +162,20 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
         parameters.rows.push_back({key, fmt::format("{:g}", value)});
       section.blocks.push_back(parameters);
     }
-    for (const Figure& f : run.figures.figures) section.blocks.push_back(f);
+    // An incomplete run's figures and tables say so in their captions: a figure may be shown on its own.
+    const std::string mark = run.provenance.incomplete.empty() ? "" : " [INCOMPLETE RUN: " + run.provenance.incomplete + "]";
+    for (Figure f : run.figures.figures) {
+      f.caption += mark;
+      section.blocks.push_back(f);
+    }
     if (!run.figures.highspeed_frames.empty()) {
-      section.blocks.push_back(Animation{"High-speed view (179 frames per second), slowed down",
+      section.blocks.push_back(Animation{"High-speed view (179 frames per second), slowed down" + mark,
                                          run.figures.highspeed_frames, 10.0});
     }
     if (run.figures.figures.empty() && run.figures.highspeed_frames.empty()) {
       section.blocks.push_back(Paragraph{"No rendered figures were found for this run."});
     }
-    Table metrics{"Deposit metrics", {"metric", "value", "unit"}, {}};
+    Table metrics{"Deposit metrics" + mark, {"metric", "value", "unit"}, {}};
     for (const Metric& m : run.metrics.metrics) metrics.rows.push_back({m.name, number(m.value), m.unit});
     section.blocks.push_back(metrics);
     doc.sections.push_back(section);

@@ -252,7 +252,8 @@ radius = 0.01
   CHECK(marked.exit_code == 0);
   const std::string html = debrislab::test::file_text((folder / "marked" / "index.html").string());
   CHECK_THAT(html, Catch::Contains("INCOMPLETE: the run stopped at t = ") && Catch::Contains("[INCOMPLETE RUN]") &&
-                       Catch::Contains("INCOMPLETE RUNS are among these verdicts"));
+                       Catch::Contains("INCOMPLETE RUNS are among these verdicts") &&
+                       Catch::Contains("Deposit metrics [INCOMPLETE RUN: the run stopped at t = "));
 }
 
 TEST_CASE("a misspelt subcommand, --times nan and --resume with a scene are refused clearly", "[app][cli]") {
