@@ -29,7 +29,8 @@ void add_lab_command(CLI::App& parent, const GlobalOptions& global) {
   add_set_option(command, *overrides);
   command->callback([scenes, options, overrides, &global] {
     std::vector<ScenePlan> plans;
-    for (const std::string& scene : *scenes) plans.push_back(plan_scene_file(scene, *overrides));  // all valid first
+    for (const std::string& scene : *scenes)
+      plans.push_back(plan_scene_file(scene, *overrides));  // all valid first
     LabPipelineOptions run = *options;
     run.threads = global.threads;
     run_lab_pipeline(plans, run);

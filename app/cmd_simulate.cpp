@@ -6,8 +6,8 @@
 #include <string>
 
 #include "commands.hpp"
-#include "debrislab/sim/run_file.hpp"
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/run_file.hpp"
 #include "run_stage.hpp"
 #include "scene_plan.hpp"
 
@@ -56,17 +56,20 @@ void check_output(const std::string& output, const std::string& scene, bool forc
 }
 
 void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
-  if (!options.resume.empty() && (!options.scene.empty() || options.output_given || !options.overrides.empty())) {
-    throw InputError(fmt::format("simulate: --resume {} continues that run file as it is: expected no scene file, "
-                                 "no -o and no --set with it",
-                                 options.resume));
+  if (!options.resume.empty() &&
+      (!options.scene.empty() || options.output_given || !options.overrides.empty())) {
+    throw InputError(
+        fmt::format("simulate: --resume {} continues that run file as it is: expected no scene file, "
+                    "no -o and no --set with it",
+                    options.resume));
   }
   if (!options.resume.empty()) {
     if (fs::exists(options.resume)) {
       const auto events = runfile::Reader(options.resume).events();
       if (const auto end = events.find("end"); end != events.end()) {
-        fmt::print("run file        {} finished at t = {:.6g} s: nothing to resume (the file is left as it is)\n",
-                   options.resume, end->second);
+        fmt::print(
+            "run file        {} finished at t = {:.6g} s: nothing to resume (the file is left as it is)\n",
+            options.resume, end->second);
         return;
       }
     }

@@ -1,8 +1,8 @@
-// debrislab sweep: a parameter study. A sweep file names base scenes and axes (a list of values per scene key);
-// every point (a base scene with one value of each axis: all combinations, or the axes side by side with
-// `combine = "zip"`) is one run, named by its values, simulated as `lab` simulates (side by side with --jobs,
-// resumable, a finished run kept), listed in DIR/sweep.csv with its status, and reported together: runs that
-// differ only by seed are pooled in the claims.
+// debrislab sweep: a parameter study. A sweep file names base scenes and axes (a list of values per scene
+// key); every point (a base scene with one value of each axis: all combinations, or the axes side by side
+// with `combine = "zip"`) is one run, named by its values, simulated as `lab` simulates (side by side with
+// --jobs, resumable, a finished run kept), listed in DIR/sweep.csv with its status, and reported together:
+// runs that differ only by seed are pooled in the claims.
 //
 //   [sweep]
 //   title = "Start-up angle, three seeds"
@@ -13,6 +13,7 @@
 //   "lab.seed" = [1, 2, 3]
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
@@ -20,7 +21,6 @@
 #include <memory>
 #include <sstream>
 #include <string>
-#include <toml++/toml.h>
 #include <vector>
 
 #include "commands.hpp"
@@ -83,7 +83,8 @@ std::pair<std::string, std::string> value_text(const std::string& path, const to
     label = s->get();
   } else if (const auto* a = value.as_array()) {
     toml_text << *a;
-    for (std::size_t k = 0; k < a->size(); ++k) label += (k > 0 ? "_" : "") + value_text(path, *a->get(k)).second;
+    for (std::size_t k = 0; k < a->size(); ++k)
+      label += (k > 0 ? "_" : "") + value_text(path, *a->get(k)).second;
   } else if (const auto* i = value.as_integer()) {
     toml_text << *i;
     label = toml_text.str();
@@ -112,7 +113,8 @@ Sweep read_sweep(const std::string& path) {
   const toml::table* sweep_table = root["sweep"].as_table();
   if (sweep_table == nullptr) fail(path, nullptr, "missing table [sweep]: expected scenes and [sweep.axes]");
   for (const auto& [key, node] : root) {
-    if (key.str() != "sweep") fail(path, &node, fmt::format("unknown table or key '{}': expected [sweep] alone", key.str()));
+    if (key.str() != "sweep")
+      fail(path, &node, fmt::format("unknown table or key '{}': expected [sweep] alone", key.str()));
   }
   Sweep sweep;
   const fs::path folder = fs::path(path).parent_path();
@@ -123,16 +125,19 @@ Sweep read_sweep(const std::string& path) {
       sweep.title = node.as_string()->get();
     } else if (name == "scenes") {
       const toml::array* scenes = node.as_array();
-      if (scenes == nullptr || scenes->empty()) fail(path, &node, "[sweep] key 'scenes': expected a list of scene files");
+      if (scenes == nullptr || scenes->empty())
+        fail(path, &node, "[sweep] key 'scenes': expected a list of scene files");
       for (const toml::node& scene : *scenes) {
-        if (!scene.is_string()) fail(path, &scene, "[sweep] key 'scenes': expected scene file names (strings)");
+        if (!scene.is_string())
+          fail(path, &scene, "[sweep] key 'scenes': expected scene file names (strings)");
         const fs::path file(scene.as_string()->get());
         sweep.scenes.push_back((file.is_absolute() ? file : folder / file).lexically_normal().string());
       }
     } else if (name == "combine") {
       const std::string combine = node.is_string() ? node.as_string()->get() : std::string();
       if (combine != "factorial" && combine != "zip") {
-        fail(path, &node, "[sweep] key 'combine': expected \"factorial\" (every combination) or \"zip\" (side by side)");
+        fail(path, &node,
+             "[sweep] key 'combine': expected \"factorial\" (every combination) or \"zip\" (side by side)");
       }
       sweep.zip = combine == "zip";
     } else if (name == "axes") {
@@ -141,7 +146,8 @@ Sweep read_sweep(const std::string& path) {
       for (const auto& [axis_key, values] : *axes) {
         const toml::array* list = values.as_array();
         if (list == nullptr || list->empty()) {
-          fail(path, &values, fmt::format("[sweep.axes] key '{}': expected a list of values", axis_key.str()));
+          fail(path, &values,
+               fmt::format("[sweep.axes] key '{}': expected a list of values", axis_key.str()));
         }
         Axis axis{std::string(axis_key.str()), {}, {}};
         for (const toml::node& value : *list) {
@@ -156,7 +162,8 @@ Sweep read_sweep(const std::string& path) {
         return axes->get(a.key)->source().begin.line < axes->get(b.key)->source().begin.line;
       });
     } else {
-      fail(path, &node, fmt::format("[sweep]: unknown key '{}': expected title, scenes, combine or axes", name));
+      fail(path, &node,
+           fmt::format("[sweep]: unknown key '{}': expected title, scenes, combine or axes", name));
     }
   }
   if (sweep.scenes.empty()) fail(path, sweep_table, "[sweep]: missing key 'scenes'");
@@ -165,7 +172,8 @@ Sweep read_sweep(const std::string& path) {
       if (axis.values.size() != sweep.axes.front().values.size()) {
         fail(path, sweep_table,
              fmt::format("combine = \"zip\" pairs the axes value by value: '{}' has {} values, '{}' has {}",
-                         axis.key, axis.values.size(), sweep.axes.front().key, sweep.axes.front().values.size()));
+                         axis.key, axis.values.size(), sweep.axes.front().key,
+                         sweep.axes.front().values.size()));
       }
     }
   }
@@ -174,12 +182,13 @@ Sweep read_sweep(const std::string& path) {
 
 std::string file_name_part(const std::string& text) {
   std::string part;
-  for (const char c : text) part += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
+  for (const char c : text)
+    part += std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-' ? c : '_';
   return part;
 }
 
-/// The points of the sweep: each scene with each combination of the axes' values, named by the scene's stem and
-/// each axis's last key part and value ("group2_start_angle_deg-50_seed-3").
+/// The points of the sweep: each scene with each combination of the axes' values, named by the scene's stem
+/// and each axis's last key part and value ("group2_start_angle_deg-50_seed-3").
 std::vector<Point> sweep_points(const Sweep& sweep) {
   std::vector<std::vector<std::size_t>> combinations;
   if (sweep.axes.empty()) {
@@ -273,8 +282,9 @@ void write_manifest(const fs::path& path, const Sweep& sweep, const std::vector<
   for (const Point& p : points) {
     text += fmt::format("{},{}", csv_field(p.name), csv_field(p.scene));
     for (const std::string& value : p.values) text += fmt::format(",{}", csv_field(value));
-    text += fmt::format(",{},{},{},{}\n", csv_field(p.run_path), p.status,
-                        p.wall_seconds >= 0.0 ? fmt::format("{:.1f}", p.wall_seconds) : "", csv_field(p.message));
+    text +=
+        fmt::format(",{},{},{},{}\n", csv_field(p.run_path), p.status,
+                    p.wall_seconds >= 0.0 ? fmt::format("{:.1f}", p.wall_seconds) : "", csv_field(p.message));
   }
   write_output_file(path.string(), text, "sweep manifest");
 }
@@ -323,7 +333,8 @@ Study plan_study(const SweepOptions& options, bool speak) {
   return study;
 }
 
-LabPipelineOptions report_options(const SweepOptions& options, const GlobalOptions& global, const Sweep& sweep) {
+LabPipelineOptions report_options(const SweepOptions& options, const GlobalOptions& global,
+                                  const Sweep& sweep) {
   LabPipelineOptions lab;
   lab.output = options.output;
   lab.threads = global.threads;
@@ -334,8 +345,8 @@ LabPipelineOptions report_options(const SweepOptions& options, const GlobalOptio
   return lab;
 }
 
-/// OUT/results.csv: one row a complete point (its name, run file, every swept value, seed) with every metric of
-/// the report's metrics.csv as a column "id [unit]".
+/// OUT/results.csv: one row a complete point (its name, run file, every swept value, seed) with every metric
+/// of the report's metrics.csv as a column "id [unit]".
 void write_results(const Study& study, const std::string& report_index) {
   const fs::path metrics = fs::path(report_index).parent_path() / "metrics.csv";
   std::ifstream in(metrics);
@@ -397,27 +408,29 @@ void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std
   }
   write_manifest(study.manifest, study.sweep, study.points);
   if (!outcome.report_index.empty()) write_results(study, outcome.report_index);
-  const auto failed =
-      std::count_if(study.points.begin(), study.points.end(), [](const Point& p) { return p.status != "complete"; });
+  const auto failed = std::count_if(study.points.begin(), study.points.end(),
+                                    [](const Point& p) { return p.status != "complete"; });
   fmt::print("manifest        {}\n", study.manifest.string());
   if (!outcome.report_index.empty()) fmt::print("report          {}\n", outcome.report_index);
   if (failed > 0) {
-    throw RunError(fmt::format("sweep: {} of {} points did not complete (statuses and messages in {}); the same "
-                               "command keeps the complete runs, resumes the interrupted ones, and runs the failed "
-                               "ones again with --retry-failed",
-                               failed, study.points.size(), study.manifest.string()));
+    throw RunError(
+        fmt::format("sweep: {} of {} points did not complete (statuses and messages in {}); the same "
+                    "command keeps the complete runs, resumes the interrupted ones, and runs the failed "
+                    "ones again with --retry-failed",
+                    failed, study.points.size(), study.manifest.string()));
   }
 }
 
 void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
   Study study = plan_study(options, true);
   fs::create_directories(options.output);
-  fmt::print("sweep           {} points ({} to run or keep) into {}\n", study.points.size(), study.plans.size(),
-             options.output);
+  fmt::print("sweep           {} points ({} to run or keep) into {}\n", study.points.size(),
+             study.plans.size(), options.output);
   std::fflush(stdout);
   write_manifest(study.manifest, study.sweep, study.points);
   LabOutcome outcome;
-  if (!study.plans.empty()) outcome = run_lab_pipeline(study.plans, report_options(options, global, study.sweep));
+  if (!study.plans.empty())
+    outcome = run_lab_pipeline(study.plans, report_options(options, global, study.sweep));
   finish_study(study, outcome, {});
 }
 
@@ -454,10 +467,11 @@ void run_sweep_over_ranks(const SweepOptions& options, const GlobalOptions& glob
 }  // namespace
 
 void add_sweep_command(CLI::App& parent, const GlobalOptions& global) {
-  CLI::App* command = parent.add_subcommand(
-      "sweep",
-      "Run a parameter study: every point of a sweep file (base scenes x axes of scene keys) as one run, listed in "
-      "DIR/sweep.csv and reported together; the same command again keeps finished runs and resumes interrupted ones");
+  CLI::App* command = parent.add_subcommand("sweep",
+                                            "Run a parameter study: every point of a sweep file (base scenes "
+                                            "x axes of scene keys) as one run, listed in "
+                                            "DIR/sweep.csv and reported together; the same command again "
+                                            "keeps finished runs and resumes interrupted ones");
   auto options = std::make_shared<SweepOptions>();
   command->add_option("sweep", options->file, "sweep file (.toml): [sweep] scenes, combine and [sweep.axes]")
       ->required()
@@ -467,7 +481,8 @@ void add_sweep_command(CLI::App& parent, const GlobalOptions& global) {
   command->add_option("-j,--jobs", options->jobs, "points simulated at once, each in its own process")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
-  command->add_flag("--retry-failed", options->retry_failed, "run again the points an earlier sweep recorded as failed");
+  command->add_flag("--retry-failed", options->retry_failed,
+                    "run again the points an earlier sweep recorded as failed");
   command->add_flag("--figures", options->figures, "render each point's figure set too");
   command->callback([options, &global] {
     if (launched_as_mpi_ranks()) {

@@ -15,9 +15,10 @@ struct GlobalOptions {
 
 /// The repeatable --set KEY=VALUE of the commands that read scenes (sim::SceneOverrides).
 inline void add_set_option(CLI::App* command, std::vector<std::string>& overrides) {
-  command->add_option("--set", overrides,
-                      "override a scene key by its TOML path, e.g. --set lab.flume.start_angle_deg=50 --set "
-                      "lab.seed=3 (repeatable; checked as the file is; the run file records the result)")
+  command
+      ->add_option("--set", overrides,
+                   "override a scene key by its TOML path, e.g. --set lab.flume.start_angle_deg=50 --set "
+                   "lab.seed=3 (repeatable; checked as the file is; the run file records the result)")
       ->type_name("KEY=VALUE")
       ->allow_extra_args(false);
 }

@@ -188,14 +188,15 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
   }
 }
 
-// The figures a lab renders into a folder are listed in a manifest there, and only those are removed before the
-// folder is rendered again: files a user put there stay.
+// The figures a lab renders into a folder are listed in a manifest there, and only those are removed before
+// the folder is rendered again: files a user put there stay.
 constexpr const char* kManifest = ".debrislab-made";
 
 std::set<fs::path> files_under(const fs::path& folder) {
   std::set<fs::path> files;
   std::error_code error;
-  for (auto it = fs::recursive_directory_iterator(folder, error); !error && it != fs::end(it); it.increment(error)) {
+  for (auto it = fs::recursive_directory_iterator(folder, error); !error && it != fs::end(it);
+       it.increment(error)) {
     if (it->is_regular_file(error)) files.insert(fs::relative(it->path(), folder, error));
   }
   return files;
@@ -277,9 +278,10 @@ LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipel
     lab[k].plan = &scenes[k];
     lab[k].stem = scenes[k].run_name.empty() ? fs::path(scenes[k].path).stem().string() : scenes[k].run_name;
     if (lab[k].stem.empty() || lab[k].stem == "." || lab[k].stem == "..") {
-      throw InputError(fmt::format("lab: the scene {} has the name '{}', which cannot name its run file and its "
-                                   "figure folder: expected a scene file name such as group2.toml",
-                                   scenes[k].path, lab[k].stem));
+      throw InputError(
+          fmt::format("lab: the scene {} has the name '{}', which cannot name its run file and its "
+                      "figure folder: expected a scene file name such as group2.toml",
+                      scenes[k].path, lab[k].stem));
     }
     lab[k].run_path = (runs / (lab[k].stem + ".h5")).string();
     lab[k].existing = existing_run(lab[k].run_path, scenes[k].text);
@@ -353,7 +355,8 @@ LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipel
                                failures.size(), lab.size(), list, figures.string()));
   }
   const fs::path report = root / "report";
-  write_report_stage(run_paths, report.string(), options.render ? figures.string() : std::string(), options.title);
+  write_report_stage(run_paths, report.string(), options.render ? figures.string() : std::string(),
+                     options.title);
   outcome.report_index = (report / "index.html").string();
   return outcome;
 }

@@ -42,7 +42,7 @@ struct SceneOutcome {
 };
 
 struct LabOutcome {
-  std::string report_index;  ///< the report's index.html ("" when none was written)
+  std::string report_index;          ///< the report's index.html ("" when none was written)
   std::vector<SceneOutcome> scenes;  ///< in the order of the plans
 };
 

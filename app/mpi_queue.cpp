@@ -17,9 +17,9 @@ bool launched_as_mpi_ranks() {
 #ifdef DEBRISLAB_WITH_MPI
   for (const char* size : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "SLURM_NTASKS"}) {
     const char* value = std::getenv(size);
-    if (value != nullptr && std::atoi(value) > 1 && (std::getenv("OMPI_COMM_WORLD_RANK") != nullptr ||
-                                                     std::getenv("PMI_RANK") != nullptr ||
-                                                     std::getenv("PMIX_RANK") != nullptr)) {
+    if (value != nullptr && std::atoi(value) > 1 &&
+        (std::getenv("OMPI_COMM_WORLD_RANK") != nullptr || std::getenv("PMI_RANK") != nullptr ||
+         std::getenv("PMIX_RANK") != nullptr)) {
       return true;
     }
   }
@@ -43,7 +43,9 @@ MpiSession::MpiSession() {
   MPI_Comm_size(MPI_COMM_WORLD, &size_);
 }
 
-MpiSession::~MpiSession() { MPI_Finalize(); }
+MpiSession::~MpiSession() {
+  MPI_Finalize();
+}
 
 std::vector<std::string> run_task_queue(const MpiSession& session, int task_count,
                                         const std::function<std::string(int task)>& work) {
@@ -63,7 +65,8 @@ std::vector<std::string> run_task_queue(const MpiSession& session, int task_coun
       int length = 0;
       MPI_Get_count(&status, MPI_CHAR, &length);
       std::string result(static_cast<std::size_t>(length), '\0');
-      MPI_Recv(result.data(), length, MPI_CHAR, status.MPI_SOURCE, kResultTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+      MPI_Recv(result.data(), length, MPI_CHAR, status.MPI_SOURCE, kResultTag, MPI_COMM_WORLD,
+               MPI_STATUS_IGNORE);
       const int source = status.MPI_SOURCE;
       int& task_of_source = doing[static_cast<std::size_t>(source)];
       if (task_of_source >= 0) results[static_cast<std::size_t>(task_of_source)] = result;

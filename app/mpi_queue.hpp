@@ -31,8 +31,8 @@ class MpiSession {
 };
 
 /// Runs tasks 0 .. task_count - 1 over the ranks: on rank 0 returns each task's result (what `work` returned
-/// for it on the rank that did it), on every other rank does the tasks it is handed and returns an empty list.
-/// Needs at least two ranks.
+/// for it on the rank that did it), on every other rank does the tasks it is handed and returns an empty
+/// list. Needs at least two ranks.
 std::vector<std::string> run_task_queue(const MpiSession& session, int task_count,
                                         const std::function<std::string(int task)>& work);
 

@@ -132,10 +132,11 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
       total_mass += 4.0 / 3.0 * std::numbers::pi * std::pow(reader.particles().radius[i], 3) *
                     reader.particles().density[i];
     }
-    fmt::print("lost            {} particle{} ({:.4g} kg, {:.3g}% of the mass) left the domain and were deleted "
-               "(the run file's series \"lost\" lists them)\n",
-               summary.lost_count, summary.lost_count == 1 ? "" : "s", summary.lost_mass,
-               total_mass > 0.0 ? 100.0 * summary.lost_mass / total_mass : 0.0);
+    fmt::print(
+        "lost            {} particle{} ({:.4g} kg, {:.3g}% of the mass) left the domain and were deleted "
+        "(the run file's series \"lost\" lists them)\n",
+        summary.lost_count, summary.lost_count == 1 ? "" : "s", summary.lost_mass,
+        total_mass > 0.0 ? 100.0 * summary.lost_mass / total_mass : 0.0);
   }
   for (const auto& [name, time] : reader.events()) {
     if (name != "wall_time_s") fmt::print("event           {} at t = {:.4g} s\n", name, time);

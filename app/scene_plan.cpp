@@ -100,7 +100,8 @@ void add_run_lines(ScenePlan& plan, const std::string& critical_source) {
                   assumed_particle_steps_per_second / 1e6));
 }
 
-ScenePlan plan_generic(const std::string& text, const std::string& path, const sim::SceneOverrides& overrides) {
+ScenePlan plan_generic(const std::string& text, const std::string& path,
+                       const sim::SceneOverrides& overrides) {
   const sim::Scene scene = sim::parse_scene(text, path, overrides);
   ScenePlan plan;
   plan.text = scene.source_text;
@@ -192,8 +193,9 @@ ScenePlan plan_lab(const std::string& text, const std::string& path, const sim::
                               lab.material.modulus, lab.material.stiffness_ratio, lab.material.normal_damping,
                               lab.material.shear_damping, static_cast<int>(lab.material.dashpot_mode),
                               dashpot_mode_words(lab.material.dashpot_mode)));
-  plan.lines.emplace_back("walls", "the flume (facet groups landslide and valley), the bin and its gate, a fence "
-                                   "round the ground, the laboratory floor");
+  plan.lines.emplace_back("walls",
+                          "the flume (facet groups landslide and valley), the bin and its gate, a fence "
+                          "round the ground, the laboratory floor");
   plan.lines.emplace_back("lost", lab.lost == sim::LostParticles::delete_
                                       ? "a sphere that leaves the domain is deleted and counted"
                                       : "a sphere that leaves the domain stops the run");

@@ -66,10 +66,11 @@ RunInput::RunInput(const std::string& path) {
     const auto columns = reader.series_columns("lost");
     const auto column = std::find(columns.begin(), columns.end(), "particle");
     for (const auto& row : reader.series("lost")) {
-      const double id = column == columns.end() ? -1.0 : row[static_cast<std::size_t>(column - columns.begin())];
+      const double id =
+          column == columns.end() ? -1.0 : row[static_cast<std::size_t>(column - columns.begin())];
       if (!(id >= 0.0 && id < static_cast<double>(impl_->lost_time.size()))) {
-        throw InputError(fmt::format("{}: series 'lost' names particle {}; expected an index below {}", path, id,
-                                     impl_->lost_time.size()));
+        throw InputError(fmt::format("{}: series 'lost' names particle {}; expected an index below {}", path,
+                                     id, impl_->lost_time.size()));
       }
       impl_->lost_time[static_cast<std::size_t>(id)] = row[0];
     }

@@ -141,7 +141,8 @@ void write_animated_png(const std::vector<std::string>& frame_paths, double fps,
     }
   }
   write_chunk(out, "IEND", {});
-  write_output_file(path, std::string_view(reinterpret_cast<const char*>(out.data()), out.size()), "animation");
+  write_output_file(path, std::string_view(reinterpret_cast<const char*>(out.data()), out.size()),
+                    "animation");
 }
 
 }  // namespace debrislab::report

@@ -77,7 +77,7 @@ std::vector<GroupMetrics> group_metrics(const ReportInput& input) {
   std::vector<std::uint64_t> seeds;
   // What a run measures rather than what its scene sets: left out of the setup that pooling compares.
   static const std::set<std::string> measured = {"settle_time_s", "settle_rms_speed", "settle_wall_s",
-                                                 "release_top_x", "release_top_z", "wall_time_s"};
+                                                 "release_top_x", "release_top_z",    "wall_time_s"};
   for (const RunReport& run : input.runs) {
     GroupMetrics g = run.identity;
     for (const auto& [key, value] : run.parameters) {
@@ -149,7 +149,8 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     }
     if (run.provenance.lost_count > 0) {
       section.blocks.push_back(Paragraph{fmt::format(
-          "{} particle{} ({:.3g} kg, {:.2g}% of the mass) left the domain and {} deleted (the run file's series "
+          "{} particle{} ({:.3g} kg, {:.2g}% of the mass) left the domain and {} deleted (the run file's "
+          "series "
           "\"lost\" says when and where); the metrics and figures below are over the other particles.",
           run.provenance.lost_count, run.provenance.lost_count == 1 ? "" : "s", run.provenance.lost_mass,
           100.0 * run.provenance.lost_mass / run.provenance.total_mass,
@@ -163,7 +164,8 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
       section.blocks.push_back(parameters);
     }
     // An incomplete run's figures and tables say so in their captions: a figure may be shown on its own.
-    const std::string mark = run.provenance.incomplete.empty() ? "" : " [INCOMPLETE RUN: " + run.provenance.incomplete + "]";
+    const std::string mark =
+        run.provenance.incomplete.empty() ? "" : " [INCOMPLETE RUN: " + run.provenance.incomplete + "]";
     for (Figure f : run.figures.figures) {
       f.caption += mark;
       section.blocks.push_back(f);

@@ -310,8 +310,10 @@ std::string difference_of(const std::string& id) {
        "bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both angles "
        "tend "
        "to the same speed, so the deposits lie within a few centimetres of each other, less than the seed "
-       "spread at a reduced scale. At full scale (groups 3 and 6, coarse, one seed each) the deposit at 50 deg "
-       "lies as far from the outlet as at 60 deg (0.316 against 0.312 m): the model's start-up angle does not "
+       "spread at a reduced scale. At full scale (groups 3 and 6, coarse, one seed each) the deposit at 50 "
+       "deg "
+       "lies as far from the outlet as at 60 deg (0.316 against 0.312 m): the model's start-up angle does "
+       "not "
        "move it, and the larger angle's gain on the start-up zone is partly lost at its sharper knee."},
       {"C6",
        "The reach up the opposite bank is larger at 50 deg than at 60 deg (0.24 against 0.21 and 0.20 m, a "
@@ -322,8 +324,10 @@ std::string difference_of(const std::string& id) {
        "the "
        "top of the 0.6 m start-up zone), so the flows reach the outlet at nearly the same speed; a bin "
        "placed "
-       "lower on the start-up zone, or the whole fill released on it, would let the angle matter more. At full "
-       "scale (coarse) it is the same: reach 0.25 m at 60 deg and 0.29 m at 50 deg, coarse share of the middle "
+       "lower on the start-up zone, or the whole fill released on it, would let the angle matter more. At "
+       "full "
+       "scale (coarse) it is the same: reach 0.25 m at 60 deg and 0.29 m at 50 deg, coarse share of the "
+       "middle "
        "third 0.915 and 0.921."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "

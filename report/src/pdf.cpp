@@ -27,7 +27,8 @@ constexpr double kCellPad = 3.0;
 
 class PdfWriter {
  public:
-  explicit PdfWriter(const std::string& path, const std::string& title) : title_(title), file_(path, "report") {
+  explicit PdfWriter(const std::string& path, const std::string& title)
+      : title_(title), file_(path, "report") {
     surface_ = cairo_pdf_surface_create(file_.temporary().c_str(), kPageWidth, kPageHeight);
     if (cairo_surface_status(surface_) != CAIRO_STATUS_SUCCESS) {
       cairo_surface_destroy(surface_);

@@ -1022,8 +1022,10 @@ struct Engine::Impl {
           continue;
         }
         throw RunError(fmt::format(
-            "particle {} (r = {:.3g} mm) left the domain at t = {:.6g} s (step {}), at ({:.4g}, {:.4g}, {:.4g}) m "
-            "moving at {:.3g} m/s: a wall is probably missing or too thin for the speed, or the domain is too small",
+            "particle {} (r = {:.3g} mm) left the domain at t = {:.6g} s (step {}), at ({:.4g}, {:.4g}, "
+            "{:.4g}) m "
+            "moving at {:.3g} m/s: a wall is probably missing or too thin for the speed, or the domain is "
+            "too small",
             id[i], radius[i] * 1e3, time + dt, steps + 1, x.x(), x.y(), x.z(), velocity[i].norm()));
       }
     }
@@ -1033,8 +1035,8 @@ struct Engine::Impl {
   /// energy booked as removed, then parked at rest outside the domain, each at a place of its own far
   /// enough from the others that nothing touches it, with inverse mass 0 so that gravity does not move it.
   void delete_lost(std::size_t i) {
-    const double energy = 0.5 * mass[i] * velocity[i].squaredNorm() + 0.5 / inv_inertia[i] * spin[i].squaredNorm() -
-                          mass[i] * gravity.dot(position[i]);
+    const double energy = 0.5 * mass[i] * velocity[i].squaredNorm() +
+                          0.5 / inv_inertia[i] * spin[i].squaredNorm() - mass[i] * gravity.dot(position[i]);
     lost.push_back({id[i], time + dt, mass[i], radius[i], position[i], velocity[i], energy});
     removed_with_particles += energy;
     lost_flag[i] = 1;
@@ -1340,7 +1342,9 @@ void Engine::restart_clock() {
 }
 
 StageTimes Engine::stage_times() const { return impl_->stage_times; }
-std::span<const LostParticle> Engine::lost_particles() const { return impl_->lost; }
+std::span<const LostParticle> Engine::lost_particles() const {
+  return impl_->lost;
+}
 void Engine::set_local_damping(double alpha) { impl_->local_damping = alpha; }
 
 runfile::Checkpoint Engine::checkpoint() const {
@@ -1396,8 +1400,8 @@ runfile::Checkpoint Engine::checkpoint() const {
   std::vector<double>& lost_state = cp.reals["lost_state"];
   for (const LostParticle& p : m.lost) {
     lost_ids.push_back(p.id);
-    lost_state.insert(lost_state.end(), {p.time, p.position.x(), p.position.y(), p.position.z(), p.velocity.x(),
-                                         p.velocity.y(), p.velocity.z(), p.energy});
+    lost_state.insert(lost_state.end(), {p.time, p.position.x(), p.position.y(), p.position.z(),
+                                         p.velocity.x(), p.velocity.y(), p.velocity.z(), p.energy});
   }
   cp.reals["removed_with_particles"] = {m.removed_with_particles};
   return cp;
@@ -1469,13 +1473,16 @@ void Engine::restore(const runfile::Checkpoint& cp) {
   m.removed_with_particles = 0.0;
   if (const auto ids = cp.integers.find("lost_id"); ids != cp.integers.end()) {
     const auto& state = reals("lost_state");
-    if (state.size() != 8 * ids->second.size()) throw InputError("checkpoint: array 'lost_state' has the wrong size");
+    if (state.size() != 8 * ids->second.size())
+      throw InputError("checkpoint: array 'lost_state' has the wrong size");
     std::vector<std::int32_t> slot(n);
-    for (std::size_t k = 0; k < n; ++k) slot[static_cast<std::size_t>(m.id[k])] = static_cast<std::int32_t>(k);
+    for (std::size_t k = 0; k < n; ++k)
+      slot[static_cast<std::size_t>(m.id[k])] = static_cast<std::int32_t>(k);
     for (std::size_t p = 0; p < ids->second.size(); ++p) {
       const std::int64_t scene_index = ids->second[p];
       if (scene_index < 0 || static_cast<std::size_t>(scene_index) >= n) {
-        throw InputError(fmt::format("checkpoint: lost particle {} is not one of the scene's {}", scene_index, n));
+        throw InputError(
+            fmt::format("checkpoint: lost particle {} is not one of the scene's {}", scene_index, n));
       }
       const auto i = static_cast<std::size_t>(slot[static_cast<std::size_t>(scene_index)]);
       const double* s = &state[8 * p];
@@ -1485,7 +1492,8 @@ void Engine::restore(const runfile::Checkpoint& cp) {
       m.inv_mass[i] = 0.0;
     }
     const auto& removed = reals("removed_with_particles");
-    if (removed.size() != 1) throw InputError("checkpoint: array 'removed_with_particles' has the wrong size");
+    if (removed.size() != 1)
+      throw InputError("checkpoint: array 'removed_with_particles' has the wrong size");
     m.removed_with_particles = removed[0];
   }
 

@@ -293,8 +293,8 @@ Scene build_flume(const LabScene& lab) {
     floor.facet_group = valley_group;
     const double x0 = scene.domain.lower.x(), x1 = lab.ground_near_x;
     const double y0 = scene.domain.lower.y(), y1 = scene.domain.upper.y();
-    add_quad(floor, Vec3(x0, y0, f.depth), Vec3(x1, y0, f.depth), Vec3(x1, y1, f.depth), Vec3(x0, y1, f.depth),
-             Vec3::UnitZ());
+    add_quad(floor, Vec3(x0, y0, f.depth), Vec3(x1, y0, f.depth), Vec3(x1, y1, f.depth),
+             Vec3(x0, y1, f.depth), Vec3::UnitZ());
     scene.walls.push_back(floor);
   }
   scene.domain.lost = lab.lost;

@@ -181,9 +181,10 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     const std::span<const LostParticle> lost = engine.lost_particles();
     for (; lost_written < lost.size(); ++lost_written) {
       const LostParticle& p = lost[lost_written];
-      writer.append_series("lost", lost_columns(),
-                           {p.time, static_cast<double>(p.id), p.mass, p.radius, p.position.x(), p.position.y(),
-                            p.position.z(), p.velocity.x(), p.velocity.y(), p.velocity.z(), p.energy});
+      writer.append_series(
+          "lost", lost_columns(),
+          {p.time, static_cast<double>(p.id), p.mass, p.radius, p.position.x(), p.position.y(),
+           p.position.z(), p.velocity.x(), p.velocity.y(), p.velocity.z(), p.energy});
     }
   };
 
@@ -301,8 +302,8 @@ const std::vector<std::string>& energy_columns() {
 }
 
 const std::vector<std::string>& lost_columns() {
-  static const std::vector<std::string> columns = {"time", "particle", "mass",  "radius", "x", "y",
-                                                   "z",    "vx",       "vy",    "vz",     "energy"};
+  static const std::vector<std::string> columns = {"time", "particle", "mass", "radius", "x",     "y",
+                                                   "z",    "vx",       "vy",   "vz",     "energy"};
   return columns;
 }
 

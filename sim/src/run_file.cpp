@@ -617,7 +617,7 @@ struct StreamDatasets {
   std::array<Appendable, 3> arrays;  // position, velocity, angular_velocity
   hsize_t frames = 0;                // committed frames
   double last_time = -std::numeric_limits<double>::infinity();
-  std::vector<double> times;         // of the committed frames, for the XDMF sidecar
+  std::vector<double> times;  // of the committed frames, for the XDMF sidecar
 
   hsize_t capacity() const {
     hsize_t rows = time.capacity;
@@ -725,8 +725,8 @@ struct Writer::Impl {
     std::error_code error;
     std::filesystem::rename(partial_path, ctx.path, error);
     if (error) {
-      throw RunError(
-          fmt::format("{}: cannot rename the new run file to {} ({})", partial_path, ctx.path, error.message()));
+      throw RunError(fmt::format("{}: cannot rename the new run file to {} ({})", partial_path, ctx.path,
+                                 error.message()));
     }
     published = true;
     write_sidecar();

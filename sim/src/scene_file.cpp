@@ -356,7 +356,8 @@ void check_contact_coverage(const Scene& scene, const TableReader& groups) {
 
 }  // namespace
 
-Scene parse_scene(std::string_view text, const std::string& path_for_messages, const SceneOverrides& overrides) {
+Scene parse_scene(std::string_view text, const std::string& path_for_messages,
+                  const SceneOverrides& overrides) {
   const std::string& path = path_for_messages;
   if (text.find_first_not_of(" \t\r\n") == std::string_view::npos) {
     throw InputError(
@@ -442,9 +443,10 @@ Scene parse_scene(std::string_view text, const std::string& path_for_messages, c
   for (std::size_t k = 1; k < order.size(); ++k) {
     if (position_of(order[k]) == position_of(order[k - 1])) {
       const Vec3& p = scene.particles[order[k]].position;
-      throw InputError(fmt::format("{}: particles #{} and #{} are both at [{}, {}, {}]: expected every particle at "
-                                   "a place of its own (two centres at one point have no contact normal)",
-                                   path, order[k - 1] + 1, order[k] + 1, p.x(), p.y(), p.z()));
+      throw InputError(
+          fmt::format("{}: particles #{} and #{} are both at [{}, {}, {}]: expected every particle at "
+                      "a place of its own (two centres at one point have no contact normal)",
+                      path, order[k - 1] + 1, order[k] + 1, p.x(), p.y(), p.z()));
     }
   }
   check_contact_coverage(scene, *groups);

@@ -122,8 +122,8 @@ std::string TableReader::location_of(std::string_view key) const {
 void TableReader::fail_value(std::string_view key, std::string_view expected) const {
   const toml::node* found = table_->get(key);
   const std::string value = found != nullptr ? describe_value(*found) : std::string("(missing)");
-  throw InputError(fmt::format("{}: {} key '{}' = {}: expected {}", location_of(key), context_, key, value,
-                               expected));
+  throw InputError(
+      fmt::format("{}: {} key '{}' = {}: expected {}", location_of(key), context_, key, value, expected));
 }
 
 void TableReader::fail(std::string_view message) const {
@@ -178,8 +178,10 @@ std::string TableReader::string_or(std::string_view key, std::string fallback, c
 }
 
 LostParticles read_lost_particles(TableReader& table, std::string_view key, LostParticles fallback) {
-  constexpr const char* expected = "\"stop\" (the run stops) or \"delete\" (the particle is deleted and counted)";
-  const std::string name = table.string_or(key, fallback == LostParticles::stop ? "stop" : "delete", expected);
+  constexpr const char* expected =
+      "\"stop\" (the run stops) or \"delete\" (the particle is deleted and counted)";
+  const std::string name =
+      table.string_or(key, fallback == LostParticles::stop ? "stop" : "delete", expected);
   if (name == "stop") return LostParticles::stop;
   if (name == "delete") return LostParticles::delete_;
   table.fail_value(key, expected);
@@ -284,9 +286,10 @@ std::vector<TableReader> TableReader::array_of_tables(std::string_view key, std:
 void TableReader::reject_unknown_keys() const {
   for (const auto& [key, value] : *table_) {
     if (read_.find(key.str()) == read_.end()) {
-      throw InputError(fmt::format("{}: {}: unknown key '{}' = {}: not part of the scene schema "
-                                   "(see scenes/README.md)",
-                                   location_of(key.str()), context_, key.str(), describe_value(value)));
+      throw InputError(
+          fmt::format("{}: {}: unknown key '{}' = {}: not part of the scene schema "
+                      "(see scenes/README.md)",
+                      location_of(key.str()), context_, key.str(), describe_value(value)));
     }
   }
 }
@@ -340,10 +343,11 @@ void apply_override(toml::table& root, const std::string& override_text, const s
       // An element of an array of tables by its number from 1.
       char* end = nullptr;
       const long index = std::strtol(parts[k + 1].c_str(), &end, 10);
-      if (end == parts[k + 1].c_str() || *end != '\0' || index < 1 || static_cast<std::size_t>(index) > array->size() ||
+      if (end == parts[k + 1].c_str() || *end != '\0' || index < 1 ||
+          static_cast<std::size_t>(index) > array->size() ||
           !array->get(static_cast<std::size_t>(index - 1))->is_table()) {
-        bad(fmt::format("'{}' is an array of {} tables: expected its element's number from 1 after it", parts[k],
-                        array->size()));
+        bad(fmt::format("'{}' is an array of {} tables: expected its element's number from 1 after it",
+                        parts[k], array->size()));
       }
       table = array->get(static_cast<std::size_t>(index - 1))->as_table();
       ++k;
@@ -351,7 +355,8 @@ void apply_override(toml::table& root, const std::string& override_text, const s
       continue;
     }
     table = next->as_table();
-    if (table == nullptr) bad(fmt::format("'{}' is a value, not a table: a key cannot lie inside it", parts[k]));
+    if (table == nullptr)
+      bad(fmt::format("'{}' is a value, not a table: a key cannot lie inside it", parts[k]));
   }
   table->insert_or_assign(parts.back(), std::move(*parsed.get("value")));
 }

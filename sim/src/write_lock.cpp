@@ -20,8 +20,9 @@ WriteLock::WriteLock(const std::string& run_path) : lock_path_(run_path + ".lock
   for (int attempt = 0; attempt < 100; ++attempt) {
     const int fd = ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0) {
-      throw InputError(fmt::format("{}: cannot create the lock file {} ({}): expected a folder one can write to",
-                                   run_path, lock_path_, std::strerror(errno)));
+      throw InputError(
+          fmt::format("{}: cannot create the lock file {} ({}): expected a folder one can write to", run_path,
+                      lock_path_, std::strerror(errno)));
     }
     if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
       const int error = errno;
@@ -36,13 +37,14 @@ WriteLock::WriteLock(const std::string& run_path) : lock_path_(run_path + ".lock
       }
       throw InputError(fmt::format("{}: cannot lock {} ({})", run_path, lock_path_, std::strerror(error)));
     }
-    struct stat locked {}, named {};
-    if (::fstat(fd, &locked) == 0 && ::stat(lock_path_.c_str(), &named) == 0 && locked.st_ino == named.st_ino &&
-        locked.st_dev == named.st_dev) {
+    struct stat locked {
+    }, named{};
+    if (::fstat(fd, &locked) == 0 && ::stat(lock_path_.c_str(), &named) == 0 &&
+        locked.st_ino == named.st_ino && locked.st_dev == named.st_dev) {
       const std::string pid = std::to_string(::getpid());
       // Should this fail, only the message a refused second run gives lacks the id.
-      const bool noted =
-          ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
+      const bool noted = ::ftruncate(fd, 0) == 0 &&
+                         ::pwrite(fd, pid.data(), pid.size(), 0) == static_cast<ssize_t>(pid.size());
       static_cast<void>(noted);
       descriptor_ = fd;
       return;

@@ -68,8 +68,8 @@ bool is_boundary(const Facets& facets, std::size_t f) {
 
 /// The walls' grid at time `time`: the facets that are no boundary and not yet removed, as triangles of the
 /// stored corner points (facet f: points 3f, 3f + 1, 3f + 2), with their group and wall as cell data.
-std::string walls_grid(const XdmfLayout& layout, const std::string& file, const std::string& name, double time,
-                       bool timed, const std::string& indent) {
+std::string walls_grid(const XdmfLayout& layout, const std::string& file, const std::string& name,
+                       double time, bool timed, const std::string& indent) {
   const Facets& facets = *layout.facets;
   std::vector<std::size_t> present;
   for (std::size_t f = 0; f < facets.vertices.size(); ++f) {
@@ -77,11 +77,13 @@ std::string walls_grid(const XdmfLayout& layout, const std::string& file, const 
   }
   std::string xml = fmt::format("{}<Grid Name=\"{}\" GridType=\"Uniform\">\n", indent, name);
   if (timed) xml += fmt::format("{}  <Time Value=\"{:.17g}\"/>\n", indent, time);
-  xml += fmt::format("{}  <Topology TopologyType=\"Triangle\" NumberOfElements=\"{}\" NodesPerElement=\"3\">\n",
-                     indent, present.size());
+  xml +=
+      fmt::format("{}  <Topology TopologyType=\"Triangle\" NumberOfElements=\"{}\" NodesPerElement=\"3\">\n",
+                  indent, present.size());
   xml += fmt::format("{}    <DataItem Dimensions=\"{} 3\" NumberType=\"Int\" Format=\"XML\">\n", indent,
                      present.size());
-  for (const std::size_t f : present) xml += fmt::format("{}      {} {} {}\n", indent, 3 * f, 3 * f + 1, 3 * f + 2);
+  for (const std::size_t f : present)
+    xml += fmt::format("{}      {} {} {}\n", indent, 3 * f, 3 * f + 1, 3 * f + 2);
   xml += fmt::format("{}    </DataItem>\n{}  </Topology>\n", indent, indent);
   xml += fmt::format("{}  <Geometry GeometryType=\"XYZ\">\n", indent);
   xml += fmt::format(
@@ -89,8 +91,10 @@ std::string walls_grid(const XdmfLayout& layout, const std::string& file, const 
       "Format=\"HDF\">{}:/facets/vertices</DataItem>\n",
       indent, 3 * facets.vertices.size(), file);
   xml += fmt::format("{}  </Geometry>\n", indent);
-  for (const auto& [attribute, values] : {std::pair{"group", &facets.group}, std::pair{"wall", &facets.wall}}) {
-    xml += fmt::format("{}  <Attribute Name=\"{}\" AttributeType=\"Scalar\" Center=\"Cell\">\n", indent, attribute);
+  for (const auto& [attribute, values] :
+       {std::pair{"group", &facets.group}, std::pair{"wall", &facets.wall}}) {
+    xml += fmt::format("{}  <Attribute Name=\"{}\" AttributeType=\"Scalar\" Center=\"Cell\">\n", indent,
+                       attribute);
     xml += fmt::format("{}    <DataItem Dimensions=\"{}\" NumberType=\"Int\" Format=\"XML\">", indent,
                        present.size());
     for (std::size_t k = 0; k < present.size(); ++k) {
@@ -111,7 +115,8 @@ std::string xdmf_text(const XdmfLayout& layout) {
   std::string xml;
   xml += "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n";
   xml += fmt::format(
-      "<!-- debrislab run {}: {} particles, {} regular and {} high-speed frames, {} wall facets; for ParaView's "
+      "<!-- debrislab run {}: {} particles, {} regular and {} high-speed frames, {} wall facets; for "
+      "ParaView's "
       "Xdmf3 readers (libxdmf3) -->\n",
       file, n, layout.streams[0].times.size(), layout.streams[1].times.size(), facets.vertices.size());
   xml += "<Xdmf xmlns:xi=\"http://www.w3.org/2001/XInclude\" Version=\"3.0\">\n  <Domain>\n";
@@ -134,7 +139,8 @@ std::string xdmf_text(const XdmfLayout& layout) {
     xml += "    <Grid Name=\"walls\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
     xml += walls_grid(layout, file, "walls_0", first_time, true, "      ");
     std::size_t k = 1;
-    for (const double t : removals) xml += walls_grid(layout, file, fmt::format("walls_{}", k++), t, true, "      ");
+    for (const double t : removals)
+      xml += walls_grid(layout, file, fmt::format("walls_{}", k++), t, true, "      ");
     xml += "    </Grid>\n";
   }
 
@@ -142,8 +148,8 @@ std::string xdmf_text(const XdmfLayout& layout) {
     const XdmfStream& stream = layout.streams[s];
     if (stream.times.empty()) continue;
     const char* group = kStreamGroups[s];
-    xml += fmt::format("    <Grid Name=\"particles_{}\" GridType=\"Collection\" CollectionType=\"Temporal\">\n",
-                       group);
+    xml += fmt::format(
+        "    <Grid Name=\"particles_{}\" GridType=\"Collection\" CollectionType=\"Temporal\">\n", group);
     for (std::size_t k = 0; k < stream.times.size(); ++k) {
       xml += fmt::format("      <Grid Name=\"{}_{:06d}\" GridType=\"Uniform\">\n", group, k);
       xml += fmt::format("        <Time Value=\"{:.17g}\"/>\n", stream.times[k]);
@@ -156,16 +162,19 @@ std::string xdmf_text(const XdmfLayout& layout) {
             fmt::arg("n", n), fmt::arg("file", file));
       } else {
         xml += fmt::format(
-            "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", n);
+            "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n",
+            n);
       }
       xml += "        <Geometry GeometryType=\"XYZ\">\n";
       xml += frame_item(file, group, 0, k, stream.stored_rows[0], n, "          ");
       xml += "        </Geometry>\n";
-      for (const auto& [name, type] : {std::pair{"radius", "Float\" Precision=\"8"},
-                                       std::pair{"size_class", "Int\" Precision=\"4"}}) {
-        xml += fmt::format("        <Attribute Name=\"{}\" AttributeType=\"Scalar\" Center=\"Node\">\n", name);
+      for (const auto& [name, type] :
+           {std::pair{"radius", "Float\" Precision=\"8"}, std::pair{"size_class", "Int\" Precision=\"4"}}) {
+        xml +=
+            fmt::format("        <Attribute Name=\"{}\" AttributeType=\"Scalar\" Center=\"Node\">\n", name);
         xml += fmt::format(
-            "          <DataItem Dimensions=\"{}\" NumberType=\"{}\" Format=\"HDF\">{}:/particles/{}</DataItem>\n",
+            "          <DataItem Dimensions=\"{}\" NumberType=\"{}\" "
+            "Format=\"HDF\">{}:/particles/{}</DataItem>\n",
             n, type, file, name);
         xml += "        </Attribute>\n";
       }
@@ -233,7 +242,8 @@ StoredShape stored_shape(const std::string& run_path) {
   shape.has_particle_index = H5Lexists(file.get(), "/particles/index", H5P_DEFAULT) > 0;
   for (std::size_t s = 0; s < 2; ++s) {
     for (std::size_t a = 0; a < 3; ++a) {
-      const std::string path = fmt::format("/frames/{}/{}", detail::kStreamGroups[s], detail::kFrameArrays[a]);
+      const std::string path =
+          fmt::format("/frames/{}/{}", detail::kStreamGroups[s], detail::kFrameArrays[a]);
       const Handle dataset{H5Dopen2(file.get(), path.c_str(), H5P_DEFAULT), H5Dclose};
       const Handle space{dataset.valid() ? H5Dget_space(dataset.get()) : H5I_INVALID_HID, H5Sclose};
       hsize_t dims[3] = {0, 0, 0};

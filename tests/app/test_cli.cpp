@@ -227,7 +227,8 @@ radius = 0.01
   REQUIRE(std::filesystem::exists(generic));
   const auto not_lab = run("report '" + generic + "' -o '" + (folder / "generic").string() + "'");
   CHECK(not_lab.exit_code == 2);
-  CHECK_THAT(not_lab.output, Catch::Contains("is a run of a generic scene") && Catch::Contains("escape.xdmf"));
+  CHECK_THAT(not_lab.output,
+             Catch::Contains("is a run of a generic scene") && Catch::Contains("escape.xdmf"));
   CHECK_FALSE(std::filesystem::exists(folder / "generic" / "index.html"));
   const auto lab_of_generic = run("lab '" + scene + "' -o '" + (folder / "lab").string() + "'");
   CHECK(lab_of_generic.exit_code == 2);
@@ -239,19 +240,20 @@ radius = 0.01
       "'{exe}' --threads 1 simulate '{scene}' -o '{run}' > '{run}.log' 2>&1 & pid=$!; "
       "for i in $(seq 1 600); do [ -f '{run}' ] && break; sleep 0.05; done; sleep 0.5; kill -TERM $pid; "
       "wait $pid; echo \"exit $?\"",
-      fmt::arg("exe", DEBRISLAB_EXECUTABLE), fmt::arg("scene", DEBRISLAB_SOURCE_DIR "/tests/data/small_lab.toml"),
-      fmt::arg("run", out)));
+      fmt::arg("exe", DEBRISLAB_EXECUTABLE),
+      fmt::arg("scene", DEBRISLAB_SOURCE_DIR "/tests/data/small_lab.toml"), fmt::arg("run", out)));
   REQUIRE_THAT(stopped.output, Catch::Contains("exit 143"));
   const auto refused = run("report '" + out + "' -o '" + (folder / "refused").string() + "'");
   CHECK(refused.exit_code == 1);
-  CHECK_THAT(refused.output, Catch::Contains("stopped.h5: the run stopped at t = ") &&
-                                 Catch::Contains("--allow-incomplete"));
+  CHECK_THAT(refused.output,
+             Catch::Contains("stopped.h5: the run stopped at t = ") && Catch::Contains("--allow-incomplete"));
   CHECK_FALSE(std::filesystem::exists(folder / "refused" / "index.html"));
 
   const auto marked = run("report '" + out + "' -o '" + (folder / "marked").string() + "' --allow-incomplete");
   CHECK(marked.exit_code == 0);
   const std::string html = debrislab::test::file_text((folder / "marked" / "index.html").string());
-  CHECK_THAT(html, Catch::Contains("INCOMPLETE: the run stopped at t = ") && Catch::Contains("[INCOMPLETE RUN]") &&
+  CHECK_THAT(html, Catch::Contains("INCOMPLETE: the run stopped at t = ") &&
+                       Catch::Contains("[INCOMPLETE RUN]") &&
                        Catch::Contains("INCOMPLETE RUNS are among these verdicts") &&
                        Catch::Contains("Deposit metrics [INCOMPLETE RUN: the run stopped at t = "));
 }
@@ -318,7 +320,8 @@ TEST_CASE("SIGTERM and SIGINT end a run with a checkpoint and a sidecar, and it 
   }
 }
 
-TEST_CASE("a second simulate on a run file being written is refused, with or without --force", "[app][output]") {
+TEST_CASE("a second simulate on a run file being written is refused, with or without --force",
+          "[app][output]") {
   const fs::path folder = scratch_folder("two_writers");
   std::string scene = valid_scene;
   scene.replace(scene.find("duration = 0.1"), 14, "duration = 100\noutput_interval = 0.5");
@@ -351,12 +354,14 @@ TEST_CASE("a full disk is named as such, and leaves no file that looks complete"
     return;
   }
   const std::string scene = DEBRISLAB_SOURCE_DIR "/scenes/box_settle.toml";
-  const Result simulated = run("--threads 1 simulate '" + scene + "' -o '" + (disk / "box.h5").string() + "'");
+  const Result simulated =
+      run("--threads 1 simulate '" + scene + "' -o '" + (disk / "box.h5").string() + "'");
   // A run big enough to render, made elsewhere, drawn into the full disk.
   const fs::path elsewhere = scratch_folder("full_disk_run");
   const std::string run_path = (elsewhere / "box.h5").string();
   const Result made = run("--threads 1 simulate '" + scene + "' -o '" + run_path + "'");
-  const Result rendered = run("render '" + run_path + "' --size 1280x720 -o '" + (disk / "figures").string() + "'");
+  const Result rendered =
+      run("render '" + run_path + "' --size 1280x720 -o '" + (disk / "figures").string() + "'");
   std::vector<fs::path> partial;
   for (const auto& entry : fs::recursive_directory_iterator(disk)) {
     if (entry.path().extension() == ".partial") partial.push_back(entry.path());
@@ -372,12 +377,14 @@ TEST_CASE("a full disk is named as such, and leaves no file that looks complete"
   CHECK(partial.empty());
 }
 
-TEST_CASE("an output folder that cannot be made is bad input, named, not an internal error", "[app][output]") {
+TEST_CASE("an output folder that cannot be made is bad input, named, not an internal error",
+          "[app][output]") {
   const fs::path folder = scratch_folder("no_folder");
   write_text((folder / "a_file").string(), "in the way");
-  for (const std::string& command :
-       {"simulate '" + write_scene(folder, "one.toml", valid_scene) + "' -o '" + (folder / "missing" / "run.h5").string() + "'",
-        "render '" + (folder / "missing.h5").string() + "' -o '" + (folder / "a_file" / "figures").string() + "'"}) {
+  for (const std::string& command : {"simulate '" + write_scene(folder, "one.toml", valid_scene) + "' -o '" +
+                                         (folder / "missing" / "run.h5").string() + "'",
+                                     "render '" + (folder / "missing.h5").string() + "' -o '" +
+                                         (folder / "a_file" / "figures").string() + "'"}) {
     const Result result = run(command);
     INFO(command << "\n" << result.output);
     CHECK(result.exit_code == 2);
@@ -386,10 +393,12 @@ TEST_CASE("an output folder that cannot be made is bad input, named, not an inte
   // A real run file drawn into a folder under a file.
   const std::string run_path = (folder / "one.h5").string();
   REQUIRE(run("simulate '" + (folder / "one.toml").string() + "' -o '" + run_path + "'").exit_code == 0);
-  const Result render = run("render '" + run_path + "' -o '" + (folder / "a_file" / "figures").string() + "'");
+  const Result render =
+      run("render '" + run_path + "' -o '" + (folder / "a_file" / "figures").string() + "'");
   INFO(render.output);
   CHECK(render.exit_code == 2);
-  CHECK_THAT(render.output, Contains("a_file/figures") && Contains("Not a directory") && !Contains("internal error"));
+  CHECK_THAT(render.output,
+             Contains("a_file/figures") && Contains("Not a directory") && !Contains("internal error"));
 }
 
 TEST_CASE("--set overrides a scene key: checked like the file, recorded, the same run as the edited scene",
@@ -400,7 +409,8 @@ TEST_CASE("--set overrides a scene key: checked like the file, recorded, the sam
   edited_text.replace(edited_text.find("radius = 0.01"), 13, "radius = 0.012");
   edited_text.replace(edited_text.find("duration = 0.1"), 14, "duration = 0.05");
   const std::string edited = write_scene(folder, "edited.toml", edited_text);
-  const std::string overridden_run = (folder / "overridden.h5").string(), edited_run = (folder / "edited.h5").string();
+  const std::string overridden_run = (folder / "overridden.h5").string(),
+                    edited_run = (folder / "edited.h5").string();
   const Result overridden = run("--threads 1 simulate '" + scene + "' -o '" + overridden_run +
                                 "' --set particle.1.radius=0.012 --set simulation.duration=0.05");
   INFO(overridden.output);
@@ -408,7 +418,8 @@ TEST_CASE("--set overrides a scene key: checked like the file, recorded, the sam
   REQUIRE(run("--threads 1 simulate '" + edited + "' -o '" + edited_run + "'").exit_code == 0);
   const debrislab::runfile::Reader a(overridden_run), b(edited_run);
   CHECK(a.particles().radius == b.particles().radius);
-  REQUIRE(a.frame_times(debrislab::runfile::Stream::regular) == b.frame_times(debrislab::runfile::Stream::regular));
+  REQUIRE(a.frame_times(debrislab::runfile::Stream::regular) ==
+          b.frame_times(debrislab::runfile::Stream::regular));
   const auto last = a.frame_times(debrislab::runfile::Stream::regular).size() - 1;
   CHECK(a.frame(debrislab::runfile::Stream::regular, last).position ==
         b.frame(debrislab::runfile::Stream::regular, last).position);
@@ -424,7 +435,8 @@ TEST_CASE("--set overrides a scene key: checked like the file, recorded, the sam
   for (const auto& [set, expected] :
        {std::pair{"simulation.duration=-1", "--set simulation.duration=-1"},
         std::pair{"simulation.duratoin=1", "unknown key 'duratoin'"}, std::pair{"simulation=3", "simulation"},
-        std::pair{"particle.9.radius=0.1", "an array of 1 tables"}, std::pair{"nokeyvalue", "expected KEY=VALUE"}}) {
+        std::pair{"particle.9.radius=0.1", "an array of 1 tables"},
+        std::pair{"nokeyvalue", "expected KEY=VALUE"}}) {
     const Result bad = run("check '" + scene + "' --set " + set);
     INFO(set << "\n" << bad.output);
     CHECK(bad.exit_code == 2);

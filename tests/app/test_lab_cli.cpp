@@ -227,13 +227,15 @@ TEST_CASE("a scene that fails stops neither the others' runs nor their figures, 
   CHECK_THAT(file_text((out / "jobs2" / "runs" / "bad.log").string()), Contains("has not settled"));
 }
 
-TEST_CASE("sweep runs every point of a sweep file, a bad point fails alone, the same with --jobs 2, and a rerun "
-          "keeps the finished points",
-          "[cli][sweep]") {
+TEST_CASE(
+    "sweep runs every point of a sweep file, a bad point fails alone, the same with --jobs 2, and a rerun "
+    "keeps the finished points",
+    "[cli][sweep]") {
   const fs::path out = scratch_folder("sweep");
   const std::string sweep = (out / "study.toml").string();
-  write_text(sweep, "[sweep]\ntitle = \"seeds and a bad friction\"\nscenes = [\"" + small_lab +
-                        "\"]\n[sweep.axes]\n\"lab.friction.ball_ball\" = [0.4, -1.0]\n\"lab.seed\" = [1, 2]\n");
+  write_text(sweep,
+             "[sweep]\ntitle = \"seeds and a bad friction\"\nscenes = [\"" + small_lab +
+                 "\"]\n[sweep.axes]\n\"lab.friction.ball_ball\" = [0.4, -1.0]\n\"lab.seed\" = [1, 2]\n");
   const std::string serial = (out / "serial").string(), side_by_side = (out / "jobs2").string();
   const Result first = run("--threads 2 sweep '" + sweep + "' -o '" + serial + "'");
   const Result second = run("--threads 2 sweep '" + sweep + "' -o '" + side_by_side + "' --jobs 2");
@@ -242,8 +244,10 @@ TEST_CASE("sweep runs every point of a sweep file, a bad point fails alone, the 
   CHECK(second.exit_code == 1);
   const std::string manifest = file_text(serial + "/sweep.csv");
   INFO(manifest);
-  CHECK_THAT(manifest, Contains("point,scene,lab.friction.ball_ball,lab.seed,run_file,status,wall_time_s,message"));
-  CHECK_THAT(manifest, Contains("small_lab_ball_ball-0.4_seed-1,") && Contains("small_lab_ball_ball-0.4_seed-2,"));
+  CHECK_THAT(manifest,
+             Contains("point,scene,lab.friction.ball_ball,lab.seed,run_file,status,wall_time_s,message"));
+  CHECK_THAT(manifest,
+             Contains("small_lab_ball_ball-0.4_seed-1,") && Contains("small_lab_ball_ball-0.4_seed-2,"));
   CHECK_THAT(manifest, Contains("small_lab_ball_ball--1.0_seed-2,"));
   CHECK_THAT(manifest, Contains(",invalid,,\"--set lab.friction.ball_ball=-1.0"));
   for (const char* point : {"small_lab_ball_ball-0.4_seed-1", "small_lab_ball_ball-0.4_seed-2"}) {
@@ -257,9 +261,9 @@ TEST_CASE("sweep runs every point of a sweep file, a bad point fails alone, the 
   // Over MPI ranks (a work queue: rank 0 hands the points to ranks 1 and 2): the same statuses and bits.
   REQUIRE(run_shell("command -v mpirun > /dev/null").exit_code == 0);  // openmpi-bin: tools/install-deps.sh
   const std::string over_ranks = (out / "mpi").string();
-  const Result mpi = run_shell(fmt::format("mpirun {} --oversubscribe -np 3 '{}' --threads 1 sweep '{}' -o '{}'",
-                                           geteuid() == 0 ? "--allow-run-as-root" : "", DEBRISLAB_EXECUTABLE,
-                                           sweep, over_ranks));
+  const Result mpi = run_shell(
+      fmt::format("mpirun {} --oversubscribe -np 3 '{}' --threads 1 sweep '{}' -o '{}'",
+                  geteuid() == 0 ? "--allow-run-as-root" : "", DEBRISLAB_EXECUTABLE, sweep, over_ranks));
   INFO(mpi.output);
   CHECK(mpi.exit_code == 1);
   CHECK_THAT(mpi.output, Contains("over 2 ranks") && Contains("rank 1 ") && Contains("rank 2 "));
@@ -270,7 +274,8 @@ TEST_CASE("sweep runs every point of a sweep file, a bad point fails alone, the 
     const runfile::Reader a(serial + "/runs/" + point + ".h5"), b(over_ranks + "/runs/" + point + ".h5");
     CHECK(a.checkpoint().reals.at("position") == b.checkpoint().reals.at("position"));
   }
-  // The two seeds are one group of the report, pooled; results.csv has a row a complete point, a column a metric.
+  // The two seeds are one group of the report, pooled; results.csv has a row a complete point, a column a
+  // metric.
   CHECK_THAT(file_text(serial + "/report/index.html"), Contains("2 seeds"));
   const std::string results = file_text(serial + "/results.csv");
   CHECK(results.rfind("point,run_file,lab.friction.ball_ball,lab.seed,seed,", 0) == 0);

@@ -113,7 +113,8 @@ class ReaderWithLoss : public SyntheticReader {
   }
 };
 
-TEST_CASE("particles a run deleted as lost are left out of the metrics and counted", "[report][runfile][lost]") {
+TEST_CASE("particles a run deleted as lost are left out of the metrics and counted",
+          "[report][runfile][lost]") {
   const SyntheticReader whole(2, "even", 60.0, 0.0);
   const ReaderWithLoss lossy(2, "even", 60.0, 0.0);
   const RunInput all = read_run_input(whole, "/runs/group2.h5");

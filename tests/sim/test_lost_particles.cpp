@@ -36,7 +36,8 @@ sim::Scene plate_and_runaway(sim::LostParticles lost, bool with_runaway) {
   scene.domain.upper = Vec3(0.5, 0.5, 0.5);
   scene.domain.lost = lost;
   test::add_sphere(scene, Vec3(0.0, 0.0, 0.011), 0.01, Vec3(0.01, 0.0, 0.0));
-  if (with_runaway) test::add_sphere(scene, Vec3(0.3, 0.0, 0.05), 0.008, Vec3(4.0, 0.0, 1.0), Vec3(0.0, 20.0, 0.0));
+  if (with_runaway)
+    test::add_sphere(scene, Vec3(0.3, 0.0, 0.05), 0.008, Vec3(4.0, 0.0, 1.0), Vec3(0.0, 20.0, 0.0));
   test::add_square(scene, Vec3::Zero(), Vec3::UnitZ(), 0.2);
   return scene;
 }
@@ -179,8 +180,8 @@ TEST_CASE("the laboratory floor catches a sphere thrown over the chute's side wa
                                   [](const sim::WallSpec& w) { return w.name == "boundary_floor"; });
   REQUIRE(floor != scene.walls.end());
   CHECK(floor == scene.walls.end() - 1);  // last: the other facets keep their indices
-  // One sphere, dropped beside the chute's side wall, 1 m above the ground, where the valley's ground does not
-  // reach (x < ground_near_x).
+  // One sphere, dropped beside the chute's side wall, 1 m above the ground, where the valley's ground does
+  // not reach (x < ground_near_x).
   scene.particles.clear();
   sim::ParticleSpec p;
   p.radius = 0.01;

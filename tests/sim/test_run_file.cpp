@@ -523,13 +523,15 @@ TEST_CASE("frame append time at full scale (44000 particles)", "[.bench][run_fil
   CHECK(reader.frame_times(rf::Stream::regular).size() == frames);
 }
 
-TEST_CASE("a new run replaces an earlier file of its name only at its first checkpoint", "[run_file][output]") {
+TEST_CASE("a new run replaces an earlier file of its name only at its first checkpoint",
+          "[run_file][output]") {
   const auto dir = scratch_dir("replace");
   const std::string path = (dir / "run.h5").string();
   const SyntheticRun run = synthetic_run(3, 2);
   {
     rf::Writer earlier(path, run.header, run.particles, run.facets);
-    for (std::size_t k = 0; k < 4; ++k) earlier.append_frame(rf::Stream::regular, synthetic_frame(3, k, 0.1 * k));
+    for (std::size_t k = 0; k < 4; ++k)
+      earlier.append_frame(rf::Stream::regular, synthetic_frame(3, k, 0.1 * k));
   }
   rf::Writer writer(path, run.header, run.particles, run.facets);
   writer.append_frame(rf::Stream::regular, synthetic_frame(3, 7, 0.0));

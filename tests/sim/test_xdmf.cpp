@@ -3,6 +3,8 @@
 // removed wall only before its removal; a run killed while it wrote has a sidecar up to its last checkpoint.
 #include <catch2/catch.hpp>
 
+#include <sys/wait.h>
+#include <unistd.h>
 #include <XdmfAttribute.hpp>
 #include <XdmfDomain.hpp>
 #include <XdmfGeometry.hpp>
@@ -11,8 +13,6 @@
 #include <XdmfTime.hpp>
 #include <XdmfTopology.hpp>
 #include <XdmfUnstructuredGrid.hpp>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <set>
@@ -167,8 +167,9 @@ TEST_CASE("libxdmf3 reads every frame of both streams as the run file holds it",
   CHECK(walls_in(walls->getUnstructuredGrid(1)) == std::set<int>{0});
 }
 
-TEST_CASE("a run killed while it wrote has a sidecar up to its last checkpoint, a new run replaces a stale one",
-          "[run_file][xdmf]") {
+TEST_CASE(
+    "a run killed while it wrote has a sidecar up to its last checkpoint, a new run replaces a stale one",
+    "[run_file][xdmf]") {
   const std::string path = scratch("killed.h5");
   std::filesystem::path sidecar(path);
   sidecar.replace_extension(".xdmf");

@@ -56,8 +56,8 @@ std::vector<std::size_t> lost_particle_ids(const RunReader& reader, const std::s
     for (const auto& row : reader.series("lost")) {
       const double id = row[c];
       if (!(id >= 0.0 && id < static_cast<double>(n)) || id != std::floor(id)) {
-        throw InputError(fmt::format("run file '{}': series 'lost' names particle {}; expected an index below {}",
-                                     path, id, n));
+        throw InputError(fmt::format(
+            "run file '{}': series 'lost' names particle {}; expected an index below {}", path, id, n));
       }
       ids.push_back(static_cast<std::size_t>(id));
     }

@@ -63,10 +63,10 @@ struct StageTimes {
 
 /// A particle that left the domain and was deleted (Domain::lost = delete), as it was when it left.
 struct LostParticle {
-  std::int32_t id = 0;  ///< index in the scene's particles
-  double time = 0.0;    ///< [s] of the step at which it left
-  double mass = 0.0;    ///< [kg]
-  double radius = 0.0;  ///< [m]
+  std::int32_t id = 0;           ///< index in the scene's particles
+  double time = 0.0;             ///< [s] of the step at which it left
+  double mass = 0.0;             ///< [kg]
+  double radius = 0.0;           ///< [m]
   Vec3 position = Vec3::Zero();  ///< where it left (outside the domain)
   Vec3 velocity = Vec3::Zero();
   double energy = 0.0;  ///< [J] its kinetic and potential energy then (EnergyBudget::removed_with_particles)

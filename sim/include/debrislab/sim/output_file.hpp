@@ -72,7 +72,8 @@ inline void OutputFile::fail_with_errno() const {
 
 inline std::FILE* open_output(const OutputFile& file) {
   std::FILE* stream = std::fopen(file.temporary().c_str(), "wb");
-  if (stream == nullptr) file.fail(fmt::format("cannot create {} ({})", file.temporary(), std::strerror(errno)));
+  if (stream == nullptr)
+    file.fail(fmt::format("cannot create {} ({})", file.temporary(), std::strerror(errno)));
   return stream;
 }
 
