@@ -20,9 +20,10 @@ void add_lab_command(CLI::App& parent, const GlobalOptions& global) {
       ->capture_default_str();
   command->add_option("--title", options->title, "title of the report")->capture_default_str();
   command
-      ->add_option("-j,--jobs", options->jobs,
-                   "scenes simulated at once, each in its own process on --threads / jobs threads, with its log "
-                   "in OUTPUT/runs/<scene>.log; the run files are the same as with one job")
+      ->add_option(
+          "-j,--jobs", options->jobs,
+          "scenes simulated at once, each in its own process on --threads / jobs threads, with its log "
+          "in OUTPUT/runs/<scene>.log; the run files are the same as with one job")
       ->check(CLI::Range(1, 64))
       ->capture_default_str();
   auto overrides = std::make_shared<std::vector<std::string>>();

@@ -20,12 +20,12 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "render_stage.hpp"
 #include "debrislab/render/figures.hpp"
 #include "debrislab/render/renderer.hpp"
 #include "debrislab/render/run_input.hpp"
 #include "debrislab/render/sequences.hpp"
 #include "debrislab/sim/error.hpp"
+#include "render_stage.hpp"
 
 namespace debrislab::app {
 namespace {
@@ -182,8 +182,9 @@ void run_render(const RenderOptions& options) {
   } else if (options.figure == "profiles") {
     report(write_chart(renderer, profile_chart(runs), size, options.output, "profiles"));
   } else {
-    throw InputError(fmt::format(
-        "--figure {}: expected frames, highspeed, setup, deposit, contour, outlines or profiles", options.figure));
+    throw InputError(
+        fmt::format("--figure {}: expected frames, highspeed, setup, deposit, contour, outlines or profiles",
+                    options.figure));
   }
   for (const auto& file : files) fmt::print("{}\n", file);
   fmt::print(stderr, "debrislab render: {} files in {:.2f} s ({}, {})\n", files.size(),

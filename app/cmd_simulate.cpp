@@ -19,8 +19,8 @@ struct SimulateOptions {
   std::string scene;
   std::string output;  ///< run file; default: the scene's name with .h5, in the working directory
   bool output_given = false;
-  std::string resume;  ///< run file to continue
-  bool force = false;  ///< replace an existing run file
+  std::string resume;                  ///< run file to continue
+  bool force = false;                  ///< replace an existing run file
   std::vector<std::string> overrides;  ///< --set KEY=VALUE
 };
 
@@ -87,9 +87,10 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
 }  // namespace
 
 void add_simulate_command(CLI::App& parent, const GlobalOptions& global) {
-  CLI::App* command = parent.add_subcommand("simulate",
-                                            "Run a scene and write its run file (HDF5, with an XDMF sidecar for "
-                                            "ParaView), or continue an interrupted run");
+  CLI::App* command =
+      parent.add_subcommand("simulate",
+                            "Run a scene and write its run file (HDF5, with an XDMF sidecar for "
+                            "ParaView), or continue an interrupted run");
   auto options = std::make_shared<SimulateOptions>();
   command->add_option("scene", options->scene, "scene file (.toml): a generic DEM scene or a lab scene");
   command->add_option("-o,--output", options->output, "run file to write (default: <scene name>.h5 here)")

@@ -67,8 +67,8 @@ struct LabScene {
 
 /// The command line of a child process that simulates (or resumes) one scene on `threads` threads.
 std::vector<std::string> simulate_command(const LabScene& scene, int threads) {
-  std::vector<std::string> argv = {fs::read_symlink("/proc/self/exe").string(), "--threads", std::to_string(threads),
-                                   "simulate"};
+  std::vector<std::string> argv = {fs::read_symlink("/proc/self/exe").string(), "--threads",
+                                   std::to_string(threads), "simulate"};
   if (scene.existing == Existing::resumable) {
     argv.insert(argv.end(), {"--resume", scene.run_path});
   } else {
@@ -176,8 +176,10 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
     } else {
       const std::string how = WIFEXITED(status) ? fmt::format("exit code {}", WEXITSTATUS(status))
                                                 : fmt::format("signal {}", WTERMSIG(status));
-      scene.failure = fmt::format("{} ({}: {}; see {})", scene.plan->path, how, last_line(done.log), done.log);
-      fmt::print("failed          {} after {:.1f} min: {}; its log: {}\n", scene.plan->path, minutes, how, done.log);
+      scene.failure =
+          fmt::format("{} ({}: {}; see {})", scene.plan->path, how, last_line(done.log), done.log);
+      fmt::print("failed          {} after {:.1f} min: {}; its log: {}\n", scene.plan->path, minutes, how,
+                 done.log);
     }
     std::fflush(stdout);
   }
@@ -266,7 +268,8 @@ LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipel
   const fs::path runs = root / "runs";
   const fs::path figures = root / "figures";
   std::vector<LabScene> lab(scenes.size());
-  std::map<std::string, std::string> stems;  // run files are named by the scene's stem: two must not share one
+  std::map<std::string, std::string>
+      stems;  // run files are named by the scene's stem: two must not share one
   for (std::size_t k = 0; k < scenes.size(); ++k) {
     if (!scenes[k].is_lab) {
       throw InputError(fmt::format(
@@ -287,8 +290,9 @@ LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipel
     lab[k].existing = existing_run(lab[k].run_path, scenes[k].text);
     const auto [it, fresh] = stems.emplace(lab[k].stem, scenes[k].path);
     if (!fresh) {
-      throw InputError(fmt::format("lab: the scenes {} and {} would both write {}: give scene files different names",
-                                   it->second, scenes[k].path, lab[k].run_path));
+      throw InputError(
+          fmt::format("lab: the scenes {} and {} would both write {}: give scene files different names",
+                      it->second, scenes[k].path, lab[k].run_path));
     }
   }
 
@@ -349,10 +353,11 @@ LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipel
   if (!failures.empty()) {
     std::string list;
     for (const std::string& f : failures) list += (list.empty() ? "" : "; ") + f;
-    throw RunError(fmt::format("lab: {} of {} scenes failed: {}. The others' run files are complete and their "
-                               "figures are in {}; no report was written (it compares every scene). A new `lab` "
-                               "keeps the complete run files and simulates the failed scenes again",
-                               failures.size(), lab.size(), list, figures.string()));
+    throw RunError(
+        fmt::format("lab: {} of {} scenes failed: {}. The others' run files are complete and their "
+                    "figures are in {}; no report was written (it compares every scene). A new `lab` "
+                    "keeps the complete run files and simulates the failed scenes again",
+                    failures.size(), lab.size(), list, figures.string()));
   }
   const fs::path report = root / "report";
   write_report_stage(run_paths, report.string(), options.render ? figures.string() : std::string(),

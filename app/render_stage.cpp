@@ -62,20 +62,22 @@ std::size_t render_figure_set(const std::string& run_path, const std::string& di
   const auto count = [&](const render::WrittenFiles& written) { files += written.files.size(); };
   // File names sort in the report's order; captions come from them ("1-side_t0300" -> "side t0300").
   count(render::write_setup_figures(renderer, run, directory, style, options.size));
-  count(render::write_frame_set(renderer, run, render::View::side, render::paper_frame_times, directory, "1-side",
-                                style, options.size));
-  count(render::write_frame_set(renderer, run, render::View::top, render::paper_frame_times, directory, "2-top",
-                                style, options.size));
+  count(render::write_frame_set(renderer, run, render::View::side, render::paper_frame_times, directory,
+                                "1-side", style, options.size));
+  count(render::write_frame_set(renderer, run, render::View::top, render::paper_frame_times, directory,
+                                "2-top", style, options.size));
   count(render::write_frame_set(renderer, run, render::View::highspeed, render::paper_frame_times, directory,
                                 "3-highspeed", style, options.size));
   count(render::write_final_deposit(renderer, run, directory, style, options.size));
   count(write_contour_map(renderer, run, directory, options.size));
   if (!run.frame_times(render::FrameStream::highspeed).empty()) {
-    count(render::write_highspeed_sequence(renderer, run, (std::filesystem::path(directory) / "highspeed").string(),
-                                           style, options.highspeed_size));
+    count(render::write_highspeed_sequence(renderer, run,
+                                           (std::filesystem::path(directory) / "highspeed").string(), style,
+                                           options.highspeed_size));
   }
   fmt::print("rendered {} files into {} in {:.1f} s ({})\n", files, directory,
-             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), renderer.gl_renderer());
+             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+             renderer.gl_renderer());
   std::fflush(stdout);
   return files;
 }

@@ -15,8 +15,8 @@ namespace debrislab::app {
 
 namespace fs = std::filesystem;
 
-void write_report_stage(const std::vector<std::string>& runs, const std::string& output, const std::string& figures,
-                        const std::string& title, bool allow_incomplete) {
+void write_report_stage(const std::vector<std::string>& runs, const std::string& output,
+                        const std::string& figures, const std::string& title, bool allow_incomplete) {
   report::ReportInput input;
   input.title = title;
   std::vector<std::string> incomplete;

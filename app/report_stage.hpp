@@ -10,7 +10,7 @@ namespace debrislab::app {
 /// with the figures found under `figures` (empty: none; layout in report::collect_figures). Prints where
 /// everything went. A run that failed or stopped before its end is refused (RunError naming it) unless
 /// `allow_incomplete`; then the report marks it wherever it appears.
-void write_report_stage(const std::vector<std::string>& runs, const std::string& output, const std::string& figures,
-                        const std::string& title, bool allow_incomplete = false);
+void write_report_stage(const std::vector<std::string>& runs, const std::string& output,
+                        const std::string& figures, const std::string& title, bool allow_incomplete = false);
 
 }  // namespace debrislab::app

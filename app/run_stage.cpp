@@ -95,12 +95,13 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
   const runfile::Reader reader(path);
   const std::size_t particles = reader.particles().radius.size();
   const sim::StageTimes& t = summary.stage_times;
-  const double rate = summary.wall_seconds > 0.0
-                          ? static_cast<double>(summary.steps) * static_cast<double>(particles) / summary.wall_seconds
-                          : 0.0;
+  const double rate = summary.wall_seconds > 0.0 ? static_cast<double>(summary.steps) *
+                                                       static_cast<double>(particles) / summary.wall_seconds
+                                                 : 0.0;
   fmt::print("run file        {}\n", path);
   if (summary.settle_time > 0.0) {
-    fmt::print("settling        {:.4g} s simulated, {:.1f} s wall\n", summary.settle_time, summary.settle_wall_seconds);
+    fmt::print("settling        {:.4g} s simulated, {:.1f} s wall\n", summary.settle_time,
+               summary.settle_wall_seconds);
   }
   fmt::print("simulated       {:.4g} s in {} steps of {} particles, {:.1f} s wall, {:.3g} particle-steps/s\n",
              summary.end_time, summary.steps, particles, summary.wall_seconds, rate);
@@ -111,8 +112,8 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
       summary.settle_time > 0.0 ? " (settling and flow)" : "");
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);  // ru_maxrss in KiB on Linux
-  fmt::print("output          {:.1f} s writing frames and checkpoints; peak memory {:.0f} MiB\n", summary.output_seconds,
-             static_cast<double>(usage.ru_maxrss) / 1024.0);
+  fmt::print("output          {:.1f} s writing frames and checkpoints; peak memory {:.0f} MiB\n",
+             summary.output_seconds, static_cast<double>(usage.ru_maxrss) / 1024.0);
   const double share = cores.share(threads);
   fmt::print("threads         {} (OpenMP waits: {}); the run had {:.0f}% of {} core{}\n", threads,
              wait_policy_description(), 100.0 * share, threads, threads == 1 ? "" : "s");
@@ -124,8 +125,10 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
         threads, threads == 1 ? "" : "s", 100.0 * share, threads, threads == 1 ? "" : "s", 1.0 / share);
   }
   const sim::EnergyBudget& e = summary.energy;
-  fmt::print("energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling {:.3g})\n",
-             e.kinetic(), e.dissipated(), e.dissipated_damping, e.dissipated_friction, e.dissipated_rolling);
+  fmt::print(
+      "energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling "
+      "{:.3g})\n",
+      e.kinetic(), e.dissipated(), e.dissipated_damping, e.dissipated_friction, e.dissipated_rolling);
   if (summary.lost_count > 0) {
     double total_mass = 0.0;
     for (std::size_t i = 0; i < particles; ++i) {

@@ -92,12 +92,12 @@ void add_run_lines(ScenePlan& plan, const std::string& critical_source) {
       "frames", fmt::format("{} regular, {} high-speed", plan.regular_frames, plan.high_speed_frames));
   plan.lines.emplace_back(
       "run time",
-      fmt::format("about {} (estimate: {} particle-steps{}, at an assumed {:.1f} M particle-steps/s on one thread)",
-                  format_time_estimate(plan.estimated_run_seconds), format_count(particle_steps),
-                  plan.settle_steps > 0
-                      ? fmt::format(" with {:g} s of settling", assumed_settling_seconds)
-                      : std::string(),
-                  assumed_particle_steps_per_second / 1e6));
+      fmt::format(
+          "about {} (estimate: {} particle-steps{}, at an assumed {:.1f} M particle-steps/s on one thread)",
+          format_time_estimate(plan.estimated_run_seconds), format_count(particle_steps),
+          plan.settle_steps > 0 ? fmt::format(" with {:g} s of settling", assumed_settling_seconds)
+                                : std::string(),
+          assumed_particle_steps_per_second / 1e6));
 }
 
 ScenePlan plan_generic(const std::string& text, const std::string& path,
@@ -189,26 +189,29 @@ ScenePlan plan_lab(const std::string& text, const std::string& path, const sim::
                               lab.rolling_friction.ball_ball, lab.rolling_friction.ball_landslide,
                               lab.rolling_friction.ball_valley));
   plan.lines.emplace_back(
-      "contacts", fmt::format("Ec {:g} Pa, kn/ks {:g}, damping {:g} normal and {:g} shear, dashpot mode {} ({})",
-                              lab.material.modulus, lab.material.stiffness_ratio, lab.material.normal_damping,
-                              lab.material.shear_damping, static_cast<int>(lab.material.dashpot_mode),
-                              dashpot_mode_words(lab.material.dashpot_mode)));
+      "contacts",
+      fmt::format("Ec {:g} Pa, kn/ks {:g}, damping {:g} normal and {:g} shear, dashpot mode {} ({})",
+                  lab.material.modulus, lab.material.stiffness_ratio, lab.material.normal_damping,
+                  lab.material.shear_damping, static_cast<int>(lab.material.dashpot_mode),
+                  dashpot_mode_words(lab.material.dashpot_mode)));
   plan.lines.emplace_back("walls",
                           "the flume (facet groups landslide and valley), the bin and its gate, a fence "
                           "round the ground, the laboratory floor");
   plan.lines.emplace_back("lost", lab.lost == sim::LostParticles::delete_
                                       ? "a sphere that leaves the domain is deleted and counted"
                                       : "a sphere that leaves the domain stops the run");
-  plan.lines.emplace_back("gate", lab.gate_lift_speed > 0.0
-                                      ? fmt::format("lifted at {:g} m/s from t = 0, removed once clear of the fill",
-                                                    lab.gate_lift_speed)
-                                      : std::string("removed at once at t = 0"));
   plan.lines.emplace_back(
-      "phases", fmt::format("settling with the gate closed (local damping {}, until the rms speed stays below {} m/s "
-                            "for {} s, at most {} s), then flow from t = 0 until the kinetic energy stays below "
-                            "{:g}% of its peak for {} s",
-                            lab.settle.local_damping, lab.settle.rms_speed, lab.settle.hold_time, lab.settle.max_time,
-                            100.0 * lab.rest.energy_share, lab.rest.hold_time));
+      "gate",
+      lab.gate_lift_speed > 0.0
+          ? fmt::format("lifted at {:g} m/s from t = 0, removed once clear of the fill", lab.gate_lift_speed)
+          : std::string("removed at once at t = 0"));
+  plan.lines.emplace_back(
+      "phases",
+      fmt::format("settling with the gate closed (local damping {}, until the rms speed stays below {} m/s "
+                  "for {} s, at most {} s), then flow from t = 0 until the kinetic energy stays below "
+                  "{:g}% of its peak for {} s",
+                  lab.settle.local_damping, lab.settle.rms_speed, lab.settle.hold_time, lab.settle.max_time,
+                  100.0 * lab.rest.energy_share, lab.rest.hold_time));
 
   const sim::Scene probe = sim::lab_probe_scene(lab);
   const sim::CriticalStep critical = sim::critical_time_step(probe);

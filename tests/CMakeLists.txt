@@ -23,3 +23,10 @@ add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(report)
 add_subdirectory(app)
+
+# Every source follows the one .clang-format (Debian's clang-format 14, installed by tools/install-deps.sh).
+find_program(CLANG_FORMAT clang-format REQUIRED)
+add_test(NAME "every source follows .clang-format"
+  COMMAND sh -c "find app sim render report tests bench \\( -name '*.cpp' -o -name '*.hpp' \\) -print0 | xargs -0 '${CLANG_FORMAT}' --dry-run --Werror"
+  WORKING_DIRECTORY ${DEBRISLAB_SOURCE_DIR})
+set_tests_properties("every source follows .clang-format" PROPERTIES LABELS format)

@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   # toolchain
-  g++ cmake ninja-build pkg-config git
+  g++ cmake ninja-build pkg-config git clang-format
   # sim
   libeigen3-dev libhdf5-dev hdf5-tools
   # render: Debian's VTK is an X build; the project makes its own EGL / OSMesa context (see docs/rendering.md)

@@ -18,8 +18,8 @@
 #include <string>
 #include <vector>
 
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <CLI/CLI.hpp>
 
 #include "debrislab/sim/engine.hpp"
 #include "debrislab/sim/error.hpp"
@@ -42,7 +42,8 @@ debrislab::sim::ContactParams paper_law(double friction) {
   return p;
 }
 
-void add_rectangle(debrislab::sim::Scene& scene, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d, int group) {
+void add_rectangle(debrislab::sim::Scene& scene, const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d,
+                   int group) {
   debrislab::sim::WallSpec wall;
   wall.facet_group = group;
   wall.triangles.push_back({a, b, c});
@@ -81,11 +82,16 @@ debrislab::sim::Scene make_scene(const std::string& peers, const std::string& na
       b[2] = std::min(b[2], p.position.y() - p.radius), b[3] = std::max(b[3], p.position.y() + p.radius);
     }
     const double top = 1.0;
-    add_rectangle(scene, Vec3(b[0], b[2], 0), Vec3(b[1], b[2], 0), Vec3(b[1], b[3], 0), Vec3(b[0], b[3], 0), 0);
-    add_rectangle(scene, Vec3(b[0], b[2], 0), Vec3(b[0], b[3], 0), Vec3(b[0], b[3], top), Vec3(b[0], b[2], top), 1);
-    add_rectangle(scene, Vec3(b[1], b[2], 0), Vec3(b[1], b[3], 0), Vec3(b[1], b[3], top), Vec3(b[1], b[2], top), 1);
-    add_rectangle(scene, Vec3(b[0], b[2], 0), Vec3(b[1], b[2], 0), Vec3(b[1], b[2], top), Vec3(b[0], b[2], top), 1);
-    add_rectangle(scene, Vec3(b[0], b[3], 0), Vec3(b[1], b[3], 0), Vec3(b[1], b[3], top), Vec3(b[0], b[3], top), 1);
+    add_rectangle(scene, Vec3(b[0], b[2], 0), Vec3(b[1], b[2], 0), Vec3(b[1], b[3], 0), Vec3(b[0], b[3], 0),
+                  0);
+    add_rectangle(scene, Vec3(b[0], b[2], 0), Vec3(b[0], b[3], 0), Vec3(b[0], b[3], top),
+                  Vec3(b[0], b[2], top), 1);
+    add_rectangle(scene, Vec3(b[1], b[2], 0), Vec3(b[1], b[3], 0), Vec3(b[1], b[3], top),
+                  Vec3(b[1], b[2], top), 1);
+    add_rectangle(scene, Vec3(b[0], b[2], 0), Vec3(b[1], b[2], 0), Vec3(b[1], b[2], top),
+                  Vec3(b[0], b[2], top), 1);
+    add_rectangle(scene, Vec3(b[0], b[3], 0), Vec3(b[1], b[3], 0), Vec3(b[1], b[3], top),
+                  Vec3(b[0], b[3], top), 1);
   } else {
     throw debrislab::InputError(fmt::format("--case {}: expected b1_20k, b1_100k or b2_44k", name));
   }
@@ -116,14 +122,15 @@ int main(int argc, char** argv) {
       const double loop = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       const auto after = engine.stage_times();
       const double n = static_cast<double>(engine.particle_count());
-      std::printf("debrislab %s threads=%d particles=%zu steps=%d loop_s=%.3f particle_steps_per_s=%.3g "
-                  "contacts=%zu neighbours=%.0f%% balls=%.0f%% walls=%.0f%% integration=%.0f%% hash=%016llx\n",
-                  name.c_str(), t, engine.particle_count(), c.timed_steps, loop, n * c.timed_steps / loop,
-                  engine.contact_count(), 100 * (after.neighbor_build - before.neighbor_build) / loop,
-                  100 * (after.ball_contacts - before.ball_contacts) / loop,
-                  100 * (after.wall_contacts - before.wall_contacts) / loop,
-                  100 * (after.integration - before.integration) / loop,
-                  static_cast<unsigned long long>(engine.state_hash()));
+      std::printf(
+          "debrislab %s threads=%d particles=%zu steps=%d loop_s=%.3f particle_steps_per_s=%.3g "
+          "contacts=%zu neighbours=%.0f%% balls=%.0f%% walls=%.0f%% integration=%.0f%% hash=%016llx\n",
+          name.c_str(), t, engine.particle_count(), c.timed_steps, loop, n * c.timed_steps / loop,
+          engine.contact_count(), 100 * (after.neighbor_build - before.neighbor_build) / loop,
+          100 * (after.ball_contacts - before.ball_contacts) / loop,
+          100 * (after.wall_contacts - before.wall_contacts) / loop,
+          100 * (after.integration - before.integration) / loop,
+          static_cast<unsigned long long>(engine.state_hash()));
     }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "bench_dem: %s\n", e.what());

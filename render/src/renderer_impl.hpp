@@ -14,8 +14,8 @@ struct Renderer::Impl {
   explicit Impl(GlBackend backend) : window(backend) {}
 
   /// The renderer emptied for a new picture (no props, no lights, a new camera), with the common background
-  /// and FXAA. One renderer serves every picture: its translucency and FXAA buffers are kept between frames of
-  /// one size instead of being allocated and cleared for each.
+  /// and FXAA. One renderer serves every picture: its translucency and FXAA buffers are kept between frames
+  /// of one size instead of being allocated and cleared for each.
   vtkSmartPointer<vtkRenderer> new_renderer();
   /// Renders `renderer` alone at `size` and reads the pixels back.
   Image draw(vtkRenderer* renderer, ImageSize size);

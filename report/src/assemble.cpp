@@ -142,10 +142,11 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   for (const RunReport& run : input.runs) {
     Section section{run_title(run) + (run.provenance.incomplete.empty() ? "" : " [INCOMPLETE RUN]"), 1, {}};
     if (!run.provenance.incomplete.empty()) {
-      section.blocks.push_back(Paragraph{fmt::format(
-          "This run is incomplete: {}. Its figures and metrics are those of its last frame (t = {:.4g} s), not "
-          "of a finished deposit.",
-          run.provenance.incomplete, run.provenance.simulated_time)});
+      section.blocks.push_back(
+          Paragraph{fmt::format("This run is incomplete: {}. Its figures and metrics are those of its last "
+                                "frame (t = {:.4g} s), not "
+                                "of a finished deposit.",
+                                run.provenance.incomplete, run.provenance.simulated_time)});
     }
     if (run.provenance.lost_count > 0) {
       section.blocks.push_back(Paragraph{fmt::format(
@@ -234,12 +235,13 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     for (const std::string& s : scales) scale_list += (scale_list.empty() ? "" : ", ") + s;
     std::string incomplete;
     for (const RunReport& run : input.runs) {
-      if (!run.provenance.incomplete.empty()) incomplete += (incomplete.empty() ? "" : ", ") + column_name(run);
+      if (!run.provenance.incomplete.empty())
+        incomplete += (incomplete.empty() ? "" : ", ") + column_name(run);
     }
     if (!incomplete.empty()) {
-      claims_section.blocks.push_back(Paragraph{
-          "INCOMPLETE RUNS are among these verdicts (" + incomplete +
-          "): their last frames are not finished deposits, so the verdicts that use them are not the lab's."});
+      claims_section.blocks.push_back(Paragraph{"INCOMPLETE RUNS are among these verdicts (" + incomplete +
+                                                "): their last frames are not finished deposits, so the "
+                                                "verdicts that use them are not the lab's."});
     }
     claims_section.blocks.push_back(Paragraph{fmt::format(
         "The verdicts rest on {} run{}: {}. Scale (every diameter multiplied by): {}. Runs of one group that "

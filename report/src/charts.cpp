@@ -439,12 +439,12 @@ void add_report_charts(ReportInput& input, const std::string& directory) {
     const LabGeometry geometry = LabGeometry::from_parameters(run.parameters);
     const std::string stem = (charts / fmt::format("run{:02d}", r)).string();
     // The renderer's contour map (figures/<run>/contour_map.png) replaces the report's own drawing.
-    const bool rendered_map = std::any_of(run.figures.figures.begin(), run.figures.figures.end(), [](const Figure& f) {
-      return std::filesystem::path(f.png_path).stem() == "contour_map";
-    });
+    const bool rendered_map = std::any_of(
+        run.figures.figures.begin(), run.figures.figures.end(),
+        [](const Figure& f) { return std::filesystem::path(f.png_path).stem() == "contour_map"; });
     if (!rendered_map) {
-      run.figures.figures.push_back(draw_thickness_map(m.thickness, geometry, names[r] + ": deposit thickness",
-                                                       stem + "-thickness", 1000, 380));
+      run.figures.figures.push_back(draw_thickness_map(
+          m.thickness, geometry, names[r] + ": deposit thickness", stem + "-thickness", 1000, 380));
     }
     Series outline{names[r], {}, {}, true};
     for (const auto& loop : m.outline.loops) {

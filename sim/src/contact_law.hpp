@@ -45,8 +45,8 @@ inline double dashpot_coefficient(double ratio, double effective_mass, double st
 
 /// The normal part: a linear spring and a viscous dashpot in parallel.
 struct NormalSpringDashpot {
-  double stiffness = 0.0;  ///< kn [N/m]
-  double damping = 0.0;    ///< cn [N s/m]
+  double stiffness = 0.0;        ///< kn [N/m]
+  double damping = 0.0;          ///< cn [N s/m]
   bool tension_allowed = false;  ///< dp_mode 0 and 2; modes 1 and 3 clip the total force at zero
 
   /// The normal force magnitude (positive = repulsive) for overlap `d` and overlap rate `d_rate`.
@@ -67,13 +67,13 @@ inline void rotate_into_plane(Vec3& v, const Vec3& normal) {
 
 /// The shear part: an incremental spring with Coulomb slider, and a dashpot in parallel.
 struct ShearSpringSlider {
-  double stiffness = 0.0;  ///< ks [N/m]
-  double damping = 0.0;    ///< cs [N s/m]
-  double friction = 0.0;   ///< mu
+  double stiffness = 0.0;              ///< ks [N/m]
+  double damping = 0.0;                ///< cs [N s/m]
+  double friction = 0.0;               ///< mu
   bool dashpot_while_sliding = false;  ///< dp_mode 0 and 1 keep it; modes 2 and 3 switch it off
 
   struct Result {
-    Vec3 force;             ///< spring plus dashpot, on i
+    Vec3 force;  ///< spring plus dashpot, on i
     bool sliding = false;
     double slip_work = 0.0;     ///< energy dissipated by the slider this step [J]
     double dashpot_work = 0.0;  ///< energy dissipated by the dashpot this step [J]
@@ -81,7 +81,8 @@ struct ShearSpringSlider {
 
   /// Advances the stored spring force `spring` (on i, history) by the shear velocity `vs` of j relative
   /// to i over `dt`, caps it at mu * `normal_spring_force`, and adds the dashpot.
-  Result update(Vec3& spring, const Vec3& normal, const Vec3& vs, double dt, double normal_spring_force) const {
+  Result update(Vec3& spring, const Vec3& normal, const Vec3& vs, double dt,
+                double normal_spring_force) const {
     // Rotate the stored force into the current contact plane, keeping its magnitude (the contact plane
     // turns as the particles roll past each other; PFC and LIGGGHTS do the same).
     rotate_into_plane(spring, normal);
@@ -117,7 +118,8 @@ struct RollingResistance {
     double slip_work = 0.0;  ///< energy dissipated this step [J]
   };
 
-  /// Advances the stored moment `moment` (on i) by the bending part of the angular velocity of j relative to i.
+  /// Advances the stored moment `moment` (on i) by the bending part of the angular velocity of j relative to
+  /// i.
   Result update(Vec3& moment, const Vec3& normal, const Vec3& relative_angular_velocity, double dt,
                 double normal_spring_force) const {
     Result result;
@@ -180,8 +182,8 @@ struct Dissipation {
 
 /// Force and moments of one contact on i.
 struct ContactForce {
-  Vec3 force;            ///< on i, applied at the contact point
-  Vec3 rolling_moment;   ///< on i (j gets the opposite)
+  Vec3 force;           ///< on i, applied at the contact point
+  Vec3 rolling_moment;  ///< on i (j gets the opposite)
 };
 
 /// Evaluates the whole law for one contact. `overlap` > 0, `normal` from i to j, `vc` velocity of j

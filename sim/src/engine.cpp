@@ -206,8 +206,8 @@ struct WallContactState {
 struct RuleTable {
   int particle_groups = 0;
   int facet_groups = 0;
-  std::vector<int> ball_ball;    // [gi * particle_groups + gj]
-  std::vector<int> ball_facet;   // [gi * facet_groups + fg]
+  std::vector<int> ball_ball;   // [gi * particle_groups + gj]
+  std::vector<int> ball_facet;  // [gi * facet_groups + fg]
   std::vector<ContactParams> params;
 
   void assign(const Scene& scene, const std::vector<ContactRule>& rules) {
@@ -222,8 +222,10 @@ struct RuleTable {
       if (rule.second_is_facet_group) {
         ball_facet.at(static_cast<std::size_t>(rule.first_group * facet_groups + rule.second_group)) = index;
       } else {
-        ball_ball.at(static_cast<std::size_t>(rule.first_group * particle_groups + rule.second_group)) = index;
-        ball_ball.at(static_cast<std::size_t>(rule.second_group * particle_groups + rule.first_group)) = index;
+        ball_ball.at(static_cast<std::size_t>(rule.first_group * particle_groups + rule.second_group)) =
+            index;
+        ball_ball.at(static_cast<std::size_t>(rule.second_group * particle_groups + rule.first_group)) =
+            index;
       }
     }
   }
@@ -270,14 +272,16 @@ void put_vectors(std::vector<double>& out, std::span<const Vec3> values) {
   }
 }
 
-void get_vectors(const runfile::Checkpoint& cp, const std::string& name, std::vector<Vec3>& out, std::size_t count) {
+void get_vectors(const runfile::Checkpoint& cp, const std::string& name, std::vector<Vec3>& out,
+                 std::size_t count) {
   const auto it = cp.reals.find(name);
   if (it == cp.reals.end() || it->second.size() != 3 * count) {
-    throw InputError(fmt::format("checkpoint: array '{}' is missing or has the wrong size (expected {} values)",
-                                 name, 3 * count));
+    throw InputError(fmt::format(
+        "checkpoint: array '{}' is missing or has the wrong size (expected {} values)", name, 3 * count));
   }
   out.resize(count);
-  for (std::size_t k = 0; k < count; ++k) out[k] = Vec3(it->second[3 * k], it->second[3 * k + 1], it->second[3 * k + 2]);
+  for (std::size_t k = 0; k < count; ++k)
+    out[k] = Vec3(it->second[3 * k], it->second[3 * k + 1], it->second[3 * k + 2]);
 }
 
 }  // namespace
@@ -311,9 +315,10 @@ double checked_time_step(const Scene& scene) {
   const CriticalStep critical = critical_time_step(scene);
   if (!std::isfinite(critical.seconds)) {
     if (scene.time_step > 0.0) return scene.time_step;
-    throw InputError(fmt::format("{}: [simulation] time_step is not given and there are no contacts to derive it "
-                                 "from: set time_step",
-                                 scene.source_path));
+    throw InputError(
+        fmt::format("{}: [simulation] time_step is not given and there are no contacts to derive it "
+                    "from: set time_step",
+                    scene.source_path));
   }
   const double allowed = scene.safety_factor * critical.seconds;
   if (scene.time_step <= 0.0) return allowed;
@@ -335,8 +340,8 @@ struct Engine::Impl {
   // Cold per-particle data.
   std::vector<int> group;
   std::vector<std::int32_t> id;  // the scene's index of each particle (they are stored in space order)
-  double sort_cell = 0.0;        // cell of the space-filling curve [m]: the smallest diameter (not the skin, so
-                                 // that the order, and with it every sum, is the same for any skin)
+  double sort_cell = 0.0;  // cell of the space-filling curve [m]: the smallest diameter (not the skin, so
+                           // that the order, and with it every sum, is the same for any skin)
   std::vector<contact::Dissipation> dissipated;  // accumulated per particle, summed in index order
   std::vector<double> dissipated_local;
   std::vector<std::uint8_t> lost_flag;  // deleted as lost: parked outside the domain, inverse mass 0
@@ -355,8 +360,9 @@ struct Engine::Impl {
 
   // A step's parts (see contacts_and_integration): contiguous particle ranges (see part_shares), made
   // again after each neighbour build and whenever the thread count changes.
-  std::vector<std::size_t> part_bound;           // part p is particles [part_bound[p], part_bound[p + 1])
-  std::vector<std::size_t> part_boundary_begin;  // part p owns the boundary pairs of slots [begin[p], begin[p + 1])
+  std::vector<std::size_t> part_bound;  // part p is particles [part_bound[p], part_bound[p + 1])
+  std::vector<std::size_t>
+      part_boundary_begin;  // part p owns the boundary pairs of slots [begin[p], begin[p + 1])
   std::vector<std::int32_t> boundary_pair;       // per slot: a pair whose partner lies in a later part
   std::vector<std::int32_t> boundary_slot;       // per pair: its slot, or -1
   std::vector<PairContact> boundary_contact;     // per slot: this step's contact, when it touches or ended
@@ -407,10 +413,12 @@ struct Engine::Impl {
   mutable SceneOrderCopy<double> scene_radius, scene_mass;
 
   template <class T>
-  std::span<const T> in_scene_order(const std::vector<T>& stored, SceneOrderCopy<T>& copy, std::uint64_t version) const {
+  std::span<const T> in_scene_order(const std::vector<T>& stored, SceneOrderCopy<T>& copy,
+                                    std::uint64_t version) const {
     if (copy.version != version) {
       copy.values.resize(stored.size());
-      for (std::size_t k = 0; k < stored.size(); ++k) copy.values[static_cast<std::size_t>(id[k])] = stored[k];
+      for (std::size_t k = 0; k < stored.size(); ++k)
+        copy.values[static_cast<std::size_t>(id[k])] = stored[k];
       copy.version = version;
     }
     return copy.values;
@@ -442,7 +450,8 @@ struct Engine::Impl {
     permute(inv_inertia), permute(group), permute(dissipated), permute(dissipated_local), permute(id);
     permute(wall_work), permute(lost_flag);
     std::vector<std::int32_t> new_index_of_old(n);
-    for (std::size_t k = 0; k < n; ++k) new_index_of_old[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
+    for (std::size_t k = 0; k < n; ++k)
+      new_index_of_old[static_cast<std::size_t>(order[k])] = static_cast<std::int32_t>(k);
     if (pairs.particle_count() == n) {
       const std::vector<std::int32_t> origin = renumber_pairs(pairs, new_index_of_old, spare_pairs);
       adopt_pairs(spare_pairs, origin);
@@ -454,7 +463,8 @@ struct Engine::Impl {
       state.reserve(candidate_state.size());
       for (std::size_t k = 0; k < n; ++k) {
         const auto old = static_cast<std::size_t>(order[k]);
-        for (auto c = static_cast<std::size_t>(candidate_offset[old]); c < static_cast<std::size_t>(candidate_offset[old + 1]); ++c) {
+        for (auto c = static_cast<std::size_t>(candidate_offset[old]);
+             c < static_cast<std::size_t>(candidate_offset[old + 1]); ++c) {
           facet_ids.push_back(candidate_facet[c]);
           state.push_back(candidate_state[c]);
         }
@@ -521,7 +531,8 @@ struct Engine::Impl {
     for (std::size_t p = 0; p + 1 < part_bound.size(); ++p) {
       for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) {
         for (auto k = pairs.offset[i]; k < pairs.offset[i + 1]; ++k) {
-          if (static_cast<std::size_t>(pairs.partner[static_cast<std::size_t>(k)]) < part_bound[p + 1]) continue;
+          if (static_cast<std::size_t>(pairs.partner[static_cast<std::size_t>(k)]) < part_bound[p + 1])
+            continue;
           boundary_slot[static_cast<std::size_t>(k)] = static_cast<std::int32_t>(boundary_pair.size());
           boundary_pair.push_back(k);
         }
@@ -866,7 +877,8 @@ struct Engine::Impl {
 
   contact::ContactLaw facet_law(std::size_t i, const Facet& f) const {
     const ContactParams& params = *rules.facet(group[i], f.group);
-    const contact::Stiffness stiffness = contact::ball_facet_stiffness(radius[i], params.modulus, params.stiffness_ratio);
+    const contact::Stiffness stiffness =
+        contact::ball_facet_stiffness(radius[i], params.modulus, params.stiffness_ratio);
     return contact::make_contact_law(params, stiffness, radius[i], mass[i]);
   }
 
@@ -887,7 +899,8 @@ struct Engine::Impl {
       if (std::abs(plane_distance) > ri * (1.0 + 1.0e-9)) continue;
       const ClosestPoint cp = closest_point(facets[f], xi);
       if ((cp.point - xi).squaredNorm() < ri * ri) {
-        touches.push_back({static_cast<std::int32_t>(c - begin), static_cast<std::int32_t>(f), cp.point, cp.feature});
+        touches.push_back(
+            {static_cast<std::int32_t>(c - begin), static_cast<std::int32_t>(f), cp.point, cp.feature});
       }
     }
     choose_contacts(touches, xi, ri);
@@ -910,7 +923,8 @@ struct Engine::Impl {
       WallContactState& state = candidate_state[begin + static_cast<std::size_t>(t.candidate)];
       const Vec3 d = t.point - xi;
       const double distance = d.norm();
-      const Vec3 normal = distance > 0.0 ? Vec3(d / distance) : Vec3(-facets[static_cast<std::size_t>(t.facet)].unit_normal);
+      const Vec3 normal =
+          distance > 0.0 ? Vec3(d / distance) : Vec3(-facets[static_cast<std::size_t>(t.facet)].unit_normal);
       if (!state.touching) inherit_history(begin, end, chosen, normal, state);
       const contact::ContactLaw law = facet_law(i, facets[static_cast<std::size_t>(t.facet)]);
       const Vec3 arm = d;
@@ -1012,9 +1026,10 @@ struct Engine::Impl {
       const Vec3& x = position[i];
       if (lost_flag[i]) continue;
       if (!x.allFinite() || !velocity[i].allFinite()) {
-        throw RunError(fmt::format("particle {} (r = {:.3g} mm) has a non-finite position or velocity at t = {:.6g} s "
-                                   "(step {}): the time step is probably too large for the contact stiffness",
-                                   id[i], radius[i] * 1e3, time, steps));
+        throw RunError(
+            fmt::format("particle {} (r = {:.3g} mm) has a non-finite position or velocity at t = {:.6g} s "
+                        "(step {}): the time step is probably too large for the contact stiffness",
+                        id[i], radius[i] * 1e3, time, steps));
       }
       if ((x.array() < domain.lower.array()).any() || (x.array() > domain.upper.array()).any()) {
         if (domain.lost == LostParticles::delete_) {
@@ -1100,11 +1115,13 @@ struct Engine::Impl {
       if (facet_removed[f] || time < facets[f].removal_time) continue;
       facet_removed[f] = 1;
       for (std::size_t i = 0; i < count(); ++i) {
-        for (auto c = static_cast<std::size_t>(candidate_offset[i]); c < static_cast<std::size_t>(candidate_offset[i + 1]); ++c) {
+        for (auto c = static_cast<std::size_t>(candidate_offset[i]);
+             c < static_cast<std::size_t>(candidate_offset[i + 1]); ++c) {
           if (static_cast<std::size_t>(candidate_facet[c]) != f || !candidate_state[c].touching) continue;
           const ClosestPoint cp = closest_point(facets[f], position[i]);
           const double overlap = std::max(0.0, radius[i] - (cp.point - position[i]).norm());
-          removed_with_walls += contact::strain_energy(facet_law(i, facets[f]), overlap, candidate_state[c].history);
+          removed_with_walls +=
+              contact::strain_energy(facet_law(i, facets[f]), overlap, candidate_state[c].history);
           candidate_state[c] = {};
         }
       }
@@ -1124,11 +1141,14 @@ struct Engine::Impl {
         const double k = mass[i] * velocity[i].squaredNorm();
         if (k > worst_energy) worst_energy = k, worst = i;
       }
-      throw RunError(fmt::format(
-          "the total energy grew by {:.3g} J with no source (peak kinetic {:.3g} J, dissipated {:.3g} J) at t = {:.6g} s; "
-          "fastest particle {} (r = {:.3g} mm, {:.3g} m/s): the time step is probably too large, lower time_step or "
-          "safety_factor",
-          growth, peak_kinetic, e.dissipated(), time, id[worst], radius[worst] * 1e3, velocity[worst].norm()));
+      throw RunError(
+          fmt::format("the total energy grew by {:.3g} J with no source (peak kinetic {:.3g} J, dissipated "
+                      "{:.3g} J) at t = {:.6g} s; "
+                      "fastest particle {} (r = {:.3g} mm, {:.3g} m/s): the time step is probably too large, "
+                      "lower time_step or "
+                      "safety_factor",
+                      growth, peak_kinetic, e.dissipated(), time, id[worst], radius[worst] * 1e3,
+                      velocity[worst].norm()));
     }
   }
 
@@ -1147,7 +1167,8 @@ struct Engine::Impl {
       e.wall_work += wall_work[i];
     }
     for (std::size_t i = 0; i < count(); ++i) {
-      for (auto k = static_cast<std::size_t>(pairs.offset[i]); k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
+      for (auto k = static_cast<std::size_t>(pairs.offset[i]);
+           k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
         const auto j = static_cast<std::size_t>(pairs.partner[k]);
         const double overlap = radius[i] + radius[j] - (position[j] - position[i]).norm();
         if (overlap <= 0.0) continue;
@@ -1237,7 +1258,8 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
     require_end(motion, fmt::format("{}: wall '{}'", scene.source_path, scene.walls[w].name));
     m.wall_motion.push_back(motion);
     for (const Triangle& t : scene.walls[w].triangles) {
-      m.facets.push_back(make_facet(t, scene.walls[w].facet_group, static_cast<int>(w), scene.walls[w].removal_time));
+      m.facets.push_back(
+          make_facet(t, scene.walls[w].facet_group, static_cast<int>(w), scene.walls[w].removal_time));
       m.facet_base.push_back(t);
     }
   }
@@ -1253,16 +1275,26 @@ Engine::Engine(const Scene& scene) : impl_(std::make_unique<Impl>(scene)) {
 
 Engine::~Engine() = default;
 
-void Engine::step() { impl_->step(); }
+void Engine::step() {
+  impl_->step();
+}
 
 void Engine::advance_to(double time) {
   while (impl_->time + 0.5 * impl_->dt < time) impl_->step();
 }
 
-double Engine::time() const { return impl_->time; }
-std::int64_t Engine::step_count() const { return impl_->steps; }
-double Engine::time_step() const { return impl_->dt; }
-std::size_t Engine::particle_count() const { return impl_->count(); }
+double Engine::time() const {
+  return impl_->time;
+}
+std::int64_t Engine::step_count() const {
+  return impl_->steps;
+}
+double Engine::time_step() const {
+  return impl_->dt;
+}
+std::size_t Engine::particle_count() const {
+  return impl_->count();
+}
 
 std::size_t Engine::contact_count() const {
   std::size_t n = 0;
@@ -1292,12 +1324,15 @@ std::span<const double> Engine::radii() const {
 std::span<const double> Engine::masses() const {
   return impl_->in_scene_order(impl_->mass, impl_->scene_mass, impl_->order_version);
 }
-EnergyBudget Engine::energy() const { return impl_->budget(); }
+EnergyBudget Engine::energy() const {
+  return impl_->budget();
+}
 double Engine::kinetic_energy() const {
   const Impl& m = *impl_;
   double kinetic = 0.0;
   for (std::size_t i = 0; i < m.count(); ++i) {
-    kinetic += 0.5 * m.mass[i] * m.velocity[i].squaredNorm() + 0.5 / m.inv_inertia[i] * m.spin[i].squaredNorm();
+    kinetic +=
+        0.5 * m.mass[i] * m.velocity[i].squaredNorm() + 0.5 / m.inv_inertia[i] * m.spin[i].squaredNorm();
   }
   return kinetic;
 }
@@ -1341,11 +1376,15 @@ void Engine::restart_clock() {
   m.initial_total = m.budget().total();
 }
 
-StageTimes Engine::stage_times() const { return impl_->stage_times; }
+StageTimes Engine::stage_times() const {
+  return impl_->stage_times;
+}
 std::span<const LostParticle> Engine::lost_particles() const {
   return impl_->lost;
 }
-void Engine::set_local_damping(double alpha) { impl_->local_damping = alpha; }
+void Engine::set_local_damping(double alpha) {
+  impl_->local_damping = alpha;
+}
 
 runfile::Checkpoint Engine::checkpoint() const {
   const Impl& m = *impl_;
@@ -1362,7 +1401,8 @@ runfile::Checkpoint Engine::checkpoint() const {
   std::vector<std::int64_t>& pair_ids = cp.integers["pair_ij"];
   std::vector<Vec3> shear, rolling;
   for (std::size_t i = 0; i < m.count(); ++i) {
-    for (auto k = static_cast<std::size_t>(m.pairs.offset[i]); k < static_cast<std::size_t>(m.pairs.offset[i + 1]); ++k) {
+    for (auto k = static_cast<std::size_t>(m.pairs.offset[i]);
+         k < static_cast<std::size_t>(m.pairs.offset[i + 1]); ++k) {
       if (!m.pair_touching[k]) continue;
       pair_ids.push_back(static_cast<std::int64_t>(i));
       pair_ids.push_back(m.pairs.partner[k]);
@@ -1375,7 +1415,8 @@ runfile::Checkpoint Engine::checkpoint() const {
   std::vector<std::int64_t>& wall_ids = cp.integers["wall_contact"];
   std::vector<Vec3> wall_shear, wall_rolling, wall_normal;
   for (std::size_t i = 0; i < m.count(); ++i) {
-    for (auto c = static_cast<std::size_t>(m.candidate_offset[i]); c < static_cast<std::size_t>(m.candidate_offset[i + 1]); ++c) {
+    for (auto c = static_cast<std::size_t>(m.candidate_offset[i]);
+         c < static_cast<std::size_t>(m.candidate_offset[i + 1]); ++c) {
       if (!m.candidate_state[c].touching) continue;
       wall_ids.push_back(static_cast<std::int64_t>(i));
       wall_ids.push_back(m.candidate_facet[c]);
@@ -1429,17 +1470,22 @@ void Engine::restore(const runfile::Checkpoint& cp) {
   m.candidate_state.clear();
   const auto order_entry = cp.integers.find("particle_order");
   if (order_entry != cp.integers.end() && order_entry->second.size() != n) {
-    throw InputError(fmt::format("checkpoint: array 'particle_order' has {} entries for the scene's {} particles",
-                                 order_entry->second.size(), n));
+    throw InputError(
+        fmt::format("checkpoint: array 'particle_order' has {} entries for the scene's {} particles",
+                    order_entry->second.size(), n));
   }
   std::vector<std::int32_t> slot_of(n), order(n);
-  for (std::size_t k = 0; k < n; ++k) slot_of[static_cast<std::size_t>(m.id[k])] = static_cast<std::int32_t>(k);
+  for (std::size_t k = 0; k < n; ++k)
+    slot_of[static_cast<std::size_t>(m.id[k])] = static_cast<std::int32_t>(k);
   std::vector<std::uint8_t> seen(n, 0);
   for (std::size_t k = 0; k < n; ++k) {
     // A checkpoint without the key is in scene order.
-    const std::int64_t scene_index = order_entry == cp.integers.end() ? static_cast<std::int64_t>(k) : order_entry->second[k];
-    if (scene_index < 0 || static_cast<std::size_t>(scene_index) >= n || seen[static_cast<std::size_t>(scene_index)]) {
-      throw InputError(fmt::format("checkpoint: array 'particle_order' is not an order of the scene's {} particles", n));
+    const std::int64_t scene_index =
+        order_entry == cp.integers.end() ? static_cast<std::int64_t>(k) : order_entry->second[k];
+    if (scene_index < 0 || static_cast<std::size_t>(scene_index) >= n ||
+        seen[static_cast<std::size_t>(scene_index)]) {
+      throw InputError(
+          fmt::format("checkpoint: array 'particle_order' is not an order of the scene's {} particles", n));
     }
     seen[static_cast<std::size_t>(scene_index)] = 1;
     order[k] = slot_of[static_cast<std::size_t>(scene_index)];
@@ -1518,7 +1564,8 @@ void Engine::restore(const runfile::Checkpoint& cp) {
     const auto* begin = m.pairs.partner.data() + m.pairs.offset[i];
     const auto* end = m.pairs.partner.data() + m.pairs.offset[i + 1];
     const auto* it = std::lower_bound(begin, end, j);
-    if (it == end || *it != j) throw InputError(fmt::format("checkpoint: contact {}-{} is not within reach", i, j));
+    if (it == end || *it != j)
+      throw InputError(fmt::format("checkpoint: contact {}-{} is not within reach", i, j));
     const auto k = static_cast<std::size_t>(it - m.pairs.partner.data());
     m.pair_history[k] = {shear[p], rolling[p]};
     m.pair_touching[k] = 1;
@@ -1534,7 +1581,8 @@ void Engine::restore(const runfile::Checkpoint& cp) {
     const auto* begin = m.candidate_facet.data() + m.candidate_offset[i];
     const auto* end = m.candidate_facet.data() + m.candidate_offset[i + 1];
     const auto* it = std::lower_bound(begin, end, f);
-    if (it == end || *it != f) throw InputError(fmt::format("checkpoint: wall contact {}-{} is not within reach", i, f));
+    if (it == end || *it != f)
+      throw InputError(fmt::format("checkpoint: wall contact {}-{} is not within reach", i, f));
     WallContactState& state = m.candidate_state[static_cast<std::size_t>(it - m.candidate_facet.data())];
     state.history = {wall_shear[p], wall_rolling[p]};
     state.normal = wall_normal[p];
@@ -1556,7 +1604,8 @@ std::uint64_t Engine::state_hash() const {
   }
   // Touching pairs in the stored order, named by scene index.
   for (std::size_t i = 0; i < m.count(); ++i) {
-    for (auto k = static_cast<std::size_t>(m.pairs.offset[i]); k < static_cast<std::size_t>(m.pairs.offset[i + 1]); ++k) {
+    for (auto k = static_cast<std::size_t>(m.pairs.offset[i]);
+         k < static_cast<std::size_t>(m.pairs.offset[i + 1]); ++k) {
       if (!m.pair_touching[k]) continue;
       const std::int64_t ij[2] = {m.id[i], m.id[static_cast<std::size_t>(m.pairs.partner[k])]};
       h.bytes(ij, sizeof ij);

@@ -178,8 +178,10 @@ Scene build_flume(const LabScene& lab) {
     const double top = f.depth + lab.ground_fence_height;
     const auto bed_z = [&](double x) {
       const Vec3 top_of_chute = f.startup_point(lab.startup_length, 0.0, 0.0);
-      if (x >= f.knee_xz.x()) return f.outlet_xz.z() + (f.outlet_xz.x() - x) * std::tan(radians(lab.slide_angle_deg));
-      if (x >= top_of_chute.x()) return f.knee_xz.z() + (f.knee_xz.x() - x) * std::tan(radians(lab.start_angle_deg));
+      if (x >= f.knee_xz.x())
+        return f.outlet_xz.z() + (f.outlet_xz.x() - x) * std::tan(radians(lab.slide_angle_deg));
+      if (x >= top_of_chute.x())
+        return f.knee_xz.z() + (f.knee_xz.x() - x) * std::tan(radians(lab.start_angle_deg));
       return std::numeric_limits<double>::infinity();
     };
     const double near_top = std::min(top, bed_z(lab.ground_near_x) - 0.001);
@@ -199,8 +201,8 @@ Scene build_flume(const LabScene& lab) {
       const double y0 = valley_ys[i], y1 = valley_ys[i + 1];
       const bool under_chute = y0 >= f.chute_low_y && y1 <= f.chute_high_y;
       const double z = under_chute ? near_top : top;
-      add_quad(wall, Vec3(near_x, y0, f.depth), Vec3(near_x, y1, f.depth), Vec3(near_x, y1, z), Vec3(near_x, y0, z),
-               Vec3::UnitX());
+      add_quad(wall, Vec3(near_x, y0, f.depth), Vec3(near_x, y1, f.depth), Vec3(near_x, y1, z),
+               Vec3(near_x, y0, z), Vec3::UnitX());
     }
     scene.walls.push_back(wall);
   }
@@ -280,8 +282,8 @@ Scene build_flume(const LabScene& lab) {
   const double top_z = f.startup_point(lab.startup_length, 0.0, 0.0).z();
   scene.domain.lower =
       Vec3(std::min(lab.ground_near_x, f.startup_point(lab.startup_length, 0, 0).x()) - 1.0, -1.0, -1.0);
-  scene.domain.upper =
-      Vec3(lab.ground_far_x + 1.0, length + 1.0, std::max(top_z + column, f.depth + lab.ground_fence_height) + 1.0);
+  scene.domain.upper = Vec3(lab.ground_far_x + 1.0, length + 1.0,
+                            std::max(top_z + column, f.depth + lab.ground_fence_height) + 1.0);
 
   // The laboratory floor, at the ground's level under the chute and the bin (outside the fence), across the
   // domain's whole width: a sphere thrown over a side wall lands on it instead of falling out of the domain.

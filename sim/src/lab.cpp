@@ -22,7 +22,8 @@ namespace rules = detail::rules;
 
 constexpr NumberRule inclination{0.0, 90.0, false, false, "an inclination in degrees, in (0, 90)"};
 constexpr NumberRule solid_fraction{0.0, 1.0, false, false, "a solid volume fraction in (0, 1)"};
-constexpr NumberRule positive_speed{0.0, std::numeric_limits<double>::infinity(), false, false, "a speed in m/s, above 0"};
+constexpr NumberRule positive_speed{0.0, std::numeric_limits<double>::infinity(), false, false,
+                                    "a speed in m/s, above 0"};
 constexpr NumberRule gate_speed{0.0, 1.0e3, true, true,
                                 "a lifting speed in m/s, 0 (the gate removed at once) or more"};
 constexpr NumberRule energy_share{0.0, 1.0, false, false, "a share of the peak kinetic energy in (0, 1)"};
@@ -282,7 +283,8 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
   if (auto rest = lab.table("rest")) {
     scene.rest.energy_share = rest->number_or("energy_share", scene.rest.energy_share, energy_share);
     scene.rest.hold_time = rest->number_or("hold_time", scene.rest.hold_time, rules::positive_time);
-    scene.rest.front_mass_share = rest->number_or("front_mass_share", scene.rest.front_mass_share, mass_share);
+    scene.rest.front_mass_share =
+        rest->number_or("front_mass_share", scene.rest.front_mass_share, mass_share);
     rest->reject_unknown_keys();
   }
   lab.reject_unknown_keys();

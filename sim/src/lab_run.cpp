@@ -42,8 +42,8 @@ double total_mass(const Engine& engine) {
   return mass;
 }
 
-/// Events of the flow phase and the end of the run: the flow front crossing the chute outlet (front_mass_share
-/// of the mass past outlet_x, looked at every step) and accumulation complete (LabRest).
+/// Events of the flow phase and the end of the run: the flow front crossing the chute outlet
+/// (front_mass_share of the mass past outlet_x, looked at every step) and accumulation complete (LabRest).
 class LabWatch final : public RunWatch {
  public:
   LabWatch(const LabScene& lab, double outlet_x, double total_mass)
@@ -131,7 +131,8 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
                                     options.stop_signal->load(), engine.time()));
     }
     engine.step();
-    if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0) options.on_progress(engine);
+    if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0)
+      options.on_progress(engine);
     if (engine.step_count() % every != 0) continue;
     rms = std::sqrt(2.0 * engine.kinetic_energy() / mass);
     const double t = engine.time();
@@ -142,10 +143,11 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
       below_since = kNaN;
     }
     if (t >= rule.max_time) {
-      throw RunError(fmt::format(
-          "{}: the bin's fill has not settled after {} s of settling (rms speed {:.3g} m/s, above [lab.settle] "
-          "rms_speed = {} m/s for {} s): raise [lab.settle] max_time or rms_speed",
-          lab.source_path, rule.max_time, rms, rule.rms_speed, rule.hold_time));
+      throw RunError(
+          fmt::format("{}: the bin's fill has not settled after {} s of settling (rms speed {:.3g} m/s, "
+                      "above [lab.settle] "
+                      "rms_speed = {} m/s for {} s): raise [lab.settle] max_time or rms_speed",
+                      lab.source_path, rule.max_time, rms, rule.rms_speed, rule.hold_time));
     }
   }
   Settling result{engine.time(), rms,
@@ -222,8 +224,8 @@ RunSummary run_lab(const LabScene& lab, const RunOptions& options) {
   for (const auto& [key, value] : options.labels) flow.labels[key] = value;
 
   detail::LabWatch watch(lab, flow.parameters.at("outlet_x"), detail::total_mass(engine));
-  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, flow), detail::particle_constants(scene),
-                         detail::facet_geometry(scene));
+  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, flow),
+                         detail::particle_constants(scene), detail::facet_geometry(scene));
   if (options.on_phase) options.on_phase({"flow", engine.time(), scene.duration, engine.step_count()});
   RunSummary summary = detail::drive(scene, engine, writer, flow, nullptr, &watch);
   summary.settle_time = settled.time;

@@ -33,7 +33,8 @@ runfile::Facets facet_geometry(const Scene& scene) {
   runfile::Facets f;
   for (std::size_t w = 0; w < scene.walls.size(); ++w) {
     for (const Triangle& t : scene.walls[w].triangles) {
-      f.vertices.push_back({{{t.a.x(), t.a.y(), t.a.z()}, {t.b.x(), t.b.y(), t.b.z()}, {t.c.x(), t.c.y(), t.c.z()}}});
+      f.vertices.push_back(
+          {{{t.a.x(), t.a.y(), t.a.z()}, {t.b.x(), t.b.y(), t.b.z()}, {t.c.x(), t.c.y(), t.c.z()}}});
       f.group.push_back(scene.walls[w].facet_group);
       f.wall.push_back(static_cast<std::int32_t>(w));
       f.removal_time.push_back(scene.walls[w].removal_time);
@@ -75,7 +76,8 @@ runfile::Frame make_frame(const Engine& engine) {
   const auto to_float = [](std::span<const Vec3> values, std::vector<std::array<float, 3>>& out) {
     out.resize(values.size());
     for (std::size_t i = 0; i < values.size(); ++i) {
-      out[i] = {static_cast<float>(values[i].x()), static_cast<float>(values[i].y()), static_cast<float>(values[i].z())};
+      out[i] = {static_cast<float>(values[i].x()), static_cast<float>(values[i].y()),
+                static_cast<float>(values[i].z())};
     }
   };
   to_float(engine.positions(), frame.position);
@@ -100,8 +102,8 @@ std::vector<double> energy_row(const Engine& engine) {
 }
 
 /// The frame schedule: regular frames at multiples of the output interval, high-speed frames at the camera
-/// rate inside its window. Frame k is due at the first step whose time reaches k * interval (half a step early
-/// so that rounding of the step count does not skip one).
+/// rate inside its window. Frame k is due at the first step whose time reaches k * interval (half a step
+/// early so that rounding of the step count does not skip one).
 class Schedule {
  public:
   Schedule(const Scene& scene, double dt) : scene_(scene), dt_(dt) {}
@@ -118,7 +120,8 @@ class Schedule {
   std::int64_t high_speed_index(double time) const {
     if (!scene_.high_speed) return 0;
     return std::max<std::int64_t>(
-        0, static_cast<std::int64_t>(std::ceil((time - scene_.high_speed->start - 0.5 * dt_) * scene_.high_speed->rate)));
+        0, static_cast<std::int64_t>(
+               std::ceil((time - scene_.high_speed->start - 0.5 * dt_) * scene_.high_speed->rate)));
   }
   double high_speed_time(std::int64_t k) const {
     if (!scene_.high_speed) return std::numeric_limits<double>::infinity();
@@ -162,16 +165,19 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
   double last_regular_time = resuming ? engine.time() : -std::numeric_limits<double>::infinity();
   double earlier_wall_seconds = 0.0;
   if (resuming) {
-    if (const auto wall = resumed_from->reals.find(kWallSecondsKey); wall != resumed_from->reals.end() && wall->second.size() == 1) {
+    if (const auto wall = resumed_from->reals.find(kWallSecondsKey);
+        wall != resumed_from->reals.end() && wall->second.size() == 1) {
       earlier_wall_seconds = wall->second[0];
     }
     if (options.on_phase) options.on_phase({"resumed", engine.time(), scene.duration, engine.step_count()});
   }
   const auto wall_seconds = [&] {
-    return earlier_wall_seconds + std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return earlier_wall_seconds +
+           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   };
   const auto at_end = [&] {
-    return engine.time() >= scene.duration - 0.5 * engine.time_step() || (watch != nullptr && watch->finished());
+    return engine.time() >= scene.duration - 0.5 * engine.time_step() ||
+           (watch != nullptr && watch->finished());
   };
 
   // Particles deleted as lost go into the "lost" series as they leave; a resumed run has those before its
@@ -213,7 +219,8 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     // One frame a step at most, even when several frame times fall within it (an interval below the step).
     const auto regular_due = [&] {
       return schedule.due(schedule.regular_time(next_regular), engine.time()) &&
-             (next_regular == 0 || schedule.regular_time(next_regular) > schedule.regular_time(next_regular - 1));
+             (next_regular == 0 ||
+              schedule.regular_time(next_regular) > schedule.regular_time(next_regular - 1));
     };
     const bool wrote_regular = regular_due();
     if (wrote_regular) {
@@ -226,7 +233,8 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     }
     // Checkpoints go with regular frames (a resumed run restarts from the last one), spaced in wall time
     // because each costs the whole engine state.
-    const double since = std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count();
+    const double since =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - last_checkpoint).count();
     if (wrote_regular && (at_end() || since >= options.checkpoint_interval_seconds)) write_checkpoint();
   };
 
@@ -250,7 +258,8 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
       if (engine.lost_particles().size() > lost_written) write_lost();
       if (watch != nullptr) watch->observe(engine, writer);
       write_due_frames();
-      if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0) options.on_progress(engine);
+      if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0)
+        options.on_progress(engine);
     }
     // A run the watch ended between two regular frames still ends with one, and with its checkpoint.
     if (last_regular_time < engine.time()) {
@@ -322,9 +331,10 @@ RunSummary resume_run(const std::string& path, const RunOptions& options) {
   {
     const runfile::Reader reader(path);
     if (!reader.has_checkpoint()) {
-      throw InputError(fmt::format("{}: the run file has no checkpoint to resume from (it was killed before its "
-                                   "first regular frame): run it again from the start",
-                                   path));
+      throw InputError(
+          fmt::format("{}: the run file has no checkpoint to resume from (it was killed before its "
+                      "first regular frame): run it again from the start",
+                      path));
     }
     checkpoint = reader.checkpoint();
     scene_text = reader.header().scene_text;

@@ -1185,7 +1185,8 @@ Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
                            count));
     }
     facets.group_names = read_texts_attribute(ctx, group.get(), "group_names");
-    if (H5Aexists(group.get(), "wall_names") > 0) facets.wall_names = read_texts_attribute(ctx, group.get(), "wall_names");
+    if (H5Aexists(group.get(), "wall_names") > 0)
+      facets.wall_names = read_texts_attribute(ctx, group.get(), "wall_names");
   }
   for (const Stream stream : {Stream::regular, Stream::highspeed}) {
     const auto index = static_cast<std::size_t>(stream);

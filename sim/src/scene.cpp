@@ -24,7 +24,8 @@ std::vector<GroupPair> uncovered_group_pairs(const Scene& scene) {
     return std::any_of(scene.contacts.begin(), scene.contacts.end(), [&](const ContactRule& rule) {
       if (rule.second_is_facet_group != second_is_facet) return false;
       if (rule.first_group == first && rule.second_group == second) return true;
-      return !second_is_facet && rule.first_group == second && rule.second_group == first;  // ball-ball: either order
+      return !second_is_facet && rule.first_group == second &&
+             rule.second_group == first;  // ball-ball: either order
     });
   };
   std::vector<GroupPair> uncovered;

@@ -32,7 +32,8 @@ FacetGrid::FacetGrid(std::span<const Facet> facets, double reach, std::span<cons
   lower.array() -= reach;
   upper.array() += reach;
   const Vec3 extent = upper - lower;
-  cell_size_ = std::max({2.0 * reach, kMinCellSize, extent.maxCoeff() / static_cast<double>(kMaxCellsPerAxis)});
+  cell_size_ =
+      std::max({2.0 * reach, kMinCellSize, extent.maxCoeff() / static_cast<double>(kMaxCellsPerAxis)});
   lower_ = lower;
   nx_ = static_cast<std::int64_t>(extent.x() / cell_size_) + 1;
   ny_ = static_cast<std::int64_t>(extent.y() / cell_size_) + 1;
@@ -63,7 +64,8 @@ FacetGrid::FacetGrid(std::span<const Facet> facets, double reach, std::span<cons
           const double nearest =
               std::max(0.0, std::abs(start - 0.5 * d.dot(f.unit_normal)) - 0.5 * plane_travel);
           if (nearest > half_diagonal + reach) continue;
-          per_cell[static_cast<std::size_t>((iz * ny_ + iy) * nx_ + ix)].push_back(static_cast<std::int32_t>(fi));
+          per_cell[static_cast<std::size_t>((iz * ny_ + iy) * nx_ + ix)].push_back(
+              static_cast<std::int32_t>(fi));
         }
       }
     }
@@ -71,7 +73,8 @@ FacetGrid::FacetGrid(std::span<const Facet> facets, double reach, std::span<cons
   cell_offset_.assign(static_cast<std::size_t>(cell_count) + 1, 0);
   for (std::int64_t c = 0; c < cell_count; ++c) {
     cell_offset_[static_cast<std::size_t>(c) + 1] =
-        cell_offset_[static_cast<std::size_t>(c)] + static_cast<std::int32_t>(per_cell[static_cast<std::size_t>(c)].size());
+        cell_offset_[static_cast<std::size_t>(c)] +
+        static_cast<std::int32_t>(per_cell[static_cast<std::size_t>(c)].size());
   }
   cell_facet_.reserve(static_cast<std::size_t>(cell_offset_.back()));
   for (const auto& cell : per_cell) cell_facet_.insert(cell_facet_.end(), cell.begin(), cell.end());

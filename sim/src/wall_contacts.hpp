@@ -33,7 +33,7 @@ class FacetGrid {
 struct FacetTouch {
   std::int32_t candidate = 0;  ///< index into the sphere's candidate list
   std::int32_t facet = 0;
-  Vec3 point;                  ///< closest point on the facet
+  Vec3 point;  ///< closest point on the facet
   Feature feature = Feature::face;
 };
 

@@ -249,7 +249,8 @@ radius = 0.01
              Catch::Contains("stopped.h5: the run stopped at t = ") && Catch::Contains("--allow-incomplete"));
   CHECK_FALSE(std::filesystem::exists(folder / "refused" / "index.html"));
 
-  const auto marked = run("report '" + out + "' -o '" + (folder / "marked").string() + "' --allow-incomplete");
+  const auto marked =
+      run("report '" + out + "' -o '" + (folder / "marked").string() + "' --allow-incomplete");
   CHECK(marked.exit_code == 0);
   const std::string html = debrislab::test::file_text((folder / "marked" / "index.html").string());
   CHECK_THAT(html, Catch::Contains("INCOMPLETE: the run stopped at t = ") &&
@@ -275,9 +276,11 @@ TEST_CASE("a misspelt subcommand, --times nan and --resume with a scene are refu
   const auto nan_time = run("render '" + out + "' -o '" + (folder / "fig").string() + "' --times nan");
   CHECK(nan_time.exit_code == 2);
   CHECK_THAT(nan_time.output, Catch::Contains("--times nan: expected times in s, zero or more"));
-  const auto resume = run("simulate '" DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml' --resume '" + out + "'");
+  const auto resume =
+      run("simulate '" DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml' --resume '" + out + "'");
   CHECK(resume.exit_code == 2);
-  CHECK_THAT(resume.output, Catch::Contains("continues that run file as it is: expected no scene file and no -o"));
+  CHECK_THAT(resume.output,
+             Catch::Contains("continues that run file as it is: expected no scene file and no -o"));
 }
 
 TEST_CASE("SIGTERM and SIGINT end a run with a checkpoint and a sidecar, and it resumes to its end",

@@ -35,9 +35,10 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
   REQUIRE(first.exit_code == 0);
   CHECK(fs::is_regular_file(out / "runs" / "small_lab.h5"));
   CHECK(fs::is_regular_file(out / "runs" / "small_lab.xdmf"));
-  for (const char* figure : {"1-side_t0300ms.png", "2-top_t0800ms.png", "3-highspeed_t0500ms.png",
-                             "bin_before_release.png", "geometry.png", "deposit_side.png", "deposit_top.png",
-                             "highspeed/highspeed.apng.png", "highspeed/highspeed_00000.png", "contour_map.png"}) {
+  for (const char* figure :
+       {"1-side_t0300ms.png", "2-top_t0800ms.png", "3-highspeed_t0500ms.png", "bin_before_release.png",
+        "geometry.png", "deposit_side.png", "deposit_top.png", "highspeed/highspeed.apng.png",
+        "highspeed/highspeed_00000.png", "contour_map.png"}) {
     INFO(figure);
     CHECK(fs::is_regular_file(out / "figures" / "small_lab" / figure));
   }
@@ -77,7 +78,8 @@ TEST_CASE("lab refuses a scene whose name cannot name its run file and figures, 
   CHECK(file_text((out / "lab" / "keep.txt").string()) == "mine");
 }
 
-TEST_CASE("a lab run killed with SIGKILL is readable up to its last frame and resumes bit for bit", "[cli][lab]") {
+TEST_CASE("a lab run killed with SIGKILL is readable up to its last frame and resumes bit for bit",
+          "[cli][lab]") {
   const fs::path out = scratch_folder("kill");
   const std::string whole = (out / "whole.h5").string();
   const std::string killed = (out / "killed.h5").string();
@@ -216,7 +218,8 @@ TEST_CASE("a scene that fails stops neither the others' runs nor their figures, 
         run("--threads 2 lab --jobs " + jobs + " '" + bad + "' '" + good + "' -o '" + lab.string() + "'");
     INFO(result.output);
     CHECK(result.exit_code == 1);
-    CHECK_THAT(result.output, Contains("1 of 2 scenes failed") && Contains(bad) && Contains("no report was written"));
+    CHECK_THAT(result.output,
+               Contains("1 of 2 scenes failed") && Contains(bad) && Contains("no report was written"));
     CHECK(fs::is_regular_file(lab / "figures" / "good" / "deposit_top.png"));
     CHECK_FALSE(fs::exists(lab / "figures" / "bad"));
     CHECK_FALSE(fs::exists(lab / "report" / "index.html"));

@@ -86,7 +86,7 @@ TEST_CASE("the lab layout follows the run's parameters", "[render][run]") {
       render::layout_from_parameters({{"start_angle_deg", 50.0}, {"slide_length", 1.5}});
   CHECK(layout.start_angle_deg == 50.0);
   CHECK(layout.sliding_length == 1.5);
-  CHECK(layout.valley_depth == 0.32);  // default kept
+  CHECK(layout.valley_depth == 0.32);      // default kept
   CHECK(layout.crest_half_width == 0.32);  // 45 deg banks
   CHECK(layout.chute_centre_y == layout.valley_length / 2.0);
   // Steeper banks (60 deg): the crests, and with them the chute outlet, come nearer the axis.

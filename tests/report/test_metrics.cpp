@@ -284,7 +284,8 @@ TEST_CASE("timing from the frame history and from the run's events", "[report][m
   CHECK(resolution(e, "time_accumulation_complete_s") == 0.005);  // the rest every 5 ms
 }
 
-TEST_CASE("frame summary: the front is where the leading 1% of the mass begins, not a lone particle", "[report][metrics]") {
+TEST_CASE("frame summary: the front is where the leading 1% of the mass begins, not a lone particle",
+          "[report][metrics]") {
   ParticleConstants particles;
   ParticleState state;
   const auto add = [&](double x) {

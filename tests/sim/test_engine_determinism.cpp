@@ -37,8 +37,10 @@ sim::Scene falling_pile(int count, double damping) {
     const int ix = k % 8, iy = (k / 8) % 8, iz = k / 64;
     const double r = 0.002 * std::exp(uniform(rng, 0.0, std::log(7.5)));
     const Vec3 jitter(uniform(rng, -1, 1), uniform(rng, -1, 1), uniform(rng, -1, 1));
-    test::add_sphere(scene, Vec3(0.03 + ix * cell, 0.03 + iy * cell, 0.03 + iz * cell) + (0.5 * cell - r - 1e-4) * 0.5 * jitter, r,
-                     Vec3(uniform(rng, -0.2, 0.2), uniform(rng, -0.2, 0.2), 0.0));
+    test::add_sphere(
+        scene,
+        Vec3(0.03 + ix * cell, 0.03 + iy * cell, 0.03 + iz * cell) + (0.5 * cell - r - 1e-4) * 0.5 * jitter,
+        r, Vec3(uniform(rng, -0.2, 0.2), uniform(rng, -0.2, 0.2), 0.0));
   }
   return scene;
 }
@@ -70,7 +72,8 @@ TEST_CASE("the same scene gives bitwise the same state with 1, 2, 3 and 4 thread
   CHECK(run_hash(scene, 4, 15000) == one);
 }
 
-TEST_CASE("energy budget without damping or friction: kinetic + potential + strain is conserved", "[energy]") {
+TEST_CASE("energy budget without damping or friction: kinetic + potential + strain is conserved",
+          "[energy]") {
   auto scene = falling_pile(256, 0.0);
   for (auto& rule : scene.contacts) rule.params.friction = 0.0, rule.params.rolling_friction = 0.0;
   sim::Engine engine(scene);
@@ -155,7 +158,8 @@ TEST_CASE(
   CHECK(engine.mass_beyond_x(1.0) == 0.0);
 }
 
-TEST_CASE("a checkpoint whose particle order is not an order of the scene's particles is refused", "[determinism]") {
+TEST_CASE("a checkpoint whose particle order is not an order of the scene's particles is refused",
+          "[determinism]") {
   const auto scene = falling_pile(64, 0.4);
   sim::Engine engine(scene);
   for (int s = 0; s < 10; ++s) engine.step();

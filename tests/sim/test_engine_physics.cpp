@@ -97,7 +97,8 @@ TEST_CASE("normal impact without damping conserves energy; duration is pi / omeg
 }
 
 TEST_CASE("unequal spheres use the deformability stiffness of the smaller one", "[physics]") {
-  // r = 4 mm against r = 30 mm: k = pi (4 mm)^2 Ec / 34 mm; the duration of an undamped impact is pi / omega0.
+  // r = 4 mm against r = 30 mm: k = pi (4 mm)^2 Ec / 34 mm; the duration of an undamped impact is pi /
+  // omega0.
   const Impact impact = head_on_impact(0.0, DashpotMode::full, 0.004, 0.03);
   CHECK(impact.duration == Approx(M_PI / omega0(0.004, 0.03)).epsilon(0.005));
 }
@@ -138,13 +139,15 @@ double acceleration(sim::Engine& engine, const Vec3& direction, double t1, doubl
 
 }  // namespace
 
-TEST_CASE("a sphere sliding on a 40 deg facet with friction 0.15 accelerates at g (sin - mu cos)", "[physics]") {
+TEST_CASE("a sphere sliding on a 40 deg facet with friction 0.15 accelerates at g (sin - mu cos)",
+          "[physics]") {
   // mu < 2/7 tan(40 deg) = 0.24: the sphere cannot roll without slipping, so it slides all the way.
   Incline incline = make_incline(40.0, 0.15, 0.0, 0.01);
   sim::Engine engine(incline.scene);
   const double a = 40.0 * M_PI / 180.0;
   // 0.5 %: the contact oscillation has decayed after 0.05 s.
-  CHECK(acceleration(engine, incline.downslope, 0.05, 0.25) == Approx(kG * (std::sin(a) - 0.15 * std::cos(a))).epsilon(0.005));
+  CHECK(acceleration(engine, incline.downslope, 0.05, 0.25) ==
+        Approx(kG * (std::sin(a) - 0.15 * std::cos(a))).epsilon(0.005));
 }
 
 TEST_CASE("a sphere rolling without slip on a rough incline accelerates at 5/7 g sin", "[physics]") {
@@ -152,14 +155,16 @@ TEST_CASE("a sphere rolling without slip on a rough incline accelerates at 5/7 g
   sim::Engine engine(incline.scene);
   const double a = 20.0 * M_PI / 180.0;
   // 1 %: the shear spring oscillates about its mean while the sphere rolls.
-  CHECK(acceleration(engine, incline.downslope, 0.05, 0.25) == Approx(5.0 / 7.0 * kG * std::sin(a)).epsilon(0.01));
+  CHECK(acceleration(engine, incline.downslope, 0.05, 0.25) ==
+        Approx(5.0 / 7.0 * kG * std::sin(a)).epsilon(0.01));
   const Vec3 v = engine.velocities()[0];
   const Vec3 w = engine.angular_velocities()[0];
   // Rolling: the contact point is at rest, |v| = |w| r.
   CHECK(v.norm() == Approx(w.norm() * 0.01).epsilon(0.01));
 }
 
-TEST_CASE("rolling resistance decelerates a rolling sphere at 5/7 mur g and stops it at v0^2 / (2 a)", "[physics]") {
+TEST_CASE("rolling resistance decelerates a rolling sphere at 5/7 mur g and stops it at v0^2 / (2 a)",
+          "[physics]") {
   const double r = 0.01, mur = 0.1, v0 = 0.5;
   Incline flat = make_incline(0.0, 0.5, mur, r);
   flat.scene.particles[0].velocity = v0 * flat.downslope;
@@ -172,7 +177,8 @@ TEST_CASE("rolling resistance decelerates a rolling sphere at 5/7 mur g and stop
   engine.advance_to(1.2);
   CHECK(engine.velocities()[0].norm() < 1e-3);
   // 1 %: the distance travelled until rest.
-  CHECK((engine.positions()[0] - start).dot(flat.downslope) == Approx(v0 * v0 / (2.0 * expected)).epsilon(0.01));
+  CHECK((engine.positions()[0] - start).dot(flat.downslope) ==
+        Approx(v0 * v0 / (2.0 * expected)).epsilon(0.01));
 }
 
 TEST_CASE("the time step is checked against the critical step of the smallest sphere", "[physics]") {
@@ -187,13 +193,15 @@ TEST_CASE("the time step is checked against the critical step of the smallest sp
   CHECK(critical.seconds == Approx(std::sqrt(0.4 * m / (M_PI * 0.002 * 1.0e7))).epsilon(1e-12));
   CHECK(critical.radius == 0.002);
   CHECK(critical.seconds == Approx(2.38e-5).epsilon(0.01));
-  CHECK_THROWS_WITH(sim::Engine(scene), Catch::Contains("exceeds safety_factor") && Catch::Contains("r = 2 mm"));
+  CHECK_THROWS_WITH(sim::Engine(scene),
+                    Catch::Contains("exceeds safety_factor") && Catch::Contains("r = 2 mm"));
   scene.time_step = 0.0;
   CHECK(sim::checked_time_step(scene) == Approx(0.5 * critical.seconds));
 }
 
 TEST_CASE("local damping settles a bouncing sphere and books its work", "[physics]") {
-  auto scene = test::make_world(test::law(0.0, 0.5, DashpotMode::full), test::law(0.0, 0.5, DashpotMode::full), 1.0e-5);
+  auto scene = test::make_world(test::law(0.0, 0.5, DashpotMode::full),
+                                test::law(0.0, 0.5, DashpotMode::full), 1.0e-5);
   scene.gravity = Vec3(0.0, 0.0, -kG);
   scene.local_damping = 0.7;
   test::add_square(scene, Vec3::Zero(), Vec3::UnitZ(), 0.5);
@@ -212,7 +220,8 @@ TEST_CASE("local damping settles a bouncing sphere and books its work", "[physic
 
 TEST_CASE("a blow-up stops the run with the particle, the time and the likely cause", "[physics]") {
   // A time step far above the critical one, allowed by a careless safety factor.
-  auto scene = test::make_world(test::law(0.0, 0.5, DashpotMode::full), test::law(0.0, 0.5, DashpotMode::full), 1.0e-3);
+  auto scene = test::make_world(test::law(0.0, 0.5, DashpotMode::full),
+                                test::law(0.0, 0.5, DashpotMode::full), 1.0e-3);
   scene.safety_factor = 100.0;
   scene.gravity = Vec3(0.0, 0.0, -kG);
   scene.domain.lower = Vec3::Constant(-1.0);

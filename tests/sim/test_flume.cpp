@@ -150,7 +150,8 @@ TEST_CASE("a fence round the ground keeps overshooting debris in the lab, under 
       const bool under_chute = std::abs(centre_y - 0.5 * lab.valley_length) < 0.5 * lab.chute_width;
       const double near_top = under_chute ? bed_at_near_end - 0.001 : ground + lab.ground_fence_height;
       if (x_end && v.x() == lab.ground_near_x && v.z() > ground) CHECK(v.z() == Approx(near_top));
-      if (x_end && v.x() == lab.ground_far_x && v.z() > ground) CHECK(v.z() == Approx(ground + lab.ground_fence_height));
+      if (x_end && v.x() == lab.ground_far_x && v.z() > ground)
+        CHECK(v.z() == Approx(ground + lab.ground_fence_height));
     }
     // Every facet faces the inside of the ground's rectangle.
     const Vec3 centroid = (t.a + t.b + t.c) / 3.0;

@@ -34,20 +34,25 @@ std::filesystem::path scratch(const std::string& name) {
   return dir / name;
 }
 
-LabScene small_lab() { return read_lab_scene_file(small_lab_path); }
+LabScene small_lab() {
+  return read_lab_scene_file(small_lab_path);
+}
 
 struct Crashed : std::runtime_error {
   Crashed() : std::runtime_error("crashed") {}
 };
 
-double radians(double degrees) { return degrees * M_PI / 180.0; }
+double radians(double degrees) {
+  return degrees * M_PI / 180.0;
+}
 
 /// Height of a centre above the chute's bed (the sliding zone up to the knee, then the start-up zone), along
 /// the bed's normal [m].
 double bed_height(const LabScene& lab, const std::map<std::string, double>& g, double x, double z) {
   const double slide = radians(lab.slide_angle_deg), start = radians(lab.start_angle_deg);
-  return x >= g.at("knee_x") ? (z - g.at("outlet_z")) * std::cos(slide) + (x - g.at("outlet_x")) * std::sin(slide)
-                             : (z - g.at("knee_z")) * std::cos(start) + (x - g.at("knee_x")) * std::sin(start);
+  return x >= g.at("knee_x")
+             ? (z - g.at("outlet_z")) * std::cos(slide) + (x - g.at("outlet_x")) * std::sin(slide)
+             : (z - g.at("knee_z")) * std::cos(start) + (x - g.at("knee_x")) * std::sin(start);
 }
 
 /// Distance of a centre inside the chute's side walls [m] (negative: beside the chute).
@@ -69,15 +74,18 @@ double clearance(const LabScene& lab, const std::map<std::string, double>& g, co
     return bed < lab.side_wall_height ? std::min(bed, side) : bed;  // above the walls' top: the bed only
   }
   const double crest = g.at("crest_half_width");
-  const double surface = std::abs(x) < crest ? std::abs(x) * std::tan(radians(lab.bank_angle_deg)) : lab.valley_depth;
+  const double surface =
+      std::abs(x) < crest ? std::abs(x) * std::tan(radians(lab.bank_angle_deg)) : lab.valley_depth;
   // Height above a 45 deg bank, measured along its normal; above the ground, vertically.
-  const double above = std::abs(x) < crest ? (z - surface) * std::cos(radians(lab.bank_angle_deg)) : z - surface;
+  const double above =
+      std::abs(x) < crest ? (z - surface) * std::cos(radians(lab.bank_angle_deg)) : z - surface;
   return std::min(above, fence);
 }
 
 }  // namespace
 
-TEST_CASE("a lab run settles the fill, releases it at t = 0 and stops once accumulation is complete", "[lab]") {
+TEST_CASE("a lab run settles the fill, releases it at t = 0 and stops once accumulation is complete",
+          "[lab]") {
   const LabScene lab = small_lab();
   RunOptions options;
   options.output_path = scratch("small.h5").string();
@@ -122,7 +130,8 @@ TEST_CASE("a lab run settles the fill, releases it at t = 0 and stops once accum
     CHECK(d.dot(bin.normal) > r * 0.9);
   }
   // The gate is gone after t = 0 and the debris went down the chute.
-  const runfile::Frame last = reader.frame(runfile::Stream::regular, reader.frame_times(runfile::Stream::regular).size() - 1);
+  const runfile::Frame last =
+      reader.frame(runfile::Stream::regular, reader.frame_times(runfile::Stream::regular).size() - 1);
   std::size_t beyond_outlet = 0;
   for (const auto& x : last.position) beyond_outlet += x[0] > p.at("outlet_x") ? 1 : 0;
   CHECK(beyond_outlet > last.position.size() / 2);
@@ -202,7 +211,7 @@ TEST_CASE("an interrupted lab run resumes to the same final state, bit for bit",
   CHECK(resumed.end_time == reference.end_time);
 
   const runfile::Reader a(whole.output_path), b(broken.output_path);
-  CHECK(a.events() .size() == b.events().size());
+  CHECK(a.events().size() == b.events().size());
   for (const char* event : {"release", "front_at_outlet", "accumulation_complete", "end"}) {
     INFO(event);
     CHECK(a.events().at(event) == b.events().at(event));
@@ -215,9 +224,10 @@ TEST_CASE("an interrupted lab run resumes to the same final state, bit for bit",
 }
 
 TEST_CASE("lab scene settling and rest keys are read and checked", "[lab]") {
-  const std::string text = small_lab_text() +
-                           "\n[lab.settle]\nlocal_damping = 0.6\nrms_speed = 0.02\nhold_time = 0.1\nmax_time = 2.0\n"
-                           "[lab.rest]\nenergy_share = 0.02\nhold_time = 0.3\n";
+  const std::string text =
+      small_lab_text() +
+      "\n[lab.settle]\nlocal_damping = 0.6\nrms_speed = 0.02\nhold_time = 0.1\nmax_time = 2.0\n"
+      "[lab.rest]\nenergy_share = 0.02\nhold_time = 0.3\n";
   const LabScene lab = parse_lab_scene(text, "settle.toml");
   CHECK(lab.settle.local_damping == 0.6);
   CHECK(lab.settle.rms_speed == 0.02);
@@ -226,17 +236,19 @@ TEST_CASE("lab scene settling and rest keys are read and checked", "[lab]") {
   CHECK(lab.rest.energy_share == 0.02);
   CHECK(lab.rest.hold_time == 0.3);
   CHECK_THROWS_WITH(parse_lab_scene(small_lab_text() + "\n[lab.rest]\nenergy_share = 1.5\n", "bad.toml"),
-                    Catch::Contains("bad.toml") && Catch::Contains("energy_share") && Catch::Contains("1.5") &&
-                        Catch::Contains("(0, 1)"));
+                    Catch::Contains("bad.toml") && Catch::Contains("energy_share") &&
+                        Catch::Contains("1.5") && Catch::Contains("(0, 1)"));
   CHECK_THROWS_WITH(parse_lab_scene(small_lab_text() + "\n[lab.settle]\nrms_sped = 0.01\n", "typo.toml"),
                     Catch::Contains("typo.toml") && Catch::Contains("rms_sped"));
 }
 
-TEST_CASE("a fill that cannot settle in max_time stops the run with a message saying what to change", "[lab]") {
+TEST_CASE("a fill that cannot settle in max_time stops the run with a message saying what to change",
+          "[lab]") {
   const LabScene lab = parse_lab_scene(small_lab_text() + "\n[lab.settle]\nmax_time = 0.05\n",
                                        scratch("unsettled.toml").string());
   RunOptions options;
   options.output_path = scratch("unsettled.h5").string();
   CHECK_THROWS_WITH(run_lab(lab, options), Catch::Contains("has not settled after 0.05 s") &&
-                                               Catch::Contains("max_time") && Catch::Contains("unsettled.toml"));
+                                               Catch::Contains("max_time") &&
+                                               Catch::Contains("unsettled.toml"));
 }

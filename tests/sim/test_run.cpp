@@ -29,8 +29,9 @@ std::string pile_scene_text() {
   const double radii[3] = {0.004, 0.007, 0.011};
   for (int k = 0; k < 180; ++k) {
     const int ix = k % 6, iy = (k / 6) % 6, iz = k / 36;
-    s << "[[particle]]\nposition = [" << 0.025 + 0.03 * ix << ", " << 0.025 + 0.03 * iy << ", " << 0.02 + 0.03 * iz
-      << "]\nvelocity = [" << 0.01 * (k % 7) << ", 0.0, 0.0]\nradius = " << radii[k % 3] << "\ngroup = \"grain\"\n";
+    s << "[[particle]]\nposition = [" << 0.025 + 0.03 * ix << ", " << 0.025 + 0.03 * iy << ", "
+      << 0.02 + 0.03 * iz << "]\nvelocity = [" << 0.01 * (k % 7) << ", 0.0, 0.0]\nradius = " << radii[k % 3]
+      << "\ngroup = \"grain\"\n";
   }
   return s.str();
 }

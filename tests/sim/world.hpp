@@ -25,8 +25,8 @@ inline sim::Scene make_world(const sim::ContactParams& ball_ball, const sim::Con
   return scene;
 }
 
-inline int add_sphere(sim::Scene& scene, const Vec3& position, double radius, const Vec3& velocity = Vec3::Zero(),
-                      const Vec3& spin = Vec3::Zero()) {
+inline int add_sphere(sim::Scene& scene, const Vec3& position, double radius,
+                      const Vec3& velocity = Vec3::Zero(), const Vec3& spin = Vec3::Zero()) {
   sim::ParticleSpec p;
   p.position = position;
   p.velocity = velocity;

@@ -161,7 +161,8 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
     p.incomplete = fmt::format("the run failed at t = {:.4g} s", failed->second);
   } else if (!input.events.contains("end")) {
     p.incomplete = fmt::format(
-        "the run stopped at t = {:.4g} s before its end (killed, or still running: debrislab simulate --resume "
+        "the run stopped at t = {:.4g} s before its end (killed, or still running: debrislab simulate "
+        "--resume "
         "continues it)",
         input.final.time);
   }

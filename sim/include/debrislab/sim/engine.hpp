@@ -4,7 +4,8 @@
 // space are near in memory; the public arrays stay in the scene's order. One step:
 //
 //   rebuild neighbours   (only when a particle moved more than skin/2, or after a re-sort: hierarchical grid
-//         |               -> half pair list, contact history carried over by merging the sorted old and new lists)
+//         |               -> half pair list, contact history carried over by merging the sorted old and new
+//         lists)
 //   boundary pairs       the particles are split into contiguous parts of about equal work, one or more a
 //         |               thread; the contacts of pairs between two parts are evaluated first and kept
 //   per part             gravity and wall contacts (one consistent contact per touching surface point:
@@ -32,19 +33,20 @@ namespace debrislab::sim {
 struct EnergyBudget {
   double kinetic_translational = 0.0;
   double kinetic_rotational = 0.0;
-  double potential = 0.0;           ///< -m g . x, relative to the origin
-  double strain = 0.0;              ///< elastic energy in the contact springs
-  double dissipated_damping = 0.0;  ///< by the normal and shear dashpots
-  double dissipated_friction = 0.0; ///< by Coulomb slip (and shear springs released when contacts end)
-  double dissipated_rolling = 0.0;  ///< by rolling-resistance slip
-  double dissipated_local = 0.0;    ///< by PFC local damping
-  double removed_with_walls = 0.0;  ///< strain energy of contacts with walls at the moment they were removed
-  double wall_work = 0.0;           ///< work done on the particles by moving walls (an energy source)
+  double potential = 0.0;            ///< -m g . x, relative to the origin
+  double strain = 0.0;               ///< elastic energy in the contact springs
+  double dissipated_damping = 0.0;   ///< by the normal and shear dashpots
+  double dissipated_friction = 0.0;  ///< by Coulomb slip (and shear springs released when contacts end)
+  double dissipated_rolling = 0.0;   ///< by rolling-resistance slip
+  double dissipated_local = 0.0;     ///< by PFC local damping
+  double removed_with_walls = 0.0;   ///< strain energy of contacts with walls at the moment they were removed
+  double wall_work = 0.0;            ///< work done on the particles by moving walls (an energy source)
   double removed_with_particles = 0.0;  ///< kinetic and potential energy of particles deleted as lost
 
   double kinetic() const { return kinetic_translational + kinetic_rotational; }
   double dissipated() const {
-    return dissipated_damping + dissipated_friction + dissipated_rolling + dissipated_local + removed_with_walls;
+    return dissipated_damping + dissipated_friction + dissipated_rolling + dissipated_local +
+           removed_with_walls;
   }
   /// Conserved: constant but for what moving walls put in, which wall_work takes out again.
   double total() const {

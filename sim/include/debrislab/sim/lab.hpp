@@ -88,11 +88,11 @@ struct LabScene {
   double side_wall_height = 0.3;  ///< plexiglass side walls, normal to the bed [m]; not given by the paper
 
   // Valley (a 90 deg V trench cut into level ground)
-  double valley_depth = 0.32;    ///< [m]
-  double valley_length = 2.5;    ///< along Y, closed by end walls [m]
-  double bank_angle_deg = 45.0;  ///< both banks
-  double ground_far_x = 2.0;     ///< level ground beyond the opposite crest reaches this x [m]
-  double ground_near_x = -1.0;   ///< level ground beside the chute on the near side starts at this x [m]
+  double valley_depth = 0.32;        ///< [m]
+  double valley_length = 2.5;        ///< along Y, closed by end walls [m]
+  double bank_angle_deg = 45.0;      ///< both banks
+  double ground_far_x = 2.0;         ///< level ground beyond the opposite crest reaches this x [m]
+  double ground_near_x = -1.0;       ///< level ground beside the chute on the near side starts at this x [m]
   double ground_fence_height = 3.0;  ///< fence round the ground (valley ends, far and near x), above it [m]
 
   // Debris bin on the start-up zone, closed downslope by a gate removed at t = 0
@@ -121,7 +121,8 @@ struct LabScene {
   double duration = 3.0;   ///< longest simulated time after release [s]; the run may stop at rest
   double time_step = 0.0;  ///< [s]; 0: safety_factor times the critical step
   double safety_factor = 0.5;
-  double neighbor_skin = 0.0;  ///< [m] Verlet skin of the neighbour list; 0: the smallest diameter. Speed only: results do not depend on it
+  double neighbor_skin = 0.0;  ///< [m] Verlet skin of the neighbour list; 0: the smallest diameter. Speed
+                               ///< only: results do not depend on it
   double output_interval =
       0.05;  ///< [s] between regular frames (covers the paper's 0.3, 0.5, 0.8, 1.0, 1.5, 2.0 s)
   HighSpeedWindow high_speed{0.0, 2.0, 179.0};  ///< the paper's 179 Hz camera over the flow

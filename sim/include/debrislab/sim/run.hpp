@@ -46,14 +46,14 @@ struct RunOptions {
 };
 
 struct RunSummary {
-  std::int64_t steps = 0;         ///< steps taken by this call (fewer than the run's total after a resume)
+  std::int64_t steps = 0;  ///< steps taken by this call (fewer than the run's total after a resume)
   double wall_seconds = 0.0;
   double end_time = 0.0;
-  std::uint64_t state_hash = 0;   ///< Engine::state_hash() at the end
+  std::uint64_t state_hash = 0;  ///< Engine::state_hash() at the end
   StageTimes stage_times;
   double output_seconds = 0.0;  ///< wall time spent writing frames, series and checkpoints
   EnergyBudget energy;
-  double settle_time = 0.0;          ///< [s] simulated settling before release (lab runs)
+  double settle_time = 0.0;  ///< [s] simulated settling before release (lab runs)
   double settle_wall_seconds = 0.0;
   std::size_t lost_count = 0;  ///< particles deleted as lost over the whole run (Domain::lost)
   double lost_mass = 0.0;      ///< [kg] their mass

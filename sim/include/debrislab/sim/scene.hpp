@@ -27,12 +27,12 @@ enum class DashpotMode : int {
 
 /// Contact parameters of one pair of groups (ball-ball or ball-facet). Defaults: the paper's Table 2.
 struct ContactParams {
-  double modulus = 1.0e7;          ///< Ec [Pa], deformability method: kn = pi rmin^2 Ec / L
-  double stiffness_ratio = 1.0;    ///< kappa = kn / ks
-  double normal_damping = 0.4;     ///< bn, critical damping ratio of the normal dashpot
-  double shear_damping = 0.2;      ///< bs, critical damping ratio of the shear dashpot
-  double friction = 0.4;           ///< mu, Coulomb sliding friction
-  double rolling_friction = 0.0;   ///< mur, rolling-resistance coefficient
+  double modulus = 1.0e7;         ///< Ec [Pa], deformability method: kn = pi rmin^2 Ec / L
+  double stiffness_ratio = 1.0;   ///< kappa = kn / ks
+  double normal_damping = 0.4;    ///< bn, critical damping ratio of the normal dashpot
+  double shear_damping = 0.2;     ///< bs, critical damping ratio of the shear dashpot
+  double friction = 0.4;          ///< mu, Coulomb sliding friction
+  double rolling_friction = 0.0;  ///< mur, rolling-resistance coefficient
   DashpotMode dashpot_mode = DashpotMode::no_tension_no_sliding_dashpot;
 };
 
@@ -135,8 +135,9 @@ struct Scene {
   double duration = 0.0;         ///< [s] simulated time
   double output_interval = 0.0;  ///< [s] between regular frames; 0: only the first and last frame
   std::optional<HighSpeedWindow> high_speed;
-  double local_damping = 0.0;    ///< PFC local damping coefficient alpha (0: off)
-  double neighbor_skin = 0.0;    ///< [m] skin added to contact range; 0: the smallest diameter. Speed only: results do not depend on it
+  double local_damping = 0.0;  ///< PFC local damping coefficient alpha (0: off)
+  double neighbor_skin = 0.0;  ///< [m] skin added to contact range; 0: the smallest diameter. Speed only:
+                               ///< results do not depend on it
   std::uint64_t seed = 0;
   Domain domain;
 };
