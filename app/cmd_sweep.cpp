@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "debrislab/report/report.hpp"
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/output_file.hpp"
 #include "debrislab/sim/run_file.hpp"
@@ -36,6 +37,7 @@ namespace debrislab::app {
 namespace {
 
 namespace fs = std::filesystem;
+using report::csv_field;
 
 struct SweepOptions {
   std::string file;
@@ -224,13 +226,6 @@ std::vector<Point> sweep_points(const Sweep& sweep) {
     }
   }
   return points;
-}
-
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (const char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
 }
 
 /// The fields of one CSV line (RFC 4180 quoting, no line breaks inside fields).

@@ -25,13 +25,6 @@ json array_or_null(const std::vector<double>& values) {
   return out;
 }
 
-// CSV field quoted as RFC 4180 asks when it holds a comma, quote or line break.
-std::string csv_field(const std::string& text) {
-  if (text.find_first_of(",\"\n") == std::string::npos) return text;
-  std::string quoted = "\"";
-  for (const char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
-  return quoted + "\"";
-}
 
 }  // namespace
 
@@ -92,6 +85,13 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
   }
   root["claims"] = claim_rows;
   write_output_file(path, root.dump(1) + "\n", "metrics file");
+}
+
+std::string csv_field(const std::string& text) {
+  if (text.find_first_of(",\"\n") == std::string::npos) return text;
+  std::string quoted = "\"";
+  for (const char c : text) quoted += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return quoted + "\"";
 }
 
 void write_metrics_csv(const ReportInput& input, const std::string& path) {
