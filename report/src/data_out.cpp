@@ -25,7 +25,6 @@ json array_or_null(const std::vector<double>& values) {
   return out;
 }
 
-
 }  // namespace
 
 void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>& claims,

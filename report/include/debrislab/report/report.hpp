@@ -87,7 +87,8 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
 /// outline and thickness grid, the metric definitions and the claims.
 void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>& claims,
                         const std::string& path);
-/// metrics.csv: one row per run and metric: run,run_file,seed,group,start_angle_deg,gradation,metric,unit,value.
+/// metrics.csv: one row per run and metric:
+/// run,run_file,seed,group,start_angle_deg,gradation,metric,unit,value.
 void write_metrics_csv(const ReportInput& input, const std::string& path);
 /// A CSV field, quoted as RFC 4180 asks when it holds a comma, quote or line break.
 std::string csv_field(const std::string& text);
