@@ -267,7 +267,7 @@ TEST_CASE("a misspelt subcommand, --times nan and --resume with a scene are refu
                                   Catch::Contains("did you mean 'simulate'?"));
   const auto unknown = run("frobnicate");
   CHECK(unknown.exit_code == 2);
-  CHECK_THAT(unknown.output, Catch::Contains("(they are check, simulate, render, report, lab, demo)"));
+  CHECK_THAT(unknown.output, Catch::Contains("(they are check, simulate, render, report, lab, demo, sweep)"));
   CHECK_THAT(unknown.output, !Catch::Contains("did you mean"));
 
   const auto folder = debrislab::test::scratch_folder("cli_refusals");
@@ -280,7 +280,7 @@ TEST_CASE("a misspelt subcommand, --times nan and --resume with a scene are refu
       run("simulate '" DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml' --resume '" + out + "'");
   CHECK(resume.exit_code == 2);
   CHECK_THAT(resume.output,
-             Catch::Contains("continues that run file as it is: expected no scene file and no -o"));
+             Catch::Contains("continues that run file as it is: expected no scene file, no -o and no --set"));
 }
 
 TEST_CASE("SIGTERM and SIGINT end a run with a checkpoint and a sidecar, and it resumes to its end",
@@ -404,8 +404,10 @@ TEST_CASE("an output folder that cannot be made is bad input, named, not an inte
              Contains("a_file/figures") && Contains("Not a directory") && !Contains("internal error"));
 }
 
-TEST_CASE("--set overrides a scene key: checked like the file, recorded, the same run as the edited scene",
-          "[app][set]") {
+TEST_CASE(
+    "an override (set on the command line) of a scene key is checked like the file, recorded, and runs as "
+    "the edited scene",
+    "[app][set]") {
   const fs::path folder = scratch_folder("set");
   const std::string scene = write_scene(folder, "one.toml", valid_scene);
   std::string edited_text = valid_scene;
