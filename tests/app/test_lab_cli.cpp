@@ -288,3 +288,31 @@ TEST_CASE(
   const Result again = run("--threads 2 sweep '" + sweep + "' -o '" + serial + "'");
   CHECK_THAT(again.output, Contains("is complete for this scene: kept") && !Contains("settling the bin"));
 }
+
+TEST_CASE("a sweep stopped while a point runs resumes that point from its checkpoint", "[cli][sweep]") {
+  const fs::path out = scratch_folder("sweep_stopped");
+  const std::string sweep = (out / "study.toml").string();
+  write_text(sweep, "[sweep]\nscenes = [\"" + small_lab + "\"]\n[sweep.axes]\n\"lab.seed\" = [4]\n");
+  const std::string folder = (out / "study").string();
+  const std::string run_path = folder + "/runs/small_lab_seed-4.h5";
+  // Stopped once the point's run file is there (its first checkpoint), as a Ctrl-C would stop it.
+  const Result stopped = run_shell(fmt::format(
+      "'{exe}' --threads 1 sweep '{sweep}' -o '{out}' > '{out}.log' 2>&1 & pid=$!; "
+      "for i in $(seq 1 600); do [ -f '{run}' ] && break; sleep 0.05; done; sleep 0.5; kill -INT $pid; "
+      "wait $pid; echo \"exit $?\"",
+      fmt::arg("exe", DEBRISLAB_EXECUTABLE), fmt::arg("sweep", sweep), fmt::arg("out", folder),
+      fmt::arg("run", run_path)));
+  INFO(stopped.output << file_text(folder + ".log"));
+  REQUIRE_THAT(stopped.output, Contains("exit 130"));
+  REQUIRE(runfile::Reader(run_path).has_checkpoint());
+  const Result resumed = run("--threads 1 sweep '" + sweep + "' -o '" + folder + "'");
+  INFO(resumed.output);
+  CHECK(resumed.exit_code == 0);
+  CHECK_THAT(resumed.output, Contains("was interrupted: resuming from its checkpoint"));
+  CHECK_THAT(file_text(folder + "/sweep.csv"), Contains("small_lab_seed-4.h5,complete,"));
+  // The resumed point is the run of its scene without a stop.
+  const std::string whole = (out / "whole.h5").string();
+  REQUIRE(run("--threads 1 simulate '" + small_lab + "' --set lab.seed=4 -o '" + whole + "'").exit_code == 0);
+  CHECK(runfile::Reader(run_path).checkpoint().reals.at("position") ==
+        runfile::Reader(whole).checkpoint().reals.at("position"));
+}
