@@ -15,21 +15,27 @@
 
 #include <toml++/toml.h>
 #include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "commands.hpp"
+#include "debrislab/report/charts.hpp"
 #include "debrislab/report/report.hpp"
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/output_file.hpp"
 #include "debrislab/sim/run_file.hpp"
 #include "lab_pipeline.hpp"
 #include "mpi_queue.hpp"
+#include "report_stage.hpp"
 #include "scene_plan.hpp"
 
 namespace debrislab::app {
@@ -286,6 +292,7 @@ void write_manifest(const fs::path& path, const Sweep& sweep, const std::vector<
 
 /// A sweep's points and the plans of those to run (the others invalid, or failed before and not retried).
 struct Study {
+  std::string title;  ///< of the report
   Sweep sweep;
   std::vector<Point> points;
   std::vector<ScenePlan> plans;
@@ -297,6 +304,8 @@ struct Study {
 Study plan_study(const SweepOptions& options, bool speak) {
   Study study;
   study.sweep = read_sweep(options.file);
+  study.title = study.sweep.title.empty() ? "debrislab sweep " + fs::path(options.file).stem().string()
+                                          : study.sweep.title;
   study.points = sweep_points(study.sweep);
   const fs::path root(options.output);
   study.manifest = root / "sweep.csv";
@@ -329,33 +338,41 @@ Study plan_study(const SweepOptions& options, bool speak) {
 }
 
 LabPipelineOptions report_options(const SweepOptions& options, const GlobalOptions& global,
-                                  const Sweep& sweep) {
+                                  const Study& study) {
   LabPipelineOptions lab;
   lab.output = options.output;
   lab.threads = global.threads;
   lab.jobs = options.jobs;
-  lab.title = sweep.title.empty() ? "debrislab sweep " + fs::path(options.file).stem().string() : sweep.title;
+  lab.title = study.title;
   lab.render = options.figures;
   lab.report_without_failed = true;
   return lab;
 }
 
+/// Each complete point's metrics as the report's metrics.csv has them: column "id [unit]" -> value text.
+struct Results {
+  std::vector<std::string> columns;                                  ///< in the report's order
+  std::map<std::string, std::map<std::string, std::string>> by_run;  ///< run file -> column -> value
+  std::map<std::string, std::string> seeds;                          ///< run file -> seed
+};
+
 /// OUT/results.csv: one row a complete point (its name, run file, every swept value, seed) with every metric
 /// of the report's metrics.csv as a column "id [unit]".
-void write_results(const Study& study, const std::string& report_index) {
+Results write_results(const Study& study, const std::string& report_index) {
+  Results results;
   const fs::path metrics = fs::path(report_index).parent_path() / "metrics.csv";
   std::ifstream in(metrics);
   std::string line;
-  if (!std::getline(in, line)) return;
+  if (!std::getline(in, line)) return results;
   const std::vector<std::string> header = csv_fields(line);
   const auto column = [&](const char* name) {
     return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
   const std::size_t run_file = column("run_file"), seed = column("seed"), metric = column("metric"),
                     unit = column("unit"), value = column("value");
-  std::vector<std::string> metric_columns;
-  std::map<std::string, std::map<std::string, std::string>> by_run;  // run file -> column -> value
-  std::map<std::string, std::string> seeds;
+  std::vector<std::string>& metric_columns = results.columns;
+  auto& by_run = results.by_run;
+  auto& seeds = results.seeds;
   while (std::getline(in, line)) {
     const std::vector<std::string> f = csv_fields(line);
     if (f.size() != header.size()) continue;
@@ -383,9 +400,87 @@ void write_results(const Study& study, const std::string& report_index) {
     }
     text += "\n";
   }
-  const fs::path results = study.manifest.parent_path() / "results.csv";
-  write_output_file(results.string(), text, "sweep results");
-  fmt::print("results         {}\n", results.string());
+  const fs::path path = study.manifest.parent_path() / "results.csv";
+  write_output_file(path.string(), text, "sweep results");
+  fmt::print("results         {}\n", path.string());
+  return results;
+}
+
+/// The metrics worth plotting against a swept parameter.
+constexpr std::array<const char*, 9> kChartedMetrics = {"time_enter_valley_s",
+                                                        "time_accumulation_complete_s",
+                                                        "centroid_x_m",
+                                                        "opposite_bank_reach_m",
+                                                        "max_thickness_m",
+                                                        "deposit_width_m",
+                                                        "front_back_diameter_ratio",
+                                                        "surface_bottom_diameter_ratio",
+                                                        "beyond_mass_share"};
+
+bool is_seed_axis(const Axis& axis) {
+  return axis.key == "seed" || axis.key.ends_with(".seed");
+}
+
+/// For each numeric swept parameter with two values or more, each charted metric against it: the mean over
+/// the seeds with their sample standard deviation as error bars, one line for each combination of the other
+/// swept parameters (and scene). Written into `folder`; returns how many.
+int draw_sweep_charts(const Study& study, const Results& results, const fs::path& folder) {
+  int drawn = 0;
+  for (std::size_t a = 0; a < study.sweep.axes.size(); ++a) {
+    const Axis& axis = study.sweep.axes[a];
+    if (is_seed_axis(axis)) continue;
+    std::vector<double> xs;
+    bool numeric = true;
+    for (const std::string& v : axis.values) {
+      char* end = nullptr;
+      const double x = std::strtod(v.c_str(), &end);
+      numeric = numeric && end != v.c_str() && *end == '\0';
+      xs.push_back(x);
+    }
+    if (!numeric || std::set<double>(xs.begin(), xs.end()).size() < 2) continue;
+    for (const char* metric : kChartedMetrics) {
+      const std::string prefix = std::string(metric) + " [";
+      const auto column = std::find_if(results.columns.begin(), results.columns.end(),
+                                       [&](const std::string& c) { return c.starts_with(prefix); });
+      if (column == results.columns.end()) continue;
+      // series (the scene and the other non-seed values) -> x -> the seeds' values
+      std::map<std::string, std::map<double, std::vector<double>>> samples;
+      for (const Point& p : study.points) {
+        const auto run = results.by_run.find(p.run_path);
+        if (p.status != "complete" || run == results.by_run.end()) continue;
+        const auto value = run->second.find(*column);
+        if (value == run->second.end() || value->second.empty()) continue;
+        std::string series = fs::path(p.scene).stem().string();
+        for (std::size_t b = 0; b < study.sweep.axes.size(); ++b) {
+          if (b == a || is_seed_axis(study.sweep.axes[b])) continue;
+          series += fmt::format(", {}={}", study.sweep.axes[b].key, p.values[b]);
+        }
+        samples[series][std::strtod(p.values[a].c_str(), nullptr)].push_back(
+            std::strtod(value->second.c_str(), nullptr));
+      }
+      if (samples.empty()) continue;
+      report::LineChart chart{
+          fmt::format("{} against {}", metric, axis.key), axis.key, *column, {}, {}, false, false};
+      for (const auto& [label, by_x] : samples) {
+        report::Series line{label, {}, {}, false, {}};
+        for (const auto& [x, values] : by_x) {
+          double mean = 0.0;
+          for (const double v : values) mean += v / static_cast<double>(values.size());
+          double squares = 0.0;
+          for (const double v : values) squares += (v - mean) * (v - mean);
+          line.x.push_back(x);
+          line.y.push_back(mean);
+          line.error.push_back(values.size() > 1 ? std::sqrt(squares / static_cast<double>(values.size() - 1))
+                                                 : 0.0);
+        }
+        chart.series.push_back(std::move(line));
+      }
+      report::draw_line_chart(
+          chart, (folder / file_name_part(fmt::format("sweep-{}-{}", metric, axis.key))).string(), 1000, 560);
+      ++drawn;
+    }
+  }
+  return drawn;
 }
 
 /// Statuses from the pipeline's outcome (one a plan), wall times from the run files; the manifest written,
@@ -402,7 +497,20 @@ void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std
     }
   }
   write_manifest(study.manifest, study.sweep, study.points);
-  if (!outcome.report_index.empty()) write_results(study, outcome.report_index);
+  if (!outcome.report_index.empty()) {
+    const Results results = write_results(study, outcome.report_index);
+    // The charts across the points join the report as figures across runs: the report is written again.
+    const fs::path figures = study.manifest.parent_path() / "figures";
+    fs::create_directories(figures);
+    if (draw_sweep_charts(study, results, figures) > 0) {
+      std::vector<std::string> complete;
+      for (const Point& p : study.points) {
+        if (p.status == "complete") complete.push_back(p.run_path);
+      }
+      write_report_stage(complete, fs::path(outcome.report_index).parent_path().string(), figures.string(),
+                         study.title);
+    }
+  }
   const auto failed = std::count_if(study.points.begin(), study.points.end(),
                                     [](const Point& p) { return p.status != "complete"; });
   fmt::print("manifest        {}\n", study.manifest.string());
@@ -424,8 +532,7 @@ void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
   std::fflush(stdout);
   write_manifest(study.manifest, study.sweep, study.points);
   LabOutcome outcome;
-  if (!study.plans.empty())
-    outcome = run_lab_pipeline(study.plans, report_options(options, global, study.sweep));
+  if (!study.plans.empty()) outcome = run_lab_pipeline(study.plans, report_options(options, global, study));
   finish_study(study, outcome, {});
 }
 
@@ -455,7 +562,7 @@ void run_sweep_over_ranks(const SweepOptions& options, const GlobalOptions& glob
     if (failures[k].empty()) complete.push_back(study.plans[k]);
   }
   LabOutcome outcome;
-  if (!complete.empty()) outcome = run_lab_pipeline(complete, report_options(options, global, study.sweep));
+  if (!complete.empty()) outcome = run_lab_pipeline(complete, report_options(options, global, study));
   finish_study(study, outcome, failures);
 }
 

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <numbers>
 
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/output_file.hpp"
@@ -195,6 +196,26 @@ void stroke_series(cairo_t* cr, const Axes& axes, const Series& s) {
   cairo_stroke(cr);
 }
 
+// A dot at each point of a series with errors, and its bar from y - error to y + error with caps.
+void error_bars(cairo_t* cr, const Axes& axes, const Series& s) {
+  if (s.error.empty()) return;
+  for (std::size_t k = 0; k < s.x.size() && k < s.y.size() && k < s.error.size(); ++k) {
+    if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k])) continue;
+    const double x = axes.px(s.x[k]);
+    cairo_arc(cr, x, axes.py(s.y[k]), 3.5, 0.0, 2.0 * std::numbers::pi);
+    cairo_fill(cr);
+    if (!std::isfinite(s.error[k]) || s.error[k] <= 0.0) continue;
+    const double low = axes.py(s.y[k] - s.error[k]), high = axes.py(s.y[k] + s.error[k]);
+    cairo_move_to(cr, x, low);
+    cairo_line_to(cr, x, high);
+    for (const double y : {low, high}) {
+      cairo_move_to(cr, x - 5.0, y);
+      cairo_line_to(cr, x + 5.0, y);
+    }
+    cairo_stroke(cr);
+  }
+}
+
 // Colour of a share t in [0, 1]: a blue-green-yellow ramp like viridis (five anchors, linear between).
 Colour ramp(double t) {
   static constexpr std::array<Colour, 5> anchors = {
@@ -224,6 +245,10 @@ Figure draw_line_chart(const LineChart& chart, const std::string& stem, int widt
           if (!std::isfinite(s.y[k]) || (chart.log_x && !(s.x[k] > 0.0))) continue;
           axes.x.add(s.x[k]);
           axes.y.add(s.y[k]);
+          if (k < s.error.size() && std::isfinite(s.error[k])) {
+            axes.y.add(s.y[k] - s.error[k]);
+            axes.y.add(s.y[k] + s.error[k]);
+          }
         }
       }
     }
@@ -255,6 +280,7 @@ Figure draw_line_chart(const LineChart& chart, const std::string& stem, int widt
       const Colour& c = kPalette[k % kPalette.size()];
       cairo_set_source_rgb(cr, c[0], c[1], c[2]);
       stroke_series(cr, axes, chart.series[k]);
+      error_bars(cr, axes, chart.series[k]);
     }
     cairo_restore(cr);
     axes.draw(cr, chart.title, chart.x_label, chart.y_label);

@@ -284,6 +284,10 @@ TEST_CASE(
   CHECK(results.rfind("point,run_file,lab.friction.ball_ball,lab.seed,seed,", 0) == 0);
   CHECK_THAT(results, Contains("centroid_x_m [m]") && Contains("\nsmall_lab_ball_ball-0.4_seed-2,") &&
                           !Contains("ball_ball--1.0"));
+  // A chart of each charted metric against the swept friction (seeds pooled), in the report.
+  CHECK(fs::is_regular_file(serial + "/figures/sweep-centroid_x_m-lab.friction.ball_ball.png"));
+  CHECK(fs::is_regular_file(serial + "/figures/sweep-centroid_x_m-lab.friction.ball_ball.svg"));
+  CHECK_THAT(file_text(serial + "/report/index.html"), Contains("sweep-centroid_x_m-lab.friction.ball_ball"));
   // Again: finished points are kept, nothing is simulated.
   const Result again = run("--threads 2 sweep '" + sweep + "' -o '" + serial + "'");
   CHECK_THAT(again.output, Contains("is complete for this scene: kept") && !Contains("settling the bin"));

@@ -17,7 +17,8 @@ struct Series {
   std::string label;
   std::vector<double> x;
   std::vector<double> y;
-  bool closed = false;  ///< draw as closed polygons split at NaN (outlines)
+  bool closed = false;             ///< draw as closed polygons split at NaN (outlines)
+  std::vector<double> error = {};  ///< when given, one a point: a bar from y - error to y + error
 };
 
 struct LineChart {
