@@ -1029,7 +1029,7 @@ struct Engine::Impl {
         throw RunError(
             fmt::format("particle {} (r = {:.3g} mm) has a non-finite position or velocity at t = {:.6g} s "
                         "(step {}): the time step is probably too large for the contact stiffness",
-                        id[i], radius[i] * 1e3, time, steps));
+                        id[i], radius[i] * 1e3, time + dt, steps + 1));
       }
       if ((x.array() < domain.lower.array()).any() || (x.array() > domain.upper.array()).any()) {
         if (domain.lost == LostParticles::delete_) {
@@ -1038,9 +1038,10 @@ struct Engine::Impl {
         }
         throw RunError(fmt::format(
             "particle {} (r = {:.3g} mm) left the domain at t = {:.6g} s (step {}), at ({:.4g}, {:.4g}, "
-            "{:.4g}) m "
-            "moving at {:.3g} m/s: a wall is probably missing or too thin for the speed, or the domain is "
-            "too small",
+            "{:.4g}) "
+            "m moving at {:.3g} m/s: a wall is probably missing or too thin for the speed, or the domain is "
+            "too "
+            "small (or set the domain's lost = \"delete\")",
             id[i], radius[i] * 1e3, time + dt, steps + 1, x.x(), x.y(), x.z(), velocity[i].norm()));
       }
     }
