@@ -492,8 +492,15 @@ void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std
     p.status = failure.empty() ? "complete" : "failed";
     p.message = failure;
     if (p.status == "complete") {
-      const auto events = runfile::Reader(p.run_path).events();
+      // The run's wall time: its flow (and resumes) and, for a lab run, the settling before its file began.
+      const runfile::Reader reader(p.run_path);
+      const auto events = reader.events();
       if (const auto wall = events.find("wall_time_s"); wall != events.end()) p.wall_seconds = wall->second;
+      const auto& parameters = reader.header().parameters;
+      if (const auto settle = parameters.find("settle_wall_s");
+          settle != parameters.end() && p.wall_seconds >= 0.0) {
+        p.wall_seconds += settle->second;
+      }
     }
   }
   write_manifest(study.manifest, study.sweep, study.points);
