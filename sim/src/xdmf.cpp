@@ -12,14 +12,12 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
-#include <cstring>
 #include <filesystem>
 #include <set>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 #include "run_file_hdf5.hpp"
 
 namespace debrislab::runfile::detail {
@@ -195,26 +193,7 @@ std::string xdmf_text(const XdmfLayout& layout) {
 std::string write_xdmf_text(const std::string& run_path, const std::string& text) {
   std::filesystem::path xdmf_path(run_path);
   xdmf_path.replace_extension(".xdmf");
-  // Written beside and renamed, so that a reader never sees half a sidecar.
-  const std::string partial = xdmf_path.string() + ".partial";
-  std::FILE* out = std::fopen(partial.c_str(), "wb");
-  if (out == nullptr) {
-    throw RunError(fmt::format("{}: cannot write the XDMF sidecar ({})", partial, std::strerror(errno)));
-  }
-  const bool written = std::fwrite(text.data(), 1, text.size(), out) == text.size();
-  const int write_error = errno;
-  if (std::fclose(out) != 0 || !written) {
-    const int error = written ? errno : write_error;
-    std::remove(partial.c_str());
-    throw RunError(fmt::format("{}: cannot write the XDMF sidecar ({})", partial, std::strerror(error)));
-  }
-  std::error_code error;
-  std::filesystem::rename(partial, xdmf_path, error);
-  if (error) {
-    std::remove(partial.c_str());
-    throw RunError(fmt::format("{}: cannot rename the XDMF sidecar to {} ({})", partial, xdmf_path.string(),
-                               error.message()));
-  }
+  write_output_file(xdmf_path.string(), text, "XDMF sidecar");  // a reader never sees half a sidecar
   return xdmf_path.string();
 }
 
