@@ -1,6 +1,5 @@
 #include "debrislab/render/run_input.hpp"
 
-#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
@@ -59,21 +58,9 @@ RunInput::RunInput(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such run file", path));
   impl_ = std::make_unique<Impl>(path);
   impl_->layout = layout_from_parameters(impl_->reader.header().parameters);
-  const runfile::Reader& reader = impl_->reader;
-  impl_->lost_time.assign(reader.particles().radius.size(), HUGE_VAL);
-  const auto names = reader.series_names();
-  if (std::find(names.begin(), names.end(), "lost") != names.end()) {
-    const auto columns = reader.series_columns("lost");
-    const auto column = std::find(columns.begin(), columns.end(), "particle");
-    for (const auto& row : reader.series("lost")) {
-      const double id =
-          column == columns.end() ? -1.0 : row[static_cast<std::size_t>(column - columns.begin())];
-      if (!(id >= 0.0 && id < static_cast<double>(impl_->lost_time.size()))) {
-        throw InputError(fmt::format("{}: series 'lost' names particle {}; expected an index below {}", path,
-                                     id, impl_->lost_time.size()));
-      }
-      impl_->lost_time[static_cast<std::size_t>(id)] = row[0];
-    }
+  impl_->lost_time.assign(impl_->reader.particles().radius.size(), HUGE_VAL);
+  for (const runfile::LostRecord& lost : impl_->reader.lost_particles()) {
+    impl_->lost_time[lost.particle] = lost.time;
   }
 }
 

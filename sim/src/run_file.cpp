@@ -1275,6 +1275,28 @@ std::vector<std::string> Reader::series_columns(const std::string& name) const {
   return read_texts_attribute(ctx, dataset.get(), "columns");
 }
 
+std::vector<LostRecord> Reader::lost_particles() const {
+  std::vector<LostRecord> lost;
+  const std::vector<std::string> names = series_names();
+  if (std::find(names.begin(), names.end(), "lost") == names.end()) return lost;
+  const std::vector<std::string> columns = series_columns("lost");
+  const auto column = std::find(columns.begin(), columns.end(), "particle");
+  if (column == columns.end()) {
+    throw InputError(fmt::format("{}: series 'lost' has no column 'particle'", impl_->ctx.path));
+  }
+  const auto c = static_cast<std::size_t>(column - columns.begin());
+  const std::size_t n = particles().radius.size();
+  for (const std::vector<double>& row : series("lost")) {
+    const double id = row[c];
+    if (!(id >= 0.0 && id < static_cast<double>(n)) || id != std::floor(id)) {
+      throw InputError(fmt::format("{}: series 'lost' names particle {}; expected an index below {}",
+                                   impl_->ctx.path, id, n));
+    }
+    lost.push_back({static_cast<std::size_t>(id), row[0]});
+  }
+  return lost;
+}
+
 std::vector<std::vector<double>> Reader::series(const std::string& name) const {
   const Context& ctx = impl_->ctx;
   const std::vector<std::string> columns = series_columns(name);

@@ -105,9 +105,7 @@ TEST_CASE("reading a run through a reader: history, events, identity, provenance
 class ReaderWithLoss : public SyntheticReader {
  public:
   using SyntheticReader::SyntheticReader;
-  std::vector<std::string> series_names() const { return {"energy", "lost"}; }
-  std::vector<std::string> series_columns(const std::string&) const { return {"time", "particle", "mass"}; }
-  std::vector<std::vector<double>> series(const std::string&) const { return {{0.05, 0.0, 1.0e-3}}; }
+  std::vector<runfile::LostRecord> lost_particles() const { return {{0, 0.05}}; }
   runfile::Frame frame(runfile::Stream stream, std::size_t index) const {
     runfile::Frame f = SyntheticReader::frame(stream, index);
     f.position[0] = {-30.0f, -30.0f, -30.0f};

@@ -5,8 +5,6 @@
 
 #include <fmt/format.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <filesystem>
 #include <numbers>
@@ -38,31 +36,15 @@ inline ParticleState to_state(const runfile::Frame& frame, const std::vector<std
   return state;
 }
 
-/// The scene indices of the particles a run deleted as they left the domain (its series "lost", columns
-/// time, particle, mass, ...); none for a reader without series.
+/// The particles a run deleted as they left the domain (runfile::Reader::lost_particles); none for a reader
+/// that cannot tell.
 template <class RunReader>
-std::vector<std::size_t> lost_particle_ids(const RunReader& reader, const std::string& path) {
-  std::vector<std::size_t> ids;
-  if constexpr (requires { reader.series_names(); }) {
-    const auto names = reader.series_names();
-    if (std::find(names.begin(), names.end(), "lost") == names.end()) return ids;
-    const auto columns = reader.series_columns("lost");
-    const auto column = std::find(columns.begin(), columns.end(), "particle");
-    if (column == columns.end()) {
-      throw InputError("run file '" + path + "': series 'lost' has no column 'particle'");
-    }
-    const auto c = static_cast<std::size_t>(column - columns.begin());
-    const std::size_t n = reader.particles().radius.size();
-    for (const auto& row : reader.series("lost")) {
-      const double id = row[c];
-      if (!(id >= 0.0 && id < static_cast<double>(n)) || id != std::floor(id)) {
-        throw InputError(fmt::format(
-            "run file '{}': series 'lost' names particle {}; expected an index below {}", path, id, n));
-      }
-      ids.push_back(static_cast<std::size_t>(id));
-    }
+std::vector<runfile::LostRecord> lost_particles(const RunReader& reader) {
+  if constexpr (requires { reader.lost_particles(); }) {
+    return reader.lost_particles();
+  } else {
+    return {};
   }
-  return ids;
 }
 
 /// Reads what the metrics need: constants, first and last regular frame, a summary of every regular frame,
@@ -76,9 +58,9 @@ RunInput read_run_input(const RunReader& reader, const std::string& path) {
   const std::vector<double>& radius = reader.particles().radius;
   const std::vector<double>& density = reader.particles().density;
   std::vector<std::uint8_t> kept;
-  if (const std::vector<std::size_t> lost = lost_particle_ids(reader, path); !lost.empty()) {
+  if (const std::vector<runfile::LostRecord> lost = lost_particles(reader); !lost.empty()) {
     kept.assign(radius.size(), 1);
-    for (const std::size_t i : lost) kept[i] = 0;
+    for (const runfile::LostRecord& record : lost) kept[record.particle] = 0;
   }
   for (std::size_t i = 0; i < radius.size() && i < density.size(); ++i) {
     const double mass = 4.0 / 3.0 * std::numbers::pi * radius[i] * radius[i] * radius[i] * density[i];

@@ -158,6 +158,12 @@ class Writer {
   std::unique_ptr<Impl> impl_;
 };
 
+/// A particle the run deleted as it left the domain: its index and the time it left.
+struct LostRecord {
+  std::size_t particle = 0;
+  double time = 0.0;
+};
+
 /// Reads a run file, including one whose writer was killed. A missing file, a file that is not a
 /// debrislab run file or a damaged one throws InputError naming the path and what was expected.
 class Reader {
@@ -184,6 +190,9 @@ class Reader {
   std::vector<std::string> series_columns(const std::string& name) const;
   /// Rows of series `name`, each with one value a column.
   std::vector<std::vector<double>> series(const std::string& name) const;
+  /// The particles the run deleted as they left the domain (its series "lost"), in the order they left; none
+  /// when it has no such series. A row that names no particle of the run is an InputError.
+  std::vector<LostRecord> lost_particles() const;
   bool has_checkpoint() const;
   /// The stored checkpoint (InputError if there is none).
   Checkpoint checkpoint() const;
