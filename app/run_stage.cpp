@@ -57,7 +57,9 @@ class RunProgress {
     options.thread_count = threads > 0 ? threads : omp_get_max_threads();
     options.on_phase = [this](const sim::RunPhase& phase) {
       if (display_) display_->finish(last_time_, last_steps_);
-      if (phase.name == "settling") {
+      if (phase.name == "packing") {
+        std::fprintf(stderr, "packing the bin's fill under its lid (growing the spheres to their size)\n");
+      } else if (phase.name == "settling") {
         std::fprintf(stderr, "settling the bin's fill with the gate closed (at most %.3g s)\n",
                      phase.end_time);
       } else if (phase.name == "flow") {

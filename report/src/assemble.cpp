@@ -76,8 +76,10 @@ std::vector<GroupMetrics> group_metrics(const ReportInput& input) {
   std::vector<GroupMetrics> runs;
   std::vector<std::uint64_t> seeds;
   // What a run measures rather than what its scene sets: left out of the setup that pooling compares.
-  static const std::set<std::string> measured = {"settle_time_s", "settle_rms_speed", "settle_wall_s",
-                                                 "release_top_x", "release_top_z",    "wall_time_s"};
+  static const std::set<std::string> measured = {
+      "settle_time_s",          "settle_rms_speed", "settle_wall_s",
+      "settle_largest_overlap", "packing_time_s",   "packing_wall_s",
+      "release_top_x",          "release_top_z",    "wall_time_s"};
   for (const RunReport& run : input.runs) {
     GroupMetrics g = run.identity;
     for (const auto& [key, value] : run.parameters) {

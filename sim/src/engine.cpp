@@ -1188,6 +1188,24 @@ struct Engine::Impl {
     return e;
   }
 
+  double largest_relative_overlap() const {
+    double largest = 0.0;
+    std::vector<FacetTouch> touches;
+    for (std::size_t i = 0; i < count(); ++i) {
+      if (lost_flag[i]) continue;
+      for (auto k = static_cast<std::size_t>(pairs.offset[i]);
+           k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
+        const auto j = static_cast<std::size_t>(pairs.partner[k]);
+        const double overlap = radius[i] + radius[j] - (position[j] - position[i]).norm();
+        largest = std::max(largest, overlap / std::min(radius[i], radius[j]));
+      }
+      find_wall_contacts(i, touches);
+      for (const FacetTouch& t : touches)
+        largest = std::max(largest, (radius[i] - (t.point - position[i]).norm()) / radius[i]);
+    }
+    return largest;
+  }
+
   void step() {
     remove_walls_due();
     place_moving_walls();
@@ -1295,6 +1313,10 @@ double Engine::time_step() const {
 }
 std::size_t Engine::particle_count() const {
   return impl_->count();
+}
+
+double Engine::largest_relative_overlap() const {
+  return impl_->largest_relative_overlap();
 }
 
 std::size_t Engine::contact_count() const {

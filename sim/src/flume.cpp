@@ -19,6 +19,87 @@ double radians(double degrees) {
   return degrees * std::numbers::pi / 180.0;
 }
 
+using Vec2 = Eigen::Vector2d;  // a point of the bin's cross-section: (s along the slope, h normal to the bed)
+
+/// Height [m] of the bin-frame point (s, h) (any y).
+double section_z(const BinFrame& bin, const Vec2& p) {
+  return bin.origin.z() + p.x() * bin.along.z() + p.y() * bin.normal.z();
+}
+
+/// The bin column's cross-section [0, length] x [0, column_height] below the level z = lid_z, as a polygon
+/// (counter-clockwise from the gate's lower corner).
+std::vector<Vec2> fill_section(const BinFrame& bin, double lid_z) {
+  const std::vector<Vec2> box = {Vec2(0.0, 0.0), Vec2(bin.length, 0.0), Vec2(bin.length, bin.column_height),
+                                 Vec2(0.0, bin.column_height)};
+  std::vector<Vec2> out;
+  for (std::size_t k = 0; k < box.size(); ++k) {
+    const Vec2& a = box[k];
+    const Vec2& b = box[(k + 1) % box.size()];
+    const double za = section_z(bin, a) - lid_z, zb = section_z(bin, b) - lid_z;
+    if (za <= 0.0) out.push_back(a);
+    if ((za < 0.0) != (zb < 0.0) && za != zb && zb != 0.0 && za != 0.0)
+      out.push_back(a + (b - a) * (za / (za - zb)));
+  }
+  return out;
+}
+
+double polygon_area(const std::vector<Vec2>& polygon) {
+  double twice = 0.0;
+  for (std::size_t k = 0; k < polygon.size(); ++k) {
+    const Vec2& a = polygon[k];
+    const Vec2& b = polygon[(k + 1) % polygon.size()];
+    twice += a.x() * b.y() - b.x() * a.y();
+  }
+  return 0.5 * twice;
+}
+
+/// The level of a packed fill's lid: the bin column below it holds the fill's solid volume at
+/// packed_fraction. InputError when the whole column cannot.
+double packed_lid_z(const BinFrame& bin, const LabScene& lab) {
+  const double needed =
+      lab.fill_fraction * lab.bin_height * lab.bin_length / lab.packed_fraction;  // per width
+  double low = section_z(bin, Vec2(0.0, 0.0));
+  double high = section_z(bin, Vec2(bin.length, bin.column_height));
+  if (polygon_area(fill_section(bin, high)) < needed) {
+    throw InputError(fmt::format(
+        "{}: [lab.bin] packed_fraction = {}: the fill ({} of the bin's volume as solid) does not fit in the "
+        "bin's column ({} m high) at that solid fraction: expected a packed_fraction of at least {:.3g}",
+        lab.source_path, lab.packed_fraction, lab.fill_fraction, bin.column_height,
+        lab.packed_fraction * needed / polygon_area(fill_section(bin, high))));
+  }
+  for (int k = 0; k < 200 && high - low > 1e-12; ++k) {
+    const double mid = 0.5 * (low + high);
+    (polygon_area(fill_section(bin, mid)) < needed ? low : high) = mid;
+  }
+  return high;
+}
+
+/// The lid's edges in the cross-section: the sides of fill_section() that close it from above (on the
+/// column's top or on the level), each from the gate's side to the back's.
+std::vector<std::pair<Vec2, Vec2>> lid_edges(const BinFrame& bin) {
+  const std::vector<Vec2> section = fill_section(bin, bin.lid_z);
+  std::vector<std::pair<Vec2, Vec2>> edges;
+  constexpr double eps = 1e-12;
+  for (std::size_t k = 0; k < section.size(); ++k) {
+    const Vec2& a = section[k];
+    const Vec2& b = section[(k + 1) % section.size()];
+    const bool bed = std::abs(a.y()) < eps && std::abs(b.y()) < eps;
+    const bool gate = std::abs(a.x()) < eps && std::abs(b.x()) < eps;
+    const bool back = std::abs(a.x() - bin.length) < eps && std::abs(b.x() - bin.length) < eps;
+    if (bed || gate || back || (a - b).norm() < eps) continue;
+    edges.emplace_back(a.x() < b.x() ? a : b, a.x() < b.x() ? b : a);
+  }
+  return edges;
+}
+
+}  // namespace
+
+bool below_packed_lid(const BinFrame& bin, const Vec3& local, double margin) {
+  return !std::isfinite(bin.lid_z) || section_z(bin, Vec2(local.x(), local.z())) <= bin.lid_z - margin;
+}
+
+namespace {
+
 /// The flume's key points and directions, computed once so that every wall uses the same vertex bits.
 struct FlumeFrame {
   double depth = 0.0;
@@ -62,6 +143,7 @@ struct FlumeFrame {
     bin.height = lab.bin_height;
     bin.column_height =
         std::max(lab.bin_height, lab.fill_fraction * lab.bin_height / placement_solid_fraction);
+    if (lab.fill == BinFill::packed) bin.lid_z = packed_lid_z(bin, lab);
   }
 
   static Vec3 at_y(Vec3 point, double y) {
@@ -278,6 +360,23 @@ Scene build_flume(const LabScene& lab) {
     gate.removal_time = 0.0;
   }
   scene.walls.push_back(gate);
+  if (std::isfinite(f.bin.lid_z)) {
+    // The packed fill's lid, removed with the gate at t = 0 (and kept while the fill settles).
+    WallSpec lid;
+    lid.name = "bin_lid";
+    lid.facet_group = landslide_group;
+    const Vec3 down(0.0, 0.0, -1.0);
+    for (const auto& [a, b] : lid_edges(f.bin)) {
+      const Vec3 inward =
+          std::abs(a.y() - column) < 1e-12 && std::abs(b.y() - column) < 1e-12 ? -f.start_normal : down;
+      add_quad(lid, bin_point(f.gate_s + a.x(), f.bin_low_y, a.y()),
+               bin_point(f.gate_s + b.x(), f.bin_low_y, b.y()),
+               bin_point(f.gate_s + b.x(), f.bin_high_y, b.y()),
+               bin_point(f.gate_s + a.x(), f.bin_high_y, a.y()), inward);
+    }
+    lid.removal_time = 0.0;
+    scene.walls.push_back(lid);
+  }
 
   const double top_z = f.startup_point(lab.startup_length, 0.0, 0.0).z();
   scene.domain.lower =
@@ -332,6 +431,9 @@ std::map<std::string, double> flume_parameters(const LabScene& lab) {
   p["bin_height"] = lab.bin_height;
   p["bin_column_height"] = f.bin.column_height;
   p["gate_lift_speed"] = lab.gate_lift_speed;
+  // 0 for a poured fill; a packed one's solid fraction under its lid, and the lid's level.
+  p["bin_packed_fraction"] = lab.fill == BinFill::packed ? lab.packed_fraction : 0.0;
+  if (std::isfinite(f.bin.lid_z)) p["bin_lid_z"] = f.bin.lid_z;
   p["bin_volume"] = lab.bin_length * lab.bin_width * lab.bin_height;
   for (int corner = 0; corner < 8; ++corner) {
     const Vec3 point = f.bin.origin + ((corner & 1) ? lab.bin_length : 0.0) * f.bin.along +
@@ -358,9 +460,13 @@ std::vector<ParticleSpec> place_in_bin(const LabScene& lab, const std::vector<do
 
   double solid = 0.0;
   for (const double d : diameters) solid += std::numbers::pi / 6.0 * d * d * d;
+  // A packed fill spreads over the column below its lid; a poured one over the height it needs.
   const double fill_height =
-      std::min(bin.column_height, std::max(2.0 * largest_radius + 2.0 * gap,
-                                           solid / (placement_solid_fraction * bin.length * bin.width)));
+      std::isfinite(bin.lid_z)
+          ? bin.column_height
+          : std::min(bin.column_height,
+                     std::max(2.0 * largest_radius + 2.0 * gap,
+                              solid / (placement_solid_fraction * bin.length * bin.width)));
   if (2.0 * (largest_radius + gap) > std::min({bin.length, bin.width, fill_height})) {
     throw RunError(
         fmt::format("{}: a sphere of {} m diameter does not fit in the bin's column ({} x {} x {} m)",
@@ -396,6 +502,7 @@ std::vector<ParticleSpec> place_in_bin(const LabScene& lab, const std::vector<do
       const Vec3 candidate(margin + uniform() * (extent.x() - 2.0 * margin),
                            margin + uniform() * (extent.y() - 2.0 * margin),
                            margin + uniform() * (extent.z() - 2.0 * margin));
+      if (!below_packed_lid(bin, candidate, margin)) continue;
       Eigen::Vector3i low, high;
       cell_range(candidate, r, low, high);
       bool free = true;
@@ -444,12 +551,22 @@ std::vector<ParticleSpec> place_in_bin(const LabScene& lab, const std::vector<do
   return particles;
 }
 
+double packed_start_factor(const LabScene& lab) {
+  return lab.fill == BinFill::packed ? std::cbrt(placement_solid_fraction / lab.packed_fraction) : 1.0;
+}
+
 std::vector<ParticleSpec> fill_bin(const LabScene& lab, const GradationCurve& curve, std::uint64_t seed) {
   const double solid = lab.fill_fraction * lab.bin_length * lab.bin_width * lab.bin_height;
-  std::vector<ParticleSpec> particles =
-      place_in_bin(lab, sample_diameters(curve, solid, lab.scale, seed), seed + 1);
-  for (ParticleSpec& particle : particles)
+  std::vector<double> diameters = sample_diameters(curve, solid, lab.scale, seed);
+  // A packed fill is placed at the smaller diameters that fill the lidded bin at placement_solid_fraction;
+  // the spheres keep their own radii (the lab run grows them into place before it settles the fill).
+  const double factor = packed_start_factor(lab);
+  for (double& d : diameters) d *= factor;
+  std::vector<ParticleSpec> particles = place_in_bin(lab, diameters, seed + 1);
+  for (ParticleSpec& particle : particles) {
+    particle.radius /= factor;
     particle.size_class = size_class(curve, 2.0 * particle.radius, lab.scale);
+  }
   return particles;
 }
 

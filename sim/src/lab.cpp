@@ -22,6 +22,8 @@ namespace rules = detail::rules;
 
 constexpr NumberRule inclination{0.0, 90.0, false, false, "an inclination in degrees, in (0, 90)"};
 constexpr NumberRule solid_fraction{0.0, 1.0, false, false, "a solid volume fraction in (0, 1)"};
+constexpr NumberRule packed_solid_fraction{0.36, 0.74, true, true,
+                                           "a solid fraction of a sphere packing in [0.36, 0.74]"};
 constexpr NumberRule positive_speed{0.0, std::numeric_limits<double>::infinity(), false, false,
                                     "a speed in m/s, above 0"};
 constexpr NumberRule gate_speed{0.0, 1.0e3, true, true,
@@ -210,6 +212,19 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
     scene.bin_height = bin->number_or("height", scene.bin_height, rules::positive_length);
     scene.fill_fraction = bin->number_or("fill_fraction", scene.fill_fraction, solid_fraction);
     scene.gate_lift_speed = bin->number_or("gate_lift_speed", scene.gate_lift_speed, gate_speed);
+    constexpr const char* fills =
+        "\"poured\" (placed loosely above the bin, falls into it) or \"packed\" (placed in the bin under a "
+        "lid and grown to size)";
+    const std::string fill =
+        bin->string_or("fill", scene.fill == BinFill::packed ? "packed" : "poured", fills);
+    if (fill == "poured") {
+      scene.fill = BinFill::poured;
+    } else if (fill == "packed") {
+      scene.fill = BinFill::packed;
+    } else {
+      bin->fail_value("fill", fills);
+    }
+    scene.packed_fraction = bin->number_or("packed_fraction", scene.packed_fraction, packed_solid_fraction);
     bin->reject_unknown_keys();
   }
   // A bin that does not fit the chute: the error names the bin's key when the file gives it.

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include <fmt/format.h>
 
@@ -24,6 +25,12 @@ constexpr double kNever = std::numeric_limits<double>::infinity();
 
 /// How often the settling and rest criteria look at the kinetic energy [s of simulated time].
 constexpr double kCheckInterval = 0.005;
+/// A packed fill grows from its placement radii to its own in this many stages, each relaxed for at least
+/// kGrowthStageTime and until its rms speed is below kGrowthRelaxedSpeed, at most kGrowthStageMaxTime.
+constexpr int kGrowthStages = 10;
+constexpr double kGrowthStageTime = 0.005;    // [s]
+constexpr double kGrowthStageMaxTime = 0.02;  // [s]
+constexpr double kGrowthRelaxedSpeed = 0.05;  // [m/s]
 
 std::int64_t steps_per_check(const Engine& engine) {
   return std::max<std::int64_t>(1, std::llround(kCheckInterval / engine.time_step()));
@@ -34,6 +41,15 @@ std::size_t gate_wall(const Scene& scene) {
     if (scene.walls[w].name == "bin_gate") return w;
   }
   throw RunError("the lab flume has no wall named bin_gate");
+}
+
+/// The walls that close the bin until the release: the gate, and the lid of a packed fill.
+std::vector<std::size_t> closing_walls(const Scene& scene) {
+  std::vector<std::size_t> walls = {gate_wall(scene)};
+  for (std::size_t w = 0; w < scene.walls.size(); ++w) {
+    if (scene.walls[w].name == "bin_lid") walls.push_back(w);
+  }
+  return walls;
 }
 
 double total_mass(const Engine& engine) {
@@ -107,15 +123,70 @@ struct Settling {
   double wall_seconds = 0.0;
 };
 
-/// Settles the fill with the gate closed and local damping on, then starts the flow phase: gate removed at
-/// t = 0, local damping off, clock and energy bookkeeping restarted.
+void stop_if_signalled(const RunOptions& options, double time) {
+  if (options.stop_signal != nullptr && options.stop_signal->load() != 0) {
+    throw Interrupted(options.stop_signal->load(),
+                      fmt::format("stopped by signal {} while the bin's fill was settling (t = {:.4g} s of "
+                                  "settling): the run file is written from the release on, so there is "
+                                  "nothing to resume; run the scene again",
+                                  options.stop_signal->load(), time));
+  }
+}
+
+void close_bin(Engine& engine, const Scene& scene, const LabSettling& rule) {
+  for (const std::size_t wall : closing_walls(scene)) {
+    engine.set_wall_removal_time(wall, kNever);
+    engine.set_wall_motion(wall, WallMotion{});
+  }
+  engine.set_local_damping(rule.local_damping);
+}
+
+Settling grow_packed_fill(Scene& scene, const LabScene& lab, const RunOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  const double factor = packed_start_factor(lab);
+  Settling grown;
+  if (factor >= 1.0) return grown;
+  const LabSettling& rule = lab.settle;
+  double mass = 0.0;
+  for (const ParticleSpec& p : scene.particles)
+    mass += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius, 3) * p.density;
+  for (int stage = 1; stage <= kGrowthStages; ++stage) {
+    const double grow = factor + (1.0 - factor) * stage / kGrowthStages;
+    Scene staged = scene;
+    for (ParticleSpec& p : staged.particles) p.radius *= grow;
+    // Frictionless while it grows: the spheres slip into a dense packing instead of locking a loose one.
+    for (ContactRule& rule_k : staged.contacts) {
+      rule_k.params.friction = 0.0;
+      rule_k.params.rolling_friction = 0.0;
+    }
+    Engine engine(staged);
+    close_bin(engine, staged, rule);
+    const std::int64_t every = steps_per_check(engine);
+    // Each stage relaxes the overlaps its growth made: at least kGrowthStageTime, then until the fill moves
+    // no faster than kGrowthRelaxedSpeed (rms), at most kGrowthStageMaxTime.
+    while (true) {
+      stop_if_signalled(options, grown.time + engine.time());
+      engine.step();
+      if (engine.step_count() % every != 0) continue;
+      grown.rms_speed = std::sqrt(2.0 * engine.kinetic_energy() / (mass * grow * grow * grow));
+      if (engine.time() >= kGrowthStageMaxTime ||
+          (engine.time() >= kGrowthStageTime && grown.rms_speed < kGrowthRelaxedSpeed))
+        break;
+    }
+    grown.time += engine.time();
+    const auto positions = engine.positions();
+    for (std::size_t i = 0; i < scene.particles.size(); ++i) scene.particles[i].position = positions[i];
+  }
+  grown.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return grown;
+}
+
+/// Settles the fill with the gate (and a packed fill's lid) closed and local damping on, then starts the flow
+/// phase: gate and lid removed at t = 0, local damping off, clock and energy bookkeeping restarted.
 Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const RunOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  const std::size_t gate = gate_wall(scene);
   const LabSettling& rule = lab.settle;
-  engine.set_wall_removal_time(gate, kNever);
-  engine.set_wall_motion(gate, WallMotion{});
-  engine.set_local_damping(rule.local_damping);
+  close_bin(engine, scene, rule);
   if (options.on_phase) options.on_phase({"settling", engine.time(), rule.max_time, engine.step_count()});
 
   const double mass = total_mass(engine);
@@ -123,13 +194,7 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
   double below_since = kNaN;
   double rms = kNaN;
   while (true) {
-    if (options.stop_signal != nullptr && options.stop_signal->load() != 0) {
-      throw Interrupted(options.stop_signal->load(),
-                        fmt::format("stopped by signal {} while the bin's fill was settling (t = {:.4g} s of "
-                                    "settling): the run file is written from the release on, so there is "
-                                    "nothing to resume; run the scene again",
-                                    options.stop_signal->load(), engine.time()));
-    }
+    stop_if_signalled(options, engine.time());
     engine.step();
     if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0)
       options.on_progress(engine);
@@ -155,8 +220,10 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
   engine.set_local_damping(scene.local_damping);
   engine.restart_clock();
   // The release at t = 0: the gate removed now, or lifted from now on (LabScene::gate_lift_speed).
-  engine.set_wall_removal_time(gate, scene.walls[gate].removal_time);
-  engine.set_wall_motion(gate, scene.walls[gate].motion);
+  for (const std::size_t wall : closing_walls(scene)) {
+    engine.set_wall_removal_time(wall, scene.walls[wall].removal_time);
+    engine.set_wall_motion(wall, scene.walls[wall].motion);
+  }
   return result;
 }
 
@@ -199,15 +266,25 @@ RunSummary resume_lab(const LabScene& lab, const Scene& scene, const runfile::Ch
 }  // namespace detail
 
 RunSummary run_lab(const LabScene& lab, const RunOptions& options) {
-  const Scene scene = detail::lab_scene(lab);
+  Scene scene = detail::lab_scene(lab);
+  if (options.on_phase && lab.fill == BinFill::packed)
+    options.on_phase({"packing", 0.0, detail::kGrowthStages * detail::kGrowthStageMaxTime, 0});
+  const detail::Settling grown = detail::grow_packed_fill(scene, lab, options);
   Engine engine(scene);
-  const detail::Settling settled = detail::settle(engine, scene, lab, options);
+  detail::Settling settled = detail::settle(engine, scene, lab, options);
+  settled.time += grown.time;
+  settled.wall_seconds += grown.wall_seconds;
 
   RunOptions flow = options;
   flow.parameters = detail::lab_parameters(lab, options);
   flow.parameters["settle_time_s"] = settled.time;
   flow.parameters["settle_rms_speed"] = settled.rms_speed;
   flow.parameters["settle_wall_s"] = settled.wall_seconds;
+  flow.parameters["settle_largest_overlap"] = engine.largest_relative_overlap();
+  if (lab.fill == BinFill::packed) {
+    flow.parameters["packing_time_s"] = grown.time;
+    flow.parameters["packing_wall_s"] = grown.wall_seconds;
+  }
   // The top of the release is the settled fill's highest point, not the bin's rim.
   const auto positions = engine.positions();
   const auto radii = engine.radii();

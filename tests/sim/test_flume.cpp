@@ -316,6 +316,76 @@ TEST_CASE("the bin: 0.5 x 0.4 x 0.3 m on the start-up zone's upper end, its gate
     CHECK((has_vertex(low_side, v) || has_vertex(high_side, v)));
 }
 
+TEST_CASE("a packed fill: a lid over the bin at the packed height, the fill placed under it at smaller radii",
+          "[flume]") {
+  LabScene lab = paper_lab(Gradation::coarse);
+  lab.scale = 2.0;
+  lab.fill = BinFill::packed;
+  lab.packed_fraction = 0.6;
+  const Scene scene = build_flume(lab);
+  const BinFrame bin = bin_frame(lab);
+  // The column is the poured fill's; the lid closes the part of it below a level, which holds the fill at
+  // packed_fraction: its cross-section (the bin's width times it) is 0.65 x 0.06 m^3 / 0.6.
+  LabScene poured = lab;
+  poured.fill = BinFill::poured;
+  CHECK(bin.column_height == bin_frame(poured).column_height);
+  REQUIRE(std::isfinite(bin.lid_z));
+  CHECK(!std::isfinite(bin_frame(poured).lid_z));
+  const WallSpec& lid = wall_named(scene, "bin_lid");
+  CHECK(lid.removal_time == 0.0);  // it goes with the gate
+  CHECK(scene.walls.back().name == "boundary_floor");
+  double area_below = 0.0;  // of the region under the lid, by a grid over the cross-section
+  const int n = 1000;
+  for (int a = 0; a < n; ++a) {
+    for (int b = 0; b < n; ++b) {
+      const Vec3 local((a + 0.5) * bin.length / n, 0.0, (b + 0.5) * bin.column_height / n);
+      if (below_packed_lid(bin, local)) area_below += bin.length * bin.column_height / (n * n);
+    }
+  }
+  CHECK(area_below * bin.width * 0.6 == Approx(0.65 * 0.06).epsilon(2e-3));
+  std::size_t on_top = 0, on_level = 0;
+  for (const Vec3& v : vertices(lid)) {
+    const Vec3 local = to_bin(bin, v);
+    INFO(local.transpose());
+    const bool top = std::abs(local.z() - bin.column_height) < 1e-9;
+    const bool level = std::abs(v.z() - bin.lid_z) < 1e-9;
+    CHECK((top || level));
+    on_top += top ? 1 : 0;
+    on_level += level ? 1 : 0;
+  }
+  CHECK(on_top > 0);
+  CHECK(on_level > 0);
+  for (const auto& t : lid.triangles)
+    CHECK((t.b - t.a).cross(t.c - t.a).z() < 0.0);  // faces down, into the bin
+
+  // The same spheres as a poured fill of the seed, at their own radii; placed apart at the smaller radii
+  // packed_start_factor() gives, all under the lid.
+  const auto packed = fill_bin(lab, load_gradation(lab), 7);
+  const auto loose = fill_bin(poured, load_gradation(poured), 7);
+  REQUIRE(packed.size() == loose.size());
+  const double factor = packed_start_factor(lab);
+  CHECK(factor == Approx(std::cbrt(placement_solid_fraction / 0.6)).epsilon(1e-12));
+  std::size_t overlaps_at_start = 0, outside = 0, same_radius = 0;
+  for (std::size_t i = 0; i < packed.size(); ++i) {
+    same_radius += packed[i].radius == Approx(loose[i].radius).epsilon(1e-12) ? 1 : 0;
+    const Vec3 local = to_bin(bin, packed[i].position);
+    const double r = factor * packed[i].radius;
+    if (local.x() < r || local.x() > bin.length - r || local.y() < r || local.y() > bin.width - r ||
+        local.z() < r || local.z() > bin.column_height - r || !below_packed_lid(bin, local, r))
+      ++outside;
+    for (std::size_t j = i + 1; j < packed.size(); ++j) {
+      if ((packed[i].position - packed[j].position).norm() < r + factor * packed[j].radius)
+        ++overlaps_at_start;
+    }
+  }
+  CHECK(same_radius == packed.size());
+  CHECK(overlaps_at_start == 0);
+  CHECK(outside == 0);
+
+  // A poured fill has no lid.
+  for (const WallSpec& wall : build_flume(poured).walls) CHECK(wall.name != "bin_lid");
+}
+
 TEST_CASE("the fill is placed without overlaps inside the bin's column, the same for a seed", "[flume]") {
   LabScene lab = paper_lab(Gradation::coarse);
   lab.scale = 2.0;

@@ -137,6 +137,59 @@ TEST_CASE("a lab run settles the fill, releases it at t = 0 and stops once accum
   CHECK(beyond_outlet > last.position.size() / 2);
 }
 
+TEST_CASE("a packed fill grows in the lidded bin, settles in it and is released with its lid", "[lab]") {
+  // The small bin holds few, large spheres (up to 150 mm in 0.3 m): packed looser than a full-scale fill.
+  LabScene lab = small_lab();
+  lab.fill = BinFill::packed;
+  lab.packed_fraction = 0.5;
+  lab.duration = 0.2;
+  RunOptions options;
+  options.output_path = scratch("packed.h5").string();
+  std::vector<std::string> phases;
+  options.on_phase = [&](const RunPhase& phase) { phases.emplace_back(phase.name); };
+  const RunSummary summary = run_lab(lab, options);
+  CHECK(phases == std::vector<std::string>{"packing", "settling", "flow"});
+
+  const runfile::Reader reader(options.output_path);
+  const auto& p = reader.header().parameters;
+  CHECK(p.at("packing_time_s") > 0.0);
+  CHECK(p.at("packing_time_s") < p.at("settle_time_s"));
+  CHECK(summary.settle_time == p.at("settle_time_s"));
+  CHECK(p.at("settle_rms_speed") < lab.settle.rms_speed);
+  // No overlap at release larger than the poured fill's of the same spheres.
+  LabScene poured_lab = lab;
+  poured_lab.fill = BinFill::poured;
+  RunOptions poured_options;
+  poured_options.output_path = scratch("poured.h5").string();
+  run_lab(poured_lab, poured_options);
+  const double poured_overlap =
+      runfile::Reader(poured_options.output_path).header().parameters.at("settle_largest_overlap");
+  CHECK(p.at("settle_largest_overlap") > 0.0);
+  CHECK(p.at("settle_largest_overlap") <= poured_overlap);
+
+  // At release the fill lies in the bin under its lid, with the radii of the scene's spheres.
+  const BinFrame bin = bin_frame(lab);
+  const runfile::Frame first = reader.frame(runfile::Stream::regular, 0);
+  const auto placed = fill_bin(lab, load_gradation(lab), lab.seed);
+  REQUIRE(placed.size() == first.position.size());
+  for (std::size_t i = 0; i < first.position.size(); ++i) {
+    const Vec3 x(first.position[i][0], first.position[i][1], first.position[i][2]);
+    const double r = reader.particles().radius[i];
+    INFO("particle " << i);
+    CHECK(r == Approx(placed[i].radius).epsilon(1e-6));
+    CHECK(x.z() < bin.lid_z);
+  }
+  // The lid's facets are removed at t = 0, with the gate's.
+  const runfile::Facets& facets = reader.facets();
+  std::size_t lid_facets = 0;
+  for (std::size_t f = 0; f < facets.wall.size(); ++f) {
+    const std::string& name = facets.wall_names.at(static_cast<std::size_t>(facets.wall[f]));
+    if (name == "bin_lid" || name == "bin_gate") CHECK(facets.removal_time[f] == 0.0);
+    lid_facets += name == "bin_lid" ? 1 : 0;
+  }
+  CHECK(lid_facets >= 2);
+}
+
 TEST_CASE("no sphere of a lab run passes through a wall while settling or flowing", "[lab]") {
   const LabScene lab = small_lab();
   RunOptions options;

@@ -110,6 +110,9 @@ class Engine {
   std::size_t particle_count() const;
   /// Number of touching ball-ball and ball-facet contacts at the last step.
   std::size_t contact_count() const;
+  /// The largest overlap at the current positions, over the smaller sphere's radius (a sphere's own radius
+  /// against a facet); 0 when nothing touches.
+  double largest_relative_overlap() const;
 
   /// Per-particle state in the scene's particle order, valid until the next step or restore (copied from the
   /// stored order by the first call after a change; do not call from two threads at once).

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ struct BinFrame {
   double width = 0.0;          ///< across [m]
   double height = 0.0;         ///< the bin proper, normal to the bed [m]
   double column_height = 0.0;  ///< the bin's walls and gate reach this far from the bed [m]
+  /// A packed fill's lid (LabScene::fill): the column's top and the level z = lid_z [m] closing the fill's
+  /// region from above; NaN for none.
+  double lid_z = std::numeric_limits<double>::quiet_NaN();
 };
 
 /// The bin's frame. Its walls (back, two sides) and the gate are as high as column_height =
@@ -51,16 +55,25 @@ Scene build_flume(const LabScene& lab);
 /// The geometry numbers later stages need, by name (metres, degrees where the name says so): valley_depth,
 /// bank_angle_deg, valley_length, crest_half_width, chute_width, chute_centre_y, outlet_x, outlet_z,
 /// knee_x, knee_z, top_x, top_z, start_angle_deg, slide_angle_deg, release_top_z (highest bed point of the
-/// bin), bin_length, bin_width, bin_height, bin_column_height, bin_volume, and the bin's eight corners
+/// bin), bin_length, bin_width, bin_height, bin_column_height, bin_volume, bin_packed_fraction (0 for a
+/// poured fill) and bin_lid_z (a packed fill's lid), and the bin's eight corners
 /// bin_corner_<i>_{x,y,z} (i = 0..7: bit 0 along, bit 1 across, bit 2 normal at bin_height).
 std::map<std::string, double> flume_parameters(const LabScene& lab);
 
 /// Non-overlapping spheres for `diameters` [m] inside the bin's column (clear of its walls, the gate and
-/// the bed), placed largest first at random positions (random sequential placement on a cell grid),
-/// spread over the height the fill needs at placement_solid_fraction. Size classes are left at -1 for the
-/// caller. Deterministic for a seed. RunError when a sphere finds no free place.
+/// the bed, under the lid of a packed fill), placed largest first at random positions (random sequential
+/// placement on a cell grid), spread over the height the fill needs at placement_solid_fraction. Size classes
+/// are left at -1 for the caller. Deterministic for a seed. RunError when a sphere finds no free place.
 std::vector<ParticleSpec> place_in_bin(const LabScene& lab, const std::vector<double>& diameters,
                                        std::uint64_t seed);
+
+/// True when the bin-frame point `local` (along, across, normal) lies at least `margin` below a packed fill's
+/// level lid (always true without one).
+bool below_packed_lid(const BinFrame& bin, const Vec3& local, double margin = 0.0);
+
+/// The diameter factor at which a packed fill is placed (cbrt(placement_solid_fraction / packed_fraction),
+/// so the smaller spheres fill the lidded bin at placement_solid_fraction); 1 for a poured fill.
+double packed_start_factor(const LabScene& lab);
 
 /// The lab's bin fill: diameters from `curve` for fill_fraction of the bin volume at the lab's scale
 /// (sample_diameters), placed by place_in_bin, each with its size class (the curve segment). One seed

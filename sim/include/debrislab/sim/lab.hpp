@@ -17,6 +17,9 @@ namespace debrislab::sim {
 /// The paper's three gradations (Fig. 1): mainly fine, even, mainly coarse.
 enum class Gradation { fine, even, coarse };
 
+/// How the bin's fill is placed before it settles (LabScene::fill).
+enum class BinFill { poured, packed };
+
 /// "fine", "even" or "coarse", as written in scene files.
 std::string_view gradation_name(Gradation gradation);
 
@@ -100,6 +103,12 @@ struct LabScene {
   double bin_width = 0.4;       ///< across the chute [m]
   double bin_height = 0.3;      ///< normal to the bed [m]
   double fill_fraction = 0.65;  ///< solid volume / bin volume (paper section 4.1)
+  /// How the fill gets into the bin before it settles (bench/README.md, "Settling"): `poured` places the
+  /// spheres loosely in the bin's column and lets them fall into the bin; `packed` places them in the part
+  /// of the column below a level lid that holds them at packed_fraction, grows them there frictionless from
+  /// smaller radii to their own, and removes the lid with the gate at t = 0.
+  BinFill fill = BinFill::poured;
+  double packed_fraction = 0.6;  ///< solid fraction of the packed fill's region (fill = packed)
   /// [m/s] How the gate opens at t = 0: lifted along the bin's height (in its own plane) at this speed until
   /// its lower edge clears the fill column, then removed; 0 removes it at once. The paper does not say how
   /// fast its gate was lifted (scenes/CALIBRATION.md).
