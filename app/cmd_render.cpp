@@ -59,12 +59,12 @@ std::vector<render::Point3> deposit_centres(const render::RunInput& run, std::ve
   const auto times = run.frame_times(render::FrameStream::regular);
   if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", run.path()));
   const render::ParticleSet last = run.particles(render::FrameStream::regular, times.size() - 1);
-  const double depth = run.layout().valley_depth;
-  const double crest = run.layout().crest_half_width;
+  const double depth = run.flume().valley_depth;
+  const double crest = run.flume().crest_half_width;
   std::vector<render::Point3> centres;
   for (std::size_t i = 0; i < last.position.size(); ++i) {
     const auto& p = last.position[i];
-    if (std::abs(p[0]) <= crest && p[2] <= depth && p[1] >= 0.0 && p[1] <= run.layout().valley_length) {
+    if (std::abs(p[0]) <= crest && p[2] <= depth && p[1] >= 0.0 && p[1] <= run.flume().valley_length) {
       centres.push_back(p);
       if (radii != nullptr) radii->push_back(last.radius[i]);
     }
@@ -89,9 +89,9 @@ render::LineChart outline_chart(const std::vector<render::RunInput>& runs, doubl
       "Deposit outlines in plan", "along the outlet edge (m)", "from the outlet (m)", false, true, {}};
   for (const auto& run : runs) {
     std::vector<render::Point2> plan;
-    const double outlet_x = run.layout().outlet()[0];
+    const double outlet_x = run.flume().outlet[0];
     for (const auto& p : deposit_centres(run, nullptr))
-      plan.push_back({p[1] - run.layout().chute_centre_y, p[0] - outlet_x});
+      plan.push_back({p[1] - run.flume().chute_centre_y, p[0] - outlet_x});
     const auto polygons = render::plan_outline(plan, alpha_radius);
     if (polygons.empty()) {
       fmt::print(stderr, "debrislab render: {}: fewer than 3 particles in the valley, no outline\n",
@@ -112,19 +112,19 @@ render::LineChart outline_chart(const std::vector<render::RunInput>& runs, doubl
 
 render::LineChart profile_chart(const std::vector<render::RunInput>& runs) {
   render::LineChart chart{"Side profiles on the chute centre line", "x (m)", "z (m)", false, true, {}};
-  const double depth = runs.front().layout().valley_depth;
-  const double crest = runs.front().layout().crest_half_width;
+  const double depth = runs.front().flume().valley_depth;
+  const double crest = runs.front().flume().crest_half_width;
   chart.curves.push_back(
       {"valley", {-crest - 0.1, -crest, 0.0, crest, crest + 0.1}, {depth, depth, 0.0, depth, depth}});
   for (const auto& run : runs) {
     // The highest sphere top in 2 cm bins of x, within a quarter chute width of the centre line.
     constexpr double bin_width = 0.02;
-    const double band = run.layout().chute_width / 4.0;
+    const double band = run.flume().chute_width / 4.0;
     std::vector<double> radii;
     const auto centres = deposit_centres(run, &radii);
     std::map<long, double> top;
     for (std::size_t i = 0; i < centres.size(); ++i) {
-      if (std::abs(centres[i][1] - run.layout().chute_centre_y) > band) continue;
+      if (std::abs(centres[i][1] - run.flume().chute_centre_y) > band) continue;
       const long bin = std::lround(std::floor(centres[i][0] / bin_width));
       const double z = centres[i][2] + radii[i];
       if (auto found = top.find(bin); found == top.end() || z > found->second) top[bin] = z;

@@ -39,7 +39,7 @@ render::WrittenFiles write_contour_map(render::Renderer& renderer, const render:
   style.isoline_step = thickest > 0.2 ? 0.02 : thickest > 0.1 ? 0.01 : 0.005;
   const std::string path = (std::filesystem::path(directory) / "contour_map.png").string();
   std::filesystem::create_directories(directory);
-  render::write_png(renderer.render_contour_map(grid, run.layout(), style, size), path);
+  render::write_png(renderer.render_contour_map(grid, run.flume(), style, size), path);
   return {{path}, 0.0};
 }
 

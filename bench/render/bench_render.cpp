@@ -36,7 +36,7 @@ constexpr int sphere_count = 127000;  // the mainly-fine bin of the paper (secti
 
 /// A run file of `count` spheres with one regular frame at each paper time: the flow front advancing down
 /// the chute into the valley, as a full-scale run's frames would hold it.
-void write_bench_run(const std::string& path, const render::LabLayout& lab, int count) {
+void write_bench_run(const std::string& path, const render::FlumeGeometry& lab, int count) {
   runfile::Header header;
   header.code_version = "bench";
   header.scene_path = "bench_render";
@@ -83,7 +83,7 @@ void write_bench_run(const std::string& path, const render::LabLayout& lab, int 
 int main(int argc, char** argv) {
   const std::string backend_name = argc > 2 && std::string(argv[1]) == "--backend" ? argv[2] : "egl";
   const render::ImageSize size{1920, 1080};
-  const render::LabLayout lab;
+  const render::FlumeGeometry lab = render::synthetic::paper_flume();
   auto start = Clock::now();
   render::Renderer renderer(render::parse_gl_backend(backend_name));
   fmt::print("context ({}, {}): {:.3f} s\n", backend_name, renderer.gl_renderer(), since(start));
@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
   for (render::View view : {render::View::highspeed, render::View::highspeed, render::View::top}) {
     start = Clock::now();
     const double cpu_start = cpu_seconds();
-    const render::Image image = renderer.render_view(flow, flume, lab, view, style, size);
+    const render::Image image = renderer.render_view(flow, flume, &lab, view, style, size);
     const double render_seconds = since(start);
     const double render_cpu = cpu_seconds() - cpu_start;
     start = Clock::now();

@@ -316,7 +316,7 @@ void export_scene(Renderer::Impl& impl, ChartScene& scene, ImageSize size, const
 
 }  // namespace
 
-Image Renderer::render_contour_map(const ThicknessGrid& grid, const LabLayout& layout,
+Image Renderer::render_contour_map(const ThicknessGrid& grid, const FlumeGeometry& layout,
                                    const ContourMapStyle& style, ImageSize size) {
   check_grid(grid);
   if (!(style.isoline_step > 0.0)) {
@@ -408,8 +408,9 @@ Image Renderer::render_contour_map(const ThicknessGrid& grid, const LabLayout& l
     }
   }
 
-  // The valley's lines: bottom, bank tops, chute outlet edge; and the chute centre line.
-  const double d = layout.valley_depth;
+  // The valley's lines: bottom, crests, chute outlet edge; and the chute centre line.
+  const double d = layout.crest_half_width;
+  const double outlet = layout.outlet[0];
   const double z = 0.5;  // above the field, towards the camera
   const double y_end = layout.valley_length;
   const double half = layout.chute_width / 2.0;
@@ -417,13 +418,13 @@ Image Renderer::render_contour_map(const ThicknessGrid& grid, const LabLayout& l
                                  {Point3{-d, 0, z}, Point3{-d, y_end, z}},
                                  {Point3{d, 0, z}, Point3{d, y_end, z}}},
                                 detail::edge_colour, 1.0));
-  renderer->AddActor(
-      line_actor({{Point3{-d, layout.chute_centre_y - half, z}, Point3{-d, layout.chute_centre_y + half, z}},
-                  {Point3{-d - 0.3, layout.chute_centre_y, z}, Point3{d + 0.1, layout.chute_centre_y, z}}},
-                 {0.8, 0.2, 0.1}, 2.0));
+  renderer->AddActor(line_actor(
+      {{Point3{outlet, layout.chute_centre_y - half, z}, Point3{outlet, layout.chute_centre_y + half, z}},
+       {Point3{outlet - 0.3, layout.chute_centre_y, z}, Point3{d + 0.1, layout.chute_centre_y, z}}},
+      {0.8, 0.2, 0.1}, 2.0));
 
   // Oriented as the top view (landslide side at the bottom), framed on the deposit and the outlet.
-  double deposit_low[2] = {-d, layout.chute_centre_y - half};
+  double deposit_low[2] = {outlet, layout.chute_centre_y - half};
   double deposit_high[2] = {d, layout.chute_centre_y + half};
   for (int j = 0; j < grid.ny; ++j) {
     for (int i = 0; i < grid.nx; ++i) {

@@ -55,10 +55,37 @@ struct Framing {
   double zoom = 1.0;         ///< perspective: ResetCamera fits the bounding sphere, which leaves wide margins
 };
 
-Framing framing_for(View view, const LabLayout& lab) {
+/// Views of a scene that is not the lab, framed on the box round its particles and facets.
+Framing framing_on_content(View view, const ParticleSet& particles, const FacetSet& facets) {
+  Point3 low{HUGE_VAL, HUGE_VAL, HUGE_VAL}, high{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  const auto extend = [&](const Point3& p, double r) {
+    for (int k = 0; k < 3; ++k) {
+      low[k] = std::min(low[k], p[k] - r);
+      high[k] = std::max(high[k], p[k] + r);
+    }
+  };
+  for (std::size_t i = 0; i < particles.position.size() && i < particles.radius.size(); ++i)
+    extend(particles.position[i], particles.radius[i]);
+  for (const auto& triangle : facets.triangles)
+    for (const Point3& v : triangle) extend(v, 0.0);
+  if (!(low[0] <= high[0])) low = {-0.5, -0.5, -0.5}, high = {0.5, 0.5, 0.5};
+  switch (view) {
+    case View::side:
+    case View::highspeed:
+      return {{0, 1, 0}, {0, 0, 1}, low, high};
+    case View::top:
+      return {{0, 0, -1}, {1, 0, 0}, low, high};
+    case View::bin:
+    case View::geometry:
+      return {{-0.45, 0.8, -0.5}, {0, 0, 1}, low, high, true, 1.2};
+  }
+  throw RunError("unknown view");
+}
+
+Framing framing_for(View view, const FlumeGeometry& lab) {
   const double d = lab.valley_depth;
   const double yc = lab.chute_centre_y;
-  const Point3 top = lab.slope_top();
+  const Point3 top = lab.top;
   switch (view) {
     case View::side:
       // The valley's cross-section and the foot of the chute; the deposit sits in x in [-d, d].
@@ -71,9 +98,8 @@ Framing framing_for(View view, const LabLayout& lab) {
               {top[0] - 0.1, 0, d - 0.08},
               {-d + 0.15, lab.valley_length, top[2] + lab.bin_height + 0.1}};
     case View::bin: {
-      // Oblique, from the downslope side and above, fitted to the bin.
-      const Point3 along = add(lab.slope_break(), scale(top, -1.0));
-      const Point3 bin_low = add(top, scale(along, lab.bin_length / lab.start_length));
+      // Oblique, from the downslope side and above, fitted to the bin (corner 0: the gate's, on the bed).
+      const Point3 bin_low = {lab.bin_corner[0][0], yc, lab.bin_corner[0][2]};
       Framing f{{-0.55, 0.75, -0.45}, {0, 0, 1}, {}, {}, true, 1.15};
       f.low = {std::min(top[0], bin_low[0]) - 0.05, yc - lab.bin_width / 2 - 0.05,
                std::min(top[2], bin_low[2]) - 0.05};
@@ -85,7 +111,7 @@ Framing framing_for(View view, const LabLayout& lab) {
       // Oblique over the whole model: chute on the left, valley and ground on the right.
       Framing f{{-0.45, 0.8, -0.5}, {0, 0, 1}, {}, {}, true, 1.4};
       f.low = {top[0], 0.0, 0.0};
-      f.high = {lab.ground_extent * 0.6, lab.valley_length, top[2] + lab.bin_height};
+      f.high = {lab.ground_far_x * 0.6, lab.valley_length, top[2] + lab.bin_height};
       return f;
     }
   }
@@ -276,18 +302,6 @@ View parse_view(const std::string& text) {
   throw InputError(fmt::format("--view {}: expected side, top, highspeed, bin or geometry", text));
 }
 
-Point3 LabLayout::slope_break() const {
-  const double a = sliding_angle_deg * pi / 180.0;
-  const Point3 o = outlet();
-  return {o[0] - sliding_length * std::cos(a), o[1], o[2] + sliding_length * std::sin(a)};
-}
-
-Point3 LabLayout::slope_top() const {
-  const double b = start_angle_deg * pi / 180.0;
-  const Point3 k = slope_break();
-  return {k[0] - start_length * std::cos(b), k[1], k[2] + start_length * std::sin(b)};
-}
-
 Renderer::Renderer(GlBackend backend) : impl_(std::make_unique<Impl>(backend)) {}
 Renderer::~Renderer() = default;
 
@@ -314,7 +328,7 @@ Image Renderer::Impl::draw(vtkRenderer* renderer, ImageSize size) {
   return window.read_pixels();
 }
 
-Image Renderer::render_view(const ParticleSet& particles, const FacetSet& facets, const LabLayout& layout,
+Image Renderer::render_view(const ParticleSet& particles, const FacetSet& facets, const FlumeGeometry* lab,
                             View view, const SceneStyle& style, ImageSize size) {
   if (!(style.min_diameter_mm > 0.0 && style.max_diameter_mm > style.min_diameter_mm)) {
     throw InputError(fmt::format("diameter colour range {} to {} mm: expected 0 < min < max",
@@ -325,7 +339,9 @@ Image Renderer::render_view(const ParticleSet& particles, const FacetSet& facets
   if (!particles.position.empty()) renderer->AddActor(make_particles(particles, colours));
   add_facets(renderer, facets);
 
-  const double metres_per_pixel = place_camera(renderer, framing_for(view, layout), size.width, size.height);
+  const Framing framing =
+      lab != nullptr ? framing_for(view, *lab) : framing_on_content(view, particles, facets);
+  const double metres_per_pixel = place_camera(renderer, framing, size.width, size.height);
   renderer->ResetCameraClippingRange();
 
   const int font = detail::font_size_for(size.height);

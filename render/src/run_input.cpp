@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -17,47 +18,21 @@ runfile::Stream to_runfile(FrameStream stream) {
 
 }  // namespace
 
-LabLayout layout_from_parameters(const std::map<std::string, double>& parameters) {
-  LabLayout layout;
-  const std::map<std::string, double*> fields = {
-      {"valley_depth", &layout.valley_depth},
-      {"crest_half_width", &layout.crest_half_width},
-      {"valley_length", &layout.valley_length},
-      {"ground_far_x", &layout.ground_extent},
-      {"chute_width", &layout.chute_width},
-      {"chute_centre_y", &layout.chute_centre_y},
-      {"slide_angle_deg", &layout.sliding_angle_deg},
-      {"slide_length", &layout.sliding_length},
-      {"start_angle_deg", &layout.start_angle_deg},
-      {"startup_length", &layout.start_length},
-      {"bin_length", &layout.bin_length},
-      {"bin_width", &layout.bin_width},
-      {"bin_height", &layout.bin_height},
-      {"side_wall_height", &layout.side_wall_height},
-  };
-  for (const auto& [key, value] : parameters) {
-    if (const auto field = fields.find(key); field != fields.end() && std::isfinite(value))
-      *field->second = value;
-  }
-  // Without the crest, the banks are the paper's 45 deg; without a centre, the chute sits in the valley's
-  // middle (docs/design.md).
-  if (parameters.count("crest_half_width") == 0) layout.crest_half_width = layout.valley_depth;
-  if (parameters.count("chute_centre_y") == 0) layout.chute_centre_y = layout.valley_length / 2.0;
-  return layout;
-}
-
 struct RunInput::Impl {
   explicit Impl(const std::string& file) : path(file), reader(file) {}
   std::string path;
   runfile::Reader reader;
-  LabLayout layout;
+  std::optional<FlumeGeometry> lab;
   std::vector<double> lost_time;  // per particle: when the run deleted it as lost (+inf: never)
 };
 
 RunInput::RunInput(const std::string& path) {
   if (!std::filesystem::exists(path)) throw InputError(fmt::format("{}: no such run file", path));
   impl_ = std::make_unique<Impl>(path);
-  impl_->layout = layout_from_parameters(impl_->reader.header().parameters);
+  // A lab run has the flume's geometry among its parameters (the chute outlet among them); a generic run
+  // none.
+  const auto& parameters = impl_->reader.header().parameters;
+  if (parameters.contains("outlet_x")) impl_->lab = FlumeGeometry::from_parameters(parameters, path);
   impl_->lost_time.assign(impl_->reader.particles().radius.size(), HUGE_VAL);
   for (const runfile::LostRecord& lost : impl_->reader.lost_particles()) {
     impl_->lost_time[lost.particle] = lost.time;
@@ -71,8 +46,18 @@ RunInput& RunInput::operator=(RunInput&&) noexcept = default;
 const std::string& RunInput::path() const {
   return impl_->path;
 }
-const LabLayout& RunInput::layout() const {
-  return impl_->layout;
+const FlumeGeometry* RunInput::lab() const {
+  return impl_->lab ? &*impl_->lab : nullptr;
+}
+
+const FlumeGeometry& RunInput::flume() const {
+  if (!impl_->lab) {
+    throw InputError(fmt::format(
+        "{}: not a run of a lab scene (it has no flume geometry): the deposit figures, contour map, outlines "
+        "and profiles are drawn for lab runs only; --figure frames, highspeed and setup draw any run",
+        impl_->path));
+  }
+  return *impl_->lab;
 }
 
 std::string RunInput::caption() const {

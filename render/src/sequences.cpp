@@ -62,7 +62,7 @@ WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
         fmt::format("{}_t{:04d}ms.png", prefix, static_cast<long>(std::lround(particles.time * 1000))));
     if (std::find(written.files.begin(), written.files.end(), path) != written.files.end()) continue;
     Image image =
-        renderer.render_view(particles, run.facets_at(particles.time), run.layout(), view, style, size);
+        renderer.render_view(particles, run.facets_at(particles.time), run.lab(), view, style, size);
     queue.push(std::move(image), path);
     written.files.push_back(path);
   }
@@ -86,8 +86,8 @@ WrittenFiles write_highspeed_sequence(Renderer& renderer, const RunInput& run, c
   PngQueue queue;
   for (std::size_t k = 0; k < times.size(); ++k) {
     const ParticleSet particles = run.particles(FrameStream::highspeed, k);
-    Image image = renderer.render_view(particles, run.facets_at(particles.time), run.layout(),
-                                       View::highspeed, style, size);
+    Image image = renderer.render_view(particles, run.facets_at(particles.time), run.lab(), View::highspeed,
+                                       style, size);
     animation.add_frame(image);
     const std::string path = in_directory(directory, fmt::format("highspeed_{:05d}.png", k));
     queue.push(std::move(image), path);
@@ -110,16 +110,16 @@ WrittenFiles write_setup_figures(Renderer& renderer, const RunInput& run, const 
   const ParticleSet initial = run.particles(FrameStream::regular, 0);
   const double before = std::nextafter(times.front(), -HUGE_VAL) - 1e-9;
   const std::string bin_path = in_directory(directory, "bin_before_release.png");
-  write_png(renderer.render_view(initial, run.facets_at(before), run.layout(), View::bin, style, size),
-            bin_path, png_fast_compression);
+  write_png(renderer.render_view(initial, run.facets_at(before), run.lab(), View::bin, style, size), bin_path,
+            png_fast_compression);
   written.files.push_back(bin_path);
   SceneStyle walls_only = style;
   walls_only.show_legend = false;
   walls_only.show_time = false;
   const std::string geometry_path = in_directory(directory, "geometry.png");
-  write_png(renderer.render_view(ParticleSet{}, run.facets_at(before), run.layout(), View::geometry,
-                                 walls_only, size),
-            geometry_path, png_fast_compression);
+  write_png(
+      renderer.render_view(ParticleSet{}, run.facets_at(before), run.lab(), View::geometry, walls_only, size),
+      geometry_path, png_fast_compression);
   written.files.push_back(geometry_path);
   written.seconds = seconds_since(start);
   return written;
@@ -136,7 +136,7 @@ WrittenFiles write_final_deposit(Renderer& renderer, const RunInput& run, const 
   PngQueue queue;
   for (View view : {View::side, View::top}) {
     const std::string path = in_directory(directory, fmt::format("deposit_{}.png", to_string(view)));
-    queue.push(renderer.render_view(last, walls, run.layout(), view, style, size), path);
+    queue.push(renderer.render_view(last, walls, run.lab(), view, style, size), path);
     written.files.push_back(path);
   }
   queue.wait();

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <random>
 
+#include "debrislab/sim/flume.hpp"
+
 namespace debrislab::render::synthetic {
 namespace {
 
@@ -44,34 +46,38 @@ struct SlopeFrame {
   }
 };
 
-SlopeFrame start_zone_frame(const LabLayout& lab) {
+SlopeFrame start_zone_frame(const FlumeGeometry& lab) {
   const double b = lab.start_angle_deg * pi / 180.0;
-  return {lab.slope_break(), {-std::cos(b), 0, std::sin(b)}, {0, 1, 0}, {std::sin(b), 0, std::cos(b)}};
+  return {lab.knee, {-std::cos(b), 0, std::sin(b)}, {0, 1, 0}, {std::sin(b), 0, std::cos(b)}};
 }
 
 /// A point on the chute centre line at path distance `s` down from the top, and the surface normal there.
-std::pair<Point3, Point3> chute_point(const LabLayout& lab, double s) {
-  const double a = lab.sliding_angle_deg * pi / 180.0;
+std::pair<Point3, Point3> chute_point(const FlumeGeometry& lab, double s) {
+  const double a = lab.slide_angle_deg * pi / 180.0;
   const double b = lab.start_angle_deg * pi / 180.0;
-  if (s < lab.start_length) {
-    const Point3 top = lab.slope_top();
+  if (s < lab.startup_length) {
+    const Point3 top = lab.top;
     return {add(top, scale({std::cos(b), 0, -std::sin(b)}, s)), {std::sin(b), 0, std::cos(b)}};
   }
-  const Point3 kink = lab.slope_break();
-  const double t = s - lab.start_length;
-  if (t < lab.sliding_length) {
+  const Point3 kink = lab.knee;
+  const double t = s - lab.startup_length;
+  if (t < lab.slide_length) {
     return {add(kink, scale({std::cos(a), 0, -std::sin(a)}, t)), {std::sin(a), 0, std::cos(a)}};
   }
   // Beyond the outlet: down the near bank (45 deg).
-  const Point3 outlet = lab.outlet();
-  const double u = std::min(t - lab.sliding_length, lab.valley_depth * std::sqrt(2.0));
+  const Point3 outlet = lab.outlet;
+  const double u = std::min(t - lab.slide_length, lab.valley_depth * std::sqrt(2.0));
   const double h = 1.0 / std::sqrt(2.0);
   return {add(outlet, scale({h, 0, -h}, u)), {h, 0, h}};
 }
 
 }  // namespace
 
-FacetSet lab_flume(const LabLayout& lab, bool with_gate) {
+FlumeGeometry paper_flume() {
+  return sim::flume_geometry(sim::LabScene{});
+}
+
+FacetSet lab_flume(const FlumeGeometry& lab, bool with_gate) {
   FacetSet set;
   set.group_names = {"landslide", "valley"};
   constexpr int landslide = 0;
@@ -81,7 +87,7 @@ FacetSet lab_flume(const LabLayout& lab, bool with_gate) {
   // Valley: banks, level ground on both sides, end walls.
   add_quad(set, valley, {0, 0, 0}, {0, length, 0}, {-d, length, d}, {-d, 0, d});
   add_quad(set, valley, {0, 0, 0}, {d, 0, d}, {d, length, d}, {0, length, 0});
-  add_quad(set, valley, {d, 0, d}, {lab.ground_extent, 0, d}, {lab.ground_extent, length, d}, {d, length, d});
+  add_quad(set, valley, {d, 0, d}, {lab.ground_far_x, 0, d}, {lab.ground_far_x, length, d}, {d, length, d});
   add_quad(set, valley, {-d - 0.5, 0, d}, {-d, 0, d}, {-d, length, d}, {-d - 0.5, length, d});
   for (double y : {0.0, length}) {
     set.triangles.push_back({Point3{0, y, 0}, Point3{-d, y, d}, Point3{d, y, d}});
@@ -91,9 +97,9 @@ FacetSet lab_flume(const LabLayout& lab, bool with_gate) {
   const double half = lab.chute_width / 2.0;
   const double y0 = lab.chute_centre_y - half;
   const double y1 = lab.chute_centre_y + half;
-  const Point3 outlet = lab.outlet();
-  const Point3 kink = lab.slope_break();
-  const Point3 top = lab.slope_top();
+  const Point3 outlet = lab.outlet;
+  const Point3 kink = lab.knee;
+  const Point3 top = lab.top;
   const Point3 rise = {0, 0, lab.side_wall_height};
   for (const auto& [lower, upper] : {std::pair{outlet, kink}, std::pair{kink, top}}) {
     const Point3 l0 = {lower[0], y0, lower[2]};
@@ -106,8 +112,8 @@ FacetSet lab_flume(const LabLayout& lab, bool with_gate) {
   }
   // Bin: resting on the start-up zone against its upper end, gate on the downslope side.
   const SlopeFrame f = start_zone_frame(lab);
-  const double s0 = lab.start_length - lab.bin_length;
-  const double s1 = lab.start_length;
+  const double s0 = lab.startup_length - lab.bin_length;
+  const double s1 = lab.startup_length;
   const double w = lab.bin_width / 2.0;
   const double h = lab.bin_height;
   add_quad(set, landslide, f.at(s1, -w, 0), f.at(s1, w, 0), f.at(s1, w, h), f.at(s1, -w, h));  // back
@@ -119,7 +125,7 @@ FacetSet lab_flume(const LabLayout& lab, bool with_gate) {
   return set;
 }
 
-ParticleSet bin_fill(const LabLayout& lab, int count, double min_diameter, double max_diameter,
+ParticleSet bin_fill(const FlumeGeometry& lab, int count, double min_diameter, double max_diameter,
                      std::uint64_t seed) {
   Sampler sampler(seed);
   const SlopeFrame f = start_zone_frame(lab);
@@ -128,7 +134,7 @@ ParticleSet bin_fill(const LabLayout& lab, int count, double min_diameter, doubl
   const double spacing = max_diameter * 1.02;
   const int along = std::max(1, static_cast<int>(lab.bin_length / spacing));
   const int across = std::max(1, static_cast<int>(lab.bin_width / spacing));
-  const double s0 = lab.start_length - lab.bin_length;
+  const double s0 = lab.startup_length - lab.bin_length;
   for (int k = 0; set.position.size() < static_cast<std::size_t>(count); ++k) {
     for (int j = 0; j < across && set.position.size() < static_cast<std::size_t>(count); ++j) {
       for (int i = 0; i < along && set.position.size() < static_cast<std::size_t>(count); ++i) {
@@ -147,7 +153,7 @@ ParticleSet bin_fill(const LabLayout& lab, int count, double min_diameter, doubl
   return set;
 }
 
-ParticleSet chute_flow(const LabLayout& lab, int count, double tail, double front, double min_diameter,
+ParticleSet chute_flow(const FlumeGeometry& lab, int count, double tail, double front, double min_diameter,
                        double max_diameter, std::uint64_t seed, double time) {
   Sampler sampler(seed);
   ParticleSet set;
@@ -169,7 +175,7 @@ ParticleSet chute_flow(const LabLayout& lab, int count, double tail, double fron
   return set;
 }
 
-ParticleSet valley_deposit(const LabLayout& lab, int count, double min_diameter, double max_diameter,
+ParticleSet valley_deposit(const FlumeGeometry& lab, int count, double min_diameter, double max_diameter,
                            std::uint64_t seed, double time) {
   Sampler sampler(seed);
   ParticleSet set;
@@ -196,7 +202,7 @@ ParticleSet valley_deposit(const LabLayout& lab, int count, double min_diameter,
   return set;
 }
 
-ThicknessGrid mound_thickness(const LabLayout& lab, double cell) {
+ThicknessGrid mound_thickness(const FlumeGeometry& lab, double cell) {
   ThicknessGrid grid;
   const double d = lab.valley_depth;
   grid.x0 = -d;

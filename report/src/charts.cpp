@@ -410,8 +410,8 @@ Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry
     cairo_set_line_width(cr, 1.0);
     const double dashes[] = {6.0, 4.0};
     cairo_set_dash(cr, dashes, 2, 0.0);
-    cairo_move_to(cr, axes.px(geometry.chute_centre_y), axes.top);
-    cairo_line_to(cr, axes.px(geometry.chute_centre_y), axes.bottom);
+    cairo_move_to(cr, axes.px(geometry.flume.chute_centre_y), axes.top);
+    cairo_line_to(cr, axes.px(geometry.flume.chute_centre_y), axes.bottom);
     cairo_stroke(cr);
     cairo_set_dash(cr, nullptr, 0, 0.0);
     axes.draw(cr, title, "y along the valley (m)", "x (m)");
@@ -462,7 +462,7 @@ void add_report_charts(ReportInput& input, const std::string& directory) {
   for (std::size_t r = 0; r < input.runs.size(); ++r) {
     RunReport& run = input.runs[r];
     const RunMetrics& m = run.metrics;
-    const LabGeometry geometry = LabGeometry::from_parameters(run.parameters);
+    const LabGeometry& geometry = run.geometry;
     const std::string stem = (charts / fmt::format("run{:02d}", r)).string();
     // The renderer's contour map (figures/<run>/contour_map.png) replaces the report's own drawing.
     const bool rendered_map = std::any_of(
@@ -475,8 +475,8 @@ void add_report_charts(ReportInput& input, const std::string& directory) {
     Series outline{names[r], {}, {}, true};
     for (const auto& loop : m.outline.loops) {
       for (const auto& p : loop) {
-        outline.x.push_back(p[1] - geometry.chute_centre_y);
-        outline.y.push_back(p[0] - geometry.outlet_x);
+        outline.x.push_back(p[1] - geometry.flume.chute_centre_y);
+        outline.y.push_back(p[0] - geometry.flume.outlet[0]);
       }
       outline.x.push_back(NAN);
       outline.y.push_back(NAN);
@@ -502,14 +502,16 @@ void add_report_charts(ReportInput& input, const std::string& directory) {
     timing.values[1].push_back(m.value("time_accumulation_complete_s"));
   }
   if (input.runs.empty()) return;
-  const LabGeometry geometry = LabGeometry::from_parameters(input.runs.front().parameters);
+  const LabGeometry& geometry = input.runs.front().geometry;
   profiles.guides.push_back(
       {"valley", input.runs.front().metrics.profile.x, input.runs.front().metrics.profile.valley_z});
   const double half = geometry.crest_half_width();
-  outlines.guides.push_back({"valley", {-geometry.chute_width / 2, geometry.chute_width / 2}, {0.0, 0.0}});
-  outlines.guides.push_back({"opposite crest",
-                             {-geometry.chute_centre_y, geometry.valley_length - geometry.chute_centre_y},
-                             {half - geometry.outlet_x, half - geometry.outlet_x}});
+  outlines.guides.push_back(
+      {"valley", {-geometry.flume.chute_width / 2, geometry.flume.chute_width / 2}, {0.0, 0.0}});
+  outlines.guides.push_back(
+      {"opposite crest",
+       {-geometry.flume.chute_centre_y, geometry.flume.valley_length - geometry.flume.chute_centre_y},
+       {half - geometry.flume.outlet[0], half - geometry.flume.outlet[0]}});
   input.comparison_figures.push_back(draw_line_chart(outlines, (charts / "outlines").string(), 1000, 520));
   input.comparison_figures.push_back(draw_line_chart(profiles, (charts / "profiles").string(), 1000, 460));
   input.comparison_figures.push_back(draw_bar_chart(timing, (charts / "timing").string(), 1000, 420));

@@ -27,7 +27,7 @@ double speed(const Vec3& v) {
 }
 
 bool over_valley(const LabGeometry& geometry, const Vec3& p) {
-  return std::abs(p[0]) <= geometry.crest_half_width() && p[1] >= 0.0 && p[1] <= geometry.valley_length;
+  return std::abs(p[0]) <= geometry.crest_half_width() && p[1] >= 0.0 && p[1] <= geometry.flume.valley_length;
 }
 
 struct WeightedValue {
@@ -251,7 +251,7 @@ ThicknessGrid thickness_grid(const LabGeometry& geometry, const ParticleConstant
   grid.x0 = -half;
   grid.y0 = 0.0;
   grid.nx = static_cast<int>(std::ceil(2.0 * half / grid.cell - 1e-9));
-  grid.ny = static_cast<int>(std::ceil(geometry.valley_length / grid.cell - 1e-9));
+  grid.ny = static_cast<int>(std::ceil(geometry.flume.valley_length / grid.cell - 1e-9));
   std::vector<double> top(static_cast<std::size_t>(grid.nx) * grid.ny,
                           -std::numeric_limits<double>::infinity());
   auto cell_of = [&](double coordinate, double origin, int count) {
@@ -300,7 +300,7 @@ Profile centreline_profile(const LabGeometry& geometry, const ParticleConstants&
   for (const std::size_t i : selection) {
     const Vec3& p = state.position[i];
     const double r = particles.radius[i];
-    if (std::abs(p[1] - geometry.chute_centre_y) > geometry.profile_half_width) continue;
+    if (std::abs(p[1] - geometry.flume.chute_centre_y) > geometry.profile_half_width) continue;
     const int first = std::max(0, static_cast<int>(std::ceil((p[0] - r + half) / geometry.profile_step)));
     const int last =
         std::min(samples - 1, static_cast<int>(std::floor((p[0] + r + half) / geometry.profile_step)));
@@ -424,7 +424,7 @@ RunMetrics compute_metrics(const RunInput& run) {
   for (std::size_t i = 0; i < particles.radius.size(); ++i) {
     const double m = particle_mass(particles, i);
     total_mass += m;
-    if (state.position[i][0] < g.outlet_x) slope_mass += m;
+    if (state.position[i][0] < g.flume.outlet[0]) slope_mass += m;
     if (state.position[i][0] > half) beyond_mass += m;
   }
   double deposit_mass = 0.0;
@@ -434,7 +434,7 @@ RunMetrics compute_metrics(const RunInput& run) {
     const double m = particle_mass(particles, i);
     deposit_mass += m;
     const double y = state.position[i][1];
-    if (y < g.end_wall_band || y > g.valley_length - g.end_wall_band) end_wall_mass += m;
+    if (y < g.end_wall_band || y > g.flume.valley_length - g.end_wall_band) end_wall_mass += m;
     for (int axis = 0; axis < 3; ++axis) moment[axis] += m * state.position[i][axis];
   }
   set("deposit_mass_share", total_mass > 0.0 ? deposit_mass / total_mass : kNaN);
@@ -454,7 +454,7 @@ RunMetrics compute_metrics(const RunInput& run) {
   set("deposit_length_m", length);
   // A width clipped by an end wall is the valley's, not the deposit's: it is not given.
   const bool clipped = has_deposit && (result.outline.main_min_y < g.end_wall_band ||
-                                       result.outline.main_max_y > g.valley_length - g.end_wall_band);
+                                       result.outline.main_max_y > g.flume.valley_length - g.end_wall_band);
   set("outline_at_end_wall", has_deposit ? (clipped ? 1.0 : 0.0) : kNaN);
   set("deposit_width_m",
       has_deposit && !clipped ? result.outline.main_max_y - result.outline.main_min_y : kNaN);
@@ -485,7 +485,7 @@ RunMetrics compute_metrics(const RunInput& run) {
   set("centroid_x_m", centroid[0]);
   set("centroid_y_m", centroid[1]);
   set("centroid_z_m", centroid[2]);
-  set("outlet_distance_m", centroid[0] - g.outlet_x);
+  set("outlet_distance_m", centroid[0] - g.flume.outlet[0]);
 
   double inner = kNaN;
   double outer = kNaN;
@@ -534,7 +534,7 @@ RunMetrics compute_metrics(const RunInput& run) {
   if (const auto e = run.events.find("front_at_outlet"); e != run.events.end()) {
     set("time_enter_valley_s", e->second);
   } else {
-    set("time_enter_valley_s", crossing_time(history, 0, g.outlet_x, &FrameSummary::front_x, true));
+    set("time_enter_valley_s", crossing_time(history, 0, g.flume.outlet[0], &FrameSummary::front_x, true));
     set_resolution("time_enter_valley_s", frame_spacing);
   }
   if (const auto e = run.events.find("accumulation_complete"); e != run.events.end()) {
@@ -559,7 +559,7 @@ RunMetrics compute_metrics(const RunInput& run) {
     set("spread_width_early_m", early->valley_width);
     set("spread_width_final_m", history.back().valley_width);
     set("spread_ratio", early->valley_width > 0.0 ? history.back().valley_width / early->valley_width : kNaN);
-    set("early_centre_offset_m", std::abs(early->valley_centroid_y - g.chute_centre_y));
+    set("early_centre_offset_m", std::abs(early->valley_centroid_y - g.flume.chute_centre_y));
   }
 
   // Segregation.

@@ -402,47 +402,48 @@ Scene build_flume(const LabScene& lab) {
   return scene;
 }
 
-std::map<std::string, double> flume_parameters(const LabScene& lab) {
+FlumeGeometry flume_geometry(const LabScene& lab) {
   const FlumeFrame f(lab);
-  std::map<std::string, double> p;
-  p["valley_depth"] = lab.valley_depth;
-  p["bank_angle_deg"] = lab.bank_angle_deg;
-  p["valley_length"] = lab.valley_length;
-  p["crest_half_width"] = f.crest;
-  p["ground_far_x"] = lab.ground_far_x;
-  p["ground_near_x"] = lab.ground_near_x;
-  p["chute_width"] = lab.chute_width;
-  p["chute_centre_y"] = 0.5 * lab.valley_length;
-  p["outlet_x"] = f.outlet_xz.x();
-  p["outlet_z"] = f.outlet_xz.z();
-  p["knee_x"] = f.knee_xz.x();
-  p["knee_z"] = f.knee_xz.z();
-  const Vec3 top = f.startup_point(lab.startup_length, 0.0, 0.0);
-  p["top_x"] = top.x();
-  p["top_z"] = top.z();
-  p["start_angle_deg"] = lab.start_angle_deg;
-  p["slide_angle_deg"] = lab.slide_angle_deg;
-  p["slide_length"] = lab.slide_length;
-  p["startup_length"] = lab.startup_length;
-  p["side_wall_height"] = lab.side_wall_height;
-  p["release_top_z"] = top.z();
-  p["bin_length"] = lab.bin_length;
-  p["bin_width"] = lab.bin_width;
-  p["bin_height"] = lab.bin_height;
-  p["bin_column_height"] = f.bin.column_height;
-  p["gate_lift_speed"] = lab.gate_lift_speed;
-  // 0 for a poured fill; a packed one's solid fraction under its lid, and the lid's level.
-  p["bin_packed_fraction"] = lab.fill == BinFill::packed ? lab.packed_fraction : 0.0;
-  if (std::isfinite(f.bin.lid_z)) p["bin_lid_z"] = f.bin.lid_z;
-  p["bin_volume"] = lab.bin_length * lab.bin_width * lab.bin_height;
+  FlumeGeometry g;
+  g.valley_depth = lab.valley_depth;
+  g.bank_angle_deg = lab.bank_angle_deg;
+  g.valley_length = lab.valley_length;
+  g.crest_half_width = f.crest;
+  g.ground_far_x = lab.ground_far_x;
+  g.ground_near_x = lab.ground_near_x;
+  g.chute_width = lab.chute_width;
+  g.chute_centre_y = 0.5 * lab.valley_length;
+  g.slide_angle_deg = lab.slide_angle_deg;
+  g.slide_length = lab.slide_length;
+  g.start_angle_deg = lab.start_angle_deg;
+  g.startup_length = lab.startup_length;
+  g.side_wall_height = lab.side_wall_height;
+  const auto on_axis = [&](const Vec3& p) { return FlumeGeometry::Point{p.x(), g.chute_centre_y, p.z()}; };
+  g.outlet = on_axis(f.outlet_xz);
+  g.knee = on_axis(f.knee_xz);
+  g.top = on_axis(f.startup_point(lab.startup_length, 0.0, 0.0));
+  g.bin_length = lab.bin_length;
+  g.bin_width = lab.bin_width;
+  g.bin_height = lab.bin_height;
+  g.bin_column_height = f.bin.column_height;
   for (int corner = 0; corner < 8; ++corner) {
     const Vec3 point = f.bin.origin + ((corner & 1) ? lab.bin_length : 0.0) * f.bin.along +
                        ((corner & 2) ? lab.bin_width : 0.0) * f.bin.across +
                        ((corner & 4) ? lab.bin_height : 0.0) * f.bin.normal;
-    p[fmt::format("bin_corner_{}_x", corner)] = point.x();
-    p[fmt::format("bin_corner_{}_y", corner)] = point.y();
-    p[fmt::format("bin_corner_{}_z", corner)] = point.z();
+    g.bin_corner[corner] = {point.x(), point.y(), point.z()};
   }
+  return g;
+}
+
+std::map<std::string, double> flume_parameters(const LabScene& lab) {
+  const FlumeGeometry g = flume_geometry(lab);
+  std::map<std::string, double> p = g.parameters();
+  p["release_top_z"] = g.top[2];
+  p["gate_lift_speed"] = lab.gate_lift_speed;
+  p["bin_volume"] = lab.bin_length * lab.bin_width * lab.bin_height;
+  // 0 for a poured fill; a packed one's solid fraction under its lid, and the lid's level.
+  p["bin_packed_fraction"] = lab.fill == BinFill::packed ? lab.packed_fraction : 0.0;
+  if (const BinFrame bin = bin_frame(lab); std::isfinite(bin.lid_z)) p["bin_lid_z"] = bin.lid_z;
   return p;
 }
 

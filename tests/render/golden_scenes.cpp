@@ -13,7 +13,7 @@ namespace debrislab::render::golden {
 namespace {
 
 /// Three synthetic deposits standing in for three gradations: shifted towards the opposite bank in turn.
-std::vector<ParticleSet> three_deposits(const LabLayout& lab) {
+std::vector<ParticleSet> three_deposits(const FlumeGeometry& lab) {
   std::vector<ParticleSet> deposits;
   for (int k = 0; k < 3; ++k) {
     ParticleSet set = synthetic::valley_deposit(lab, 400, 0.008, 0.06, 11 + k, 2.0);
@@ -29,7 +29,7 @@ std::vector<ParticleSet> three_deposits(const LabLayout& lab) {
 
 const std::array<const char*, 3> gradation_names = {"mainly fine", "even", "mainly coarse"};
 
-LineChart outlines_chart(const LabLayout& lab) {
+LineChart outlines_chart(const FlumeGeometry& lab) {
   // The paper's plan axes (Fig. 6): along the chute outlet edge, and along the chute centre line from it.
   LineChart chart{
       "Deposit outlines in plan", "along the outlet edge (m)", "from the outlet (m)", false, true, {}};
@@ -52,7 +52,7 @@ LineChart outlines_chart(const LabLayout& lab) {
   return chart;
 }
 
-LineChart profiles_chart(const LabLayout& lab) {
+LineChart profiles_chart(const FlumeGeometry& lab) {
   LineChart chart{"Side profiles on the chute centre line", "x (m)", "z (m)", false, true, {}};
   const double d = lab.valley_depth;
   chart.curves.push_back({"valley", {-d - 0.1, -d, 0.0, d, d + 0.1}, {d, d, 0.0, d, d}});
@@ -103,7 +103,7 @@ BarChart timing_chart() {
 }  // namespace
 
 LineChart golden_line_chart(const std::string& scene) {
-  const LabLayout lab;
+  const FlumeGeometry lab = synthetic::paper_flume();
   if (scene == "outlines") return outlines_chart(lab);
   if (scene == "profiles") return profiles_chart(lab);
   if (scene == "gradation") return gradation_chart();
@@ -115,27 +115,27 @@ BarChart golden_bar_chart() {
 }
 
 Image render_scene(Renderer& renderer, const std::string& scene, const std::string& view_name) {
-  const LabLayout lab;
+  const FlumeGeometry lab = synthetic::paper_flume();
   SceneStyle style;
   if (scene == "flow") {
     const auto particles = synthetic::chute_flow(lab, 400, 0.3, 2.4, 0.008, 0.06, 7, 0.5);
-    return renderer.render_view(particles, synthetic::lab_flume(lab, false), lab, parse_view(view_name),
+    return renderer.render_view(particles, synthetic::lab_flume(lab, false), &lab, parse_view(view_name),
                                 style, golden_size);
   }
   if (scene == "bin") {
     const auto particles = synthetic::bin_fill(lab, 300, 0.01, 0.06, 3);
-    return renderer.render_view(particles, synthetic::lab_flume(lab, true), lab, parse_view(view_name), style,
-                                golden_size);
+    return renderer.render_view(particles, synthetic::lab_flume(lab, true), &lab, parse_view(view_name),
+                                style, golden_size);
   }
   if (scene == "deposit") {
     const auto particles = synthetic::valley_deposit(lab, 400, 0.008, 0.06, 5, 2.0);
-    return renderer.render_view(particles, synthetic::lab_flume(lab, false), lab, parse_view(view_name),
+    return renderer.render_view(particles, synthetic::lab_flume(lab, false), &lab, parse_view(view_name),
                                 style, golden_size);
   }
   if (scene == "flume") {
     style.show_time = false;
     style.show_legend = false;
-    return renderer.render_view(ParticleSet{}, synthetic::lab_flume(lab, true), lab, parse_view(view_name),
+    return renderer.render_view(ParticleSet{}, synthetic::lab_flume(lab, true), &lab, parse_view(view_name),
                                 style, golden_size);
   }
   if (scene == "thickness") {

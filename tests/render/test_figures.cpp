@@ -90,7 +90,7 @@ TEST_CASE("charts are exported as SVG and PDF through GL2PS", "[render][chart]")
 
 TEST_CASE("a contour map draws NaN cells as bare ground and refuses a broken grid", "[render][contour]") {
   Renderer renderer(GlBackend::egl);
-  const LabLayout lab;
+  const FlumeGeometry lab = synthetic::paper_flume();
   ThicknessGrid grid = synthetic::mound_thickness(lab, 0.02);
   ThicknessGrid with_nan = grid;
   std::size_t replaced = 0;

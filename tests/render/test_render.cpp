@@ -47,7 +47,7 @@ TEST_CASE("EGL and OSMesa render one scene to identical pixels", "[render][backe
 
 TEST_CASE("a sphere lands at the framed centre in the colour of its diameter", "[render][view]") {
   Renderer renderer(GlBackend::egl);
-  const LabLayout lab;
+  const FlumeGeometry lab = synthetic::paper_flume();
   SceneStyle style;
   style.show_legend = false;
   style.show_time = false;
@@ -58,13 +58,13 @@ TEST_CASE("a sphere lands at the framed centre in the colour of its diameter", "
   ParticleSet one;
   one.position = {{0.0, lab.valley_length / 2.0, 0.3}};
   one.radius = {0.05};  // d = 100 mm: the low end of the map, viridis' dark purple (0x44, 0x01, 0x54)
-  Image image = renderer.render_view(one, FacetSet{}, lab, View::top, style, ImageSize{480, 270});
+  Image image = renderer.render_view(one, FacetSet{}, &lab, View::top, style, ImageSize{480, 270});
   const auto* centre = image.pixel(240, 135);
   CHECK(centre[2] > centre[1]);  // purple: blue above green
   CHECK(centre[0] > centre[1]);  // and red above green
   CHECK(centre[1] < 60);
   one.radius = {0.5};  // d = 1000 mm: the high end, yellow (0xFD, 0xE7, 0x25)
-  image = renderer.render_view(one, FacetSet{}, lab, View::top, style, ImageSize{480, 270});
+  image = renderer.render_view(one, FacetSet{}, &lab, View::top, style, ImageSize{480, 270});
   centre = image.pixel(240, 135);
   CHECK(centre[0] > 150);
   CHECK(centre[1] > 150);
@@ -76,7 +76,7 @@ TEST_CASE("a sphere lands at the framed centre in the colour of its diameter", "
 
 TEST_CASE("the side view puts the landslide bank on the left", "[render][view]") {
   Renderer renderer(GlBackend::egl);
-  const LabLayout lab;
+  const FlumeGeometry lab = synthetic::paper_flume();
   SceneStyle style;
   style.show_legend = false;
   style.show_time = false;
@@ -85,7 +85,7 @@ TEST_CASE("the side view puts the landslide bank on the left", "[render][view]")
   near_bank.position = {{-0.2, lab.chute_centre_y, 0.25}};
   near_bank.radius = {0.04};
   const Image image =
-      renderer.render_view(near_bank, FacetSet{}, lab, View::side, style, ImageSize{480, 270});
+      renderer.render_view(near_bank, FacetSet{}, &lab, View::side, style, ImageSize{480, 270});
   std::size_t left = 0;
   std::size_t right = 0;
   for (int y = 0; y < image.height; ++y) {
@@ -130,6 +130,6 @@ TEST_CASE("bad names and inconsistent inputs are input errors", "[render]") {
   broken.position = {{0, 0, 0}, {1, 1, 1}};
   broken.radius = {0.01};
   CHECK_THROWS_AS(
-      renderer.render_view(broken, FacetSet{}, LabLayout{}, View::top, SceneStyle{}, ImageSize{64, 36}),
+      renderer.render_view(broken, FacetSet{}, nullptr, View::top, SceneStyle{}, ImageSize{64, 36}),
       debrislab::InputError);
 }

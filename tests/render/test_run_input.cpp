@@ -9,6 +9,7 @@
 #include "debrislab/render/sequences.hpp"
 #include "debrislab/render/synthetic.hpp"
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/flume.hpp"
 #include "debrislab/sim/run_file.hpp"
 
 using namespace debrislab;
@@ -30,15 +31,17 @@ runfile::Frame to_frame(const render::ParticleSet& set) {
 }
 
 /// A small run: 200 spheres, regular frames at 0, 0.5, 1, 2 s, four high-speed frames, the gate removed at 0.
-std::string write_small_run() {
+/// Without `with_flume` its parameters have no flume geometry (a generic run's file).
+std::string write_small_run(bool with_flume = true) {
   std::filesystem::create_directories(scratch);
-  const std::string path = (scratch / "small.h5").string();
-  const render::LabLayout lab;
+  const std::string path = (scratch / (with_flume ? "small.h5" : "generic.h5")).string();
+  const render::FlumeGeometry lab = render::synthetic::paper_flume();
   runfile::Header header;
   header.code_version = "test";
   header.scene_path = "test";
   header.scene_text = "synthetic";
-  header.parameters = {{"valley_depth", 0.32}, {"start_angle_deg", 50.0}};
+  if (with_flume) header.parameters = lab.parameters();
+  header.parameters["start_angle_deg"] = 50.0;
   header.labels = {{"title", "group 5: even, 50 deg"}};
   const render::FacetSet flume = render::synthetic::lab_flume(lab, true);
   runfile::Facets facets;
@@ -81,26 +84,43 @@ bool is_png_of(const std::string& path, int width, int height) {
 
 }  // namespace
 
-TEST_CASE("the lab layout follows the run's parameters", "[render][run]") {
-  const render::LabLayout layout =
-      render::layout_from_parameters({{"start_angle_deg", 50.0}, {"slide_length", 1.5}});
-  CHECK(layout.start_angle_deg == 50.0);
-  CHECK(layout.sliding_length == 1.5);
-  CHECK(layout.valley_depth == 0.32);      // default kept
-  CHECK(layout.crest_half_width == 0.32);  // 45 deg banks
-  CHECK(layout.chute_centre_y == layout.valley_length / 2.0);
-  // Steeper banks (60 deg): the crests, and with them the chute outlet, come nearer the axis.
-  const render::LabLayout steep =
-      render::layout_from_parameters({{"valley_depth", 0.3}, {"crest_half_width", 0.1732}});
-  CHECK(steep.outlet()[0] == -0.1732);
-  CHECK(render::layout_from_parameters({{"valley_depth", 0.25}}).crest_half_width == 0.25);
+TEST_CASE("the flume's geometry goes into a run file's parameters and back; a part of it is refused",
+          "[render][run]") {
+  const render::FlumeGeometry lab = render::synthetic::paper_flume();
+  const auto parameters = lab.parameters();
+  CHECK(render::FlumeGeometry::from_parameters(parameters, "run.h5").parameters() == parameters);
+  // What the lab writes into its run files holds all of it.
+  const auto written = sim::flume_parameters(sim::LabScene{});
+  for (const auto& [key, value] : parameters) {
+    INFO(key);
+    REQUIRE(written.contains(key));
+    CHECK(written.at(key) == value);
+  }
+  CHECK(lab.outlet[0] == -lab.crest_half_width);
+  CHECK(lab.outlet[1] == lab.chute_centre_y);
+  auto partial = parameters;
+  partial.erase("knee_z");
+  CHECK_THROWS_WITH(render::FlumeGeometry::from_parameters(partial, "run.h5"),
+                    Catch::Contains("run.h5") && Catch::Contains("'knee_z'"));
+
+  // A run that is not a lab run has no flume: its views are framed on what they show, and the lab's own
+  // figures say why they cannot be drawn.
+  const render::RunInput generic(write_small_run(false));
+  CHECK(generic.lab() == nullptr);
+  CHECK_THROWS_WITH(generic.flume(),
+                    Catch::Contains("generic.h5") && Catch::Contains("not a run of a lab scene"));
+  render::Renderer renderer(render::GlBackend::egl);
+  const render::Image side = renderer.render_view(generic.particles_at(1.0), generic.facets_at(1.0), nullptr,
+                                                  render::View::side, render::SceneStyle{}, {160, 90});
+  CHECK(side.width == 160);
 }
 
 TEST_CASE("a run file becomes frame sets, a high-speed sequence and deposit figures", "[render][run]") {
   const std::string path = write_small_run();
   const render::RunInput run(path);
   CHECK(run.caption() == "group 5: even, 50 deg");
-  CHECK(run.layout().start_angle_deg == 50.0);
+  REQUIRE(run.lab() != nullptr);
+  CHECK(run.lab()->start_angle_deg == 50.0);
   REQUIRE(run.frame_times(render::FrameStream::regular).size() == 4);
   CHECK(run.particles_at(0.9).time == Approx(1.0).margin(1e-12));  // nearest frame
   const std::size_t all_walls = run.facets_at(-1.0).triangles.size();

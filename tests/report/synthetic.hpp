@@ -5,12 +5,26 @@
 #include <functional>
 
 #include "debrislab/report/metrics.hpp"
+#include "debrislab/sim/flume.hpp"
 
 namespace debrislab::report::testing {
+
+/// The report's thresholds on the paper's flume, as the lab builds it (a default lab scene).
+inline LabGeometry paper_geometry() {
+  return LabGeometry::with_flume(sim::flume_geometry(sim::LabScene{}));
+}
+
+/// A lab run's parameters of the paper's flume, and `more`.
+inline std::map<std::string, double> paper_parameters(std::map<std::string, double> more = {}) {
+  std::map<std::string, double> p = sim::flume_parameters(sim::LabScene{});
+  for (const auto& [key, value] : more) p[key] = value;
+  return p;
+}
 
 /// A run with no particles yet, the paper's geometry, and everything at rest.
 inline RunInput empty_run(const std::string& name = "synthetic") {
   RunInput run;
+  run.geometry = paper_geometry();
   run.name = name;
   return run;
 }

@@ -10,6 +10,8 @@ using namespace debrislab::report;
 using debrislab::report::testing::add_particle;
 using debrislab::report::testing::empty_run;
 using debrislab::report::testing::fill_lattice;
+using debrislab::report::testing::paper_geometry;
+using debrislab::report::testing::paper_parameters;
 
 namespace {
 // The resolution compute_metrics gave metric `id`.
@@ -23,7 +25,7 @@ double resolution(const RunMetrics& m, const std::string& id) {
 }  // namespace
 
 TEST_CASE("lab geometry: the paper's valley and the release top", "[report][metrics]") {
-  const LabGeometry g;
+  const LabGeometry g = paper_geometry();
   CHECK(g.crest_half_width() == Approx(0.32).epsilon(1e-12));
   CHECK(g.surface_z(0.0) == 0.0);
   CHECK(g.surface_z(-0.1) == Approx(0.1).epsilon(1e-12));
@@ -31,21 +33,33 @@ TEST_CASE("lab geometry: the paper's valley and the release top", "[report][metr
   // Outlet (-0.32, 0.32) + 2.0 m at 40 deg + 0.6 m at 60 deg + 0.3 m normal to the 60 deg zone.
   CHECK(g.release_x() == Approx(-0.32 - 2.0 * std::cos(40 * M_PI / 180) - 0.3 + 0.3 * std::sin(M_PI / 3)));
   CHECK(g.release_z() == Approx(0.32 + 2.0 * std::sin(40 * M_PI / 180) + 0.6 * std::sin(M_PI / 3) + 0.15));
-  const LabGeometry filled =
-      LabGeometry::from_parameters({{"valley_depth", 0.2}, {"scale", 2.0}, {"unknown", 1}});
-  CHECK(filled.valley_depth == 0.2);
+  // A run's parameters: the flume as the lab wrote it, and every threshold they name.
+  auto steep = paper_parameters({{"scale", 2.0}, {"unknown", 1}});
+  steep["valley_depth"] = 0.2;
+  steep["crest_half_width"] = 0.2;
+  steep["outlet_x"] = -0.2;
+  steep["outlet_z"] = 0.2;
+  const LabGeometry filled = LabGeometry::from_parameters(steep, "steep.h5");
+  CHECK(filled.flume.valley_depth == 0.2);
   CHECK(filled.crest_half_width() == Approx(0.2));
-  CHECK(filled.outlet_x == Approx(-0.2));  // the near crest
-  CHECK(filled.outlet_z == Approx(0.2));
+  CHECK(filled.flume.outlet[0] == Approx(-0.2));
+  CHECK(filled.flume.outlet[2] == Approx(0.2));
   CHECK(filled.coarse_min_diameter == Approx(0.040));
   CHECK(filled.outline_alpha_radius == Approx(0.08));  // lengths in grains follow the scale
   CHECK(filled.lacey_cell == Approx(0.08));
   CHECK(filled.grid_cell == Approx(0.02));  // a length in metres does not
   const LabGeometry thresholds = LabGeometry::from_parameters(
-      {{"scale", 2.0}, {"outline_alpha_radius", 0.05}, {"lacey_min_particles", 4}, {"grid_cell", 0.01}});
+      paper_parameters(
+          {{"scale", 2.0}, {"outline_alpha_radius", 0.05}, {"lacey_min_particles", 4}, {"grid_cell", 0.01}}),
+      "thresholds.h5");
   CHECK(thresholds.outline_alpha_radius == Approx(0.05));  // given: as given
   CHECK(thresholds.lacey_min_particles == 4);
   CHECK(thresholds.grid_cell == Approx(0.01));
+  // A run file without the flume's geometry is not read with the paper's in its place.
+  auto partial = paper_parameters();
+  partial.erase("outlet_z");
+  CHECK_THROWS_WITH(LabGeometry::from_parameters(partial, "partial.h5"),
+                    Catch::Contains("partial.h5") && Catch::Contains("'outlet_z'"));
 }
 
 TEST_CASE("every metric is defined once with a unit and a definition", "[report][metrics]") {
@@ -126,12 +140,12 @@ namespace {
 RunInput tilted_fill(double top_intercept, double top_slope) {
   RunInput run = empty_run();
   run.geometry.profile_step = 0.0025;  // finer than the lattice, so that samples fall on the spheres' tops
-  const LabGeometry g;
+  const LabGeometry g = paper_geometry();
   const double r = 0.005;
   fill_lattice(run, {-0.32, 1.0, 0.0}, {0.32, 1.5, 0.32}, 0.01, [&](const Vec3& c) {
     const double bank_clearance = (c[2] - std::abs(c[0])) / std::sqrt(2.0);  // distance to the bank plane
     const double top = top_intercept + top_slope * c[0];
-    return bank_clearance >= r && c[2] + r <= top && c[2] <= g.valley_depth ? r : 0.0;
+    return bank_clearance >= r && c[2] + r <= top && c[2] <= g.flume.valley_depth ? r : 0.0;
   });
   return run;
 }
@@ -185,7 +199,7 @@ TEST_CASE("segregation: front/back and surface/bottom diameters", "[report][metr
   run.geometry.coarse_min_diameter = 0.012;
   // A flat-topped fill, z <= 0.2: fine (8 mm) in the lower 30% of the local thickness, medium (10 mm)
   // between, coarse (12 mm) above 36%. Overlaps do not matter to the metrics.
-  const LabGeometry g;
+  const LabGeometry g = paper_geometry();
   fill_lattice(run, {-0.2, 1.0, 0.0}, {0.2, 1.5, 0.2}, 0.01, [&](const Vec3& c) {
     const double height = c[2] - g.surface_z(c[0]);
     const double thickness = 0.206 - std::abs(c[0]);
@@ -296,12 +310,12 @@ TEST_CASE("frame summary: the front is where the leading 1% of the mass begins, 
   };
   for (int k = 0; k < 198; ++k) add(-1.0 + 0.001 * k);  // the bulk, up to x = -0.803
   add(0.5);                                             // one sphere far ahead: 0.5% of the mass
-  CHECK(summarize_frame(LabGeometry{}, particles, state).front_x == Approx(-0.803));
+  CHECK(summarize_frame(paper_geometry(), particles, state).front_x == Approx(-0.803));
   add(0.4);  // two ahead: exactly 1% of the mass lies beyond the bulk, which is still the front
-  CHECK(summarize_frame(LabGeometry{}, particles, state).front_x == Approx(-0.803));
+  CHECK(summarize_frame(paper_geometry(), particles, state).front_x == Approx(-0.803));
   add(0.3);  // three ahead, 1.5%: the front is the last of them
-  CHECK(summarize_frame(LabGeometry{}, particles, state).front_x == Approx(0.3));
-  LabGeometry lone;
+  CHECK(summarize_frame(paper_geometry(), particles, state).front_x == Approx(0.3));
+  LabGeometry lone = paper_geometry();
   lone.front_mass_share = 0.001;  // a share below one sphere: the front is the leading sphere
   CHECK(summarize_frame(lone, particles, state).front_x == Approx(0.5));
 }
@@ -321,7 +335,7 @@ TEST_CASE("frame summary: front, kinetic energy, width in the valley", "[report]
   state.position.push_back({-1.0, 1.25, 1.0});
   state.velocity.push_back({0.0, 0.0, -2.0});
   const double m = particle_mass(particles, 0);
-  const FrameSummary f = summarize_frame(LabGeometry{}, particles, state);
+  const FrameSummary f = summarize_frame(paper_geometry(), particles, state);
   CHECK(f.time == 0.5);
   CHECK(f.front_x == 0.0);
   CHECK(f.kinetic_energy == Approx(100 * 0.5 * m + 0.5 * m * 4.0).epsilon(1e-12));

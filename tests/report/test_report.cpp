@@ -28,10 +28,10 @@ class SyntheticReader {
     header_.seed = 42;
     header_.time_step = 1e-5;
     header_.thread_count = 2;
-    header_.parameters = {{"group", group},
-                          {"start_angle_deg", start_angle},
-                          {"wall_time_s", 12.5},
-                          {"front_mass_share", 0.01}};
+    header_.parameters = testing::paper_parameters({{"group", group},
+                                                    {"start_angle_deg", start_angle},
+                                                    {"wall_time_s", 12.5},
+                                                    {"front_mass_share", 0.01}});
     header_.labels = {{"gradation", gradation}};
     for (double x = -0.1; x <= 0.1; x += 0.02) {
       for (double y = 1.0; y <= 1.5; y += 0.02) {

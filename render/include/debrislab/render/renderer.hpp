@@ -59,13 +59,14 @@ class Renderer {
   /// The GL_RENDERER string of the context (e.g. "llvmpipe (LLVM 15.0.6, 256 bits)").
   std::string gl_renderer() const;
 
-  /// Draws particles (coloured by diameter) and facets (light, translucent) in one of the lab views.
-  Image render_view(const ParticleSet& particles, const FacetSet& facets, const LabLayout& layout, View view,
+  /// Draws particles (coloured by diameter) and facets (light, translucent) in one of the lab views, framed
+  /// on the lab's flume (`lab`), or on what is drawn when `lab` is null (a run that is not a lab run).
+  Image render_view(const ParticleSet& particles, const FacetSet& facets, const FlumeGeometry* lab, View view,
                     const SceneStyle& style, ImageSize size);
 
   /// Draws a thickness grid as a plan contour map with labelled isolines, oriented as the top view.
-  Image render_contour_map(const ThicknessGrid& grid, const LabLayout& layout, const ContourMapStyle& style,
-                           ImageSize size);
+  Image render_contour_map(const ThicknessGrid& grid, const FlumeGeometry& layout,
+                           const ContourMapStyle& style, ImageSize size);
 
   /// Draws a chart (vtkChartXY) as an image.
   Image render_chart(const LineChart& chart, ImageSize size);

@@ -1,5 +1,5 @@
 // The run file as the renderer's plain data: particle sets per frame, the walls present at a time and the
-// lab layout from the run's parameters. The only part of render/ that knows the run file.
+// lab's flume from the run's parameters. The only part of render/ that knows the run file.
 #pragma once
 
 #include <map>
@@ -10,12 +10,6 @@
 #include "debrislab/render/scene.hpp"
 
 namespace debrislab::render {
-
-/// The lab layout from a run's /parameters, as the sim writes them (valley_depth, crest_half_width,
-/// valley_length, ground_far_x, chute_centre_y, chute_width, slide_angle_deg, slide_length, start_angle_deg,
-/// startup_length, bin_length, bin_width, bin_height, side_wall_height). Missing keys keep the paper's
-/// values; without crest_half_width the banks are at 45 deg.
-LabLayout layout_from_parameters(const std::map<std::string, double>& parameters);
 
 /// Frame streams of a run (runfile::Stream without the dependency).
 enum class FrameStream { regular, highspeed };
@@ -30,7 +24,12 @@ class RunInput {
   RunInput& operator=(RunInput&&) noexcept;
 
   const std::string& path() const;
-  const LabLayout& layout() const;
+  /// The lab's flume as the run file stores it (FlumeGeometry::from_parameters); null for a run that is not
+  /// a lab run. A run file with part of the geometry is refused when it is opened.
+  const FlumeGeometry* lab() const;
+  /// lab(), for figures that exist only for the lab (deposit, contour map, outlines, profiles); InputError
+  /// naming the run file when it is not a lab run.
+  const FlumeGeometry& flume() const;
   /// A label of the run for captions (the scene's title or group label, else the file name).
   std::string caption() const;
   std::vector<double> frame_times(FrameStream stream) const;

@@ -10,25 +10,16 @@
 #include <map>
 #include <string>
 
+#include "debrislab/sim/flume_geometry.hpp"
+
 namespace debrislab::report {
 
-/// The lab geometry and the thresholds of the metrics. Defaults are the paper's; the command line fills it
-/// from the run file's Header::parameters (keys as the field names).
+/// The lab's flume (the run file's contract, debrislab/sim/flume_geometry.hpp) and the thresholds of the
+/// metrics (defaults: the report's, overridden by run file parameters of the same names).
 struct LabGeometry {
-  double valley_depth = 0.32;     ///< m, crest above the bottom line
-  double bank_angle_deg = 45.0;   ///< deg, both banks
-  double valley_length = 2.5;     ///< m, between the end walls at y = 0 and y = valley_length
-  double outlet_x = -0.32;        ///< m, chute outlet edge (top of the landslide bank)
-  double outlet_z = 0.32;         ///< m
-  double chute_centre_y = 1.25;   ///< m, centre line of the sliding zone
-  double chute_width = 0.5;       ///< m
-  double slide_angle_deg = 40.0;  ///< deg
-  double slide_length = 2.0;      ///< m, along the slope
-  double start_angle_deg = 60.0;  ///< deg, start-up zone
-  double startup_length = 0.6;    ///< m, along the slope
-  double bin_height = 0.3;        ///< m, normal to the start-up zone
-  /// Top of the release (highest point of the debris at t = 0). NaN: derived from the slopes above
-  /// (top of the bin's back wall at the upper end of the start-up zone).
+  sim::FlumeGeometry flume;
+  /// Top of the release (highest point of the debris at t = 0), as the lab run measured it. NaN: the top of
+  /// the bin's back wall (bin corner 5).
   double release_top_x = kUnset;
   double release_top_z = kUnset;
 
@@ -53,19 +44,22 @@ struct LabGeometry {
 
   static constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
 
-  /// Half width of the valley at the crests (m): depth / tan(bank angle).
-  double crest_half_width() const;
+  /// Half width of the valley at the crests [m].
+  double crest_half_width() const { return flume.crest_half_width; }
   /// Rise of a bank per metre across it: tan(bank angle).
   double bank_slope() const;
-  /// Elevation of the valley surface (banks and the ground beyond) at horizontal position x (m).
+  /// Elevation of the valley surface (banks and the ground beyond) at horizontal position x [m].
   double surface_z(double x) const;
-  /// Top of the release: the fields if set, else the top of the bin's back wall derived from the slopes.
+  /// Top of the release: the fields if set, else the top of the bin's back wall.
   double release_x() const;
   double release_z() const;
 
-  /// The paper's geometry overridden by any field named in `parameters` (unknown keys are ignored;
-  /// the report must keep working with run files from newer scenes).
-  static LabGeometry from_parameters(const std::map<std::string, double>& parameters);
+  /// The flume from a run's parameters (InputError naming `source` and the first key a lab run must have and
+  /// this one lacks), and every threshold the parameters name; other parameters are the run's own.
+  static LabGeometry from_parameters(const std::map<std::string, double>& parameters,
+                                     const std::string& source);
+  /// The report's thresholds on `flume`, with no run's parameters.
+  static LabGeometry with_flume(const sim::FlumeGeometry& flume);
 };
 
 }  // namespace debrislab::report

@@ -52,6 +52,7 @@ struct RunReport {
   RunProvenance provenance;
   GroupMetrics identity;  ///< label, group number, start-up angle, gradation (values filled from metrics)
   std::map<std::string, double> parameters;
+  LabGeometry geometry;  ///< the flume and the metrics' thresholds the run was measured with
   std::map<std::string, std::string> labels;
   RunMetrics metrics;
   RunFigures figures;

@@ -54,7 +54,7 @@ template <class RunReader>
 RunInput read_run_input(const RunReader& reader, const std::string& path) {
   RunInput run;
   run.name = std::filesystem::path(path).stem().string();
-  run.geometry = LabGeometry::from_parameters(reader.header().parameters);
+  run.geometry = LabGeometry::from_parameters(reader.header().parameters, path);
   const std::vector<double>& radius = reader.particles().radius;
   const std::vector<double>& density = reader.particles().density;
   std::vector<std::uint8_t> kept;
@@ -105,6 +105,7 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
   const auto& header = reader.header();
   RunReport report;
   report.parameters = header.parameters;
+  report.geometry = input.geometry;
   report.labels = header.labels;
   report.metrics = compute_metrics(input);
   GroupMetrics& identity = report.identity;

@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "debrislab/sim/flume_geometry.hpp"
 #include "debrislab/sim/gradation.hpp"
 #include "debrislab/sim/lab.hpp"
 #include "debrislab/sim/scene.hpp"
@@ -52,12 +53,13 @@ BinFrame bin_frame(const LabScene& lab);
 /// Run settings (time step, duration, output, seed) are copied from the lab scene.
 Scene build_flume(const LabScene& lab);
 
-/// The geometry numbers later stages need, by name (metres, degrees where the name says so): valley_depth,
-/// bank_angle_deg, valley_length, crest_half_width, chute_width, chute_centre_y, outlet_x, outlet_z,
-/// knee_x, knee_z, top_x, top_z, start_angle_deg, slide_angle_deg, release_top_z (highest bed point of the
-/// bin), bin_length, bin_width, bin_height, bin_column_height, bin_volume, bin_packed_fraction (0 for a
-/// poured fill) and bin_lid_z (a packed fill's lid), and the bin's eight corners
-/// bin_corner_<i>_{x,y,z} (i = 0..7: bit 0 along, bit 1 across, bit 2 normal at bin_height).
+/// The flume's geometry as the run file stores it (flume_geometry.hpp): the lab's numbers and the points
+/// derived from them with the very bits of the walls' vertices.
+FlumeGeometry flume_geometry(const LabScene& lab);
+
+/// The run file's parameters of the flume: flume_geometry(lab).parameters(), and release_top_z (the bed at
+/// the top of the start-up zone; a lab run replaces it with the settled fill's top), gate_lift_speed,
+/// bin_volume, bin_packed_fraction (0 for a poured fill) and bin_lid_z (a packed fill's lid).
 std::map<std::string, double> flume_parameters(const LabScene& lab);
 
 /// Non-overlapping spheres for `diameters` [m] inside the bin's column (clear of its walls, the gate and
