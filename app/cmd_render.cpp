@@ -5,10 +5,11 @@
 //   debrislab render RUN.h5 --figure setup -o DIR            the bin before release, the geometry
 //   debrislab render RUN.h5 --figure deposit -o DIR          the final deposit, side and top
 //   debrislab render RUN.h5 --figure contour -o DIR          the deposit thickness as a contour map
-//   debrislab render A.h5 B.h5 C.h5 --figure outlines -o DIR plan outlines overlaid (PNG and SVG)
+//   debrislab render A.h5 B.h5 C.h5 --figure outlines -o DIR plan outlines overlaid (PNG, SVG and CSV)
 //   debrislab render A.h5 B.h5 C.h5 --figure profiles -o DIR side profiles overlaid (PNG and SVG)
-// The contour map takes the deposit and its thickness grid from the report's metrics; gradation curves and
-// timing bars are drawn by the report.
+// The contour map, the outlines and the profiles draw the report's metrics (the deposit, its thickness grid,
+// outline and profile as the report computes and states them); gradation curves and timing bars are drawn
+// by the report.
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -24,7 +25,10 @@
 #include "debrislab/render/renderer.hpp"
 #include "debrislab/render/run_input.hpp"
 #include "debrislab/render/sequences.hpp"
+#include "debrislab/report/metrics.hpp"
+#include "debrislab/report/report.hpp"
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 #include "render_stage.hpp"
 
 namespace debrislab::app {
@@ -38,7 +42,6 @@ struct RenderOptions {
   std::string figure = "frames";
   std::string size = "1920x1080";
   std::string backend = "egl";
-  double alpha_radius = 0.05;
 };
 
 render::ImageSize parse_size(const std::string& text) {
@@ -53,25 +56,6 @@ render::ImageSize parse_size(const std::string& text) {
   return {width, height};
 }
 
-/// The deposit as the figures select it: the last frame's particles whose centre lies inside the trench
-/// (between the crests, below the ground level). The report's metrics apply their own, finer selection.
-std::vector<render::Point3> deposit_centres(const render::RunInput& run, std::vector<double>* radii) {
-  const auto times = run.frame_times(render::FrameStream::regular);
-  if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", run.path()));
-  const render::ParticleSet last = run.particles(render::FrameStream::regular, times.size() - 1);
-  const double depth = run.flume().valley_depth;
-  const double crest = run.flume().crest_half_width;
-  std::vector<render::Point3> centres;
-  for (std::size_t i = 0; i < last.position.size(); ++i) {
-    const auto& p = last.position[i];
-    if (std::abs(p[0]) <= crest && p[2] <= depth && p[1] >= 0.0 && p[1] <= run.flume().valley_length) {
-      centres.push_back(p);
-      if (radii != nullptr) radii->push_back(last.radius[i]);
-    }
-  }
-  return centres;
-}
-
 render::WrittenFiles write_chart(render::Renderer& renderer, const render::LineChart& chart,
                                  render::ImageSize size, const std::string& directory,
                                  const std::string& name) {
@@ -83,56 +67,52 @@ render::WrittenFiles write_chart(render::Renderer& renderer, const render::LineC
   return {{png, svg}, 0.0};
 }
 
-render::LineChart outline_chart(const std::vector<render::RunInput>& runs, double alpha_radius) {
-  // The paper's plan axes (Fig. 6): along the chute outlet edge, and from it along the chute centre line.
+/// The plan outlines of the runs' deposits, each the outer loop of its largest part: the report's outline
+/// (report::plan_outline, whose area, length and width the report states), in the paper's plan axes (Fig.
+/// 6), and its points in the lab frame as `directory`/outlines.csv.
+render::LineChart outline_chart(const std::vector<render::RunInput>& runs, const std::string& directory) {
   render::LineChart chart{
       "Deposit outlines in plan", "along the outlet edge (m)", "from the outlet (m)", false, true, {}};
+  std::string csv = "run,x_m,y_m\n";
   for (const auto& run : runs) {
-    std::vector<render::Point2> plan;
-    const double outlet_x = run.flume().outlet[0];
-    for (const auto& p : deposit_centres(run, nullptr))
-      plan.push_back({p[1] - run.flume().chute_centre_y, p[0] - outlet_x});
-    const auto polygons = render::plan_outline(plan, alpha_radius);
-    if (polygons.empty()) {
-      fmt::print(stderr, "debrislab render: {}: fewer than 3 particles in the valley, no outline\n",
-                 run.path());
+    const report::RunMetrics metrics = deposit_metrics(run);
+    const std::vector<report::Point2>* outer = metrics.outline.outer_loop();
+    if (outer == nullptr) {
+      fmt::print(stderr, "debrislab render: {}: no deposit in the valley, no outline\n", run.path());
       continue;
     }
+    const sim::FlumeGeometry& flume = run.flume();
     render::Curve curve{run.caption(), {}, {}};
-    for (const auto& point : polygons.front()) {
-      curve.x.push_back(point[0]);
-      curve.y.push_back(point[1]);
+    for (std::size_t k = 0; k <= outer->size(); ++k) {  // closed: back to the first point
+      const auto& p = (*outer)[k % outer->size()];
+      curve.x.push_back(p[1] - flume.chute_centre_y);
+      curve.y.push_back(p[0] - flume.outlet[0]);
+      if (k < outer->size())
+        csv += fmt::format("{},{:.17g},{:.17g}\n", report::csv_field(run.path()), p[0], p[1]);
     }
-    curve.x.push_back(polygons.front().front()[0]);
-    curve.y.push_back(polygons.front().front()[1]);
     chart.curves.push_back(std::move(curve));
   }
+  std::filesystem::create_directories(directory);
+  write_output_file((std::filesystem::path(directory) / "outlines.csv").string(), csv, "CSV table");
   return chart;
 }
 
+/// The deposit profiles along the chute centre line: the report's (report::centreline_profile), with the
+/// valley's section under them.
 render::LineChart profile_chart(const std::vector<render::RunInput>& runs) {
   render::LineChart chart{"Side profiles on the chute centre line", "x (m)", "z (m)", false, true, {}};
-  const double depth = runs.front().flume().valley_depth;
-  const double crest = runs.front().flume().crest_half_width;
-  chart.curves.push_back(
-      {"valley", {-crest - 0.1, -crest, 0.0, crest, crest + 0.1}, {depth, depth, 0.0, depth, depth}});
+  bool valley = false;
   for (const auto& run : runs) {
-    // The highest sphere top in 2 cm bins of x, within a quarter chute width of the centre line.
-    constexpr double bin_width = 0.02;
-    const double band = run.flume().chute_width / 4.0;
-    std::vector<double> radii;
-    const auto centres = deposit_centres(run, &radii);
-    std::map<long, double> top;
-    for (std::size_t i = 0; i < centres.size(); ++i) {
-      if (std::abs(centres[i][1] - run.flume().chute_centre_y) > band) continue;
-      const long bin = std::lround(std::floor(centres[i][0] / bin_width));
-      const double z = centres[i][2] + radii[i];
-      if (auto found = top.find(bin); found == top.end() || z > found->second) top[bin] = z;
+    const report::Profile profile = deposit_metrics(run).profile;
+    if (!valley) {
+      chart.curves.push_back({"valley", profile.x, profile.valley_z});
+      valley = true;
     }
     render::Curve curve{run.caption(), {}, {}};
-    for (const auto& [bin, z] : top) {
-      curve.x.push_back((static_cast<double>(bin) + 0.5) * bin_width);
-      curve.y.push_back(z);
+    for (std::size_t k = 0; k < profile.x.size(); ++k) {
+      if (std::isnan(profile.surface_z[k])) continue;
+      curve.x.push_back(profile.x[k]);
+      curve.y.push_back(profile.surface_z[k]);
     }
     if (!curve.x.empty()) chart.curves.push_back(std::move(curve));
   }
@@ -177,8 +157,7 @@ void run_render(const RenderOptions& options) {
     style.caption = runs.front().caption();
     report(render::write_final_deposit(renderer, runs.front(), options.output, style, size));
   } else if (options.figure == "outlines") {
-    report(
-        write_chart(renderer, outline_chart(runs, options.alpha_radius), size, options.output, "outlines"));
+    report(write_chart(renderer, outline_chart(runs, options.output), size, options.output, "outlines"));
   } else if (options.figure == "profiles") {
     report(write_chart(renderer, profile_chart(runs), size, options.output, "profiles"));
   } else {
@@ -214,10 +193,6 @@ void add_render_command(CLI::App& parent, const GlobalOptions& /*global*/) {
   command->add_option("--size", options->size, "image size WIDTHxHEIGHT (default 1920x1080)");
   command->add_option("--gl-backend", options->backend,
                       "OpenGL context: egl (default, surfaceless) or osmesa");
-  command
-      ->add_option("--alpha-radius", options->alpha_radius,
-                   "for --figure outlines: radius of the alpha shape's carving disc in m (default 0.05)")
-      ->check(CLI::PositiveNumber);
   command->callback([options] { run_render(*options); });
 }
 

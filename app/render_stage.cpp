@@ -17,11 +17,15 @@
 
 namespace debrislab::app {
 
+report::RunMetrics deposit_metrics(const render::RunInput& run) {
+  run.flume();  // a lab run, or the error that says the figure is for lab runs only
+  const runfile::Reader reader(run.path());
+  return report::compute_metrics(report::read_run_input(reader, run.path()));
+}
+
 render::WrittenFiles write_contour_map(render::Renderer& renderer, const render::RunInput& run,
                                        const std::string& directory, render::ImageSize size) {
-  const std::string& run_path = run.path();
-  const runfile::Reader reader(run_path);
-  const report::RunMetrics metrics = report::compute_metrics(report::read_run_input(reader, run_path));
+  const report::RunMetrics metrics = deposit_metrics(run);
   const report::ThicknessGrid& cells = metrics.thickness;
   double thickest = 0.0;
   for (double t : cells.thickness) thickest = std::isnan(t) ? thickest : std::max(thickest, t);

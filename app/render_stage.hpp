@@ -7,6 +7,7 @@
 #include "debrislab/render/renderer.hpp"
 #include "debrislab/render/run_input.hpp"
 #include "debrislab/render/sequences.hpp"
+#include "debrislab/report/metrics.hpp"
 
 namespace debrislab::app {
 
@@ -22,6 +23,10 @@ struct FigureSetOptions {
 /// high-speed sequence with its animation in `directory`/highspeed. Returns the number of files written.
 std::size_t render_figure_set(const std::string& run_path, const std::string& directory,
                               const FigureSetOptions& options);
+
+/// The report's metrics of a lab run (its deposit, thickness grid, outline and profile): what the deposit
+/// figures draw. InputError when the run is not a lab run.
+report::RunMetrics deposit_metrics(const render::RunInput& run);
 
 /// The deposit thickness of the run's last frame (the report's deposit selection and grid) as a contour map
 /// with labelled isolines, `directory`/contour_map.png (Fig. 7a); nothing when no deposit lies in the valley.

@@ -1,11 +1,10 @@
 # debrislab_render: the off-screen renderer (render/README.md says why it makes its own GL
-# context). Public headers carry no VTK, GL or CGAL types; all of that stays in src/.
+# context). Public headers carry no VTK or GL types; all of that stays in src/.
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor FiltersCore FiltersSources FiltersModeling FiltersGeometry
   IOImage ImagingCore RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
   RenderingLabel RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D
   RenderingGL2PSOpenGL2 IOExportGL2PS InteractionStyle)
-find_package(CGAL REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -18,14 +17,13 @@ add_library(debrislab_render
   src/image.cpp
   src/synthetic.cpp
   src/figures.cpp
-  src/alpha_shape.cpp
   src/sequences.cpp
   src/run_input.cpp
 )
 target_include_directories(debrislab_render PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_render
   PUBLIC debrislab_options
-  PRIVATE ${VTK_LIBRARIES} CGAL::CGAL ZLIB::ZLIB fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
+  PRIVATE ${VTK_LIBRARIES} ZLIB::ZLIB fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
 # The run file (src/run_input.cpp) and the error types come from sim.
 target_link_libraries(debrislab_render PUBLIC debrislab_sim)
 vtk_module_autoinit(TARGETS debrislab_render MODULES ${VTK_LIBRARIES})

@@ -225,4 +225,21 @@ PlanOutline plan_outline(const ParticleConstants& particles, const ParticleState
   return outline;
 }
 
+const std::vector<Point2>* PlanOutline::outer_loop() const {
+  const auto enclosed = [](const std::vector<Point2>& loop) {
+    double twice = 0.0;
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const Point2& a = loop[k];
+      const Point2& b = loop[(k + 1) % loop.size()];
+      twice += a[0] * b[1] - b[0] * a[1];
+    }
+    return std::abs(twice);
+  };
+  const std::vector<Point2>* outer = nullptr;
+  for (const auto& loop : loops) {
+    if (outer == nullptr || enclosed(loop) > enclosed(*outer)) outer = &loop;
+  }
+  return outer;
+}
+
 }  // namespace debrislab::report

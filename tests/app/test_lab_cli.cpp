@@ -9,8 +9,11 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -48,6 +51,46 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
   }
   CHECK_THAT(first.output, Contains("event           front_at_outlet"));
   CHECK_THAT(first.output, Contains("claims:"));
+
+  // The plan outline `render --figure outlines` draws is the report's: its extents are the deposit length
+  // (and width) the report states.
+  const fs::path outlines = out / "outlines";
+  REQUIRE(run("render '" + (out / "runs" / "small_lab.h5").string() +
+              "' --figure outlines --size 320x180 -o '" + outlines.string() + "'")
+              .exit_code == 0);
+  CHECK(fs::is_regular_file(outlines / "outlines.png"));
+  double min_x = HUGE_VAL, max_x = -HUGE_VAL, min_y = HUGE_VAL, max_y = -HUGE_VAL;
+  std::size_t points = 0;
+  {
+    std::istringstream csv(file_text((outlines / "outlines.csv").string()));
+    std::string line;
+    std::getline(csv, line);
+    CHECK(line == "run,x_m,y_m");
+    while (std::getline(csv, line)) {
+      const auto last = line.rfind(','), middle = line.rfind(',', last - 1);
+      const double x = std::stod(line.substr(middle + 1, last - middle - 1)),
+                   y = std::stod(line.substr(last + 1));
+      min_x = std::min(min_x, x), max_x = std::max(max_x, x), min_y = std::min(min_y, y),
+      max_y = std::max(max_y, y);
+      ++points;
+    }
+  }
+  REQUIRE(points > 10);
+  std::map<std::string, double> stated;
+  {
+    std::istringstream csv(file_text((out / "report" / "metrics.csv").string()));
+    std::string line;
+    while (std::getline(csv, line)) {
+      for (const char* id : {"deposit_length_m", "deposit_width_m"}) {
+        if (line.find(std::string(",") + id + ",") != std::string::npos)
+          stated[id] = std::stod(line.substr(line.rfind(',') + 1));
+      }
+    }
+  }
+  REQUIRE(stated.contains("deposit_length_m"));
+  CHECK(max_x - min_x == Approx(stated.at("deposit_length_m")).margin(1e-9));
+  if (stated.contains("deposit_width_m") && std::isfinite(stated.at("deposit_width_m")))
+    CHECK(max_y - min_y == Approx(stated.at("deposit_width_m")).margin(1e-9));
 
   // Again: the run file is complete for the same scene and is kept, the figures and report are rebuilt. The
   // lab removes only the figures it made: a file a user put beside them stays.

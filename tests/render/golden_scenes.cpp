@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "debrislab/render/synthetic.hpp"
+#include "debrislab/report/metrics.hpp"
 #include "debrislab/sim/error.hpp"
 
 namespace debrislab::render::golden {
@@ -29,47 +30,60 @@ std::vector<ParticleSet> three_deposits(const FlumeGeometry& lab) {
 
 const std::array<const char*, 3> gradation_names = {"mainly fine", "even", "mainly coarse"};
 
+/// A synthetic deposit as the report's metrics read it: at rest, over the valley.
+report::RunInput as_report_run(const FlumeGeometry& lab, const ParticleSet& deposit) {
+  report::RunInput run;
+  run.geometry = report::LabGeometry::with_flume(lab);
+  for (std::size_t i = 0; i < deposit.position.size(); ++i) {
+    run.particles.radius.push_back(deposit.radius[i]);
+    run.particles.density.push_back(2650.0);
+    run.final.position.push_back({deposit.position[i][0], deposit.position[i][1], deposit.position[i][2]});
+    run.final.velocity.push_back({0.0, 0.0, 0.0});
+  }
+  return run;
+}
+
+std::vector<std::size_t> everything(const report::RunInput& run) {
+  std::vector<std::size_t> all(run.particles.radius.size());
+  for (std::size_t i = 0; i < all.size(); ++i) all[i] = i;
+  return all;
+}
+
 LineChart outlines_chart(const FlumeGeometry& lab) {
-  // The paper's plan axes (Fig. 6): along the chute outlet edge, and along the chute centre line from it.
+  // The paper's plan axes (Fig. 6): along the chute outlet edge, and along the chute centre line from it;
+  // the outline is the report's (report::plan_outline), the outer loop of each deposit.
   LineChart chart{
       "Deposit outlines in plan", "along the outlet edge (m)", "from the outlet (m)", false, true, {}};
   const auto deposits = three_deposits(lab);
   for (std::size_t k = 0; k < deposits.size(); ++k) {
-    std::vector<Point2> plan;
-    for (const auto& p : deposits[k].position)
-      plan.push_back({p[1] - lab.chute_centre_y, p[0] + lab.valley_depth});
-    const auto polygons = plan_outline(plan, 0.08);
-    if (polygons.empty()) continue;
+    const report::RunInput run = as_report_run(lab, deposits[k]);
+    const report::PlanOutline outline = report::plan_outline(run.particles, run.final, everything(run), 0.08);
+    if (outline.outer_loop() == nullptr) continue;
+    const auto& outer = *outline.outer_loop();
     Curve curve{gradation_names[k], {}, {}};
-    for (const auto& point : polygons.front()) {
-      curve.x.push_back(point[0]);
-      curve.y.push_back(point[1]);
+    for (std::size_t i = 0; i <= outer.size(); ++i) {  // closed
+      curve.x.push_back(outer[i % outer.size()][1] - lab.chute_centre_y);
+      curve.y.push_back(outer[i % outer.size()][0] - lab.outlet[0]);
     }
-    curve.x.push_back(polygons.front().front()[0]);  // close the loop
-    curve.y.push_back(polygons.front().front()[1]);
     chart.curves.push_back(curve);
   }
   return chart;
 }
 
 LineChart profiles_chart(const FlumeGeometry& lab) {
+  // The report's profile (report::centreline_profile) of each deposit, over the valley's section.
   LineChart chart{"Side profiles on the chute centre line", "x (m)", "z (m)", false, true, {}};
-  const double d = lab.valley_depth;
-  chart.curves.push_back({"valley", {-d - 0.1, -d, 0.0, d, d + 0.1}, {d, d, 0.0, d, d}});
   const auto deposits = three_deposits(lab);
   for (std::size_t k = 0; k < deposits.size(); ++k) {
-    // Highest sphere top in 2 cm bins of x within 10 cm of the centre line.
-    std::map<int, double> top;
-    for (std::size_t i = 0; i < deposits[k].position.size(); ++i) {
-      const auto& p = deposits[k].position[i];
-      if (std::abs(p[1] - lab.chute_centre_y) > 0.1) continue;
-      const int bin = static_cast<int>(std::floor(p[0] / 0.02));
-      top[bin] = std::max(top.count(bin) != 0 ? top[bin] : 0.0, p[2] + deposits[k].radius[i]);
-    }
+    const report::RunInput run = as_report_run(lab, deposits[k]);
+    const report::Profile profile =
+        report::centreline_profile(run.geometry, run.particles, run.final, everything(run));
+    if (k == 0) chart.curves.push_back({"valley", profile.x, profile.valley_z});
     Curve curve{gradation_names[k], {}, {}};
-    for (const auto& [bin, z] : top) {
-      curve.x.push_back((bin + 0.5) * 0.02);
-      curve.y.push_back(z);
+    for (std::size_t i = 0; i < profile.x.size(); ++i) {
+      if (std::isnan(profile.surface_z[i])) continue;
+      curve.x.push_back(profile.x[i]);
+      curve.y.push_back(profile.surface_z[i]);
     }
     chart.curves.push_back(curve);
   }

@@ -16,55 +16,6 @@
 
 using namespace debrislab::render;
 
-namespace {
-
-double polygon_area(const Polygon2& polygon) {
-  double twice = 0.0;
-  for (std::size_t i = 0; i < polygon.size(); ++i) {
-    const Point2& a = polygon[i];
-    const Point2& b = polygon[(i + 1) % polygon.size()];
-    twice += a[0] * b[1] - b[0] * a[1];
-  }
-  return 0.5 * twice;
-}
-
-/// Grid points with spacing `h` inside a disc of radius `r` centred at (cx, cy).
-std::vector<Point2> disc(double cx, double cy, double r, double h) {
-  std::vector<Point2> points;
-  for (double x = -r; x <= r; x += h) {
-    for (double y = -r; y <= r; y += h) {
-      if (x * x + y * y <= r * r) points.push_back({cx + x, cy + y});
-    }
-  }
-  return points;
-}
-
-}  // namespace
-
-TEST_CASE("the plan outline of a filled disc is one polygon of the disc's area", "[render][outline]") {
-  const double radius = 0.3;
-  const auto polygons = plan_outline(disc(0.0, 1.0, radius, 0.01), 0.03);
-  REQUIRE(polygons.size() == 1);
-  // The outline runs through the outermost grid points: between the circles of radius r - h and r.
-  const double area = std::abs(polygon_area(polygons.front()));
-  CHECK(area > M_PI * (radius - 0.01) * (radius - 0.01));
-  CHECK(area < M_PI * radius * radius);
-  CHECK(polygon_area(polygons.front()) > 0.0);  // counter-clockwise
-}
-
-TEST_CASE("two separate heaps give two outlines, the larger first", "[render][outline]") {
-  auto points = disc(0.0, 0.0, 0.2, 0.01);
-  const auto small = disc(1.0, 0.0, 0.1, 0.01);
-  points.insert(points.end(), small.begin(), small.end());
-  const auto polygons = plan_outline(points, 0.03);
-  REQUIRE(polygons.size() == 2);
-  CHECK(std::abs(polygon_area(polygons[0])) > std::abs(polygon_area(polygons[1])));
-  const double small_area = std::abs(polygon_area(polygons[1]));
-  CHECK(small_area > M_PI * 0.09 * 0.09);  // between the circles of radius r - h and r
-  CHECK(small_area < M_PI * 0.1 * 0.1);
-  CHECK_THROWS_AS(plan_outline(points, 0.0), debrislab::InputError);
-}
-
 TEST_CASE("charts are exported as SVG and PDF through GL2PS", "[render][chart]") {
   const std::filesystem::path dir = std::filesystem::path(DEBRISLAB_BINARY_DIR) / "Testing" / "Temporary";
   std::filesystem::create_directories(dir);

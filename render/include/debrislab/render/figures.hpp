@@ -29,14 +29,6 @@ struct ThicknessGrid {
 /// A point in a plan or a profile [m].
 using Point2 = std::array<double, 2>;
 
-/// A closed polygon (the last point joins the first).
-using Polygon2 = std::vector<Point2>;
-
-/// The outline of a deposit in plan: the boundary polygons of the alpha shape of the particle centres
-/// projected on the XY plane, largest first (alpha_shape.cpp, CGAL 2D alpha shapes).
-/// `alpha_radius` [m] is the radius of the empty disc that carves the shape (CGAL's alpha is its square).
-std::vector<Polygon2> plan_outline(const std::vector<Point2>& points, double alpha_radius);
-
 /// One named curve.
 struct Curve {
   std::string name;

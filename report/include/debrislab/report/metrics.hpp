@@ -107,6 +107,10 @@ struct PlanOutline {
   double area = 0.0;                       ///< m2, all components
   double convex_hull_area = 0.0;           ///< m2
   double main_min_x = 0.0, main_max_x = 0.0, main_min_y = 0.0, main_max_y = 0.0;  ///< largest component
+
+  /// The loop that encloses the largest area (the outer boundary of the largest component, whose extents
+  /// are main_*): what a plan figure draws. Null when there is no outline.
+  const std::vector<Point2>* outer_loop() const;
 };
 
 /// Everything computed for one run.
