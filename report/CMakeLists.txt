@@ -10,7 +10,6 @@ add_library(debrislab_report
   src/metrics.cpp
   src/outline.cpp
   src/claims.cpp
-  src/apng.cpp
   src/html.cpp
   src/pdf.cpp
   src/assemble.cpp

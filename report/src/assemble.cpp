@@ -101,8 +101,12 @@ RunFigures collect_figures(const std::string& figures_directory, const std::stri
   const fs::path run_directory = fs::path(figures_directory) / run_name;
   for (const fs::path& png : pngs_in(run_directory)) figures.figures.push_back(figure_for(png));
   for (const fs::path& png : pngs_in(run_directory / "highspeed")) {
-    // The renderer's own animation (*.apng.png) sits beside the frames: not a frame.
-    if (!png.stem().string().ends_with(".apng")) figures.highspeed_frames.push_back(png.string());
+    // The renderer's animation of the frames (*.apng.png) sits beside them.
+    if (png.stem().string().ends_with(".apng")) {
+      figures.highspeed_animation = png.string();
+    } else {
+      figures.highspeed_frames.push_back(png.string());
+    }
   }
   return figures;
 }
@@ -173,9 +177,9 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
       f.caption += mark;
       section.blocks.push_back(f);
     }
-    if (!run.figures.highspeed_frames.empty()) {
+    if (!run.figures.highspeed_animation.empty() && !run.figures.highspeed_frames.empty()) {
       section.blocks.push_back(Animation{"High-speed view (179 frames per second), slowed down" + mark,
-                                         run.figures.highspeed_frames, 10.0});
+                                         run.figures.highspeed_animation, run.figures.highspeed_frames});
     }
     if (run.figures.figures.empty() && run.figures.highspeed_frames.empty()) {
       section.blocks.push_back(Paragraph{"No rendered figures were found for this run."});

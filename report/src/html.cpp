@@ -126,11 +126,9 @@ class HtmlWriter {
   }
 
   void block(std::ostream& out, const Animation& a) {
-    const std::string name = fmt::format("{:03d}-animation.png", image_count_++);
-    write_animated_png(a.frame_paths, a.playback_fps, (directory_ / "images" / name).string());
-    out << "<figure class=\"animation\"><img src=\"images/" << name << "\" alt=\"" << escape(a.caption)
-        << "\"><figcaption>" << escape(a.caption)
-        << fmt::format(" ({} frames, played at {:g} frames per second)", a.frame_paths.size(), a.playback_fps)
+    const std::string src = copy_image(a.animation_path);
+    out << "<figure class=\"animation\"><img src=\"" << escape(src) << "\" alt=\"" << escape(a.caption)
+        << "\"><figcaption>" << escape(a.caption) << fmt::format(" ({} frames)", a.frame_paths.size())
         << "</figcaption></figure>\n";
   }
 

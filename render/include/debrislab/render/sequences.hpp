@@ -25,11 +25,15 @@ WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
                              const std::vector<double>& times, const std::string& directory,
                              const std::string& prefix, const SceneStyle& style, ImageSize size);
 
-/// Every high-speed frame as `highspeed_00000.png`... and `highspeed.apng.png`, an animated PNG at the
-/// camera's rate (179 fps) that browsers play. Throws InputError when the run has no high-speed frames.
+/// The high-speed animation's playback rate: the 179 frames per second of the paper's camera slowed down
+/// about 18 times, so that the flow can be followed by eye (the report shows this animation).
+inline constexpr double highspeed_playback_fps = 10.0;
+
+/// Every high-speed frame as `highspeed_00000.png`... and `highspeed.apng.png`, an animated PNG that
+/// browsers play (at `frames_per_second`). Throws InputError when the run has no high-speed frames.
 WrittenFiles write_highspeed_sequence(Renderer& renderer, const RunInput& run, const std::string& directory,
                                       const SceneStyle& style, ImageSize size,
-                                      double frames_per_second = 179.0);
+                                      double frames_per_second = highspeed_playback_fps);
 
 /// The bin before release (first regular frame, gate in place) and the geometry (walls only).
 WrittenFiles write_setup_figures(Renderer& renderer, const RunInput& run, const std::string& directory,

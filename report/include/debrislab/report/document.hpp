@@ -29,11 +29,12 @@ struct Figure {
   std::string vector_path;  ///< optional PDF or SVG of the same figure, linked from the HTML page
 };
 
-/// An image sequence that plays in the page (the high-speed view): assembled into one animated PNG.
+/// An image sequence that plays in the page (the high-speed view): the renderer's animated PNG, shown as it
+/// is in the HTML; on paper its first, middle and last frames.
 struct Animation {
   std::string caption;
-  std::vector<std::string> frame_paths;  ///< PNG frames of identical size and pixel format, in order
-  double playback_fps = 10.0;            ///< the 179 fps camera slowed down for viewing
+  std::string animation_path;            ///< the animated PNG (APNG)
+  std::vector<std::string> frame_paths;  ///< its frames as PNG files, in order
 };
 
 using Block = std::variant<Paragraph, Table, Figure, Animation>;
@@ -50,16 +51,12 @@ struct Document {
   std::vector<Section> sections;
 };
 
-/// Writes `directory`/index.html and `directory`/images/ (figures copied, animations assembled): a folder
+/// Writes `directory`/index.html and `directory`/images/ (figures and animations copied): a folder
 /// that works offline straight from disk. Returns the path of index.html.
 std::string write_html(const Document& document, const std::string& directory);
 
 /// Writes a paginated A4 PDF with vector text (cairo + pango), headings as PDF outline entries, tables that
 /// break across pages with their header repeated, and embedded PNG figures. Returns the page count.
 int write_pdf(const Document& document, const std::string& path);
-
-/// Assembles PNG frames into one animated PNG (APNG) at `path`, each frame shown 1/fps s, looping.
-/// Throws InputError naming the frame that is missing, not a PNG, or of another size or pixel format.
-void write_animated_png(const std::vector<std::string>& frame_paths, double fps, const std::string& path);
 
 }  // namespace debrislab::report

@@ -45,6 +45,7 @@ struct RunProvenance {
 struct RunFigures {
   std::vector<Figure> figures;
   std::vector<std::string> highspeed_frames;
+  std::string highspeed_animation;  ///< the renderer's animated PNG of the frames ("" when there is none)
 };
 
 /// One run in the report.
