@@ -26,7 +26,7 @@ std::string run_title(const RunReport& run) {
     title += " \u2014 " + label->second;
   }
   if (g.start_angle_deg > 0.0) title += fmt::format(" ({:g} deg start-up", g.start_angle_deg);
-  if (g.gradation != Gradation::unknown) title += ", " + gradation_name(g.gradation);
+  if (g.gradation) title += ", " + gradation_text(g.gradation);
   if (g.start_angle_deg > 0.0) title += ")";
   return title;
 }

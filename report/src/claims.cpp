@@ -86,7 +86,7 @@ std::string figure(const GroupMetrics& g, const Measure& measure) {
 
 std::string group_name(const GroupMetrics& g) {
   std::string name = g.label.empty() ? fmt::format("group {}", g.group) : g.label;
-  std::string text = fmt::format("{} ({:g} deg, {}", name, g.start_angle_deg, gradation_name(g.gradation));
+  std::string text = fmt::format("{} ({:g} deg, {}", name, g.start_angle_deg, gradation_text(g.gradation));
   if (g.replicates > 1) text += fmt::format(", {} seeds", g.replicates);
   return text + ")";
 }
@@ -206,13 +206,13 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
                                       const Measure& measure, bool rising) {
   std::map<long, std::vector<const GroupMetrics*>> by_angle;
   for (const GroupMetrics& g : groups) {
-    if (g.gradation == Gradation::unknown) continue;
+    if (!g.gradation) continue;
     by_angle[std::lround(g.start_angle_deg * 1000.0)].push_back(&g);
   }
   std::vector<Outcome> outcomes;
   for (auto& [angle, members] : by_angle) {
     std::stable_sort(members.begin(), members.end(), [](const GroupMetrics* a, const GroupMetrics* b) {
-      return static_cast<int>(a->gradation) < static_cast<int>(b->gradation);
+      return a->gradation < b->gradation;  // both set: runs without one were left out
     });
     Outcome o;
     o.line =
@@ -221,7 +221,7 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
     std::vector<Verdict> steps;
     for (std::size_t k = 0; k < members.size(); ++k) {
       const double v = measure.value(*members[k]);
-      o.line += fmt::format(" {} {}", gradation_name(members[k]->gradation), figure(*members[k], measure));
+      o.line += fmt::format(" {} {}", gradation_text(members[k]->gradation), figure(*members[k], measure));
       if (std::isnan(v)) complete = false;
       if (k == 0) continue;
       if (members[k]->gradation == members[k - 1]->gradation) complete = false;  // two runs of one gradation
@@ -240,7 +240,7 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
                                  const Measure& measure) {
   std::map<int, std::vector<const GroupMetrics*>> by_gradation;
   for (const GroupMetrics& g : groups) {
-    if (g.gradation != Gradation::unknown) by_gradation[static_cast<int>(g.gradation)].push_back(&g);
+    if (g.gradation) by_gradation[static_cast<int>(*g.gradation)].push_back(&g);
   }
   std::vector<Outcome> outcomes;
   for (auto& [gradation, members] : by_gradation) {
@@ -250,7 +250,7 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
     });
     Outcome o;
     o.line = fmt::format(
-        "{}, {} rising with the start-up angle:", gradation_name(static_cast<Gradation>(gradation)), name);
+        "{}, {} rising with the start-up angle:", gradation_text(static_cast<Gradation>(gradation)), name);
     bool complete = true;
     std::vector<Verdict> steps;
     for (std::size_t k = 0; k < members.size(); ++k) {
@@ -375,27 +375,12 @@ ClaimResult make(const std::string& id, const std::string& claim, const std::str
 
 }  // namespace
 
-Gradation parse_gradation(const std::string& text) {
-  std::string key;
-  for (const char c : text) key += c == '-' || c == ' ' ? '_' : static_cast<char>(std::tolower(c));
-  if (key == "mainly_fine" || key == "fine") return Gradation::mainly_fine;
-  if (key == "even") return Gradation::even;
-  if (key == "mainly_coarse" || key == "coarse") return Gradation::mainly_coarse;
-  return Gradation::unknown;
+std::string gradation_text(std::optional<Gradation> gradation) {
+  return gradation ? std::string(sim::gradation_title(*gradation)) : "unknown gradation";
 }
 
-std::string gradation_name(Gradation gradation) {
-  switch (gradation) {
-    case Gradation::mainly_fine:
-      return "mainly fine";
-    case Gradation::even:
-      return "even";
-    case Gradation::mainly_coarse:
-      return "mainly coarse";
-    case Gradation::unknown:
-      break;
-  }
-  return "unknown gradation";
+std::string gradation_word(std::optional<Gradation> gradation) {
+  return gradation ? std::string(sim::gradation_name(*gradation)) : "";
 }
 
 std::string verdict_name(Verdict verdict) {

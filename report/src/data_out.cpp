@@ -43,7 +43,7 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
     r["label"] = run.identity.label;
     r["group"] = run.identity.group;
     r["start_angle_deg"] = run.identity.start_angle_deg;
-    r["gradation"] = gradation_name(run.identity.gradation);
+    r["gradation"] = gradation_word(run.identity.gradation);
     const RunProvenance& p = run.provenance;
     r["provenance"] = {{"run_path", p.run_path},
                        {"code_version", p.code_version},
@@ -101,7 +101,7 @@ void write_metrics_csv(const ReportInput& input, const std::string& path) {
       out << csv_field(run.identity.label) << ',' << csv_field(run.provenance.run_path) << ','
           << run.provenance.seed << ',' << run.identity.group << ','
           << fmt::format("{:g}", run.identity.start_angle_deg) << ','
-          << csv_field(gradation_name(run.identity.gradation)) << ',' << m.id << ',' << m.unit << ','
+          << csv_field(gradation_word(run.identity.gradation)) << ',' << m.id << ',' << m.unit << ','
           << (std::isnan(m.value) ? "" : fmt::format("{:.17g}", m.value)) << '\n';
     }
   }

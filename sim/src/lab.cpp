@@ -61,18 +61,6 @@ void read_friction_table(std::optional<TableReader> table, LabFrictionTable& val
 
 }  // namespace
 
-std::string_view gradation_name(Gradation gradation) {
-  switch (gradation) {
-    case Gradation::fine:
-      return "fine";
-    case Gradation::even:
-      return "even";
-    case Gradation::coarse:
-      return "coarse";
-  }
-  return "even";
-}
-
 double paper_particle_count(Gradation gradation) {
   switch (gradation) {
     case Gradation::fine:

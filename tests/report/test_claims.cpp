@@ -11,7 +11,7 @@ namespace {
 // deg.
 std::vector<GroupMetrics> agreeing_groups() {
   std::vector<GroupMetrics> groups;
-  const Gradation gradations[] = {Gradation::mainly_fine, Gradation::even, Gradation::mainly_coarse};
+  const Gradation gradations[] = {Gradation::fine, Gradation::even, Gradation::coarse};
   for (int number = 1; number <= 6; ++number) {
     GroupMetrics g;
     g.group = number;
@@ -112,10 +112,14 @@ TEST_CASE("claims: groups missing or values missing leave claims not tested", "[
 }
 
 TEST_CASE("gradation names parse in the scene files' spellings", "[report][claims]") {
-  CHECK(parse_gradation("mainly_fine") == Gradation::mainly_fine);
-  CHECK(parse_gradation("Mainly coarse") == Gradation::mainly_coarse);
-  CHECK(parse_gradation("even") == Gradation::even);
-  CHECK(parse_gradation("gravel") == Gradation::unknown);
+  CHECK(debrislab::sim::parse_gradation_name("mainly_fine") == Gradation::fine);
+  CHECK(debrislab::sim::parse_gradation_name("Mainly coarse") == Gradation::coarse);
+  CHECK(debrislab::sim::parse_gradation_name("coarse") == Gradation::coarse);
+  CHECK(debrislab::sim::parse_gradation_name("even") == Gradation::even);
+  CHECK_FALSE(debrislab::sim::parse_gradation_name("gravel").has_value());
+  CHECK(gradation_word(Gradation::coarse) == "coarse");         // data files: the scenes' word
+  CHECK(gradation_text(Gradation::coarse) == "mainly coarse");  // text: the paper's
+  CHECK(gradation_text(std::nullopt) == "unknown gradation");
   CHECK(verdict_name(Verdict::not_tested) == "not tested");
 }
 

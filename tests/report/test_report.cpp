@@ -166,7 +166,8 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
   CHECK(csv.rfind("run,run_file,seed,group,start_angle_deg,gradation,metric,unit,value\n", 0) == 0);
   char value[64];
   std::snprintf(value, sizeof value, "%.17g", centroid_3);
-  CHECK(csv.find(std::string("group3,group3.h5,42,3,60,mainly coarse,centroid_x_m,m,") + value + "\n") !=
+  // Data files name the gradation with the scenes' word ("coarse"), text with the paper's ("mainly coarse").
+  CHECK(csv.find(std::string("group3,group3.h5,42,3,60,coarse,centroid_x_m,m,") + value + "\n") !=
         std::string::npos);
 
   std::string text;

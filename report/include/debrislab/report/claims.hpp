@@ -17,24 +17,28 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "debrislab/sim/gradation_name.hpp"
+
 namespace debrislab::report {
 
-/// The three gradations of the paper's Table 1, ordered by their share of coarse particles.
-enum class Gradation { mainly_fine = 0, even = 1, mainly_coarse = 2, unknown = -1 };
+/// The paper's three gradations, one vocabulary with the scenes' (debrislab/sim/gradation_name.hpp).
+using sim::Gradation;
 
-/// "mainly_fine" / "fine", "even", "mainly_coarse" / "coarse" (case-insensitive, '-' or ' ' for '_').
-Gradation parse_gradation(const std::string& text);
-std::string gradation_name(Gradation gradation);
+/// For readers: the paper's words ("mainly coarse"), "unknown gradation" for a run without one.
+std::string gradation_text(std::optional<Gradation> gradation);
+/// For data files: the scenes' word ("coarse"), "" for a run without one.
+std::string gradation_word(std::optional<Gradation> gradation);
 
 /// One test group's metric values (metric id -> value) and what identifies it.
 struct GroupMetrics {
   std::string label;  ///< e.g. "group 2"
   int group = 0;      ///< the paper's group number (0: none)
   double start_angle_deg = 0.0;
-  Gradation gradation = Gradation::unknown;
+  std::optional<Gradation> gradation;  ///< none: a run that does not say
   /// The scene's parameters that define the experiment (the run file's parameters but those a run measures:
   /// settling, release point, wall time): runs pool only when these are equal too.
   std::map<std::string, double> setup;

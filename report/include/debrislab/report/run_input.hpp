@@ -122,7 +122,7 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
     identity.start_angle_deg = angle->second;
   }
   if (const auto gradation = header.labels.find("gradation"); gradation != header.labels.end()) {
-    identity.gradation = parse_gradation(gradation->second);
+    identity.gradation = sim::parse_gradation_name(gradation->second);
   }
   RunProvenance& p = report.provenance;
   p.run_path = path;

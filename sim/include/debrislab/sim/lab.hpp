@@ -10,18 +10,13 @@
 #include <string_view>
 #include <vector>
 
+#include "debrislab/sim/gradation_name.hpp"
 #include "debrislab/sim/scene.hpp"
 
 namespace debrislab::sim {
 
-/// The paper's three gradations (Fig. 1): mainly fine, even, mainly coarse.
-enum class Gradation { fine, even, coarse };
-
 /// How the bin's fill is placed before it settles (LabScene::fill).
 enum class BinFill { poured, packed };
-
-/// "fine", "even" or "coarse", as written in scene files.
-std::string_view gradation_name(Gradation gradation);
 
 /// Particle counts the paper reports for a full bin (section 4.1): 127,000 fine, 44,000 even, 15,000 coarse.
 double paper_particle_count(Gradation gradation);
