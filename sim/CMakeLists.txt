@@ -30,3 +30,9 @@ target_compile_definitions(debrislab_sim PRIVATE DEBRISLAB_SCENES_DIR="${PROJECT
 # The batched contact law is optimised for vectorisation in every build type, so that the tests run the
 # code a release build runs.
 set_source_files_properties(src/ball_contacts.cpp PROPERTIES COMPILE_OPTIONS -O3)
+# A checked engine: every neighbour build and part plan verified against its definition (Engine::set_validation
+# on by default). Slow; for debugging a run that looks wrong.
+option(DEBRISLAB_VALIDATE "check the engine's neighbour lists, part plans and boundary lists at every build" OFF)
+if(DEBRISLAB_VALIDATE)
+  target_compile_definitions(debrislab_sim PRIVATE DEBRISLAB_VALIDATE=1)
+endif()

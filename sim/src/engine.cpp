@@ -41,6 +41,14 @@ double sphere_mass(double radius, double density) {
 }
 
 // Steps between two checks of the energy budget for a blow-up.
+// A build configured with DEBRISLAB_VALIDATE (CMake option) checks every neighbour build and part plan of
+// every engine (Engine::set_validation).
+#ifdef DEBRISLAB_VALIDATE
+constexpr bool kValidateByDefault = true;
+#else
+constexpr bool kValidateByDefault = false;
+#endif
+
 constexpr std::int64_t kEnergyCheckInterval = 500;
 // A total energy that grew by more than this share of (peak kinetic energy + energy dissipated so far)
 // has a source that is not physical: the integration is unstable.
@@ -372,6 +380,7 @@ struct Engine::Impl {
   PartQueue boundary_queue, part_queue;          // who takes which part in the step's two phases
   std::vector<ThreadScratch> thread_scratch;     // one a thread
   bool lists_outdated = false;                   // a particle moved beyond half the skin since the last build
+  bool validate = kValidateByDefault;            // check every build and part plan (Engine::set_validation)
 
   // Walls.
   std::vector<Facet> facets;
@@ -515,6 +524,95 @@ struct Engine::Impl {
     lists_outdated = false;
     stage_times.neighbor_build += seconds_since(start);
     ++stage_times.neighbor_builds;
+    if (validate) validate_lists();
+  }
+
+  [[noreturn]] void invalid(const std::string& what) const {
+    throw RunError(fmt::format("validation failed at step {} (t = {:.9g} s): {}", steps, time, what));
+  }
+
+  /// Checks the lists a build made against their definitions, the slow way (Engine::set_validation): the
+  /// pair list holds every pair closer than ri + rj + skin once (i < j, rows ascending, the reverse lists
+  /// their inverse); every sphere lists every facet within its radius plus the skin.
+  void validate_lists() const {
+    const std::size_t n = count();
+    const double skin = grid.skin();
+    if (pairs.particle_count() != n || pairs.owner.size() != pairs.size())
+      invalid("pair list of another size");
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto begin = static_cast<std::size_t>(pairs.offset[i]),
+                 end = static_cast<std::size_t>(pairs.offset[i + 1]);
+      for (std::size_t k = begin; k < end; ++k) {
+        const auto j = static_cast<std::size_t>(pairs.partner[k]);
+        if (static_cast<std::size_t>(pairs.owner[k]) != i || j <= i || j >= n ||
+            (k > begin && pairs.partner[k] <= pairs.partner[k - 1]))
+          invalid(fmt::format("pair {} of particle {}: partner {} out of order", k, id[i], j));
+      }
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const double reach = radius[i] + radius[j] + skin;
+        if ((position[j] - position[i]).squaredNorm() >= reach * reach) continue;
+        const auto* row = pairs.partner.data();
+        if (!std::binary_search(row + begin, row + end, static_cast<std::int32_t>(j)))
+          invalid(fmt::format("particles {} and {} are within reach and not listed", id[i], id[j]));
+      }
+    }
+    std::size_t reversed = 0;
+    for (std::size_t j = 0; j < n; ++j) {
+      for (auto r = pairs.reverse_offset[j]; r < pairs.reverse_offset[j + 1]; ++r, ++reversed) {
+        const auto k = static_cast<std::size_t>(pairs.reverse_pair[static_cast<std::size_t>(r)]);
+        if (static_cast<std::size_t>(pairs.partner[k]) != j)
+          invalid(fmt::format("reverse list of particle {} names pair {} of another partner", id[j], k));
+      }
+    }
+    if (reversed != pairs.size()) invalid("the reverse lists do not hold every pair once");
+    for (std::size_t i = 0; i < n; ++i) {
+      if (lost_flag[i]) continue;
+      const auto begin = candidate_facet.begin() + candidate_offset[i];
+      const auto end = candidate_facet.begin() + candidate_offset[i + 1];
+      for (std::size_t f = 0; f < facets.size(); ++f) {
+        if (facet_removed[f]) continue;
+        const double reach = radius[i] + skin;
+        if ((closest_point(facets[f], position[i]).point - position[i]).squaredNorm() >= reach * reach)
+          continue;
+        if (!std::binary_search(begin, end, static_cast<std::int32_t>(f)))
+          invalid(fmt::format("facet {} is within reach of particle {} and not its candidate", f, id[i]));
+      }
+    }
+  }
+
+  /// Checks a part plan: the parts cover the particles in order, and a pair has a boundary slot exactly when
+  /// its partner lies in a later part than its owner, listed once by its owner's part and once by its
+  /// partner's.
+  void validate_parts() const {
+    const std::size_t n = count();
+    if (part_bound.empty() || part_bound.front() != 0 || part_bound.back() != n ||
+        !std::is_sorted(part_bound.begin(), part_bound.end()))
+      invalid("the parts do not cover the particles in order");
+    for (std::size_t p = 0; p + 1 < part_bound.size(); ++p) {
+      for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) {
+        for (auto k = static_cast<std::size_t>(pairs.offset[i]);
+             k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
+          const bool crosses = static_cast<std::size_t>(pairs.partner[k]) >= part_bound[p + 1];
+          const std::int32_t slot = boundary_slot[k];
+          if (crosses != (slot >= 0))
+            invalid(fmt::format("pair {} of particle {}: boundary slot {}", k, id[i], slot));
+          if (slot >= 0 && (boundary_pair[static_cast<std::size_t>(slot)] != static_cast<std::int32_t>(k) ||
+                            static_cast<std::size_t>(slot) < part_boundary_begin[p] ||
+                            static_cast<std::size_t>(slot) >= part_boundary_begin[p + 1]))
+            invalid(fmt::format("boundary slot {} is not pair {} of part {}", slot, k, p));
+        }
+      }
+    }
+    if (incoming.size() != boundary_pair.size())
+      invalid("the partners' lists do not hold every boundary pair once");
+    for (std::size_t p = 0; p + 1 < part_bound.size(); ++p) {
+      for (std::size_t e = part_incoming_begin[p]; e < part_incoming_begin[p + 1]; ++e) {
+        const auto j = static_cast<std::size_t>(incoming[e].partner);
+        const auto k = static_cast<std::size_t>(boundary_pair[static_cast<std::size_t>(incoming[e].slot)]);
+        if (j < part_bound[p] || j >= part_bound[p + 1] || static_cast<std::size_t>(pairs.partner[k]) != j)
+          invalid(fmt::format("part {} lists boundary pair {} for partner {}", p, k, j));
+      }
+    }
   }
 
   /// Splits the particles into `threads` runs of `per_thread` parts (see part_shares) and lists the boundary
@@ -553,6 +651,7 @@ struct Engine::Impl {
     }
     boundary_contact.resize(boundary_pair.size());
     boundary_state.resize(boundary_pair.size());
+    if (validate) validate_parts();
   }
 
   /// Lists each sphere's candidate facets: those within its radius plus the skin. A sphere moves at most the
@@ -1313,6 +1412,14 @@ double Engine::time_step() const {
 }
 std::size_t Engine::particle_count() const {
   return impl_->count();
+}
+
+void Engine::set_validation(bool on) {
+  impl_->validate = on;
+  if (on) {
+    impl_->validate_lists();
+    if (!impl_->part_bound.empty()) impl_->validate_parts();
+  }
 }
 
 double Engine::largest_relative_overlap() const {

@@ -72,6 +72,24 @@ TEST_CASE("the same scene gives bitwise the same state with 1, 2, 3 and 4 thread
   CHECK(run_hash(scene, 4, 15000) == one);
 }
 
+TEST_CASE(
+    "a checked engine finds every neighbour list and part plan of the falling pile right, with the same bits",
+    "[determinism][validation]") {
+  // Engine::set_validation (on in a -DDEBRISLAB_VALIDATE=ON build): every build's pair and facet lists
+  // against a search of all pairs and facets, every part plan's boundary lists against the parts.
+  const auto scene = falling_pile(1280, 0.4);
+  for (const int threads : {1, 3}) {
+    INFO(threads << " threads");
+    omp_set_num_threads(threads);
+    sim::Engine engine(scene);
+    engine.set_validation(true);
+    for (int s = 0; s < 15000; ++s) engine.step();
+    omp_set_num_threads(omp_get_num_procs());
+    CHECK(engine.state_hash() == kPinnedPileHash);
+    CHECK(engine.stage_times().neighbor_builds > 10);  // it checked more than the first build
+  }
+}
+
 TEST_CASE("energy budget without damping or friction: kinetic + potential + strain is conserved",
           "[energy]") {
   auto scene = falling_pile(256, 0.0);

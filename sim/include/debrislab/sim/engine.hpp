@@ -133,6 +133,12 @@ class Engine {
   /// The particles deleted so far, in the order they left (Domain::lost = delete).
   std::span<const LostParticle> lost_particles() const;
 
+  /// Checks, from now on, every neighbour build and part plan against their definitions the slow way (every
+  /// pair and every facet within reach listed, the parts and their boundary lists consistent) and throws
+  /// RunError naming what is wrong; O(N^2) a build, for tests and debugging. On by default in a build
+  /// configured with -DDEBRISLAB_VALIDATE=ON. The results do not change.
+  void set_validation(bool on);
+
   /// PFC local damping coefficient (0 switches it off), e.g. for settling before release.
   void set_local_damping(double alpha);
   /// Moves the time at which wall `wall` (an index into the scene's walls) is removed; +inf keeps it.
