@@ -28,9 +28,10 @@ struct ReportOptions {
   std::string figures;
   std::string title = "debrislab experiment report";
   bool allow_incomplete = false;
+  bool json = false;
 };
 
-void run_report(const ReportOptions& options) {
+void run_report(const ReportOptions& options, const GlobalOptions& global) {
   std::string figures = options.figures;
   if (figures.empty() && fs::is_directory(fs::path(options.output) / "figures")) {
     figures = (fs::path(options.output) / "figures").string();
@@ -39,12 +40,13 @@ void run_report(const ReportOptions& options) {
     throw InputError(
         fmt::format("--figures '{}': not a folder; expected the renderer's output folder", figures));
   }
-  write_report_stage(options.runs, options.output, figures, options.title, options.allow_incomplete);
+  write_report_stage(options.runs, options.output, figures, options.title, options.allow_incomplete,
+                     {global.quiet, options.json});
 }
 
 }  // namespace
 
-void add_report_command(CLI::App& parent, const GlobalOptions& /*global*/) {
+void add_report_command(CLI::App& parent, const GlobalOptions& global) {
   CLI::App* command =
       parent.add_subcommand("report",
                             "Compute the deposit metrics of run files, check the paper's claims and write "
@@ -58,7 +60,9 @@ void add_report_command(CLI::App& parent, const GlobalOptions& /*global*/) {
   command->add_flag("--allow-incomplete", options->allow_incomplete,
                     "report runs that failed or stopped before their end (refused otherwise), marked as "
                     "incomplete in every table and section");
-  command->callback([options] { run_report(*options); });
+  command->add_flag("--json", options->json,
+                    "print where the report went and the claims' tally as one JSON object on stdout");
+  command->callback([options, &global] { run_report(*options, global); });
 }
 
 }  // namespace debrislab::app

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "commands.hpp"
@@ -21,6 +22,7 @@ struct SimulateOptions {
   bool output_given = false;
   std::string resume;                  ///< run file to continue
   bool force = false;                  ///< replace an existing run file
+  bool json = false;                   ///< the summary as JSON
   std::vector<std::string> overrides;  ///< --set KEY=VALUE
 };
 
@@ -67,13 +69,19 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
     if (fs::exists(options.resume)) {
       const auto events = runfile::Reader(options.resume).events();
       if (const auto end = events.find("end"); end != events.end()) {
-        fmt::print(
-            "run file        {} finished at t = {:.6g} s: nothing to resume (the file is left as it is)\n",
-            options.resume, end->second);
+        if (options.json) {
+          const nlohmann::json j = {
+              {"run_file", options.resume}, {"resumed", false}, {"events_s", {{"end", end->second}}}};
+          fmt::print("{}\n", j.dump());
+        } else if (!global.quiet) {
+          fmt::print(
+              "run file        {} finished at t = {:.6g} s: nothing to resume (the file is left as it is)\n",
+              options.resume, end->second);
+        }
         return;
       }
     }
-    resume_run_file(options.resume, global.threads);
+    resume_run_file(options.resume, global.threads, {global.quiet, options.json});
     return;
   }
   if (options.scene.empty()) throw InputError("simulate: give a scene file, or --resume RUN.h5");
@@ -81,7 +89,7 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
   const std::string output =
       options.output_given ? options.output : fs::path(options.scene).stem().string() + ".h5";
   check_output(output, options.scene, options.force);
-  simulate_scene_file(plan, output, global.threads);
+  simulate_scene_file(plan, output, global.threads, {global.quiet, options.json});
 }
 
 }  // namespace
@@ -96,6 +104,8 @@ void add_simulate_command(CLI::App& parent, const GlobalOptions& global) {
   command->add_option("-o,--output", options->output, "run file to write (default: <scene name>.h5 here)")
       ->each([options](const std::string&) { options->output_given = true; });
   command->add_flag("--force", options->force, "replace the run file if it exists");
+  command->add_flag("--json", options->json,
+                    "print the run's summary as one JSON object on stdout (no progress display)");
   add_set_option(command, options->overrides);
   command->add_option("--resume", options->resume,
                       "continue RUN.h5 from its last checkpoint; the result is bitwise the same as an "

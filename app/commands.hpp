@@ -10,7 +10,14 @@ namespace debrislab::app {
 
 /// Options shared by every subcommand.
 struct GlobalOptions {
-  int threads = 0;  ///< 0: OpenMP's default
+  int threads = 0;     ///< 0: OpenMP's default
+  bool quiet = false;  ///< --quiet: no progress and no summaries; errors and warnings still on stderr
+};
+
+/// What a stage says while it runs and when it ends.
+struct RunOutput {
+  bool quiet = false;  ///< no progress and no text summary
+  bool json = false;   ///< the summary as one JSON object on stdout instead of text
 };
 
 /// The repeatable --set KEY=VALUE of the commands that read scenes (sim::SceneOverrides).

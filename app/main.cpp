@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   app::GlobalOptions global;
   app.add_option("--threads", global.threads, "OpenMP threads for the work (0: OpenMP's default)")
       ->check(CLI::Range(0, 1024));
+  app.add_flag("--quiet", global.quiet,
+               "no progress and no summaries (errors and warnings still go to stderr; --json output stays)");
   // Runs after parsing, before any subcommand's callback.
   app.parse_complete_callback([&global] {
     if (global.threads > 0) omp_set_num_threads(global.threads);

@@ -5,6 +5,7 @@
 #include <map>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "debrislab/report/report.hpp"
 #include "debrislab/report/run_input.hpp"
@@ -16,7 +17,9 @@ namespace debrislab::app {
 namespace fs = std::filesystem;
 
 void write_report_stage(const std::vector<std::string>& runs, const std::string& output,
-                        const std::string& figures, const std::string& title, bool allow_incomplete) {
+                        const std::string& figures, const std::string& title, bool allow_incomplete,
+                        const RunOutput& say) {
+  const bool text = !say.quiet && !say.json;
   report::ReportInput input;
   input.title = title;
   std::vector<std::string> incomplete;
@@ -25,7 +28,7 @@ void write_report_stage(const std::vector<std::string>& runs, const std::string&
       throw InputError(
           fmt::format("run file '{}': not found; expected a run file written by debrislab simulate", path));
     }
-    fmt::print("reading {}\n", path);
+    if (text) fmt::print("reading {}\n", path);
     const runfile::Reader reader(path);
     if (!reader.header().parameters.contains("outlet_x")) {
       throw InputError(fmt::format(
@@ -63,6 +66,23 @@ void write_report_stage(const std::vector<std::string>& runs, const std::string&
 
   std::map<report::Verdict, int> count;
   for (const auto& claim : report::check_claims(report::group_metrics(input))) ++count[claim.verdict];
+  if (say.json) {
+    const nlohmann::json j = {{"runs", input.runs.size()},
+                              {"html", files.html_index},
+                              {"pdf", files.pdf},
+                              {"pdf_pages", files.pdf_pages},
+                              {"metrics_json", files.metrics_json},
+                              {"metrics_csv", files.metrics_csv},
+                              {"figures", !figures.empty()},
+                              {"claims",
+                               {{"agree", count[report::Verdict::agrees]},
+                                {"disagree", count[report::Verdict::disagrees]},
+                                {"undecided", count[report::Verdict::undecided]},
+                                {"not_tested", count[report::Verdict::not_tested]}}}};
+    fmt::print("{}\n", j.dump());
+    return;
+  }
+  if (!text) return;
   fmt::print("claims: {} agree, {} disagree, {} undecided, {} not tested\n", count[report::Verdict::agrees],
              count[report::Verdict::disagrees], count[report::Verdict::undecided],
              count[report::Verdict::not_tested]);

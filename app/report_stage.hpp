@@ -1,6 +1,8 @@
 // The report stage as `report`, `lab` and `demo` share it: run files to the HTML and PDF report.
 #pragma once
 
+#include "commands.hpp"
+
 #include <string>
 #include <vector>
 
@@ -11,6 +13,7 @@ namespace debrislab::app {
 /// everything went. A run that failed or stopped before its end is refused (RunError naming it) unless
 /// `allow_incomplete`; then the report marks it wherever it appears.
 void write_report_stage(const std::vector<std::string>& runs, const std::string& output,
-                        const std::string& figures, const std::string& title, bool allow_incomplete = false);
+                        const std::string& figures, const std::string& title, bool allow_incomplete = false,
+                        const RunOutput& say = {});
 
 }  // namespace debrislab::app

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 
 #include "debrislab/sim/lab.hpp"
 #include "debrislab/sim/run_file.hpp"
@@ -53,11 +54,12 @@ constexpr double kBusyShare = 0.6;
 /// Options that show the progress of every phase of a run on stderr.
 class RunProgress {
  public:
-  explicit RunProgress(sim::RunOptions& options, int threads) {
+  explicit RunProgress(sim::RunOptions& options, int threads, bool quiet) : quiet_(quiet) {
     options.thread_count = threads > 0 ? threads : omp_get_max_threads();
     options.on_phase = [this](const sim::RunPhase& phase) {
       if (display_) display_->finish(last_time_, last_steps_);
-      if (phase.name == "packing") {
+      if (quiet_) {
+      } else if (phase.name == "packing") {
         std::fprintf(stderr, "packing the bin's fill under its lid (growing the spheres to their size)\n");
       } else if (phase.name == "settling") {
         std::fprintf(stderr, "settling the bin's fill with the gate closed (at most %.3g s)\n",
@@ -77,8 +79,9 @@ class RunProgress {
   /// `first_step`: the engine's step count where the run (or its resumption) starts.
   void start(double end_time, double start_time, std::int64_t first_step) {
     first_step_ = first_step;
-    display_ = std::make_unique<ProgressDisplay>(stderr, end_time, ProgressDisplay::detect_mode(stderr), 10.0,
-                                                 start_time);
+    display_ = std::make_unique<ProgressDisplay>(
+        stderr, end_time, quiet_ ? ProgressDisplay::Mode::off : ProgressDisplay::detect_mode(stderr), 10.0,
+        start_time);
   }
 
   void finish(const sim::RunSummary& summary) {
@@ -86,11 +89,56 @@ class RunProgress {
   }
 
  private:
+  bool quiet_ = false;
   std::unique_ptr<ProgressDisplay> display_;
   double last_time_ = 0.0;
   std::int64_t last_steps_ = 0;  // since first_step_
   std::int64_t first_step_ = 0;
 };
+
+/// The run's summary as one JSON object: what the text summary says, in SI units.
+nlohmann::json summary_json(const sim::RunSummary& summary, const std::string& path, int threads,
+                            const CoreShare& cores) {
+  const runfile::Reader reader(path);
+  const std::size_t particles = reader.particles().radius.size();
+  const sim::StageTimes& t = summary.stage_times;
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  const sim::EnergyBudget& e = summary.energy;
+  nlohmann::json j;
+  j["run_file"] = path;
+  j["particles"] = particles;
+  j["settle_time_s"] = summary.settle_time;
+  j["settle_wall_s"] = summary.settle_wall_seconds;
+  j["simulated_s"] = summary.end_time;
+  j["steps"] = summary.steps;
+  j["wall_s"] = summary.wall_seconds;
+  j["particle_steps_per_s"] =
+      summary.wall_seconds > 0.0
+          ? static_cast<double>(summary.steps) * static_cast<double>(particles) / summary.wall_seconds
+          : 0.0;
+  j["stages_s"] = {{"neighbours", t.neighbor_build},
+                   {"ball_contacts", t.ball_contacts},
+                   {"wall_contacts", t.wall_contacts},
+                   {"integration", t.integration},
+                   {"output", summary.output_seconds}};
+  j["neighbour_builds"] = t.neighbor_builds;
+  j["threads"] = threads;
+  j["core_share"] = cores.share(threads);
+  j["peak_memory_mib"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
+  j["energy_j"] = {{"kinetic", e.kinetic()},
+                   {"dissipated", e.dissipated()},
+                   {"dashpots", e.dissipated_damping},
+                   {"friction", e.dissipated_friction},
+                   {"rolling", e.dissipated_rolling}};
+  j["lost"] = {{"count", summary.lost_count}, {"mass_kg", summary.lost_mass}};
+  nlohmann::json events = nlohmann::json::object();
+  for (const auto& [name, time] : reader.events()) {
+    if (name != "wall_time_s") events[name] = time;
+  }
+  j["events_s"] = events;
+  return j;
+}
 
 void print_summary(const sim::RunSummary& summary, const std::string& path, int threads,
                    const CoreShare& cores) {
@@ -119,13 +167,6 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
   const double share = cores.share(threads);
   fmt::print("threads         {} (OpenMP waits: {}); the run had {:.0f}% of {} core{}\n", threads,
              wait_policy_description(), 100.0 * share, threads, threads == 1 ? "" : "s");
-  if (share < kBusyShare) {
-    fmt::print(
-        stderr,
-        "debrislab: warning: the run's {} thread{} had only {:.0f}% of {} core{}: other processes were "
-        "using them, so the run took about {:.1f} times as long as on idle cores\n",
-        threads, threads == 1 ? "" : "s", 100.0 * share, threads, threads == 1 ? "" : "s", 1.0 / share);
-  }
   const sim::EnergyBudget& e = summary.energy;
   fmt::print(
       "energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling "
@@ -151,14 +192,33 @@ void print_summary(const sim::RunSummary& summary, const std::string& path, int 
 
 }  // namespace
 
-sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads) {
+/// The summary as `say` asks: JSON, text, or nothing (a warning about a busy machine still on stderr).
+void say_summary(const sim::RunSummary& summary, const std::string& path, int threads, const CoreShare& cores,
+                 const RunOutput& say) {
+  if (const double share = cores.share(threads); share < kBusyShare) {
+    fmt::print(
+        stderr,
+        "debrislab: warning: the run's {} thread{} had only {:.0f}% of {} core{}: other processes were "
+        "using them, so the run took about {:.1f} times as long as on idle cores\n",
+        threads, threads == 1 ? "" : "s", 100.0 * share, threads, threads == 1 ? "" : "s", 1.0 / share);
+  }
+  if (say.json) {
+    fmt::print("{}\n", summary_json(summary, path, threads, cores).dump());
+    std::fflush(stdout);
+  } else if (!say.quiet) {
+    print_summary(summary, path, threads, cores);
+  }
+}
+
+sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads,
+                                    const RunOutput& say) {
   const runfile::WriteLock lock(output);  // before a lab scene's settling: a second run is refused at once
   sim::RunOptions options;
   options.output_path = output;
   catch_stop_signals();
   options.stop_signal = stop_signal();
   const CoreShare cores;
-  RunProgress progress(options, threads);
+  RunProgress progress(options, threads, say.quiet || say.json);
   sim::RunSummary summary;
   if (plan.is_lab) {
     summary = sim::run_lab(sim::parse_lab_scene(plan.text, plan.path), options);
@@ -168,21 +228,21 @@ sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& ou
     summary = sim::run_scene(parsed, options);
   }
   progress.finish(summary);
-  print_summary(summary, output, options.thread_count, cores);
+  say_summary(summary, output, options.thread_count, cores, say);
   return summary;
 }
 
-sim::RunSummary resume_run_file(const std::string& path, int threads) {
+sim::RunSummary resume_run_file(const std::string& path, int threads, const RunOutput& say) {
   const runfile::WriteLock lock(path);
   sim::RunOptions options;
   options.output_path = path;
   catch_stop_signals();
   options.stop_signal = stop_signal();
   const CoreShare cores;
-  RunProgress progress(options, threads);
+  RunProgress progress(options, threads, say.quiet || say.json);
   const sim::RunSummary summary = sim::resume_run(path, options);
   progress.finish(summary);
-  print_summary(summary, path, options.thread_count, cores);
+  say_summary(summary, path, options.thread_count, cores, say);
   return summary;
 }
 

@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "commands.hpp"
 #include "debrislab/sim/run.hpp"
 #include "scene_plan.hpp"
 
@@ -11,9 +12,10 @@ namespace debrislab::app {
 
 /// Runs the planned (validated) scene file into the run file `output` on `threads` threads (0: OpenMP's
 /// default) and prints the summary.
-sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads);
+sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads,
+                                    const RunOutput& say = {});
 
 /// Continues the run file `path` from its last checkpoint and prints the summary.
-sim::RunSummary resume_run_file(const std::string& path, int threads);
+sim::RunSummary resume_run_file(const std::string& path, int threads, const RunOutput& say = {});
 
 }  // namespace debrislab::app

@@ -1,6 +1,8 @@
 // The debrislab executable, run as a user runs it: exit codes, --help and --version, check on every shipped
 // scene, and malformed scenes that must give a clear message and exit code 2, never a crash.
 #include <catch2/catch.hpp>
+#include <nlohmann/json.hpp>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -71,6 +73,49 @@ TEST_CASE("command-line mistakes exit with code 2", "[cli]") {
   const Result threads = run("--threads -1 check x.toml");
   CHECK(threads.exit_code == 2);
   CHECK_THAT(threads.output, Contains("--threads"));
+}
+
+TEST_CASE("check and simulate give their results as JSON objects with --json, and --quiet silences the rest",
+          "[cli]") {
+  // Lines of the output that are JSON objects (warnings about a busy machine may come on stderr beside them).
+  const auto objects = [](const std::string& output) {
+    std::vector<nlohmann::json> found;
+    std::istringstream lines(output);
+    std::string line;
+    while (std::getline(lines, line)) {
+      if (!line.empty() && line.front() == '{') found.push_back(nlohmann::json::parse(line));
+    }
+    return found;
+  };
+  const auto folder = debrislab::test::scratch_folder("cli_json");
+  const std::string scene = DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml";
+  const auto checked = run("check --json '" + scene + "' '" + (folder / "none.toml").string() + "'");
+  CHECK(checked.exit_code == 2);
+  const auto plans = objects(checked.output);
+  REQUIRE(plans.size() == 2);
+  CHECK(plans[0]["valid"] == true);
+  CHECK(plans[0]["particles"] == 2.0);
+  CHECK(plans[0]["time_step_s"] == 1e-5);
+  CHECK(plans[1]["valid"] == false);
+  CHECK(plans[1]["error"].get<std::string>().find("none.toml") != std::string::npos);
+
+  const std::string out = (folder / "two.h5").string();
+  const auto simulated = run("simulate '" + scene + "' -o '" + out + "' --json");
+  REQUIRE(simulated.exit_code == 0);
+  CHECK(simulated.output.find("simulated       ") == std::string::npos);  // no text summary
+  const auto summary = objects(simulated.output);
+  REQUIRE(summary.size() == 1);
+  CHECK(summary[0]["run_file"] == out);
+  CHECK(summary[0]["particles"] == 2);
+  CHECK(summary[0]["steps"] == 1000);
+  CHECK(summary[0]["events_s"]["end"].get<double>() == Approx(0.01));
+
+  const auto quiet = run("--quiet simulate '" + scene + "' -o '" + out + "' --force");
+  CHECK(quiet.exit_code == 0);
+  CHECK(quiet.output.find("run file") == std::string::npos);
+  CHECK(quiet.output.find("t = ") == std::string::npos);  // no progress either
+  const auto loud = run("simulate '" + scene + "' -o '" + out + "' --force");
+  CHECK(loud.output.find("run file        " + out) != std::string::npos);
 }
 
 TEST_CASE("check prints a plan for every shipped scene", "[cli]") {

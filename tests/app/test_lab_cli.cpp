@@ -88,6 +88,13 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
     }
   }
   REQUIRE(stated.contains("deposit_length_m"));
+  // report --json: where the report went and the claims' tally, one JSON object.
+  const Result reported = run("report '" + (out / "runs" / "small_lab.h5").string() + "' -o '" +
+                              (out / "json_report").string() + "' --json");
+  REQUIRE(reported.exit_code == 0);
+  const std::string object = reported.output.substr(reported.output.rfind("\n{") + 1);
+  CHECK_THAT(object, Contains("\"runs\":1") && Contains("\"claims\":{") && Contains("report.pdf"));
+  CHECK(reported.output.find("reading ") == std::string::npos);
   CHECK(max_x - min_x == Approx(stated.at("deposit_length_m")).margin(1e-9));
   if (stated.contains("deposit_width_m") && std::isfinite(stated.at("deposit_width_m")))
     CHECK(max_y - min_y == Approx(stated.at("deposit_width_m")).margin(1e-9));
