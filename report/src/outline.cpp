@@ -27,12 +27,27 @@ using CgalPoint = Kernel::Point_2;
 
 constexpr int kRimPoints = 6;
 
-double polygon_area(const std::vector<CgalPoint>& polygon) {
+double x_of(const CgalPoint& p) {
+  return p.x();
+}
+double y_of(const CgalPoint& p) {
+  return p.y();
+}
+double x_of(const Point2& p) {
+  return p[0];
+}
+double y_of(const Point2& p) {
+  return p[1];
+}
+
+/// The area a closed polygon encloses (either orientation).
+template <class Point>
+double polygon_area(const std::vector<Point>& polygon) {
   double twice = 0.0;
   for (std::size_t k = 0; k < polygon.size(); ++k) {
-    const CgalPoint& a = polygon[k];
-    const CgalPoint& b = polygon[(k + 1) % polygon.size()];
-    twice += a.x() * b.y() - b.x() * a.y();
+    const Point& a = polygon[k];
+    const Point& b = polygon[(k + 1) % polygon.size()];
+    twice += x_of(a) * y_of(b) - x_of(b) * y_of(a);
   }
   return std::abs(twice) / 2.0;
 }
@@ -226,18 +241,9 @@ PlanOutline plan_outline(const ParticleConstants& particles, const ParticleState
 }
 
 const std::vector<Point2>* PlanOutline::outer_loop() const {
-  const auto enclosed = [](const std::vector<Point2>& loop) {
-    double twice = 0.0;
-    for (std::size_t k = 0; k < loop.size(); ++k) {
-      const Point2& a = loop[k];
-      const Point2& b = loop[(k + 1) % loop.size()];
-      twice += a[0] * b[1] - b[0] * a[1];
-    }
-    return std::abs(twice);
-  };
   const std::vector<Point2>* outer = nullptr;
   for (const auto& loop : loops) {
-    if (outer == nullptr || enclosed(loop) > enclosed(*outer)) outer = &loop;
+    if (outer == nullptr || polygon_area(loop) > polygon_area(*outer)) outer = &loop;
   }
   return outer;
 }
