@@ -60,7 +60,10 @@ class RunProgress {
       if (display_) display_->finish(last_time_, last_steps_);
       if (quiet_) {
       } else if (phase.name == "packing") {
+        // Its stages have no common clock to show: the message alone, and the time in the summary.
         std::fprintf(stderr, "packing the bin's fill under its lid (growing the spheres to their size)\n");
+        display_.reset();
+        return;
       } else if (phase.name == "settling") {
         std::fprintf(stderr, "settling the bin's fill with the gate closed (at most %.3g s)\n",
                      phase.end_time);
