@@ -67,6 +67,25 @@ int main(int argc, char** argv) {
       }
     }
     app.parse(argc, argv);
+  } catch (const CLI::ExtrasError& error) {
+    // An option that the command does not have: name the closest one it has (or the program's).
+    const CLI::App* command = &app;
+    for (const CLI::App* sub : app.get_subcommands()) command = sub;
+    std::vector<std::string> names;
+    for (const CLI::App* owner : {static_cast<const CLI::App*>(&app), command}) {
+      for (const CLI::Option* option : owner->get_options()) {
+        for (const std::string& name : option->get_lnames()) names.push_back("--" + name);
+      }
+    }
+    for (int k = 1; k < argc; ++k) {
+      const std::string given = std::string(argv[k]).substr(0, std::string(argv[k]).find('='));
+      if (given.rfind("--", 0) != 0 || std::find(names.begin(), names.end(), given) != names.end()) continue;
+      fmt::print(stderr, "debrislab: error: {}: unknown option {}{}\n",
+                 command == &app ? std::string("debrislab") : command->get_name(), given,
+                 app::did_you_mean(given, names));
+      return exit_bad_input;
+    }
+    return app.exit(error) == 0 ? 0 : exit_bad_input;
   } catch (const CLI::ParseError& error) {
     // --help and --version arrive here as "errors" with exit code 0.
     return app.exit(error) == 0 ? 0 : exit_bad_input;

@@ -75,6 +75,19 @@ TEST_CASE("command-line mistakes exit with code 2", "[cli]") {
   CHECK_THAT(threads.output, Contains("--threads"));
 }
 
+TEST_CASE("a misspelt option is named with the closest one the command has", "[cli]") {
+  const auto simulate = run("simulate '" DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml' --forc");
+  CHECK(simulate.exit_code == 2);
+  CHECK_THAT(simulate.output, Catch::Contains("simulate: unknown option --forc: did you mean '--force'?"));
+  const auto global = run("--quite check '" DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml'");
+  CHECK(global.exit_code == 2);
+  CHECK_THAT(global.output, Catch::Contains("unknown option --quite: did you mean '--quiet'?"));
+  const auto far = run("report x.h5 -o y --colour");
+  CHECK(far.exit_code == 2);
+  CHECK_THAT(far.output,
+             Catch::Contains("report: unknown option --colour") && !Catch::Contains("did you mean"));
+}
+
 TEST_CASE("check and simulate give their results as JSON objects with --json, and --quiet silences the rest",
           "[cli]") {
   // Lines of the output that are JSON objects (warnings about a busy machine may come on stderr beside them).
