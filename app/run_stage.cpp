@@ -99,15 +99,19 @@ class RunProgress {
   std::int64_t first_step_ = 0;
 };
 
-/// The run's summary as one JSON object: what the text summary says, in SI units.
+/// The run's summary as one JSON object, in SI units: what --json prints and the text summary says.
 nlohmann::json summary_json(const sim::RunSummary& summary, const std::string& path, int threads,
                             const CoreShare& cores) {
   const runfile::Reader reader(path);
-  const std::size_t particles = reader.particles().radius.size();
+  const runfile::Particles& spheres = reader.particles();
+  const std::size_t particles = spheres.radius.size();
   const sim::StageTimes& t = summary.stage_times;
   rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);
+  getrusage(RUSAGE_SELF, &usage);  // ru_maxrss in KiB on Linux
   const sim::EnergyBudget& e = summary.energy;
+  double total_mass = 0.0;
+  for (std::size_t i = 0; i < particles; ++i)
+    total_mass += 4.0 / 3.0 * std::numbers::pi * std::pow(spheres.radius[i], 3) * spheres.density[i];
   nlohmann::json j;
   j["run_file"] = path;
   j["particles"] = particles;
@@ -134,7 +138,9 @@ nlohmann::json summary_json(const sim::RunSummary& summary, const std::string& p
                    {"dashpots", e.dissipated_damping},
                    {"friction", e.dissipated_friction},
                    {"rolling", e.dissipated_rolling}};
-  j["lost"] = {{"count", summary.lost_count}, {"mass_kg", summary.lost_mass}};
+  j["lost"] = {{"count", summary.lost_count},
+               {"mass_kg", summary.lost_mass},
+               {"share_of_mass", total_mass > 0.0 ? summary.lost_mass / total_mass : 0.0}};
   nlohmann::json events = nlohmann::json::object();
   for (const auto& [name, time] : reader.events()) {
     if (name != "wall_time_s") events[name] = time;
@@ -143,62 +149,54 @@ nlohmann::json summary_json(const sim::RunSummary& summary, const std::string& p
   return j;
 }
 
-void print_summary(const sim::RunSummary& summary, const std::string& path, int threads,
-                   const CoreShare& cores) {
-  const runfile::Reader reader(path);
-  const std::size_t particles = reader.particles().radius.size();
-  const sim::StageTimes& t = summary.stage_times;
-  const double rate = summary.wall_seconds > 0.0 ? static_cast<double>(summary.steps) *
-                                                       static_cast<double>(particles) / summary.wall_seconds
-                                                 : 0.0;
-  fmt::print("run file        {}\n", path);
-  if (summary.settle_time > 0.0) {
-    fmt::print("settling        {:.4g} s simulated, {:.1f} s wall\n", summary.settle_time,
-               summary.settle_wall_seconds);
+/// The summary `j` (summary_json) as aligned text lines.
+void print_summary(const nlohmann::json& j) {
+  const bool settled = j["settle_time_s"].get<double>() > 0.0;
+  const nlohmann::json& t = j["stages_s"];
+  const nlohmann::json& e = j["energy_j"];
+  const int threads = j["threads"];
+  fmt::print("run file        {}\n", j["run_file"].get<std::string>());
+  if (settled) {
+    fmt::print("settling        {:.4g} s simulated, {:.1f} s wall\n", j["settle_time_s"].get<double>(),
+               j["settle_wall_s"].get<double>());
   }
   fmt::print("simulated       {:.4g} s in {} steps of {} particles, {:.1f} s wall, {:.3g} particle-steps/s\n",
-             summary.end_time, summary.steps, particles, summary.wall_seconds, rate);
+             j["simulated_s"].get<double>(), j["steps"].get<std::int64_t>(),
+             j["particles"].get<std::size_t>(), j["wall_s"].get<double>(),
+             j["particle_steps_per_s"].get<double>());
   fmt::print(
       "stages          neighbours {:.1f} s in {} builds, ball contacts {:.1f} s, wall contacts {:.1f} s, "
       "integration {:.1f} s{}\n",
-      t.neighbor_build, t.neighbor_builds, t.ball_contacts, t.wall_contacts, t.integration,
-      summary.settle_time > 0.0 ? " (settling and flow)" : "");
-  rusage usage{};
-  getrusage(RUSAGE_SELF, &usage);  // ru_maxrss in KiB on Linux
+      t["neighbours"].get<double>(), j["neighbour_builds"].get<std::int64_t>(),
+      t["ball_contacts"].get<double>(), t["wall_contacts"].get<double>(), t["integration"].get<double>(),
+      settled ? " (settling and flow)" : "");
   fmt::print("output          {:.1f} s writing frames and checkpoints; peak memory {:.0f} MiB\n",
-             summary.output_seconds, static_cast<double>(usage.ru_maxrss) / 1024.0);
-  const double share = cores.share(threads);
+             t["output"].get<double>(), j["peak_memory_mib"].get<double>());
   fmt::print("threads         {} (OpenMP waits: {}); the run had {:.0f}% of {} core{}\n", threads,
-             wait_policy_description(), 100.0 * share, threads, threads == 1 ? "" : "s");
-  const sim::EnergyBudget& e = summary.energy;
+             wait_policy_description(), 100.0 * j["core_share"].get<double>(), threads,
+             threads == 1 ? "" : "s");
   fmt::print(
       "energy          kinetic {:.4g} J, dissipated {:.4g} J (dashpots {:.3g}, friction {:.3g}, rolling "
       "{:.3g})\n",
-      e.kinetic(), e.dissipated(), e.dissipated_damping, e.dissipated_friction, e.dissipated_rolling);
-  if (summary.lost_count > 0) {
-    double total_mass = 0.0;
-    for (std::size_t i = 0; i < particles; ++i) {
-      total_mass += 4.0 / 3.0 * std::numbers::pi * std::pow(reader.particles().radius[i], 3) *
-                    reader.particles().density[i];
-    }
+      e["kinetic"].get<double>(), e["dissipated"].get<double>(), e["dashpots"].get<double>(),
+      e["friction"].get<double>(), e["rolling"].get<double>());
+  if (const std::size_t lost = j["lost"]["count"]; lost > 0) {
     fmt::print(
         "lost            {} particle{} ({:.4g} kg, {:.3g}% of the mass) left the domain and were deleted "
         "(the run file's series \"lost\" lists them)\n",
-        summary.lost_count, summary.lost_count == 1 ? "" : "s", summary.lost_mass,
-        total_mass > 0.0 ? 100.0 * summary.lost_mass / total_mass : 0.0);
+        lost, lost == 1 ? "" : "s", j["lost"]["mass_kg"].get<double>(),
+        100.0 * j["lost"]["share_of_mass"].get<double>());
   }
-  for (const auto& [name, time] : reader.events()) {
-    if (name != "wall_time_s") fmt::print("event           {} at t = {:.4g} s\n", name, time);
-  }
+  for (const auto& [name, time] : j["events_s"].items())
+    fmt::print("event           {} at t = {:.4g} s\n", name, time.get<double>());
   std::fflush(stdout);
 }
-
-}  // namespace
 
 /// The summary as `say` asks: JSON, text, or nothing (a warning about a busy machine still on stderr).
 void say_summary(const sim::RunSummary& summary, const std::string& path, int threads, const CoreShare& cores,
                  const RunOutput& say) {
-  if (const double share = cores.share(threads); share < kBusyShare) {
+  const nlohmann::json j = summary_json(summary, path, threads, cores);
+  if (const double share = j["core_share"]; share < kBusyShare) {
     fmt::print(
         stderr,
         "debrislab: warning: the run's {} thread{} had only {:.0f}% of {} core{}: other processes were "
@@ -206,12 +204,14 @@ void say_summary(const sim::RunSummary& summary, const std::string& path, int th
         threads, threads == 1 ? "" : "s", 100.0 * share, threads, threads == 1 ? "" : "s", 1.0 / share);
   }
   if (say.json) {
-    fmt::print("{}\n", summary_json(summary, path, threads, cores).dump());
+    fmt::print("{}\n", j.dump());
     std::fflush(stdout);
   } else if (!say.quiet) {
-    print_summary(summary, path, threads, cores);
+    print_summary(j);
   }
 }
+
+}  // namespace
 
 sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& output, int threads,
                                     const RunOutput& say) {

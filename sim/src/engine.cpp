@@ -40,7 +40,6 @@ double sphere_mass(double radius, double density) {
   return 4.0 / 3.0 * std::numbers::pi * radius * radius * radius * density;
 }
 
-// Steps between two checks of the energy budget for a blow-up.
 // A build configured with DEBRISLAB_VALIDATE (CMake option) checks every neighbour build and part plan of
 // every engine (Engine::set_validation).
 #ifdef DEBRISLAB_VALIDATE
@@ -49,6 +48,7 @@ constexpr bool kValidateByDefault = true;
 constexpr bool kValidateByDefault = false;
 #endif
 
+// Steps between two checks of the energy budget for a blow-up.
 constexpr std::int64_t kEnergyCheckInterval = 500;
 // A total energy that grew by more than this share of (peak kinetic energy + energy dissipated so far)
 // has a source that is not physical: the integration is unstable.
@@ -1252,10 +1252,26 @@ struct Engine::Impl {
     }
   }
 
+  /// Calls `ball(i, j, pair, overlap)` for every listed pair of spheres that overlap and `facet(i, touch,
+  /// overlap)` for every facet a sphere touches, at the current positions, sphere by sphere in index order.
+  template <class Ball, class FacetFn>
+  void for_each_overlap(Ball&& ball, FacetFn&& facet) const {
+    std::vector<FacetTouch> touches;
+    for (std::size_t i = 0; i < count(); ++i) {
+      for (auto k = static_cast<std::size_t>(pairs.offset[i]);
+           k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
+        const auto j = static_cast<std::size_t>(pairs.partner[k]);
+        const double overlap = radius[i] + radius[j] - (position[j] - position[i]).norm();
+        if (overlap > 0.0) ball(i, j, k, overlap);
+      }
+      find_wall_contacts(i, touches);
+      for (const FacetTouch& t : touches) facet(i, t, radius[i] - (t.point - position[i]).norm());
+    }
+  }
+
   /// The budget at the current positions (the contacts as the next force evaluation will see them).
   EnergyBudget budget() const {
     EnergyBudget e;
-    std::vector<FacetTouch> touches;
     for (std::size_t i = 0; i < count(); ++i) {
       e.kinetic_translational += 0.5 * mass[i] * velocity[i].squaredNorm();
       e.kinetic_rotational += 0.5 / inv_inertia[i] * spin[i].squaredNorm();
@@ -1266,22 +1282,15 @@ struct Engine::Impl {
       e.dissipated_local += dissipated_local[i];
       e.wall_work += wall_work[i];
     }
-    for (std::size_t i = 0; i < count(); ++i) {
-      for (auto k = static_cast<std::size_t>(pairs.offset[i]);
-           k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
-        const auto j = static_cast<std::size_t>(pairs.partner[k]);
-        const double overlap = radius[i] + radius[j] - (position[j] - position[i]).norm();
-        if (overlap <= 0.0) continue;
-        e.strain += contact::strain_energy(ball_law(i, j), overlap, pair_history[k]);
-      }
-      find_wall_contacts(i, touches);
-      for (const FacetTouch& t : touches) {
-        const Facet& f = facets[static_cast<std::size_t>(t.facet)];
-        const auto c = static_cast<std::size_t>(candidate_offset[i] + t.candidate);
-        e.strain += contact::strain_energy(facet_law(i, f), radius[i] - (t.point - position[i]).norm(),
-                                           candidate_state[c].history);
-      }
-    }
+    for_each_overlap(
+        [&](std::size_t i, std::size_t j, std::size_t k, double overlap) {
+          e.strain += contact::strain_energy(ball_law(i, j), overlap, pair_history[k]);
+        },
+        [&](std::size_t i, const FacetTouch& t, double overlap) {
+          const Facet& f = facets[static_cast<std::size_t>(t.facet)];
+          const auto c = static_cast<std::size_t>(candidate_offset[i] + t.candidate);
+          e.strain += contact::strain_energy(facet_law(i, f), overlap, candidate_state[c].history);
+        });
     e.removed_with_walls = removed_with_walls;
     e.removed_with_particles = removed_with_particles;
     return e;
@@ -1289,19 +1298,13 @@ struct Engine::Impl {
 
   double largest_relative_overlap() const {
     double largest = 0.0;
-    std::vector<FacetTouch> touches;
-    for (std::size_t i = 0; i < count(); ++i) {
-      if (lost_flag[i]) continue;
-      for (auto k = static_cast<std::size_t>(pairs.offset[i]);
-           k < static_cast<std::size_t>(pairs.offset[i + 1]); ++k) {
-        const auto j = static_cast<std::size_t>(pairs.partner[k]);
-        const double overlap = radius[i] + radius[j] - (position[j] - position[i]).norm();
-        largest = std::max(largest, overlap / std::min(radius[i], radius[j]));
-      }
-      find_wall_contacts(i, touches);
-      for (const FacetTouch& t : touches)
-        largest = std::max(largest, (radius[i] - (t.point - position[i]).norm()) / radius[i]);
-    }
+    for_each_overlap(
+        [&](std::size_t i, std::size_t j, std::size_t, double overlap) {
+          largest = std::max(largest, overlap / std::min(radius[i], radius[j]));
+        },
+        [&](std::size_t i, const FacetTouch&, double overlap) {
+          largest = std::max(largest, overlap / radius[i]);
+        });
     return largest;
   }
 

@@ -37,8 +37,7 @@ std::vector<Vec2> fill_section(const BinFrame& bin, double lid_z) {
     const Vec2& b = box[(k + 1) % box.size()];
     const double za = section_z(bin, a) - lid_z, zb = section_z(bin, b) - lid_z;
     if (za <= 0.0) out.push_back(a);
-    if ((za < 0.0) != (zb < 0.0) && za != zb && zb != 0.0 && za != 0.0)
-      out.push_back(a + (b - a) * (za / (za - zb)));
+    if ((za < 0.0) != (zb < 0.0) && za != 0.0 && zb != 0.0) out.push_back(a + (b - a) * (za / (za - zb)));
   }
   return out;
 }
@@ -402,8 +401,10 @@ Scene build_flume(const LabScene& lab) {
   return scene;
 }
 
-FlumeGeometry flume_geometry(const LabScene& lab) {
-  const FlumeFrame f(lab);
+namespace {
+
+/// The run file's geometry of the flume `f` builds, with its very bits.
+FlumeGeometry geometry_of(const FlumeFrame& f, const LabScene& lab) {
   FlumeGeometry g;
   g.valley_depth = lab.valley_depth;
   g.bank_angle_deg = lab.bank_angle_deg;
@@ -435,15 +436,22 @@ FlumeGeometry flume_geometry(const LabScene& lab) {
   return g;
 }
 
+}  // namespace
+
+FlumeGeometry flume_geometry(const LabScene& lab) {
+  return geometry_of(FlumeFrame(lab), lab);
+}
+
 std::map<std::string, double> flume_parameters(const LabScene& lab) {
-  const FlumeGeometry g = flume_geometry(lab);
+  const FlumeFrame f(lab);
+  const FlumeGeometry g = geometry_of(f, lab);
   std::map<std::string, double> p = g.parameters();
   p["release_top_z"] = g.top[2];
   p["gate_lift_speed"] = lab.gate_lift_speed;
   p["bin_volume"] = lab.bin_length * lab.bin_width * lab.bin_height;
   // 0 for a poured fill; a packed one's solid fraction under its lid, and the lid's level.
   p["bin_packed_fraction"] = lab.fill == BinFill::packed ? lab.packed_fraction : 0.0;
-  if (const BinFrame bin = bin_frame(lab); std::isfinite(bin.lid_z)) p["bin_lid_z"] = bin.lid_z;
+  if (std::isfinite(f.bin.lid_z)) p["bin_lid_z"] = f.bin.lid_z;
   return p;
 }
 

@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
-#include <numbers>
 
 #include <fmt/format.h>
 
@@ -147,9 +146,6 @@ Settling grow_packed_fill(Scene& scene, const LabScene& lab, const RunOptions& o
   Settling grown;
   if (factor >= 1.0) return grown;
   const LabSettling& rule = lab.settle;
-  double mass = 0.0;
-  for (const ParticleSpec& p : scene.particles)
-    mass += 4.0 / 3.0 * std::numbers::pi * std::pow(p.radius, 3) * p.density;
   for (int stage = 1; stage <= kGrowthStages; ++stage) {
     const double grow = factor + (1.0 - factor) * stage / kGrowthStages;
     Scene staged = scene;
@@ -161,6 +157,7 @@ Settling grow_packed_fill(Scene& scene, const LabScene& lab, const RunOptions& o
     }
     Engine engine(staged);
     close_bin(engine, staged, rule);
+    const double mass = total_mass(engine);  // of the spheres at this stage's radii
     const std::int64_t every = steps_per_check(engine);
     // Each stage relaxes the overlaps its growth made: at least kGrowthStageTime, then until the fill moves
     // no faster than kGrowthRelaxedSpeed (rms), at most kGrowthStageMaxTime.
@@ -168,7 +165,7 @@ Settling grow_packed_fill(Scene& scene, const LabScene& lab, const RunOptions& o
       stop_if_signalled(options, grown.time + engine.time());
       engine.step();
       if (engine.step_count() % every != 0) continue;
-      grown.rms_speed = std::sqrt(2.0 * engine.kinetic_energy() / (mass * grow * grow * grow));
+      grown.rms_speed = std::sqrt(2.0 * engine.kinetic_energy() / mass);
       if (engine.time() >= kGrowthStageMaxTime ||
           (engine.time() >= kGrowthStageTime && grown.rms_speed < kGrowthRelaxedSpeed))
         break;

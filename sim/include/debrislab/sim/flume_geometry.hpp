@@ -59,8 +59,7 @@ struct FlumeGeometry {
       p[key + "_z"] = value[2];
     }
     for (int corner = 0; corner < 8; ++corner) {
-      for (int axis = 0; axis < 3; ++axis)
-        p[fmt::format("bin_corner_{}_{}", corner, "xyz"[axis])] = bin_corner[corner][axis];
+      for (int axis = 0; axis < 3; ++axis) p[corner_key(corner, axis)] = bin_corner[corner][axis];
     }
     return p;
   }
@@ -83,13 +82,16 @@ struct FlumeGeometry {
     for (const auto& [key, field] : scalars()) g.*field = get(key);
     for (const auto& [key, point] : points()) g.*point = {get(key + "_x"), g.chute_centre_y, get(key + "_z")};
     for (int corner = 0; corner < 8; ++corner) {
-      for (int axis = 0; axis < 3; ++axis)
-        g.bin_corner[corner][axis] = get(fmt::format("bin_corner_{}_{}", corner, "xyz"[axis]));
+      for (int axis = 0; axis < 3; ++axis) g.bin_corner[corner][axis] = get(corner_key(corner, axis));
     }
     return g;
   }
 
  private:
+  /// "bin_corner_<corner>_<x|y|z>".
+  static std::string corner_key(int corner, int axis) {
+    return fmt::format("bin_corner_{}_{}", corner, "xyz"[axis]);
+  }
   static std::vector<std::pair<std::string, double FlumeGeometry::*>> scalars() {
     return {{"valley_depth", &FlumeGeometry::valley_depth},
             {"bank_angle_deg", &FlumeGeometry::bank_angle_deg},
