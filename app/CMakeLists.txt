@@ -14,6 +14,7 @@ add_executable(debrislab
   cmd_lab.cpp
   cmd_demo.cpp
   cmd_sweep.cpp
+  cmd_export.cpp
   scene_plan.cpp
   run_stage.cpp
   render_stage.cpp

@@ -37,6 +37,7 @@ void add_report_command(CLI::App& parent, const GlobalOptions& global);
 void add_lab_command(CLI::App& parent, const GlobalOptions& global);
 void add_demo_command(CLI::App& parent, const GlobalOptions& global);
 void add_sweep_command(CLI::App& parent, const GlobalOptions& global);
+void add_export_command(CLI::App& parent, const GlobalOptions& global);
 
 }  // namespace debrislab::app
 

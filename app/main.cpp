@@ -53,6 +53,7 @@ int main(int argc, char** argv) {
   app::add_lab_command(app, global);
   app::add_demo_command(app, global);
   app::add_sweep_command(app, global);
+  app::add_export_command(app, global);
 
   try {
     // A first argument that is neither an option nor a subcommand: name the closest subcommand.

@@ -2,7 +2,7 @@
 # context). Public headers carry no VTK or GL types; all of that stays in src/.
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor FiltersCore FiltersSources FiltersModeling FiltersGeometry
-  IOImage ImagingCore RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
+  IOImage IOXML IOGeometry ImagingCore RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
   RenderingLabel RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D
   RenderingGL2PSOpenGL2 IOExportGL2PS InteractionStyle)
 find_package(ZLIB REQUIRED)
@@ -19,12 +19,13 @@ add_library(debrislab_render
   src/figures.cpp
   src/sequences.cpp
   src/run_input.cpp
+  src/export.cpp
 )
 target_include_directories(debrislab_render PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_render
   PUBLIC debrislab_options
   PRIVATE ${VTK_LIBRARIES} ZLIB::ZLIB fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
-# The run file (src/run_input.cpp) and the error types come from sim.
+# The run file (src/run_input.cpp, src/export.cpp) and the error types come from sim.
 target_link_libraries(debrislab_render PUBLIC debrislab_sim)
 vtk_module_autoinit(TARGETS debrislab_render MODULES ${VTK_LIBRARIES})
 # Every executable that links the renderer must export glxewInit, glXGetProcAddressARB and the GL

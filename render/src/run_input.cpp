@@ -107,18 +107,16 @@ FacetSet RunInput::facets_at(double time) const {
   const runfile::Facets& facets = impl_->reader.facets();
   FacetSet set;
   set.group_names = facets.group_names;
-  // Walls named boundary_* only keep debris inside the domain (runfile::Facets::wall_names): not drawn.
-  const auto boundary = [&](std::size_t t) {
-    if (t >= facets.wall.size()) return false;
-    const auto wall = static_cast<std::size_t>(facets.wall[t]);
-    return wall < facets.wall_names.size() && facets.wall_names[wall].starts_with("boundary_");
-  };
   for (std::size_t t = 0; t < facets.vertices.size(); ++t) {
-    const double removal = t < facets.removal_time.size() ? facets.removal_time[t] : HUGE_VAL;
-    if (removal <= time) continue;
-    if (boundary(t)) continue;
-    set.triangles.push_back(facets.vertices[t]);
-    set.group.push_back(t < facets.group.size() ? facets.group[t] : 0);
+    if (facets.removal_time[t] <= time || facets.is_boundary(t)) continue;
+    // A moving wall (a lifted gate) is drawn where it is at `time`.
+    const auto shift = facets.displacement(static_cast<std::size_t>(facets.wall[t]), time);
+    auto triangle = facets.vertices[t];
+    for (auto& corner : triangle) {
+      for (std::size_t axis = 0; axis < 3; ++axis) corner[axis] += shift[axis];
+    }
+    set.triangles.push_back(triangle);
+    set.group.push_back(facets.group[t]);
   }
   return set;
 }

@@ -41,7 +41,12 @@ runfile::Facets facet_geometry(const Scene& scene) {
     }
   }
   f.group_names = scene.facet_groups;
-  for (const WallSpec& wall : scene.walls) f.wall_names.push_back(wall.name);
+  for (const WallSpec& wall : scene.walls) {
+    f.wall_names.push_back(wall.name);
+    f.wall_velocity.push_back({wall.motion.velocity.x(), wall.motion.velocity.y(), wall.motion.velocity.z()});
+    f.wall_motion_start.push_back(wall.motion.start);
+    f.wall_motion_end.push_back(wall.motion.end);
+  }
   return f;
 }
 

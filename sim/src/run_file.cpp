@@ -814,6 +814,15 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
         "{}: facet arrays differ in length (vertices {}, group {}, wall {}, removal_time {}; expected equal)",
         path, f, facets.group.size(), facets.wall.size(), facets.removal_time.size()));
   }
+  const std::size_t moving = facets.wall_velocity.size();
+  if (facets.wall_motion_start.size() != moving || facets.wall_motion_end.size() != moving ||
+      (moving != 0 && moving != facets.wall_names.size())) {
+    throw RunError(
+        fmt::format("{}: wall motion arrays differ in length (wall_velocity {}, wall_motion_start {}, "
+                    "wall_motion_end {}; expected one entry for each of the {} walls)",
+                    path, moving, facets.wall_motion_start.size(), facets.wall_motion_end.size(),
+                    facets.wall_names.size()));
+  }
   impl_->particle_count = n;
 
   // Written under a temporary name and renamed once complete: a kill while the file is being created
@@ -871,6 +880,11 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
     write_array(ctx, group.get(), "removal_time", {f}, facets.removal_time.data());
     write_texts_attribute(ctx, group.get(), "group_names", facets.group_names, false);
     write_texts_attribute(ctx, group.get(), "wall_names", facets.wall_names, false);
+    if (moving != 0) {
+      write_array(ctx, group.get(), "wall_velocity", {moving, 3}, facets.wall_velocity[0].data());
+      write_array(ctx, group.get(), "wall_motion_start", {moving}, facets.wall_motion_start.data());
+      write_array(ctx, group.get(), "wall_motion_end", {moving}, facets.wall_motion_end.data());
+    }
   }
   {
     const Handle frames = create_group(ctx, file, "frames");
@@ -1187,6 +1201,22 @@ Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
     facets.group_names = read_texts_attribute(ctx, group.get(), "group_names");
     if (H5Aexists(group.get(), "wall_names") > 0)
       facets.wall_names = read_texts_attribute(ctx, group.get(), "wall_names");
+    if (link_exists(group.get(), "wall_velocity")) {
+      hsize_t walls = 0;
+      const std::vector<double> velocity = read_array<double>(ctx, group.get(), "wall_velocity", {3}, &walls);
+      facets.wall_velocity.resize(walls);
+      for (std::size_t w = 0; w < walls; ++w)
+        facets.wall_velocity[w] = {velocity[3 * w], velocity[3 * w + 1], velocity[3 * w + 2]};
+      facets.wall_motion_start = read_array<double>(ctx, group.get(), "wall_motion_start", {});
+      facets.wall_motion_end = read_array<double>(ctx, group.get(), "wall_motion_end", {});
+      if (walls != facets.wall_names.size() || facets.wall_motion_start.size() != walls ||
+          facets.wall_motion_end.size() != walls) {
+        ctx.fail(
+            fmt::format("wall motion datasets differ in length (expected {} entries each, one a wall "
+                        "of the attribute wall_names)",
+                        facets.wall_names.size()));
+      }
+    }
   }
   for (const Stream stream : {Stream::regular, Stream::highspeed}) {
     const auto index = static_cast<std::size_t>(stream);

@@ -59,11 +59,6 @@ std::string frame_item(const std::string& file, const char* stream, std::size_t 
       fmt::arg("set", kFrameArrays[array]), fmt::arg("k", frame), fmt::arg("rows", rows));
 }
 
-bool is_boundary(const Facets& facets, std::size_t f) {
-  const auto wall = static_cast<std::size_t>(facets.wall[f]);
-  return wall < facets.wall_names.size() && facets.wall_names[wall].starts_with("boundary_");
-}
-
 /// The walls' grid at time `time`: the facets that are no boundary and not yet removed, as triangles of the
 /// stored corner points (facet f: points 3f, 3f + 1, 3f + 2), with their group and wall as cell data.
 std::string walls_grid(const XdmfLayout& layout, const std::string& file, const std::string& name,
@@ -71,7 +66,7 @@ std::string walls_grid(const XdmfLayout& layout, const std::string& file, const 
   const Facets& facets = *layout.facets;
   std::vector<std::size_t> present;
   for (std::size_t f = 0; f < facets.vertices.size(); ++f) {
-    if (!is_boundary(facets, f) && facets.removal_time[f] > time) present.push_back(f);
+    if (!facets.is_boundary(f) && facets.removal_time[f] > time) present.push_back(f);
   }
   std::string xml = fmt::format("{}<Grid Name=\"{}\" GridType=\"Uniform\">\n", indent, name);
   if (timed) xml += fmt::format("{}  <Time Value=\"{:.17g}\"/>\n", indent, time);
@@ -129,7 +124,7 @@ std::string xdmf_text(const XdmfLayout& layout) {
   }
   for (std::size_t f = 0; f < facets.vertices.size(); ++f) {
     const double t = facets.removal_time[f];
-    if (!is_boundary(facets, f) && std::isfinite(t) && t > first_time && t <= last_time) removals.insert(t);
+    if (!facets.is_boundary(f) && std::isfinite(t) && t > first_time && t <= last_time) removals.insert(t);
   }
   if (removals.empty()) {
     xml += walls_grid(layout, file, "walls", first_time, false, "    ");

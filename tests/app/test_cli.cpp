@@ -55,7 +55,7 @@ TEST_CASE("the version flag prints the version and the git revision", "[cli]") {
 TEST_CASE("the help flag works on the program and on every subcommand", "[cli]") {
   const Result top = run("--help");
   CHECK(top.exit_code == 0);
-  for (const char* name : {"check", "simulate", "render", "report", "lab", "demo"}) {
+  for (const char* name : {"check", "simulate", "render", "report", "lab", "demo", "sweep", "export"}) {
     CHECK_THAT(top.output, Contains(name));
     const Result sub = run(std::string(name) + " --help");
     INFO(name << ":\n" << sub.output);
@@ -129,6 +129,32 @@ TEST_CASE("check and simulate give their results as JSON objects with --json, an
   CHECK(quiet.output.find("t = ") == std::string::npos);  // no progress either
   const auto loud = run("simulate '" + scene + "' -o '" + out + "' --force");
   CHECK(loud.output.find("run file        " + out) != std::string::npos);
+}
+
+TEST_CASE("export writes a run's last frame and walls, and refuses a format or a time it cannot give",
+          "[cli][export]") {
+  const auto folder = debrislab::test::scratch_folder("cli_export");
+  const std::string run_file = (folder / "two.h5").string();
+  REQUIRE(run("--quiet simulate '" DEBRISLAB_SOURCE_DIR "/scenes/two_spheres.toml' -o '" + run_file + "'")
+              .exit_code == 0);
+  const std::string data = (folder / "two.data").string();
+  const auto exported = run("export '" + run_file + "' --format lammps -o '" + data + "' --json");
+  REQUIRE(exported.exit_code == 0);
+  const auto summary = nlohmann::json::parse(exported.output.substr(exported.output.find('{')));
+  CHECK(summary["particles"] == 2);
+  CHECK(summary["time_s"].get<double>() == Approx(0.01));
+  CHECK(summary["stream"] == "regular");
+  CHECK_THAT(debrislab::test::file_text(data), Contains("2 atoms") && Contains("Velocities"));
+
+  const auto format = run("export '" + run_file + "' --format xyz -o '" + data + "'");
+  CHECK(format.exit_code == 2);
+  CHECK_THAT(format.output, Contains("--format 'xyz': expected lammps"));
+  const auto time = run("export '" + run_file + "' --time 0.00123 --format csv -o '" + data + "'");
+  CHECK(time.exit_code == 2);
+  CHECK_THAT(time.output, Contains("no frame at --time 0.00123 s") && Contains(run_file));
+  const auto missing = run("export '" + (folder / "none.h5").string() + "' --format csv -o '" + data + "'");
+  CHECK(missing.exit_code == 2);
+  CHECK_THAT(missing.output, Contains("none.h5"));
 }
 
 TEST_CASE("check prints a plan for every shipped scene", "[cli]") {

@@ -1,7 +1,10 @@
 # Tests for render/: unit tests (Catch2) and golden-image tests (README.md describes the protocol).
 debrislab_add_test(NAME test_render LABEL render
-  SOURCES test_render.cpp test_image.cpp test_figures.cpp test_run_input.cpp golden_scenes.cpp
+  SOURCES test_render.cpp test_image.cpp test_figures.cpp test_run_input.cpp test_export.cpp golden_scenes.cpp
   LIBS debrislab_render debrislab_report debrislab_sim fmt::fmt)
+# test_export.cpp reads the exported VTK PolyData back with VTK's own reader.
+find_package(VTK REQUIRED COMPONENTS IOXML)
+target_link_libraries(test_render PRIVATE VTK::IOXML)
 # The GL forwarders and glxewInit must be in the executable's dynamic symbol table (docs/rendering.md).
 set_target_properties(test_render PROPERTIES ENABLE_EXPORTS ON)
 

@@ -242,6 +242,33 @@ TEST_CASE("Writer rejects frames that do not fit the run", "[run_file]") {
   CHECK(rf::Reader((dir / "run.h5").string()).frame_times(rf::Stream::regular) == std::vector<double>{0.5});
 }
 
+TEST_CASE("a wall's prescribed motion is stored, read back and gives its displacement at a time",
+          "[run_file][moving-walls]") {
+  const auto dir = scratch_dir("wall_motion");
+  SyntheticRun run = synthetic_run(2, 4);  // walls 0 and 1, two facets each
+  run.facets.wall_names = {"gate", "floor"};
+  run.facets.wall_velocity = {{0.0, 0.5, 1.0}, {0.0, 0.0, 0.0}};
+  run.facets.wall_motion_start = {0.25, 0.0};
+  run.facets.wall_motion_end = {0.75, std::numeric_limits<double>::infinity()};
+  const std::string path = (dir / "run.h5").string();
+  rf::Writer(path, run.header, run.particles, run.facets).close();
+  const rf::Facets facets = rf::Reader(path).facets();
+  CHECK(facets.wall_velocity == run.facets.wall_velocity);
+  CHECK(facets.wall_motion_start == run.facets.wall_motion_start);
+  CHECK(facets.wall_motion_end == run.facets.wall_motion_end);
+  using Shift = std::array<double, 3>;
+  CHECK(facets.displacement(0, 0.1) == Shift{0.0, 0.0, 0.0});
+  CHECK(facets.displacement(0, 0.5) == Shift{0.0, 0.125, 0.25});
+  CHECK(facets.displacement(0, 2.0) == Shift{0.0, 0.25, 0.5});  // stopped at its end
+  CHECK(facets.displacement(1, 2.0) == Shift{0.0, 0.0, 0.0});
+
+  run.facets.wall_motion_end.pop_back();
+  const std::string uneven = error_message<debrislab::RunError>(
+      [&] { rf::Writer((dir / "uneven.h5").string(), run.header, run.particles, run.facets); });
+  CHECK_THAT(uneven, Catch::Contains("wall motion arrays differ in length") &&
+                         Catch::Contains("wall_motion_end 1") && Catch::Contains("each of the 2 walls"));
+}
+
 TEST_CASE("Writer::reopen drops the frames, series rows and events after the resume time", "[run_file]") {
   const auto dir = scratch_dir("reopen");
   const std::string path = (dir / "run.h5").string();

@@ -1,5 +1,5 @@
 // The run file as the renderer's plain data: particle sets per frame, the walls present at a time and the
-// lab's flume from the run's parameters. The only part of render/ that knows the run file.
+// lab's flume from the run's parameters. With export.hpp, the only part of render/ that knows the run file.
 #pragma once
 
 #include <map>

@@ -14,6 +14,9 @@
 //   /facets/wall           [F] int32        index of the wall (surface) the facet belongs to
 //   /facets/removal_time   [F] float64      time the facet's wall is removed (+inf: never)
 //                          attributes group_names, wall_names (one a wall; boundary_* walls are not drawn)
+//   /facets/wall_velocity  [W,3] float64    a wall's prescribed velocity [m/s] (0: still), one row a wall;
+//   /facets/wall_motion_start, wall_motion_end [W] float64  when it moves [s]: the vertices above are its
+//                          place before the motion, and it stands still after wall_motion_end (+inf: never)
 //   /frames/<stream>/time      [K] float64  one entry a frame; <stream> is "regular" or "highspeed"
 //   /frames/<stream>/position  [K,N,3] float32   chunked 16 frames a chunk, extendible along K
 //   /frames/<stream>/velocity  [K,N,3] float32
@@ -104,6 +107,26 @@ struct Facets {
   /// Name of every wall (index = Facets::wall). Walls named boundary_* bound the lab (a fence that keeps
   /// debris in the domain) and are no part of the model's geometry: the renderer leaves them out.
   std::vector<std::string> wall_names;
+  /// A wall's prescribed translation (sim::WallMotion), one entry a wall: `wall_velocity` from
+  /// `wall_motion_start` to `wall_motion_end`; the vertices are its place before it moves. Empty for a file
+  /// written before walls could move: then every wall stands still.
+  std::vector<std::array<double, 3>> wall_velocity;
+  std::vector<double> wall_motion_start;
+  std::vector<double> wall_motion_end;
+
+  /// Whether facet `facet` belongs to a boundary_* wall (no part of the model: not drawn, not exported).
+  bool is_boundary(std::size_t facet) const {
+    const auto index = static_cast<std::size_t>(wall[facet]);
+    return index < wall_names.size() && wall_names[index].starts_with("boundary_");
+  }
+  /// How far wall `wall` is from its stored vertices at time `t` [m].
+  std::array<double, 3> displacement(std::size_t wall, double t) const {
+    if (wall >= wall_velocity.size()) return {0.0, 0.0, 0.0};
+    const double start = wall_motion_start[wall], end = wall_motion_end[wall];
+    const double moving = t <= start ? 0.0 : (t < end ? t - start : end - start);
+    const auto& v = wall_velocity[wall];
+    return {moving * v[0], moving * v[1], moving * v[2]};
+  }
 };
 
 /// One frame: positions and velocities of every particle, float32 (frames are for viewing and metrics).

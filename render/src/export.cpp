@@ -1,0 +1,296 @@
+#include "debrislab/render/export.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include <fmt/format.h>
+#include <vtkCellArray.h>
+#include <vtkDoubleArray.h>
+#include <vtkFieldData.h>
+#include <vtkIntArray.h>
+#include <vtkNew.h>
+#include <vtkPointData.h>
+#include <vtkPoints.h>
+#include <vtkPolyData.h>
+#include <vtkSTLWriter.h>
+#include <vtkXMLPolyDataWriter.h>
+
+#include "debrislab/sim/error.hpp"
+#include "debrislab/sim/run_file.hpp"
+
+namespace debrislab::render {
+namespace {
+
+constexpr std::array<runfile::Stream, 2> kStreams = {runfile::Stream::regular, runfile::Stream::highspeed};
+
+const char* stream_name(runfile::Stream stream) {
+  return stream == runfile::Stream::regular ? "regular" : "highspeed";
+}
+
+struct FrameChoice {
+  runfile::Stream stream = runfile::Stream::regular;
+  std::size_t index = 0;
+};
+
+// The frame at `time` (within half a time step), or the run's last frame when there is no time.
+FrameChoice choose_frame(const runfile::Reader& reader, std::optional<double> time) {
+  const std::string& path = reader.path();
+  std::array<std::vector<double>, 2> times;
+  for (std::size_t s = 0; s < kStreams.size(); ++s) times[s] = reader.frame_times(kStreams[s]);
+  if (times[0].empty() && times[1].empty())
+    throw InputError(fmt::format("{}: the run file has no frames", path));
+  if (!time) {
+    // The later of the two streams' last frames; the regular one when they are the same instant.
+    const double tolerance = 0.5 * reader.header().time_step;
+    if (times[1].empty() || (!times[0].empty() && times[0].back() >= times[1].back() - tolerance))
+      return {runfile::Stream::regular, times[0].size() - 1};
+    return {runfile::Stream::highspeed, times[1].size() - 1};
+  }
+  const double tolerance = 0.5 * reader.header().time_step;
+  std::string nearest;
+  for (std::size_t s = 0; s < kStreams.size(); ++s) {
+    const std::vector<double>& t = times[s];
+    if (t.empty()) continue;
+    const auto after = std::lower_bound(t.begin(), t.end(), *time);
+    std::size_t best = after == t.end() ? t.size() - 1 : static_cast<std::size_t>(after - t.begin());
+    if (best > 0 && std::abs(t[best - 1] - *time) <= std::abs(t[best] - *time)) --best;
+    if (std::abs(t[best] - *time) <= tolerance) return {kStreams[s], best};
+    const std::size_t low = best > 0 && t[best] > *time ? best - 1 : best;
+    const std::size_t high = std::min(t.size() - 1, t[low] < *time ? low + 1 : low);
+    nearest += nearest.empty() ? "" : "; ";
+    nearest += low == high
+                   ? fmt::format("{} frame at {:g} s", stream_name(kStreams[s]), t[low])
+                   : fmt::format("{} frames at {:g} and {:g} s", stream_name(kStreams[s]), t[low], t[high]);
+  }
+  throw InputError(
+      fmt::format("{}: no frame at --time {:g} s (nearest: {}; {} regular and {} high-speed frames "
+                  "from {:g} to {:g} s)",
+                  path, *time, nearest, times[0].size(), times[1].size(),
+                  std::min(times[0].empty() ? HUGE_VAL : times[0].front(),
+                           times[1].empty() ? HUGE_VAL : times[1].front()),
+                  std::max(times[0].empty() ? -HUGE_VAL : times[0].back(),
+                           times[1].empty() ? -HUGE_VAL : times[1].back())));
+}
+
+// Lost particles: deleted by the run at the time they left the domain.
+std::vector<bool> present_at(const runfile::Reader& reader, double time) {
+  std::vector<bool> present(reader.particles().radius.size(), true);
+  for (const runfile::LostRecord& lost : reader.lost_particles()) {
+    if (lost.time <= time) present[lost.particle] = false;
+  }
+  return present;
+}
+
+std::ofstream open_output(const std::string& path) {
+  std::ofstream out(path);
+  if (!out) throw InputError(fmt::format("{}: cannot create the export file", path));
+  return out;
+}
+
+void finish(std::ofstream& out, const std::string& path) {
+  out.close();
+  if (!out) throw RunError(fmt::format("{}: writing the export file failed", path));
+}
+
+// Values print in the shortest form that reads back as the same double (a float32 frame value widened to
+// double included), so that a file read back holds exactly the frame's numbers.
+double wide(float value) {
+  return static_cast<double>(value);
+}
+
+void write_lammps(const runfile::Reader& reader, const runfile::Frame& frame,
+                  const std::vector<bool>& present, const std::string& output) {
+  const runfile::Particles& particles = reader.particles();
+  std::size_t count = 0;
+  std::array<double, 3> low{HUGE_VAL, HUGE_VAL, HUGE_VAL}, high{-HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+  double largest = 0.0;
+  for (std::size_t i = 0; i < present.size(); ++i) {
+    if (!present[i]) continue;
+    ++count;
+    largest = std::max(largest, particles.radius[i]);
+    for (std::size_t a = 0; a < 3; ++a) {
+      low[a] = std::min(low[a], static_cast<double>(frame.position[i][a]) - particles.radius[i]);
+      high[a] = std::max(high[a], static_cast<double>(frame.position[i][a]) + particles.radius[i]);
+    }
+  }
+  // The box holds the spheres and the walls, with a diameter to spare.
+  for (const auto& triangle : reader.facets().vertices) {
+    for (const auto& corner : triangle) {
+      for (std::size_t a = 0; a < 3; ++a) {
+        low[a] = std::min(low[a], corner[a]);
+        high[a] = std::max(high[a], corner[a]);
+      }
+    }
+  }
+  std::ofstream out = open_output(output);
+  out << fmt::format(
+      "LAMMPS data file: {} at t = {:.9g} s, written by debrislab export (units si, atom_style sphere)\n\n",
+      reader.path(), frame.time);
+  out << fmt::format("{} atoms\n{} atom types\n\n", count,
+                     std::max<std::size_t>(1, particles.group_names.size()));
+  constexpr std::array<const char*, 3> axes = {"x", "y", "z"};
+  for (std::size_t a = 0; a < 3; ++a) {
+    out << fmt::format("{} {} {}lo {}hi\n", low[a] - 2.0 * largest, high[a] + 2.0 * largest, axes[a],
+                       axes[a]);
+  }
+  out << "\nAtoms # sphere: id type diameter density x y z\n\n";
+  for (std::size_t i = 0; i < present.size(); ++i) {
+    if (!present[i]) continue;
+    const auto& p = frame.position[i];
+    out << fmt::format("{} {} {} {} {} {} {}\n", i + 1, particles.group[i] + 1, 2.0 * particles.radius[i],
+                       particles.density[i], wide(p[0]), wide(p[1]), wide(p[2]));
+  }
+  out << "\nVelocities # id vx vy vz wx wy wz\n\n";
+  for (std::size_t i = 0; i < present.size(); ++i) {
+    if (!present[i]) continue;
+    const auto& v = frame.velocity[i];
+    const auto& w = frame.angular_velocity[i];
+    out << fmt::format("{} {} {} {} {} {} {}\n", i + 1, wide(v[0]), wide(v[1]), wide(v[2]), wide(w[0]),
+                       wide(w[1]), wide(w[2]));
+  }
+  finish(out, output);
+}
+
+void write_csv(const runfile::Reader& reader, const runfile::Frame& frame, const std::vector<bool>& present,
+               const std::string& output) {
+  const runfile::Particles& particles = reader.particles();
+  std::ofstream out = open_output(output);
+  out << "id,group,size_class,radius_m,density_kg_m3,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,"
+         "wz_rad_s\n";
+  for (std::size_t i = 0; i < present.size(); ++i) {
+    if (!present[i]) continue;
+    const auto& p = frame.position[i];
+    const auto& v = frame.velocity[i];
+    const auto& w = frame.angular_velocity[i];
+    out << fmt::format(
+        "{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", i + 1,
+        particles.group_names.empty() ? std::string() : particles.group_names[particles.group[i]],
+        particles.size_class[i], particles.radius[i], particles.density[i], wide(p[0]), wide(p[1]),
+        wide(p[2]), wide(v[0]), wide(v[1]), wide(v[2]), wide(w[0]), wide(w[1]), wide(w[2]));
+  }
+  finish(out, output);
+}
+
+void write_vtp(const runfile::Reader& reader, const runfile::Frame& frame, const std::vector<bool>& present,
+               const std::string& output) {
+  const runfile::Particles& particles = reader.particles();
+  vtkNew<vtkPoints> points;
+  points->SetDataTypeToFloat();
+  vtkNew<vtkCellArray> vertices;
+  const auto array = [](const char* name, int components) {
+    vtkNew<vtkDoubleArray> values;
+    values->SetName(name);
+    values->SetNumberOfComponents(components);
+    return values;
+  };
+  auto radius = array("radius", 1), density = array("density", 1), velocity = array("velocity", 3),
+       spin = array("angular_velocity", 3);
+  vtkNew<vtkIntArray> id, group, size_class;
+  id->SetName("id");
+  group->SetName("group");
+  size_class->SetName("size_class");
+  for (std::size_t i = 0; i < present.size(); ++i) {
+    if (!present[i]) continue;
+    const auto& p = frame.position[i];
+    vertices->InsertNextCell(1);
+    vertices->InsertCellPoint(points->InsertNextPoint(p[0], p[1], p[2]));
+    id->InsertNextValue(static_cast<int>(i + 1));
+    group->InsertNextValue(particles.group[i]);
+    size_class->InsertNextValue(particles.size_class[i]);
+    radius->InsertNextValue(particles.radius[i]);
+    density->InsertNextValue(particles.density[i]);
+    const auto& v = frame.velocity[i];
+    const auto& w = frame.angular_velocity[i];
+    velocity->InsertNextTuple3(v[0], v[1], v[2]);
+    spin->InsertNextTuple3(w[0], w[1], w[2]);
+  }
+  vtkNew<vtkPolyData> polydata;
+  polydata->SetPoints(points);
+  polydata->SetVerts(vertices);
+  for (vtkDataArray* values :
+       std::initializer_list<vtkDataArray*>{id, group, size_class, radius, density, velocity, spin})
+    polydata->GetPointData()->AddArray(values);
+  polydata->GetPointData()->SetActiveScalars("radius");
+  vtkNew<vtkDoubleArray> time;
+  time->SetName("TimeValue");
+  time->InsertNextValue(frame.time);
+  polydata->GetFieldData()->AddArray(time);
+  vtkNew<vtkXMLPolyDataWriter> writer;
+  writer->SetFileName(output.c_str());
+  writer->SetInputData(polydata);
+  writer->SetDataModeToAppended();
+  writer->EncodeAppendedDataOff();
+  if (writer->Write() != 1) throw InputError(fmt::format("{}: cannot write the VTK PolyData file", output));
+}
+
+}  // namespace
+
+std::optional<ExportFormat> parse_export_format(std::string_view name) {
+  if (name == "lammps") return ExportFormat::lammps;
+  if (name == "vtp") return ExportFormat::vtp;
+  if (name == "csv") return ExportFormat::csv;
+  return std::nullopt;
+}
+
+ExportedState export_state(const std::string& run_path, std::optional<double> time, ExportFormat format,
+                           const std::string& output) {
+  const runfile::Reader reader(run_path);
+  const FrameChoice choice = choose_frame(reader, time);
+  const runfile::Frame frame = reader.frame(choice.stream, choice.index);
+  const std::vector<bool> present = present_at(reader, frame.time);
+  switch (format) {
+    case ExportFormat::lammps:
+      write_lammps(reader, frame, present, output);
+      break;
+    case ExportFormat::vtp:
+      write_vtp(reader, frame, present, output);
+      break;
+    case ExportFormat::csv:
+      write_csv(reader, frame, present, output);
+      break;
+  }
+  ExportedState state;
+  state.time = frame.time;
+  state.stream = stream_name(choice.stream);
+  state.particles = static_cast<std::size_t>(std::count(present.begin(), present.end(), true));
+  state.left_out = present.size() - state.particles;
+  return state;
+}
+
+std::vector<std::string> export_walls(const std::string& run_path, double time, const std::string& prefix) {
+  const runfile::Reader reader(run_path);
+  const runfile::Facets& facets = reader.facets();
+  std::vector<std::string> paths;
+  for (std::size_t g = 0; g < facets.group_names.size(); ++g) {
+    vtkNew<vtkPoints> points;
+    vtkNew<vtkCellArray> triangles;
+    for (std::size_t f = 0; f < facets.vertices.size(); ++f) {
+      if (static_cast<std::size_t>(facets.group[f]) != g || facets.removal_time[f] <= time ||
+          facets.is_boundary(f))
+        continue;
+      const auto shift = facets.displacement(static_cast<std::size_t>(facets.wall[f]), time);
+      triangles->InsertNextCell(3);
+      for (const auto& corner : facets.vertices[f]) {
+        triangles->InsertCellPoint(
+            points->InsertNextPoint(corner[0] + shift[0], corner[1] + shift[1], corner[2] + shift[2]));
+      }
+    }
+    if (triangles->GetNumberOfCells() == 0) continue;
+    vtkNew<vtkPolyData> polydata;
+    polydata->SetPoints(points);
+    polydata->SetPolys(triangles);
+    const std::string path = fmt::format("{}-{}.stl", prefix, facets.group_names[g]);
+    vtkNew<vtkSTLWriter> writer;
+    writer->SetFileName(path.c_str());
+    writer->SetInputData(polydata);
+    writer->SetFileTypeToBinary();
+    if (writer->Write() != 1) throw InputError(fmt::format("{}: cannot write the STL file", path));
+    paths.push_back(path);
+  }
+  return paths;
+}
+
+}  // namespace debrislab::render
