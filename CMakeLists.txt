@@ -60,6 +60,15 @@ add_subdirectory(render)
 add_subdirectory(report)
 add_subdirectory(app)
 
+# cmake --install BUILD [--prefix PREFIX]: the executable in PREFIX/bin, the shipped scenes (with their
+# gradation curves, meshes and data files) in PREFIX/share/debrislab/scenes, where the installed executable
+# finds them (sim/src/shipped_data.cpp), and the documentation in PREFIX/share/doc/debrislab.
+include(GNUInstallDirs)
+install(TARGETS debrislab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/debrislab/scenes)
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(FILES README.md LICENSE CITATION.cff DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
 if(DEBRISLAB_BENCH)
   add_subdirectory(bench)
 endif()

@@ -30,8 +30,7 @@ target_link_libraries(debrislab PRIVATE
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 target_compile_definitions(debrislab PRIVATE
   DEBRISLAB_VERSION="${PROJECT_VERSION}"
-  DEBRISLAB_GIT_REVISION="${DEBRISLAB_GIT_REVISION}"
-  DEBRISLAB_SCENES_DIR="${DEBRISLAB_SOURCE_DIR}/scenes")
+  DEBRISLAB_GIT_REVISION="${DEBRISLAB_GIT_REVISION}")
 # docs/rendering.md: the executable must export a no-op glxewInit() so that GLEW's GLX lookup finds it.
 set_target_properties(debrislab PROPERTIES ENABLE_EXPORTS ON)
 

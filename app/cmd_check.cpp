@@ -31,7 +31,9 @@ nlohmann::json plan_json(const ScenePlan& plan) {
           {"settle_steps", plan.settle_steps},
           {"regular_frames", plan.regular_frames},
           {"high_speed_frames", plan.high_speed_frames},
-          {"estimated_run_s", plan.estimated_run_seconds}};
+          {"estimated_run_s", plan.estimated_run_seconds},
+          {"gradation_curve",
+           plan.gradation_curve.empty() ? nlohmann::json() : nlohmann::json(plan.gradation_curve)}};
 }
 
 }  // namespace

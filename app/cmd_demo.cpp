@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
+#include "debrislab/sim/shipped_data.hpp"
 #include "lab_pipeline.hpp"
 
 namespace debrislab::app {
@@ -13,7 +14,7 @@ namespace debrislab::app {
 void add_demo_command(CLI::App& parent, const GlobalOptions& global) {
   CLI::App* command = parent.add_subcommand(
       "demo", "Run the demo: test group 2 of the paper at reduced scale through simulate, render and report");
-  auto scene = std::make_shared<std::string>(DEBRISLAB_SCENES_DIR "/demo.toml");
+  auto scene = std::make_shared<std::string>((sim::shipped_scenes_directory() / "demo.toml").string());
   auto output = std::make_shared<std::string>("demo-output");
   command->add_option("--scene", *scene, "the demo scene")->capture_default_str();
   command->add_option("-o,--output", *output, "folder for the run file, figures and the report")

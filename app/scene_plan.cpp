@@ -13,6 +13,8 @@
 
 #include "debrislab/sim/engine.hpp"
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/gradation.hpp"
+#include "debrislab/sim/gradation_name.hpp"
 #include "debrislab/sim/lab.hpp"
 #include "debrislab/sim/scene_file.hpp"
 #include "progress.hpp"
@@ -183,6 +185,11 @@ ScenePlan plan_lab(const std::string& text, const std::string& path, const sim::
                   format_count(sim::paper_particle_count(lab.gradation)), estimate.solid_volume, lab.scale,
                   sim::gradation_min_diameter * lab.scale * 1e3,
                   sim::gradation_max_diameter * lab.scale * 1e3));
+  // The curve is read here, so that a missing or malformed curve file is found by check, not by the run.
+  plan.gradation_curve = sim::gradation_file_path(lab);
+  sim::read_gradation_file(plan.gradation_curve);
+  plan.lines.emplace_back(
+      "gradation", fmt::format("{}: curve {}", sim::gradation_title(lab.gradation), plan.gradation_curve));
   plan.lines.emplace_back(
       "friction", fmt::format("ball-ball {}, ball-landslide {}, ball-valley {}; rolling {}, {}, {}",
                               lab.friction.ball_ball, lab.friction.ball_landslide, lab.friction.ball_valley,

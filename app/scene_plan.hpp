@@ -25,6 +25,7 @@ struct ScenePlan {
   std::string text;               ///< the scene text after the overrides: what the run parses and records
   std::string run_name;           ///< the run's name in a lab or sweep folder; "" for the scene file's stem
   bool is_lab = false;
+  std::string gradation_curve;   ///< lab scenes: the gradation curve file the fill is drawn from
   double particle_count = 0.0;   ///< exact for a generic scene, an estimate for a lab scene
   double critical_step = 0.0;    ///< [s]
   double critical_radius = 0.0;  ///< [m] radius of the sphere that sets the critical step

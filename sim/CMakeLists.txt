@@ -13,6 +13,7 @@ add_library(debrislab_sim
   src/scene_lammps.cpp
   src/lab.cpp
   src/gradation.cpp
+  src/shipped_data.cpp
   src/flume.cpp
   src/engine.cpp
   src/ball_contacts.cpp
@@ -26,6 +27,8 @@ target_link_libraries(debrislab_sim
   PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX debrislab_options
   PRIVATE hdf5::hdf5 fmt::fmt tomlplusplus::tomlplusplus)
 target_compile_definitions(debrislab_sim PRIVATE DEBRISLAB_GIT_REVISION="${DEBRISLAB_GIT_REVISION}")
+# The source tree's scenes/, where a binary run from its build tree finds the shipped scenes (an installed one
+# finds them under its prefix: src/shipped_data.cpp).
 target_compile_definitions(debrislab_sim PRIVATE DEBRISLAB_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
 # The batched contact law is optimised for vectorisation in every build type, so that the tests run the
 # code a release build runs.

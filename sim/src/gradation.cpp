@@ -11,10 +11,7 @@
 #include <fmt/format.h>
 
 #include "debrislab/sim/error.hpp"
-
-#ifndef DEBRISLAB_SCENES_DIR
-#error "DEBRISLAB_SCENES_DIR must name the scenes/ directory of the source tree"
-#endif
+#include "debrislab/sim/shipped_data.hpp"
 
 namespace debrislab::sim {
 namespace {
@@ -119,7 +116,7 @@ std::string gradation_file_path(const LabScene& lab) {
     const auto beside = std::filesystem::path(lab.source_path).parent_path() / "gradations" / file_name;
     if (std::filesystem::is_regular_file(beside)) return beside.string();
   }
-  return (std::filesystem::path(DEBRISLAB_SCENES_DIR) / "gradations" / file_name).string();
+  return (shipped_scenes_directory() / "gradations" / file_name).string();
 }
 
 GradationCurve load_gradation(const LabScene& lab) {

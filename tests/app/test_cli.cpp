@@ -157,6 +157,32 @@ TEST_CASE("export writes a run's last frame and walls, and refuses a format or a
   CHECK_THAT(missing.output, Contains("none.h5"));
 }
 
+TEST_CASE("cmake --install gives a binary that finds its shipped scenes and gradation curves in its prefix",
+          "[cli][install]") {
+  const auto folder = debrislab::test::scratch_folder("install");
+  const std::string prefix = (folder / "prefix").string();
+  const auto installed = debrislab::test::run_shell(
+      "'" DEBRISLAB_CMAKE_COMMAND "' --install '" DEBRISLAB_BINARY_DIR "' --prefix '" + prefix + "'");
+  INFO(installed.output);
+  REQUIRE(installed.exit_code == 0);
+  const std::string binary = prefix + "/bin/debrislab";
+  const std::string shared = prefix + "/share/debrislab/scenes";
+  CHECK(std::filesystem::is_regular_file(shared + "/gradations/even.csv"));
+  CHECK(std::filesystem::is_regular_file(shared + "/README.md"));
+  CHECK(std::filesystem::is_regular_file(prefix + "/share/doc/debrislab/design.md"));
+  CHECK(std::filesystem::is_regular_file(prefix + "/share/doc/debrislab/LICENSE"));
+  // A lab scene away from any gradations/ folder: its curve comes from the prefix, not the source tree.
+  const std::string scene = (folder / "group2.toml").string();
+  std::filesystem::copy_file(shared + "/group2.toml", scene);
+  const auto checked = debrislab::test::run_shell("'" + binary + "' check --json '" + scene + "'");
+  INFO(checked.output);
+  REQUIRE(checked.exit_code == 0);
+  const auto plan = nlohmann::json::parse(checked.output.substr(checked.output.find('{')));
+  CHECK(plan["gradation_curve"] == shared + "/gradations/even.csv");
+  const auto demo = debrislab::test::run_shell("'" + binary + "' demo --help");
+  CHECK_THAT(demo.output, Contains(shared + "/demo.toml"));
+}
+
 TEST_CASE("check prints a plan for every shipped scene", "[cli]") {
   int scenes = 0;
   for (const auto& entry : fs::directory_iterator(DEBRISLAB_SOURCE_DIR "/scenes")) {

@@ -37,7 +37,7 @@ GradationCurve parse_gradation(std::string_view text, const std::string& path_fo
 GradationCurve read_gradation_file(const std::string& path);
 
 /// Where a lab scene's curve is read from: `gradations/<name>.csv` next to the scene file when that file
-/// exists, otherwise in the source tree's scenes/ directory (DEBRISLAB_SCENES_DIR, compiled in).
+/// exists, otherwise among the shipped scenes (shipped_scenes_directory()).
 std::string gradation_file_path(const LabScene& lab);
 
 /// The lab scene's gradation curve, read from gradation_file_path().
