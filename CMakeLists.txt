@@ -62,7 +62,7 @@ add_subdirectory(app)
 
 # cmake --install BUILD [--prefix PREFIX]: the executable in PREFIX/bin, the shipped scenes (with their
 # gradation curves, meshes and data files) in PREFIX/share/debrislab/scenes, where the installed executable
-# finds them (sim/src/shipped_data.cpp), and the documentation in PREFIX/share/doc/debrislab.
+# finds them (sim/lab/src/shipped_data.cpp), and the documentation in PREFIX/share/doc/debrislab.
 include(GNUInstallDirs)
 install(TARGETS debrislab RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY scenes/ DESTINATION ${CMAKE_INSTALL_DATADIR}/debrislab/scenes)

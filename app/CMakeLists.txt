@@ -26,7 +26,7 @@ add_executable(debrislab
   mpi_queue.cpp
 )
 target_link_libraries(debrislab PRIVATE
-  debrislab_sim debrislab_render debrislab_report debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt
+  debrislab_lab debrislab_render debrislab_report debrislab_progress debrislab_options CLI11::CLI11 fmt::fmt
   tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json)
 target_compile_definitions(debrislab PRIVATE
   DEBRISLAB_VERSION="${PROJECT_VERSION}"

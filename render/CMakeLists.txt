@@ -15,7 +15,6 @@ add_library(debrislab_render
   src/style.cpp
   src/renderer.cpp
   src/image.cpp
-  src/synthetic.cpp
   src/figures.cpp
   src/sequences.cpp
   src/run_input.cpp
@@ -25,9 +24,14 @@ target_include_directories(debrislab_render PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_render
   PUBLIC debrislab_options
   PRIVATE ${VTK_LIBRARIES} ZLIB::ZLIB fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})
-# The run file (src/run_input.cpp, src/export.cpp) and the error types come from sim.
-target_link_libraries(debrislab_render PUBLIC debrislab_sim)
+# The run file (src/run_input.cpp, src/export.cpp), the lab geometry it stores and the error types.
+target_link_libraries(debrislab_render PUBLIC debrislab_runfile)
 vtk_module_autoinit(TARGETS debrislab_render MODULES ${VTK_LIBRARIES})
 # Every executable that links the renderer must export glxewInit, glXGetProcAddressARB and the GL
 # forwarders of src/gl_forward.cpp (README.md "Contexts"); this does what ENABLE_EXPORTS ON does, for all.
 target_link_options(debrislab_render INTERFACE "LINKER:--export-dynamic")
+
+# Synthetic scenes (the paper's flume, a bin fill, a flow, a deposit) for the golden tests and the render
+# benchmark: a library of its own, since it builds the flume with debrislab_lab, which the renderer does not use.
+add_library(debrislab_render_synthetic src/synthetic.cpp)
+target_link_libraries(debrislab_render_synthetic PUBLIC debrislab_render PRIVATE debrislab_lab)

@@ -1,6 +1,6 @@
 # debrislab_report: deposit metrics, the paper-claims check, HTML and PDF report assembly.
-# It reads plain data only (the command line converts run files with debrislab::runfile::Reader), so it does
-# not link debrislab_sim; sim's error header is header-only and is used through its include directory.
+# It reads plain data only (the command line converts run files with debrislab::runfile::Reader); of the
+# simulator it uses the run file's types and the lab geometry it stores (debrislab_runfile) and the errors.
 find_package(CGAL REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PANGOCAIRO REQUIRED IMPORTED_TARGET GLOBAL pangocairo cairo)
@@ -16,7 +16,7 @@ add_library(debrislab_report
   src/data_out.cpp
   src/charts.cpp
 )
-target_include_directories(debrislab_report PUBLIC include ${PROJECT_SOURCE_DIR}/sim/include PRIVATE src)
+target_include_directories(debrislab_report PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_report
-  PUBLIC debrislab_options
+  PUBLIC debrislab_options debrislab_runfile
   PRIVATE Eigen3::Eigen CGAL::CGAL PkgConfig::PANGOCAIRO nlohmann_json::nlohmann_json fmt::fmt)

@@ -377,7 +377,8 @@ TEST_CASE("a misspelt subcommand, --times nan and --resume with a scene are refu
                                   Catch::Contains("did you mean 'simulate'?"));
   const auto unknown = run("frobnicate");
   CHECK(unknown.exit_code == 2);
-  CHECK_THAT(unknown.output, Catch::Contains("(they are check, simulate, render, report, lab, demo, sweep)"));
+  CHECK_THAT(unknown.output,
+             Catch::Contains("(they are check, simulate, render, report, lab, demo, sweep, export)"));
   CHECK_THAT(unknown.output, !Catch::Contains("did you mean"));
 
   const auto folder = debrislab::test::scratch_folder("cli_refusals");

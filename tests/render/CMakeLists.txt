@@ -1,7 +1,7 @@
 # Tests for render/: unit tests (Catch2) and golden-image tests (README.md describes the protocol).
 debrislab_add_test(NAME test_render LABEL render
   SOURCES test_render.cpp test_image.cpp test_figures.cpp test_run_input.cpp test_export.cpp golden_scenes.cpp
-  LIBS debrislab_render debrislab_report debrislab_sim fmt::fmt)
+  LIBS debrislab_render debrislab_render_synthetic debrislab_report debrislab_lab fmt::fmt)
 # test_export.cpp reads the exported VTK PolyData back with VTK's own reader.
 find_package(VTK REQUIRED COMPONENTS IOXML)
 target_link_libraries(test_render PRIVATE VTK::IOXML)
@@ -9,7 +9,7 @@ target_link_libraries(test_render PRIVATE VTK::IOXML)
 set_target_properties(test_render PROPERTIES ENABLE_EXPORTS ON)
 
 add_executable(render_golden render_golden.cpp golden_scenes.cpp)
-target_link_libraries(render_golden PRIVATE debrislab_render debrislab_report debrislab_options fmt::fmt)
+target_link_libraries(render_golden PRIVATE debrislab_render debrislab_render_synthetic debrislab_report debrislab_options fmt::fmt)
 set_target_properties(render_golden PROPERTIES ENABLE_EXPORTS ON)
 
 # debrislab_golden_test(NAME <name> SCENE <scene> VIEW <view> [THRESHOLD <share>]): golden/<name>.png.

@@ -14,9 +14,9 @@ debrislab_add_test(NAME test_sim LABEL sim
     test_lab_run.cpp
     test_moving_walls.cpp
     test_lost_particles.cpp
-  LIBS debrislab_sim hdf5::hdf5 fmt::fmt)
+  LIBS debrislab_lab hdf5::hdf5 fmt::fmt)
 # Verification tests exercise the parts of the contact law, which are private to the library.
-target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
+target_include_directories(test_sim PRIVATE ${PROJECT_SOURCE_DIR}/sim/engine/src)
 
 # The XDMF sidecar read by libxdmf3, the library under ParaView's Xdmf3 readers (Debian libxdmf-dev; its
 # CMake file names no targets, so the serial build's libraries are found here).
@@ -31,5 +31,5 @@ if(NOT XDMF3_INCLUDE_DIR OR NOT XDMF3_LIBRARY OR NOT XDMF3_CORE_LIBRARY)
 endif()
 debrislab_add_test(NAME test_xdmf LABEL sim
   SOURCES test_xdmf.cpp
-  LIBS debrislab_sim fmt::fmt ${XDMF3_LIBRARY} ${XDMF3_CORE_LIBRARY} Boost::headers LibXml2::LibXml2)
+  LIBS debrislab_runfile fmt::fmt ${XDMF3_LIBRARY} ${XDMF3_CORE_LIBRARY} Boost::headers LibXml2::LibXml2)
 target_include_directories(test_xdmf SYSTEM PRIVATE ${XDMF3_INCLUDE_DIR})

@@ -122,7 +122,7 @@ TEST_CASE("a run resumed during a wall's motion continues bit for bit", "[moving
   scene.time_step = 1.0e-6;
   sim::Engine straight(scene);
   straight.advance_to(0.002);
-  const runfile::Checkpoint cp = straight.checkpoint();
+  const Checkpoint cp = straight.checkpoint();
   straight.advance_to(0.004);
   sim::Engine resumed(scene);
   resumed.restore(cp);

@@ -1,5 +1,5 @@
 // The lab flume's geometry as a run file stores it: one contract between the lab that builds the flume and
-// writes these numbers (sim/src/flume.cpp) and the renderer and the report that read them back. Readers take
+// writes these numbers (sim/lab/src/flume.cpp) and the renderer and the report that read them back. Readers take
 // the derived points (outlet, knee, top of the start-up zone, bin corners) from here instead of deriving
 // them again. Header-only, so that the report can read it without linking the simulator.
 //

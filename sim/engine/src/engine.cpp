@@ -280,8 +280,7 @@ void put_vectors(std::vector<double>& out, std::span<const Vec3> values) {
   }
 }
 
-void get_vectors(const runfile::Checkpoint& cp, const std::string& name, std::vector<Vec3>& out,
-                 std::size_t count) {
+void get_vectors(const Checkpoint& cp, const std::string& name, std::vector<Vec3>& out, std::size_t count) {
   const auto it = cp.reals.find(name);
   if (it == cp.reals.end() || it->second.size() != 3 * count) {
     throw InputError(fmt::format(
@@ -1519,9 +1518,9 @@ void Engine::set_local_damping(double alpha) {
   impl_->local_damping = alpha;
 }
 
-runfile::Checkpoint Engine::checkpoint() const {
+Checkpoint Engine::checkpoint() const {
   const Impl& m = *impl_;
-  runfile::Checkpoint cp;
+  Checkpoint cp;
   cp.time = m.time;
   cp.step = m.steps;
   // Particles in the engine's stored (space) order; particle_order gives each slot's scene index. The order
@@ -1581,7 +1580,7 @@ runfile::Checkpoint Engine::checkpoint() const {
   return cp;
 }
 
-void Engine::restore(const runfile::Checkpoint& cp) {
+void Engine::restore(const Checkpoint& cp) {
   Impl& m = *impl_;
   const std::size_t n = m.count();
   const auto integers = [&](const std::string& name) -> const std::vector<std::int64_t>& {

@@ -23,7 +23,7 @@
 #include <span>
 #include <string>
 
-#include "debrislab/sim/run_file.hpp"
+#include "debrislab/sim/checkpoint.hpp"
 #include "debrislab/sim/scene.hpp"
 
 namespace debrislab::sim {
@@ -153,9 +153,9 @@ class Engine {
   void restart_clock();
 
   /// The full state, for a bitwise-identical restart.
-  runfile::Checkpoint checkpoint() const;
+  Checkpoint checkpoint() const;
   /// Restores a state written by checkpoint() of an engine made from the same scene.
-  void restore(const runfile::Checkpoint& checkpoint);
+  void restore(const Checkpoint& checkpoint);
   /// A hash of the bits of the dynamic state (positions, velocities, spins, contact history).
   std::uint64_t state_hash() const;
 

@@ -29,7 +29,7 @@
 //   /checkpoint            the last complete engine state in float64, for --resume: attributes time, step;
 //                          datasets reals/<name> [n] float64 and integers/<name> [n] int64
 // An XDMF sidecar (RUN.xdmf beside RUN.h5) describes the frames so that ParaView opens them as a time series
-// (sim/src/xdmf.cpp); the writer writes it when it creates the file, at every checkpoint and when it closes.
+// (sim/runfile/src/xdmf.cpp); the writer writes it when it creates the file, at every checkpoint and when it closes.
 //   /particles/index       [N] int32        0 .. N-1, the sidecar's point cells
 //
 // Crash safety (a run killed with SIGKILL). The file is written without SWMR: the file of a killed SWMR
@@ -60,6 +60,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "debrislab/sim/checkpoint.hpp"
 
 namespace debrislab::runfile {
 
@@ -137,13 +139,8 @@ struct Frame {
   std::vector<std::array<float, 3>> angular_velocity;
 };
 
-/// The engine state in full precision: named float64 and int64 arrays, opaque to the run file.
-struct Checkpoint {
-  double time = 0.0;
-  std::int64_t step = 0;
-  std::map<std::string, std::vector<double>> reals;
-  std::map<std::string, std::vector<std::int64_t>> integers;
-};
+/// The engine state in full precision (debrislab/sim/checkpoint.hpp), stored as /checkpoint.
+using debrislab::Checkpoint;
 
 /// Writes a run file. Every append is flushed to disk before it returns, so a killed run leaves a
 /// file that h5dump and Reader open up to its last complete frame. Failures throw RunError naming the file.
