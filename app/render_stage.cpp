@@ -14,6 +14,7 @@
 #include "debrislab/report/metrics.hpp"
 #include "debrislab/report/run_input.hpp"
 #include "debrislab/sim/run_file.hpp"
+#include "run_stage.hpp"
 
 namespace debrislab::app {
 
@@ -55,7 +56,9 @@ std::size_t render_figure_set(const std::string& run_path, const std::string& di
   render::SceneStyle style;
   style.caption = run.caption();
   // The colour map spans the run's own diameters (a scaled scene has larger ones).
-  const std::vector<double> radius = runfile::Reader(run_path).particles().radius;
+  const runfile::Reader reader(run_path);
+  warn_unknown_parameters(reader);
+  const std::vector<double> radius = reader.particles().radius;
   if (!radius.empty()) {
     const auto [smallest, largest] = std::minmax_element(radius.begin(), radius.end());
     style.min_diameter_mm = 2e3 * *smallest;

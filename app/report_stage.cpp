@@ -11,6 +11,7 @@
 #include "debrislab/report/run_input.hpp"
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/run_file.hpp"
+#include "run_stage.hpp"
 
 namespace debrislab::app {
 
@@ -30,6 +31,7 @@ void write_report_stage(const std::vector<std::string>& runs, const std::string&
     }
     if (text) fmt::print("reading {}\n", path);
     const runfile::Reader reader(path);
+    warn_unknown_parameters(reader);
     if (!reader.header().parameters.contains("outlet_x")) {
       throw InputError(fmt::format(
           "run file '{}' is a run of a generic scene ({}), not of a lab scene: the report's metrics and the "

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "debrislab/sim/lab.hpp"
@@ -20,6 +21,17 @@
 #include "stop_signals.hpp"
 
 namespace debrislab::app {
+
+void warn_unknown_parameters(const runfile::Reader& reader) {
+  const std::vector<std::string>& unknown = reader.unknown_parameters();
+  if (unknown.empty()) return;
+  const bool one = unknown.size() == 1;
+  fmt::print(
+      stderr,
+      "debrislab: warning: {}: parameter{} {} {} not known to this version of debrislab (written by a newer "
+      "version or by hand) and {} not used\n",
+      reader.path(), one ? "" : "s", fmt::join(unknown, ", "), one ? "is" : "are", one ? "is" : "are");
+}
 
 namespace {
 

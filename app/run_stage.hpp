@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "debrislab/sim/run.hpp"
+#include "debrislab/sim/run_file.hpp"
 #include "scene_plan.hpp"
 
 namespace debrislab::app {
@@ -16,6 +17,10 @@ sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& ou
                                     const RunOutput& say = {});
 
 /// Continues the run file `path` from its last checkpoint and prints the summary.
+/// Warns on stderr of the parameters of a run file this version does not know (runfile::Reader); the stages
+/// that read run files call it, so that such a parameter is never silently ignored.
+void warn_unknown_parameters(const runfile::Reader& reader);
+
 sim::RunSummary resume_run_file(const std::string& path, int threads, const RunOutput& say = {});
 
 }  // namespace debrislab::app

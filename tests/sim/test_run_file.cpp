@@ -58,6 +58,8 @@ SyntheticRun synthetic_run(std::size_t particle_count, std::size_t facet_count) 
     run.particles.size_class.push_back(i % 3 == 0 ? -1 : static_cast<std::int32_t>(i % 3));
   }
   run.particles.group_names = {"bin", "column"};
+  run.particles.size_class_lower_diameter = {0.004, 0.006, 0.01};
+  run.particles.size_class_upper_diameter = {0.006, 0.01, 0.02};
   for (std::size_t f = 0; f < facet_count; ++f) {
     const double x = static_cast<double>(f);
     run.facets.vertices.push_back({{{x, 0.0, 0.0}, {x + 1.0, 0.0, 0.5}, {x, 1.0, -0.25}}});
@@ -159,8 +161,8 @@ TEST_CASE("a run file round trip keeps header, constants, frames, series, events
     for (std::size_t k = 0; k < highspeed_times.size(); ++k) {
       writer.append_frame(rf::Stream::highspeed, synthetic_frame(5, 100 + k, highspeed_times[k]));
     }
-    writer.append_series("energy", {"time", "kinetic", "potential"}, {0.0, 0.0, 12.5});
-    writer.append_series("energy", {"time", "kinetic", "potential"}, {0.1, 1.25, 11.0});
+    writer.append_series("energy", {"time", "kinetic", "potential"}, {"s", "J", "J"}, {0.0, 0.0, 12.5});
+    writer.append_series("energy", {"time", "kinetic", "potential"}, {"s", "J", "J"}, {0.1, 1.25, 11.0});
     writer.set_event("release", 0.0);
     writer.set_event("front_at_outlet", 0.8);
     writer.set_event("front_at_outlet", 0.75);  // overwritten
@@ -192,6 +194,9 @@ TEST_CASE("a run file round trip keeps header, constants, frames, series, events
   CHECK(particles.group == run.particles.group);
   CHECK(particles.size_class == run.particles.size_class);
   CHECK(particles.group_names == run.particles.group_names);
+  CHECK(particles.size_class_lower_diameter == run.particles.size_class_lower_diameter);
+  CHECK(particles.size_class_upper_diameter == run.particles.size_class_upper_diameter);
+  CHECK(reader.unknown_parameters().empty());
   const rf::Facets& facets = reader.facets();
   CHECK(facets.vertices == run.facets.vertices);
   CHECK(facets.group == run.facets.group);
@@ -213,6 +218,7 @@ TEST_CASE("a run file round trip keeps header, constants, frames, series, events
 
   CHECK(reader.series_names() == std::vector<std::string>{"energy"});
   CHECK(reader.series_columns("energy") == std::vector<std::string>{"time", "kinetic", "potential"});
+  CHECK(reader.series_units("energy") == std::vector<std::string>{"s", "J", "J"});
   CHECK(reader.series("energy") == std::vector<std::vector<double>>{{0.0, 0.0, 12.5}, {0.1, 1.25, 11.0}});
   CHECK(reader.events() == std::map<std::string, double>{{"release", 0.0}, {"front_at_outlet", 0.75}});
 
@@ -222,6 +228,73 @@ TEST_CASE("a run file round trip keeps header, constants, frames, series, events
   CHECK(stored.step == checkpoint.step);
   CHECK(stored.reals == checkpoint.reals);
   CHECK(stored.integers == checkpoint.integers);
+}
+
+TEST_CASE("every dataset and parameter of a run file carries its unit and meaning", "[run_file]") {
+  const auto dir = scratch_dir("units");
+  const std::string path = (dir / "run.h5").string();
+  const SyntheticRun run = synthetic_run(3, 2);
+  {
+    rf::Writer writer(path, run.header, run.particles, run.facets);
+    writer.append_frame(rf::Stream::regular, synthetic_frame(3, 0, 0.0));
+  }
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  REQUIRE(file >= 0);
+  const auto text_attribute = [&](const char* object, const char* name) {
+    if (H5Aexists_by_name(file, object, name, H5P_DEFAULT) <= 0) return std::string("(none)");
+    const hid_t attribute = H5Aopen_by_name(file, object, name, H5P_DEFAULT, H5P_DEFAULT);
+    const hid_t type = H5Aget_type(attribute);
+    std::string value(H5Tget_size(type), '\0');
+    H5Aread(attribute, type, value.data());
+    H5Tclose(type);
+    H5Aclose(attribute);
+    return std::string(value.c_str());
+  };
+  CHECK(text_attribute("/parameters/valley_depth", "unit") == "m");
+  CHECK(text_attribute("/parameters/start_angle_deg", "unit") == "deg");
+  CHECK_THAT(text_attribute("/parameters/outlet_x", "description"), Catch::Contains("outlet"));
+  for (const char* dataset :
+       {"/particles/radius", "/particles/density", "/particles/group", "/particles/size_class",
+        "/particles/size_class_lower_diameter", "/particles/index", "/facets/vertices",
+        "/facets/removal_time", "/frames/regular/time", "/frames/regular/position",
+        "/frames/highspeed/angular_velocity"}) {
+    INFO(dataset);
+    CHECK(text_attribute(dataset, "unit") != "(none)");
+    CHECK(text_attribute(dataset, "description").size() > 10);
+  }
+  CHECK(text_attribute("/particles/radius", "unit") == "m");
+  CHECK(text_attribute("/frames/regular/velocity", "unit") == "m/s");
+  CHECK(text_attribute("/frames/regular/angular_velocity", "unit") == "rad/s");
+  H5Fclose(file);
+}
+
+TEST_CASE("a parameter without a meaning is refused when written and named when read", "[run_file]") {
+  const auto dir = scratch_dir("unknown_parameter");
+  SyntheticRun run = synthetic_run(2, 1);
+  run.header.parameters["valey_depth"] = 0.32;
+  const std::string refused = error_message<debrislab::RunError>(
+      [&] { rf::Writer((dir / "refused.h5").string(), run.header, run.particles, run.facets); });
+  CHECK_THAT(refused, Catch::Contains("parameter 'valey_depth' = 0.32 has no unit and description"));
+
+  // A file written elsewhere with a parameter this version does not know: read, and the name reported.
+  run.header.parameters.erase("valey_depth");
+  const std::string path = (dir / "run.h5").string();
+  rf::Writer(path, run.header, run.particles, run.facets).close();
+  {
+    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(file >= 0);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t dataset = H5Dcreate2(file, "/parameters/valey_depth", H5T_IEEE_F64LE, space, H5P_DEFAULT,
+                                     H5P_DEFAULT, H5P_DEFAULT);
+    const double value = 0.32;
+    H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value);
+    H5Dclose(dataset);
+    H5Sclose(space);
+    H5Fclose(file);
+  }
+  const rf::Reader reader(path);
+  CHECK(reader.unknown_parameters() == std::vector<std::string>{"valey_depth"});
+  CHECK(reader.header().parameters.at("valey_depth") == 0.32);
 }
 
 TEST_CASE("Writer rejects frames that do not fit the run", "[run_file]") {
@@ -236,7 +309,7 @@ TEST_CASE("Writer rejects frames that do not fit the run", "[run_file]") {
       [&] { writer.append_frame(rf::Stream::regular, synthetic_frame(4, 1, 0.5)); });
   CHECK_THAT(backwards, Catch::Contains("does not exceed the previous frame time 0.5 s"));
   const std::string no_time_column =
-      error_message<debrislab::RunError>([&] { writer.append_series("energy", {"kinetic"}, {1.0}); });
+      error_message<debrislab::RunError>([&] { writer.append_series("energy", {"kinetic"}, {"J"}, {1.0}); });
   CHECK_THAT(no_time_column, Catch::Contains("\"time\" as its first column"));
   writer.close();
   CHECK(rf::Reader((dir / "run.h5").string()).frame_times(rf::Stream::regular) == std::vector<double>{0.5});
@@ -278,7 +351,7 @@ TEST_CASE("Writer::reopen drops the frames, series rows and events after the res
     for (std::size_t k = 0; k < 10; ++k) {
       const double time = 0.1 * static_cast<double>(k + 1);
       writer.append_frame(rf::Stream::regular, synthetic_frame(6, k, time));
-      writer.append_series("energy", {"time", "kinetic"}, {time, 10.0 * time});
+      writer.append_series("energy", {"time", "kinetic"}, {"s", "J"}, {time, 10.0 * time});
     }
     writer.append_frame(rf::Stream::highspeed, synthetic_frame(6, 50, 0.3));
     writer.append_frame(rf::Stream::highspeed, synthetic_frame(6, 51, 0.9));
@@ -299,7 +372,7 @@ TEST_CASE("Writer::reopen drops the frames, series rows and events after the res
       writer.append_frame(rf::Stream::regular,
                           synthetic_frame(6, 1000 + k, 0.1 * static_cast<double>(k + 1)));
     }
-    writer.append_series("energy", {"time", "kinetic"}, {0.6, -1.0});
+    writer.append_series("energy", {"time", "kinetic"}, {"s", "J"}, {0.6, -1.0});
   }
   const rf::Reader reader(path);
   const std::vector<double> times = reader.frame_times(rf::Stream::regular);
@@ -339,7 +412,8 @@ double killed_frame_time(std::size_t k) {
       writer.append_frame(rf::Stream::regular,
                           synthetic_frame(killed_particle_count, k, killed_frame_time(k)));
       if (k % 3 == 0)
-        writer.append_series("energy", {"time", "frame"}, {killed_frame_time(k), static_cast<double>(k)});
+        writer.append_series("energy", {"time", "frame"}, {"s", "1"},
+                             {killed_frame_time(k), static_cast<double>(k)});
       if (k % 5 == 0) writer.set_event(fmt::format("frame_{}", k % 20), killed_frame_time(k));
       if (k % 7 == 0) {
         rf::Checkpoint checkpoint;

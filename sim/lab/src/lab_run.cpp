@@ -246,7 +246,9 @@ std::map<std::string, double> lab_parameters(const LabScene& lab, const RunOptio
 
 Scene lab_scene(const LabScene& lab) {
   Scene scene = build_flume(lab);
-  scene.particles = fill_bin(lab, load_gradation(lab), lab.seed);
+  const GradationCurve curve = load_gradation(lab);
+  scene.particles = fill_bin(lab, curve, lab.seed);
+  for (const double diameter : curve.diameters) scene.size_class_edges.push_back(diameter * lab.scale);
   return scene;
 }
 

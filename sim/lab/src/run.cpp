@@ -26,6 +26,10 @@ runfile::Particles particle_constants(const Scene& scene) {
     p.size_class.push_back(s.size_class);
   }
   p.group_names = scene.particle_groups;
+  for (std::size_t k = 0; k + 1 < scene.size_class_edges.size(); ++k) {
+    p.size_class_lower_diameter.push_back(scene.size_class_edges[k]);
+    p.size_class_upper_diameter.push_back(scene.size_class_edges[k + 1]);
+  }
   return p;
 }
 
@@ -193,7 +197,7 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
     for (; lost_written < lost.size(); ++lost_written) {
       const LostParticle& p = lost[lost_written];
       writer.append_series(
-          "lost", lost_columns(),
+          "lost", lost_columns(), lost_units(),
           {p.time, static_cast<double>(p.id), p.mass, p.radius, p.position.x(), p.position.y(),
            p.position.z(), p.velocity.x(), p.velocity.y(), p.velocity.z(), p.energy});
     }
@@ -209,7 +213,7 @@ RunSummary drive(const Scene& scene, Engine& engine, runfile::Writer& writer, co
   const auto write_regular = [&] {
     timed([&] {
       writer.append_frame(runfile::Stream::regular, make_frame(engine));
-      writer.append_series("energy", energy_columns(), energy_row(engine));
+      writer.append_series("energy", energy_columns(), energy_units(), energy_row(engine));
     });
     last_regular_time = engine.time();
   };
@@ -315,10 +319,21 @@ const std::vector<std::string>& energy_columns() {
   return columns;
 }
 
+const std::vector<std::string>& energy_units() {
+  static const std::vector<std::string> units = {"s", "J", "J", "J", "J", "J", "J", "J", "J", "J", "J"};
+  return units;
+}
+
 const std::vector<std::string>& lost_columns() {
   static const std::vector<std::string> columns = {"time", "particle", "mass", "radius", "x",     "y",
                                                    "z",    "vx",       "vy",   "vz",     "energy"};
   return columns;
+}
+
+const std::vector<std::string>& lost_units() {
+  static const std::vector<std::string> units = {"s", "1",   "kg",  "m",   "m", "m",
+                                                 "m", "m/s", "m/s", "m/s", "J"};
+  return units;
 }
 
 RunSummary run_scene(const Scene& scene, const RunOptions& options) {

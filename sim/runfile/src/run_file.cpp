@@ -12,10 +12,12 @@
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <optional>
 #include <string_view>
 #include <system_error>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/run_parameters.hpp"
 #include "run_file_hdf5.hpp"
 #include "xdmf.hpp"
 
@@ -62,6 +64,11 @@ using detail::Handle;
 constexpr std::string_view format_name = "debrislab run file";
 constexpr std::array<const char*, 2> stream_names = {"regular", "highspeed"};
 constexpr std::array<const char*, 3> frame_array_names = {"position", "velocity", "angular_velocity"};
+constexpr std::array<std::pair<std::string_view, std::string_view>, 3> frame_array_meanings = {{
+    {"m", "centre of each sphere in each frame"},
+    {"m/s", "velocity of each sphere in each frame"},
+    {"rad/s", "angular velocity of each sphere in each frame"},
+}};
 
 // Frame arrays are stored uncompressed. Measured for 44,000 particles (tests/sim/test_run_file.cpp,
 // "[.bench]", a jittered settled bed): 1.1 to 2.2 ms a frame uncompressed; shuffle + deflate level 1 took 130
@@ -364,10 +371,23 @@ std::string read_text_attribute(const Context& ctx, hid_t object, const std::str
 // ---------------------------------------------------------------------------------------------------------
 // Datasets
 
-// A fixed-size dataset, written in one go (per-particle constants, facets, checkpoint arrays).
+// What a dataset holds, as its attributes "unit" (SI; "1" for a pure number or an index) and "description".
+struct Meaning {
+  std::string_view unit;
+  std::string_view description;
+};
+
+void describe(const Context& ctx, hid_t object, const Meaning& meaning) {
+  write_text_attribute(ctx, object, "unit", std::string(meaning.unit));
+  write_text_attribute(ctx, object, "description", std::string(meaning.description));
+}
+
+// A fixed-size dataset, written in one go (per-particle constants, facets, checkpoint arrays), with its
+// meaning when it has one (checkpoint arrays are the engine's own).
 template <class T>
 void write_array(const Context& ctx, hid_t location, const std::string& name,
-                 const std::vector<hsize_t>& dims, const T* data) {
+                 const std::vector<hsize_t>& dims, const T* data,
+                 const std::optional<Meaning>& meaning = {}) {
   const Handle space{ctx.check_id(H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                                   "cannot create a dataspace"),
                      H5Sclose};
@@ -375,8 +395,22 @@ void write_array(const Context& ctx, hid_t location, const std::string& name,
                                                H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                                     fmt::format("cannot create dataset {}", name)),
                        H5Dclose};
+  if (meaning) describe(ctx, dataset.get(), *meaning);
   if (H5Sget_simple_extent_npoints(space.get()) == 0) return;
   ctx.check_status(H5Dwrite(dataset.get(), NumberType<T>::memory(), H5S_ALL, H5S_ALL, H5P_DEFAULT, data),
+                   fmt::format("cannot write dataset {}", name));
+}
+
+// A scalar float64 dataset with its meaning (a run parameter).
+void write_scalar(const Context& ctx, hid_t location, const std::string& name, double value,
+                  const Meaning& meaning) {
+  const Handle space{ctx.check_id(H5Screate(H5S_SCALAR), "cannot create a dataspace"), H5Sclose};
+  const Handle dataset{ctx.check_id(H5Dcreate2(location, name.c_str(), H5T_IEEE_F64LE, space.get(),
+                                               H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                                    fmt::format("cannot create dataset {}", name)),
+                       H5Dclose};
+  describe(ctx, dataset.get(), meaning);
+  ctx.check_status(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
                    fmt::format("cannot write dataset {}", name));
 }
 
@@ -394,6 +428,17 @@ Handle open_dataset(const Context& ctx, hid_t location, const std::string& name)
   return {ctx.check_id(H5Dopen2(location, name.c_str(), H5P_DEFAULT),
                        fmt::format("cannot open dataset {}", name)),
           H5Dclose};
+}
+
+// Reads a scalar float64 dataset (a run parameter).
+double read_scalar(const Context& ctx, hid_t location, const std::string& name) {
+  const Handle dataset = open_dataset(ctx, location, name);
+  if (!dataset_dims(ctx, dataset.get()).empty())
+    ctx.fail(fmt::format("parameter {} is not a single number", name));
+  double value = 0.0;
+  ctx.check_status(H5Dread(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
+                   fmt::format("cannot read dataset {}", name));
+  return value;
 }
 
 // Reads a whole dataset whose shape must be [n, trailing...]; returns the values and n.
@@ -814,6 +859,19 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
         "{}: facet arrays differ in length (vertices {}, group {}, wall {}, removal_time {}; expected equal)",
         path, f, facets.group.size(), facets.wall.size(), facets.removal_time.size()));
   }
+  for (const auto& [name, value] : header.parameters) {
+    if (!parameter_meaning(name)) {
+      throw RunError(
+          fmt::format("{}: parameter '{}' = {} has no unit and description (expected one of the names "
+                      "of debrislab/sim/run_parameters.hpp)",
+                      path, name, value));
+    }
+  }
+  const std::size_t classes = particles.size_class_lower_diameter.size();
+  if (particles.size_class_upper_diameter.size() != classes) {
+    throw RunError(fmt::format("{}: {} lower and {} upper size-class diameters (expected as many)", path,
+                               classes, particles.size_class_upper_diameter.size()));
+  }
   const std::size_t moving = facets.wall_velocity.size();
   if (facets.wall_motion_start.size() != moving || facets.wall_motion_end.size() != moving ||
       (moving != 0 && moving != facets.wall_names.size())) {
@@ -854,36 +912,66 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
   write_number_attribute<double>(ctx, file, "time_step", header.time_step);
   write_number_attribute<std::int64_t>(ctx, file, "thread_count", header.thread_count);
   {
-    const Handle parameters = create_group(ctx, file, "parameters");
-    for (const auto& [name, value] : header.parameters)
-      write_number_attribute(ctx, parameters.get(), name, value);
+    // One scalar dataset a parameter, with its unit and meaning (run_parameters.hpp).
+    const Handle parameters =
+        create_group(ctx, file, "parameters", static_cast<unsigned>(header.parameters.size()) + 4);
+    for (const auto& [name, value] : header.parameters) {
+      const std::optional<ParameterMeaning> meaning = parameter_meaning(name);
+      write_scalar(ctx, parameters.get(), name, value, Meaning{meaning->unit, meaning->description});
+    }
     const Handle labels = create_group(ctx, file, "labels");
     for (const auto& [name, value] : header.labels) write_text_attribute(ctx, labels.get(), name, value);
   }
   {
     const Handle group = create_group(ctx, file, "particles");
-    write_array(ctx, group.get(), "radius", {n}, particles.radius.data());
-    write_array(ctx, group.get(), "density", {n}, particles.density.data());
-    write_array(ctx, group.get(), "group", {n}, particles.group.data());
-    write_array(ctx, group.get(), "size_class", {n}, particles.size_class.data());
+    write_array(ctx, group.get(), "radius", {n}, particles.radius.data(),
+                Meaning{"m", "radius of each sphere"});
+    write_array(ctx, group.get(), "density", {n}, particles.density.data(),
+                Meaning{"kg/m^3", "density of each sphere"});
+    write_array(ctx, group.get(), "group", {n}, particles.group.data(),
+                Meaning{"1", "particle group of each sphere: an index into the attribute group_names"});
+    write_array(
+        ctx, group.get(), "size_class", {n}, particles.size_class.data(),
+        Meaning{"1",
+                "gradation size class of each sphere (-1: none): its diameter lies in [lower_diameter, "
+                "upper_diameter) of the attributes with that index"});
+    const std::size_t classes = particles.size_class_lower_diameter.size();
+    if (classes != 0) {
+      write_array(
+          ctx, group.get(), "size_class_lower_diameter", {classes},
+          particles.size_class_lower_diameter.data(),
+          Meaning{"m", "smallest diameter of each size class (index = size_class), at the run's scale"});
+      write_array(
+          ctx, group.get(), "size_class_upper_diameter", {classes},
+          particles.size_class_upper_diameter.data(),
+          Meaning{"m", "largest diameter of each size class (index = size_class), at the run's scale"});
+    }
     std::vector<std::int32_t> index(n);
     for (std::size_t i = 0; i < n; ++i) index[i] = static_cast<std::int32_t>(i);
-    write_array(ctx, group.get(), "index", {n}, index.data());
+    write_array(ctx, group.get(), "index", {n}, index.data(),
+                Meaning{"1", "0 .. N-1: the point cells of the XDMF sidecar"});
     write_texts_attribute(ctx, group.get(), "group_names", particles.group_names, false);
   }
   {
     const Handle group = create_group(ctx, file, "facets");
     write_array(ctx, group.get(), "vertices", {f, 3, 3},
-                facets.vertices.empty() ? nullptr : facets.vertices[0][0].data());
-    write_array(ctx, group.get(), "group", {f}, facets.group.data());
-    write_array(ctx, group.get(), "wall", {f}, facets.wall.data());
-    write_array(ctx, group.get(), "removal_time", {f}, facets.removal_time.data());
+                facets.vertices.empty() ? nullptr : facets.vertices[0][0].data(),
+                Meaning{"m", "the three corners of each wall triangle (a moving wall: before it moves)"});
+    write_array(ctx, group.get(), "group", {f}, facets.group.data(),
+                Meaning{"1", "facet group of each triangle: an index into the attribute group_names"});
+    write_array(ctx, group.get(), "wall", {f}, facets.wall.data(),
+                Meaning{"1", "wall of each triangle: an index into the attribute wall_names"});
+    write_array(ctx, group.get(), "removal_time", {f}, facets.removal_time.data(),
+                Meaning{"s", "time from which each triangle's wall is gone (inf: never)"});
     write_texts_attribute(ctx, group.get(), "group_names", facets.group_names, false);
     write_texts_attribute(ctx, group.get(), "wall_names", facets.wall_names, false);
     if (moving != 0) {
-      write_array(ctx, group.get(), "wall_velocity", {moving, 3}, facets.wall_velocity[0].data());
-      write_array(ctx, group.get(), "wall_motion_start", {moving}, facets.wall_motion_start.data());
-      write_array(ctx, group.get(), "wall_motion_end", {moving}, facets.wall_motion_end.data());
+      write_array(ctx, group.get(), "wall_velocity", {moving, 3}, facets.wall_velocity[0].data(),
+                  Meaning{"m/s", "prescribed velocity of each wall while it moves (0: still)"});
+      write_array(ctx, group.get(), "wall_motion_start", {moving}, facets.wall_motion_start.data(),
+                  Meaning{"s", "when each wall starts to move"});
+      write_array(ctx, group.get(), "wall_motion_end", {moving}, facets.wall_motion_end.data(),
+                  Meaning{"s", "when each wall stops (inf: never)"});
     }
   }
   {
@@ -893,9 +981,13 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
       StreamDatasets& datasets = impl_->stream(stream);
       datasets.time =
           create_appendable(ctx, group.get(), "time", H5T_IEEE_F64LE, {}, time_rows_per_chunk, true);
+      describe(ctx, datasets.time.dataset.get(),
+               {"s", "time of each frame since release; NaN: a frame not (yet) written"});
       for (std::size_t i = 0; i < frame_array_names.size(); ++i) {
         datasets.arrays[i] = create_appendable(ctx, group.get(), frame_array_names[i], H5T_IEEE_F32LE, {n, 3},
                                                frames_per_chunk, false);
+        describe(ctx, datasets.arrays[i].dataset.get(),
+                 Meaning{frame_array_meanings[i].first, frame_array_meanings[i].second});
       }
     }
   }
@@ -1001,7 +1093,7 @@ void Writer::append_frame(Stream stream, const Frame& frame) {
 }
 
 void Writer::append_series(const std::string& name, const std::vector<std::string>& columns,
-                           const std::vector<double>& row) {
+                           const std::vector<std::string>& units, const std::vector<double>& row) {
   Impl& impl = *impl_;
   const Context& ctx = impl.ctx;
   if (!impl.file.valid()) throw RunError(fmt::format("{}: append_series after close", ctx.path));
@@ -1011,6 +1103,10 @@ void Writer::append_series(const std::string& name, const std::vector<std::strin
     if (columns.empty() || columns.front() != "time") {
       throw RunError(fmt::format("{}: series {} must have \"time\" as its first column", ctx.path, name));
     }
+    if (units.size() != columns.size()) {
+      throw RunError(fmt::format("{}: series {} has {} columns and {} units (expected one unit a column)",
+                                 ctx.path, name, columns.size(), units.size()));
+    }
     const Handle group = open_group(ctx, impl.file.get(), "series");
     Impl::Series series;
     series.columns = columns;
@@ -1019,6 +1115,7 @@ void Writer::append_series(const std::string& name, const std::vector<std::strin
                                     series_rows_per_chunk, true);
     series.data.name = name;
     write_texts_attribute(ctx, series.data.dataset.get(), "columns", columns, false);
+    write_texts_attribute(ctx, series.data.dataset.get(), "units", units, false);
     set_capacity(ctx, series.data, series_rows_per_chunk);
     impl.flush();
     ctx.check_status(H5Olink(series.data.dataset.get(), group.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
@@ -1132,6 +1229,7 @@ struct Reader::Impl {
   Facets facets;
   std::array<StreamDatasets, 2> streams;
   std::array<std::vector<double>, 2> times;
+  std::vector<std::string> unknown_parameters;
 
   const StreamDatasets& stream(Stream which) const { return streams[static_cast<std::size_t>(which)]; }
   const std::vector<double>& stream_times(Stream which) const {
@@ -1156,9 +1254,16 @@ Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
   header.time_step = read_number_attribute<double>(ctx, file, "time_step");
   header.thread_count = static_cast<int>(read_number_attribute<std::int64_t>(ctx, file, "thread_count"));
   {
+    // Format 2: one scalar dataset a parameter; format 1: one attribute each.
     const Handle parameters = open_group(ctx, file, "parameters");
+    for (const std::string& name : link_names(ctx, parameters.get())) {
+      header.parameters[name] = read_scalar(ctx, parameters.get(), name);
+    }
     for (const std::string& name : attribute_names(ctx, parameters.get())) {
       header.parameters[name] = read_number_attribute<double>(ctx, parameters.get(), name);
+    }
+    for (const auto& [name, value] : header.parameters) {
+      if (!parameter_meaning(name)) impl.unknown_parameters.push_back(name);
     }
     const Handle labels = open_group(ctx, file, "labels");
     for (const std::string& name : attribute_names(ctx, labels.get())) {
@@ -1173,6 +1278,12 @@ Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
     particles.density = read_array<double>(ctx, group.get(), "density", {});
     particles.group = read_array<std::int32_t>(ctx, group.get(), "group", {});
     particles.size_class = read_array<std::int32_t>(ctx, group.get(), "size_class", {});
+    if (link_exists(group.get(), "size_class_lower_diameter")) {
+      particles.size_class_lower_diameter =
+          read_array<double>(ctx, group.get(), "size_class_lower_diameter", {});
+      particles.size_class_upper_diameter =
+          read_array<double>(ctx, group.get(), "size_class_upper_diameter", {});
+    }
     if (particles.density.size() != n || particles.group.size() != n || particles.size_class.size() != n) {
       ctx.fail(fmt::format(
           "particle datasets differ in length (expected {} entries each, as /particles/radius)", n));
@@ -1234,6 +1345,9 @@ const std::string& Reader::path() const {
 }
 const Header& Reader::header() const {
   return impl_->header;
+}
+const std::vector<std::string>& Reader::unknown_parameters() const {
+  return impl_->unknown_parameters;
 }
 const Particles& Reader::particles() const {
   return impl_->particles;
@@ -1303,6 +1417,15 @@ std::vector<std::string> Reader::series_columns(const std::string& name) const {
   }
   const Handle dataset = open_dataset(ctx, group.get(), name);
   return read_texts_attribute(ctx, dataset.get(), "columns");
+}
+
+std::vector<std::string> Reader::series_units(const std::string& name) const {
+  const Context& ctx = impl_->ctx;
+  const std::size_t columns = series_columns(name).size();
+  const Handle group = open_group(ctx, impl_->file.get(), "series");
+  const Handle dataset = open_dataset(ctx, group.get(), name);
+  if (H5Aexists(dataset.get(), "units") <= 0) return std::vector<std::string>(columns);  // format 1
+  return read_texts_attribute(ctx, dataset.get(), "units");
 }
 
 std::vector<LostRecord> Reader::lost_particles() const {

@@ -126,6 +126,9 @@ struct Scene {
   std::vector<std::string> particle_groups;
   std::vector<std::string> facet_groups;
   std::vector<ParticleSpec> particles;
+  /// The diameter range of each size class (ParticleSpec::size_class k: [edges[k], edges[k + 1])) [m], for
+  /// the run file; empty without a gradation. The engine does not use it.
+  std::vector<double> size_class_edges;
   std::vector<WallSpec> walls;
   std::vector<ContactRule> contacts;  ///< a pair without a rule is an input error when it can touch
 

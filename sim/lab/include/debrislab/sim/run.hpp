@@ -63,6 +63,8 @@ struct RunSummary {
 /// (time, scene index, mass, radius, position, velocity, and the kinetic plus potential energy it took away:
 /// the energy series' budget leaves it out, this column closes it).
 const std::vector<std::string>& lost_columns();
+/// Their units, one a column.
+const std::vector<std::string>& lost_units();
 
 /// Runs `scene` from its start to its duration, writing `options.output_path`.
 RunSummary run_scene(const Scene& scene, const RunOptions& options);
@@ -80,5 +82,7 @@ RunSummary resume_run(const std::string& path, const RunOptions& options);
 
 /// The columns of the run file's "energy" series, in order.
 const std::vector<std::string>& energy_columns();
+/// Their units, one a column.
+const std::vector<std::string>& energy_units();
 
 }  // namespace debrislab::sim

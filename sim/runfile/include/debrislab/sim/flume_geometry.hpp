@@ -1,7 +1,7 @@
-// The lab flume's geometry as a run file stores it: one contract between the lab that builds the flume and
-// writes these numbers (sim/lab/src/flume.cpp) and the renderer and the report that read them back. Readers take
-// the derived points (outlet, knee, top of the start-up zone, bin corners) from here instead of deriving
-// them again. Header-only, so that the report can read it without linking the simulator.
+// The lab flume's geometry as a run file stores it: one contract between the lab that builds the flume
+// and writes these numbers (sim/lab/src/flume.cpp) and the renderer and the report that read them back.
+// Readers take the derived points (outlet, knee, top of the start-up zone, bin corners) from here instead of
+// deriving them again. Part of the run file's library, which is all the renderer and the report link.
 //
 // Lab frame (paper section 4.1): X towards the opposite bank, Y along the valley, Z up, origin at the left
 // end of the valley's bottom line; metres and degrees as the names say.

@@ -3,12 +3,18 @@
 // Layout (HDF5 1.8 file format, readable by h5dump, h5py and ParaView's HDF5):
 //   /                      attributes: format ("debrislab run file"), format_version, code_version,
 //                          scene_text, scene_hash, scene_path, seed, time_step, thread_count
-//   /parameters            attributes: named float64 scene parameters (Header::parameters)
+//   /parameters/<name>     scalar float64: named scene parameters (Header::parameters), each with the
+//                          attributes unit and description (run_parameters.hpp; format 1: attributes of
+//                          /parameters, no units)
 //   /labels                attributes: named text labels (Header::labels)
 //   /particles/radius      [N] float64      per-particle constants (contiguous)
 //   /particles/density     [N] float64
 //   /particles/group       [N] int32        index into /particles attribute group_names
 //   /particles/size_class  [N] int32        gradation size class (-1 where the scene has none)
+//   /particles/size_class_lower_diameter, size_class_upper_diameter [K] float64  each class's diameter
+//                          range [m] at the run's scale (lab runs)
+// Every dataset but the checkpoint's carries the text attributes unit (SI, "1" for a number or an index) and
+// description.
 //   /facets/vertices       [F,3,3] float64  triangle corners
 //   /facets/group          [F] int32        index into /facets attribute group_names
 //   /facets/wall           [F] int32        index of the wall (surface) the facet belongs to
@@ -21,7 +27,8 @@
 //   /frames/<stream>/position  [K,N,3] float32   chunked 16 frames a chunk, extendible along K
 //   /frames/<stream>/velocity  [K,N,3] float32
 //   /frames/<stream>/angular_velocity [K,N,3] float32
-//   /series/<name>         [K,C] float64    time series (energy budget), column names as attribute "columns";
+//   /series/<name>         [K,C] float64    time series (energy budget), column names as attribute "columns"
+//                                           and their units as attribute "units";
 //                                           the first column is the time; "lost" (when particles were
 //                                           deleted as they left the domain): one row each (sim/run.hpp)
 //   /events                attributes: named times (release, front_at_outlet, accumulation_complete, end,
@@ -29,7 +36,8 @@
 //   /checkpoint            the last complete engine state in float64, for --resume: attributes time, step;
 //                          datasets reals/<name> [n] float64 and integers/<name> [n] int64
 // An XDMF sidecar (RUN.xdmf beside RUN.h5) describes the frames so that ParaView opens them as a time series
-// (sim/runfile/src/xdmf.cpp); the writer writes it when it creates the file, at every checkpoint and when it closes.
+// (sim/runfile/src/xdmf.cpp); the writer writes it when it creates the file, at every checkpoint and when it
+// closes.
 //   /particles/index       [N] int32        0 .. N-1, the sidecar's point cells
 //
 // Crash safety (a run killed with SIGKILL). The file is written without SWMR: the file of a killed SWMR
@@ -66,7 +74,7 @@
 namespace debrislab::runfile {
 
 /// The layout version written to the root attribute format_version; Reader refuses newer files.
-inline constexpr int format_version = 1;
+inline constexpr int format_version = 2;
 
 /// Lower-case hex SHA-256 (FIPS 180-4) of `text`; Header::scene_hash is this of the scene text.
 std::string sha256_hex(std::string_view text);
@@ -97,6 +105,10 @@ struct Particles {
   std::vector<std::int32_t> group;
   std::vector<std::int32_t> size_class;
   std::vector<std::string> group_names;
+  /// The diameter range [lower, upper) of each size class (index = size_class) at the run's scale [m]; empty
+  /// when the run has no gradation.
+  std::vector<double> size_class_lower_diameter;
+  std::vector<double> size_class_upper_diameter;
 };
 
 /// Wall geometry as triangles.
@@ -159,9 +171,9 @@ class Writer {
   /// Appends a frame: every array has one entry a particle and its time exceeds the stream's last time.
   void append_frame(Stream stream, const Frame& frame);
   /// Appends one row to time series `name`; the first call fixes its column names, the first of which
-  /// must be "time" (reopen drops the rows after the resume time).
+  /// must be "time", and their units (one a column; reopen drops the rows after the resume time).
   void append_series(const std::string& name, const std::vector<std::string>& columns,
-                     const std::vector<double>& row);
+                     const std::vector<std::string>& units, const std::vector<double>& row);
   /// Records (or overwrites) the time of a named event.
   void set_event(const std::string& name, double time);
   /// Replaces the stored checkpoint (written atomically: the old one stays valid until the new one is
@@ -194,6 +206,10 @@ class Reader {
   Reader& operator=(Reader&&) noexcept;
 
   const Header& header() const;
+  /// Parameters of the file that this version does not know (run_parameters.hpp): written by a newer
+  /// version or by hand. Readers use only the parameters they know; a stage that reads the file warns of
+  /// these.
+  const std::vector<std::string>& unknown_parameters() const;
   const Particles& particles() const;
   const Facets& facets() const;
   /// Frame times of a stream, ascending (empty if the stream has no frames).
@@ -208,6 +224,8 @@ class Reader {
   std::vector<std::string> series_names() const;
   /// Column names of series `name`.
   std::vector<std::string> series_columns(const std::string& name) const;
+  /// Units of the columns of series `name` ("" each in a format-1 file, which has none).
+  std::vector<std::string> series_units(const std::string& name) const;
   /// Rows of series `name`, each with one value a column.
   std::vector<std::vector<double>> series(const std::string& name) const;
   /// The particles the run deleted as they left the domain (its series "lost"), in the order they left; none
