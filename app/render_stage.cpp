@@ -45,6 +45,9 @@ render::WrittenFiles write_contour_map(render::Renderer& renderer, const render:
   const std::string path = (std::filesystem::path(directory) / "contour_map.png").string();
   std::filesystem::create_directories(directory);
   render::write_png(renderer.render_contour_map(grid, run.flume(), style, size), path);
+  render::write_caption(
+      path, fmt::format("Deposit thickness as contour lines every {:g} mm (the paper's Fig. 7a): {}",
+                        1e3 * style.isoline_step, run.caption()));
   return {{path}, 0.0};
 }
 
@@ -67,14 +70,25 @@ std::size_t render_figure_set(const std::string& run_path, const std::string& di
   std::filesystem::create_directories(directory);
   std::size_t files = 0;
   const auto count = [&](const render::WrittenFiles& written) { files += written.files.size(); };
-  // File names sort in the report's order; captions come from them ("1-side_t0300" -> "side t0300").
+  // File names sort in the report's order; each figure's caption is in the .txt beside it. The paper's
+  // frame times the run did not reach (a scene whose high-speed window ends earlier) are left out and named.
+  const std::vector<double> frame_times = run.frame_times(render::FrameStream::regular);
+  std::vector<double> times;
+  for (double t : render::paper_frame_times) {
+    if (!frame_times.empty() && t <= frame_times.back() + 0.5 * reader.header().time_step) times.push_back(t);
+  }
+  if (times.size() < render::paper_frame_times.size()) {
+    fmt::print("frames          the run ends at t = {:.3g} s: no frames for the paper's times after it\n",
+               frame_times.empty() ? 0.0 : frame_times.back());
+  }
   count(render::write_setup_figures(renderer, run, directory, style, options.size));
-  count(render::write_frame_set(renderer, run, render::View::side, render::paper_frame_times, directory,
-                                "1-side", style, options.size));
-  count(render::write_frame_set(renderer, run, render::View::top, render::paper_frame_times, directory,
-                                "2-top", style, options.size));
-  count(render::write_frame_set(renderer, run, render::View::highspeed, render::paper_frame_times, directory,
-                                "3-highspeed", style, options.size));
+  count(render::write_frame_panel(renderer, run, render::View::side, times, directory, "1-side",
+                                  "Side view along the valley", style, options.size));
+  count(render::write_frame_panel(renderer, run, render::View::top, times, directory, "2-top", "Top view",
+                                  style, options.size));
+  count(render::write_frame_panel(renderer, run, render::View::highspeed, times, directory, "3-highspeed",
+                                  "The chute through its side wall (the high-speed camera's view)", style,
+                                  options.size));
   count(render::write_final_deposit(renderer, run, directory, style, options.size));
   count(write_contour_map(renderer, run, directory, options.size));
   if (!run.frame_times(render::FrameStream::highspeed).empty()) {

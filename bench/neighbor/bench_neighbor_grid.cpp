@@ -71,14 +71,12 @@ Spheres read_lammps_spheres(const std::string& path) {
   return s;
 }
 
-/// The spheres of a run file at its regular frame nearest `time` (NaN: the last frame).
+/// The spheres of a run file at its frame of time `time` (NaN: the last frame).
 Spheres read_run_frame(const std::string& path, double time) {
   const debrislab::runfile::Reader run(path);
-  const std::vector<double> times = run.frame_times(debrislab::runfile::Stream::regular);
-  if (times.empty()) throw debrislab::InputError(fmt::format("{}: no regular frames", path));
-  const debrislab::runfile::Frame frame =
-      std::isnan(time) ? run.frame(debrislab::runfile::Stream::regular, times.size() - 1)
-                       : run.frame_at(debrislab::runfile::Stream::regular, time);
+  const debrislab::runfile::FrameIndex index =
+      std::isnan(time) ? run.last_frame_index() : run.frame_index_at(time);
+  const debrislab::runfile::Frame frame = run.frame(index.stream, index.index);
   Spheres s;
   s.radius = run.particles().radius;
   for (const auto& p : frame.position) s.position.emplace_back(p[0], p[1], p[2]);

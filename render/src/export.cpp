@@ -24,55 +24,8 @@
 namespace debrislab::render {
 namespace {
 
-constexpr std::array<runfile::Stream, 2> kStreams = {runfile::Stream::regular, runfile::Stream::highspeed};
-
 const char* stream_name(runfile::Stream stream) {
   return stream == runfile::Stream::regular ? "regular" : "highspeed";
-}
-
-struct FrameChoice {
-  runfile::Stream stream = runfile::Stream::regular;
-  std::size_t index = 0;
-};
-
-// The frame at `time` (within half a time step), or the run's last frame when there is no time.
-FrameChoice choose_frame(const runfile::Reader& reader, std::optional<double> time) {
-  const std::string& path = reader.path();
-  std::array<std::vector<double>, 2> times;
-  for (std::size_t s = 0; s < kStreams.size(); ++s) times[s] = reader.frame_times(kStreams[s]);
-  if (times[0].empty() && times[1].empty())
-    throw InputError(fmt::format("{}: the run file has no frames", path));
-  if (!time) {
-    // The later of the two streams' last frames; the regular one when they are the same instant.
-    const double tolerance = 0.5 * reader.header().time_step;
-    if (times[1].empty() || (!times[0].empty() && times[0].back() >= times[1].back() - tolerance))
-      return {runfile::Stream::regular, times[0].size() - 1};
-    return {runfile::Stream::highspeed, times[1].size() - 1};
-  }
-  const double tolerance = 0.5 * reader.header().time_step;
-  std::string nearest;
-  for (std::size_t s = 0; s < kStreams.size(); ++s) {
-    const std::vector<double>& t = times[s];
-    if (t.empty()) continue;
-    const auto after = std::lower_bound(t.begin(), t.end(), *time);
-    std::size_t best = after == t.end() ? t.size() - 1 : static_cast<std::size_t>(after - t.begin());
-    if (best > 0 && std::abs(t[best - 1] - *time) <= std::abs(t[best] - *time)) --best;
-    if (std::abs(t[best] - *time) <= tolerance) return {kStreams[s], best};
-    const std::size_t low = best > 0 && t[best] > *time ? best - 1 : best;
-    const std::size_t high = std::min(t.size() - 1, t[low] < *time ? low + 1 : low);
-    nearest += nearest.empty() ? "" : "; ";
-    nearest += low == high
-                   ? fmt::format("{} frame at {:g} s", stream_name(kStreams[s]), t[low])
-                   : fmt::format("{} frames at {:g} and {:g} s", stream_name(kStreams[s]), t[low], t[high]);
-  }
-  throw InputError(
-      fmt::format("{}: no frame at --time {:g} s (nearest: {}; {} regular and {} high-speed frames "
-                  "from {:g} to {:g} s)",
-                  path, *time, nearest, times[0].size(), times[1].size(),
-                  std::min(times[0].empty() ? HUGE_VAL : times[0].front(),
-                           times[1].empty() ? HUGE_VAL : times[1].front()),
-                  std::max(times[0].empty() ? -HUGE_VAL : times[0].back(),
-                           times[1].empty() ? -HUGE_VAL : times[1].back())));
 }
 
 // Lost particles: deleted by the run at the time they left the domain.
@@ -238,7 +191,7 @@ std::optional<ExportFormat> parse_export_format(std::string_view name) {
 ExportedState export_state(const std::string& run_path, std::optional<double> time, ExportFormat format,
                            const std::string& output) {
   const runfile::Reader reader(run_path);
-  const FrameChoice choice = choose_frame(reader, time);
+  const runfile::FrameIndex choice = time ? reader.frame_index_at(*time) : reader.last_frame_index();
   const runfile::Frame frame = reader.frame(choice.stream, choice.index);
   const std::vector<bool> present = present_at(reader, frame.time);
   switch (format) {

@@ -122,6 +122,43 @@ void write_header(std::FILE* file, const std::string& path, int width, int heigh
 
 }  // namespace
 
+Image compose_panel(const std::vector<Image>& images, int columns, int shrink, int gutter) {
+  if (images.empty() || columns < 1 || shrink < 1 || gutter < 0)
+    throw RunError("compose_panel: expected images, at least one column and a positive shrink factor");
+  const int width = images.front().width / shrink;
+  const int height = images.front().height / shrink;
+  for (const Image& image : images) {
+    if (image.width != images.front().width || image.height != images.front().height)
+      throw RunError(fmt::format("compose_panel: images of {}x{} and {}x{} pixels (expected one size)",
+                                 images.front().width, images.front().height, image.width, image.height));
+  }
+  const int count = static_cast<int>(images.size());
+  const int used_columns = std::min(columns, count);
+  const int rows = (count + columns - 1) / columns;
+  Image panel;
+  panel.width = used_columns * width + (used_columns + 1) * gutter;
+  panel.height = rows * height + (rows + 1) * gutter;
+  panel.rgb.assign(static_cast<std::size_t>(panel.width) * panel.height * 3, 255);
+  for (int k = 0; k < count; ++k) {
+    const Image& image = images[static_cast<std::size_t>(k)];
+    const int left = gutter + (k % columns) * (width + gutter);
+    const int top = gutter + (k / columns) * (height + gutter);
+    for (int y = 0; y < height; ++y) {
+      for (int x = 0; x < width; ++x) {
+        for (int c = 0; c < 3; ++c) {
+          int sum = 0;
+          for (int dy = 0; dy < shrink; ++dy) {
+            for (int dx = 0; dx < shrink; ++dx) sum += image.pixel(x * shrink + dx, y * shrink + dy)[c];
+          }
+          panel.pixel(left + x, top + y)[c] =
+              static_cast<std::uint8_t>((sum + shrink * shrink / 2) / (shrink * shrink));
+        }
+      }
+    }
+  }
+  return panel;
+}
+
 void write_png(const Image& image, const std::string& path, int compression_level) {
   check_image(image, path);
   const std::vector<std::uint8_t> deflated = compress_image(image, compression_level);

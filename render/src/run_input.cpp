@@ -94,13 +94,9 @@ ParticleSet RunInput::particles(FrameStream stream, std::size_t index) const {
 }
 
 ParticleSet RunInput::particles_at(double time) const {
-  const auto times = frame_times(FrameStream::regular);
-  if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", impl_->path));
-  std::size_t nearest = 0;
-  for (std::size_t i = 1; i < times.size(); ++i) {
-    if (std::abs(times[i] - time) < std::abs(times[nearest] - time)) nearest = i;
-  }
-  return particles(FrameStream::regular, nearest);
+  const runfile::FrameIndex frame = impl_->reader.frame_index_at(time);
+  return particles(frame.stream == runfile::Stream::regular ? FrameStream::regular : FrameStream::highspeed,
+                   frame.index);
 }
 
 FacetSet RunInput::facets_at(double time) const {

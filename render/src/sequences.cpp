@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <future>
 
 #include <fmt/format.h>
@@ -54,8 +55,8 @@ WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
   WrittenFiles written;
   PngQueue queue;
   for (double time : times) {
-    // The nearest frame, named by its own time (a run at rest before 2.0 s shows its last frame for 2.0 s);
-    // a frame nearest to two requested times is drawn once.
+    // The frame of that time (a time the run has no frame of is an error, never a neighbouring frame),
+    // named by its own time; a frame asked for twice is drawn once.
     const ParticleSet particles = run.particles_at(time);
     const std::string path = in_directory(
         directory,
@@ -67,6 +68,34 @@ WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
     written.files.push_back(path);
   }
   queue.wait();
+  written.seconds = seconds_since(start);
+  return written;
+}
+
+void write_caption(const std::string& png_path, const std::string& caption) {
+  const std::string path = std::filesystem::path(png_path).replace_extension(".txt").string();
+  std::ofstream out(path);
+  out << caption << "\n";
+  if (!out) throw RunError(fmt::format("{}: cannot write the figure's caption", path));
+}
+
+WrittenFiles write_frame_panel(Renderer& renderer, const RunInput& run, View view,
+                               const std::vector<double>& times, const std::string& directory,
+                               const std::string& prefix, const std::string& what, const SceneStyle& style,
+                               ImageSize size) {
+  const auto start = Clock::now();
+  const std::string frames = (std::filesystem::path(directory) / "frames").string();
+  WrittenFiles written = write_frame_set(renderer, run, view, times, frames, prefix, style, size);
+  std::vector<Image> images;
+  for (const std::string& frame : written.files) images.push_back(read_png(frame));
+  const std::string path = in_directory(directory, prefix + "_panel.png");
+  write_png(compose_panel(images, 3, 2), path, png_fast_compression);
+  std::string list;
+  for (std::size_t k = 0; k < times.size(); ++k)
+    list += fmt::format("{}{:.1f}", k == 0 ? "" : k + 1 == times.size() ? " and " : ", ", times[k]);
+  write_caption(
+      path, fmt::format("{} at t = {} s{}", what, list, style.caption.empty() ? "" : ": " + style.caption));
+  written.files.push_back(path);
   written.seconds = seconds_since(start);
   return written;
 }
@@ -112,6 +141,9 @@ WrittenFiles write_setup_figures(Renderer& renderer, const RunInput& run, const 
   const std::string bin_path = in_directory(directory, "bin_before_release.png");
   write_png(renderer.render_view(initial, run.facets_at(before), run.lab(), View::bin, style, size), bin_path,
             png_fast_compression);
+  write_caption(bin_path,
+                "The settled fill in the bin before release, the gate closed (the paper's Fig. 10)" +
+                    (style.caption.empty() ? std::string() : ": " + style.caption));
   written.files.push_back(bin_path);
   SceneStyle walls_only = style;
   walls_only.show_legend = false;
@@ -120,6 +152,9 @@ WrittenFiles write_setup_figures(Renderer& renderer, const RunInput& run, const 
   write_png(
       renderer.render_view(ParticleSet{}, run.facets_at(before), run.lab(), View::geometry, walls_only, size),
       geometry_path, png_fast_compression);
+  write_caption(geometry_path,
+                "The flume: bin, start-up and sliding zones, side walls and the V valley (the paper's "
+                "Fig. 2 and 9)");
   written.files.push_back(geometry_path);
   written.seconds = seconds_since(start);
   return written;
@@ -137,6 +172,12 @@ WrittenFiles write_final_deposit(Renderer& renderer, const RunInput& run, const 
   for (View view : {View::side, View::top}) {
     const std::string path = in_directory(directory, fmt::format("deposit_{}.png", to_string(view)));
     queue.push(renderer.render_view(last, walls, run.lab(), view, style, size), path);
+    write_caption(path,
+                  fmt::format("The final deposit at t = {:.2f} s, {} (the paper's Fig. {}){}", last.time,
+                              view == View::side ? "side view along the valley, landslide bank left"
+                                                 : "top view, the landslide side at the bottom",
+                              view == View::side ? "4a, 8 and 12" : "4b, 7 and 12",
+                              style.caption.empty() ? "" : ": " + style.caption));
     written.files.push_back(path);
   }
   queue.wait();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <set>
 
@@ -57,8 +58,18 @@ std::vector<fs::path> pngs_in(const fs::path& directory) {
   return files;
 }
 
+// The renderer's caption in "<stem>.txt" beside the figure, else one made of the file name.
+std::string caption_of(const fs::path& png) {
+  fs::path text = png;
+  text.replace_extension(".txt");
+  std::ifstream in(text);
+  std::string caption;
+  if (in && std::getline(in, caption) && !caption.empty()) return caption;
+  return caption_from_file(png);
+}
+
 Figure figure_for(const fs::path& png) {
-  Figure f{caption_from_file(png), png.string(), ""};
+  Figure f{caption_of(png), png.string(), ""};
   for (const char* extension : {".pdf", ".svg"}) {
     fs::path vector = png;
     vector.replace_extension(extension);

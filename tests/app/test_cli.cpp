@@ -151,7 +151,7 @@ TEST_CASE("export writes a run's last frame and walls, and refuses a format or a
   CHECK_THAT(format.output, Contains("--format 'xyz': expected lammps"));
   const auto time = run("export '" + run_file + "' --time 0.00123 --format csv -o '" + data + "'");
   CHECK(time.exit_code == 2);
-  CHECK_THAT(time.output, Contains("no frame at --time 0.00123 s") && Contains(run_file));
+  CHECK_THAT(time.output, Contains("no frame at t = 0.00123 s") && Contains(run_file));
   const auto missing = run("export '" + (folder / "none.h5").string() + "' --format csv -o '" + data + "'");
   CHECK(missing.exit_code == 2);
   CHECK_THAT(missing.output, Contains("none.h5"));

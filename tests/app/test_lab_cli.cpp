@@ -39,9 +39,10 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
   CHECK(fs::is_regular_file(out / "runs" / "small_lab.h5"));
   CHECK(fs::is_regular_file(out / "runs" / "small_lab.xdmf"));
   for (const char* figure :
-       {"1-side_t0300ms.png", "2-top_t0800ms.png", "3-highspeed_t0500ms.png", "bin_before_release.png",
-        "geometry.png", "deposit_side.png", "deposit_top.png", "highspeed/highspeed.apng.png",
-        "highspeed/highspeed_00000.png", "contour_map.png"}) {
+       {"frames/1-side_t0300ms.png", "frames/2-top_t0800ms.png", "frames/3-highspeed_t0500ms.png",
+        "1-side_panel.png", "1-side_panel.txt", "2-top_panel.png", "3-highspeed_panel.png",
+        "bin_before_release.png", "geometry.png", "deposit_side.png", "deposit_top.png",
+        "highspeed/highspeed.apng.png", "highspeed/highspeed_00000.png", "contour_map.png"}) {
     INFO(figure);
     CHECK(fs::is_regular_file(out / "figures" / "small_lab" / figure));
   }
@@ -50,6 +51,11 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
     CHECK(fs::is_regular_file(out / "report" / file));
   }
   CHECK_THAT(first.output, Contains("event           front_at_outlet"));
+  // The panels' captions say what and when, and the report shows them under the panels.
+  CHECK_THAT(file_text((out / "figures" / "small_lab" / "1-side_panel.txt").string()),
+             Contains("Side view along the valley at t = 0.3, 0.5, 0.8, 1.0, 1.5 and 2.0 s"));
+  CHECK_THAT(file_text((out / "report" / "index.html").string()),
+             Contains("Side view along the valley at t = 0.3"));
   CHECK_THAT(first.output, Contains("claims:"));
 
   // The plan outline `render --figure outlines` draws is the report's: its extents are the deposit length

@@ -221,7 +221,7 @@ TEST_CASE("export refuses a time with no frame and an unknown format", "[export]
     FAIL("a time between two frames was exported");
   } catch (const InputError& error) {
     const std::string message = error.what();
-    CHECK(message.find("no frame at --time 0.03 s") != std::string::npos);
+    CHECK(message.find("no frame at t = 0.03 s") != std::string::npos);
     CHECK(message.find("regular frames at 0.02") != std::string::npos);
   }
   CHECK_THROWS_WITH(

@@ -210,11 +210,22 @@ TEST_CASE("a run file round trip keeps header, constants, frames, series, events
     require_same_frame(reader.frame(rf::Stream::regular, k), synthetic_frame(5, k, regular_times[k]));
   }
   require_same_frame(reader.frame(rf::Stream::highspeed, 2), synthetic_frame(5, 102, highspeed_times[2]));
-  // Nearest frame, the earlier one on a tie, clamped at both ends.
-  CHECK(reader.frame_at(rf::Stream::regular, 0.16).time == 0.2);
-  CHECK(reader.frame_at(rf::Stream::regular, 0.05).time == 0.0);
-  CHECK(reader.frame_at(rf::Stream::regular, -4.0).time == 0.0);
-  CHECK(reader.frame_at(rf::Stream::regular, 99.0).time == regular_times.back());
+  // The frame of a time, within half a time step: the regular stream first, then the high-speed one; a time
+  // with no frame is refused with the frames nearest to it.
+  const auto at = [&](double time) { return reader.frame_index_at(time); };
+  CHECK(at(0.3).stream == rf::Stream::regular);
+  CHECK(at(0.3).index == 3);
+  CHECK(at(0.2 + 1e-6).index == 2);
+  CHECK(at(1.0 / 179.0).stream == rf::Stream::highspeed);
+  CHECK(at(1.0 / 179.0).index == 1);
+  CHECK(at(0.0).stream == rf::Stream::regular);
+  CHECK_THAT(error_message<debrislab::InputError>([&] { at(0.16); }),
+             Catch::Contains("no frame at t = 0.16 s") &&
+                 Catch::Contains("regular frames at 0.1 and 0.2 s") &&
+                 Catch::Contains("highspeed frame at 0.0111732 s"));
+  CHECK_THROWS_AS(at(99.0), debrislab::InputError);
+  CHECK(reader.last_frame_index().stream == rf::Stream::regular);
+  CHECK(reader.last_frame_index().index == 3);
 
   CHECK(reader.series_names() == std::vector<std::string>{"energy"});
   CHECK(reader.series_columns("energy") == std::vector<std::string>{"time", "kinetic", "potential"});
@@ -572,8 +583,8 @@ TEST_CASE("opening a missing or foreign file throws InputError naming the path",
   const rf::Reader reader(run_path);
   CHECK_THAT(error_message<debrislab::InputError>([&] { reader.frame(rf::Stream::regular, 0); }),
              Catch::Contains("frame 0 of stream regular does not exist (the stream has 0 frames)"));
-  CHECK_THAT(error_message<debrislab::InputError>([&] { reader.frame_at(rf::Stream::highspeed, 1.0); }),
-             Catch::Contains("stream highspeed has no frames"));
+  CHECK_THAT(error_message<debrislab::InputError>([&] { reader.frame_index_at(1.0); }),
+             Catch::Contains("the run file has no frames"));
   CHECK_THAT(error_message<debrislab::InputError>([&] { reader.series("energy"); }),
              Catch::Contains("no series \"energy\""));
   CHECK_FALSE(reader.has_checkpoint());

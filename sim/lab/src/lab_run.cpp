@@ -59,10 +59,12 @@ double total_mass(const Engine& engine) {
 
 /// Events of the flow phase and the end of the run: the flow front crossing the chute outlet
 /// (front_mass_share of the mass past outlet_x, looked at every step) and accumulation complete (LabRest).
+/// The run ends at rest, but not before the high-speed window has ended: the paper's frames (0.3 ... 2.0 s)
+/// all lie in it, so every one of them has a frame of its time.
 class LabWatch final : public RunWatch {
  public:
   LabWatch(const LabScene& lab, double outlet_x, double total_mass)
-      : rest_(lab.rest), outlet_x_(outlet_x), total_mass_(total_mass) {}
+      : rest_(lab.rest), earliest_end_(lab.high_speed.end), outlet_x_(outlet_x), total_mass_(total_mass) {}
 
   void observe(const Engine& engine, runfile::Writer& writer) override {
     const double t = engine.time();
@@ -74,13 +76,18 @@ class LabWatch final : public RunWatch {
       }
     }
     if (engine.step_count() % steps_per_check(engine) != 0) return;
+    if (complete_) {
+      finished_ = t >= earliest_end_ - 0.5 * engine.time_step();
+      return;
+    }
     const double kinetic = engine.kinetic_energy();
     peak_ = std::max(peak_, kinetic);
     if (peak_ > 0.0 && kinetic < rest_.energy_share * peak_) {
       if (std::isnan(below_since_)) below_since_ = t;
       if (t - below_since_ >= rest_.hold_time - 0.5 * engine.time_step()) {
-        finished_ = true;
+        complete_ = true;
         writer.set_event("accumulation_complete", below_since_);
+        finished_ = t >= earliest_end_ - 0.5 * engine.time_step();
       }
     } else {
       below_since_ = kNaN;
@@ -90,12 +97,14 @@ class LabWatch final : public RunWatch {
   bool finished() const override { return finished_; }
 
   void save(runfile::Checkpoint& checkpoint) const override {
-    checkpoint.reals[kKey] = {peak_, below_since_, front_passed_ ? 1.0 : 0.0, finished_ ? 1.0 : 0.0};
+    checkpoint.reals[kKey] = {peak_, below_since_, front_passed_ ? 1.0 : 0.0, finished_ ? 1.0 : 0.0,
+                              complete_ ? 1.0 : 0.0};
   }
 
   void load(const runfile::Checkpoint& checkpoint) override {
     const auto found = checkpoint.reals.find(kKey);
-    if (found == checkpoint.reals.end() || found->second.size() != 4) {
+    // Four entries in a checkpoint written before the run waited for the high-speed window.
+    if (found == checkpoint.reals.end() || (found->second.size() != 4 && found->second.size() != 5)) {
       throw InputError(fmt::format("checkpoint: array '{}' is missing or has the wrong size", kKey));
     }
     const std::vector<double>& v = found->second;
@@ -103,17 +112,20 @@ class LabWatch final : public RunWatch {
     below_since_ = v[1];
     front_passed_ = v[2] != 0.0;
     finished_ = v[3] != 0.0;
+    complete_ = v.size() == 5 ? v[4] != 0.0 : finished_;
   }
 
  private:
   static constexpr const char* kKey = "lab_watch";
   LabRest rest_;
+  double earliest_end_;  // [s] the end of the high-speed window
   double outlet_x_;
   double total_mass_;
   double peak_ = 0.0;
   double below_since_ = kNaN;
   bool front_passed_ = false;
-  bool finished_ = false;
+  bool complete_ = false;  // accumulation complete (its event is set)
+  bool finished_ = false;  // complete and past the high-speed window: the run ends
 };
 
 struct Settling {

@@ -1380,16 +1380,44 @@ Frame Reader::frame(Stream stream, std::size_t index) const {
   return frame;
 }
 
-Frame Reader::frame_at(Stream stream, double time) const {
-  const std::vector<double>& times = impl_->stream_times(stream);
-  if (times.empty()) {
-    throw InputError(fmt::format("{}: stream {} has no frames (asked for t = {} s)", impl_->ctx.path,
-                                 stream_name(stream), time));
+FrameIndex Reader::frame_index_at(double time) const {
+  const double tolerance = 0.5 * impl_->header.time_step;
+  std::string nearest;
+  for (const Stream stream : {Stream::regular, Stream::highspeed}) {
+    const std::vector<double>& t = impl_->stream_times(stream);
+    if (t.empty()) continue;
+    const auto after = std::lower_bound(t.begin(), t.end(), time);
+    std::size_t best = after == t.end() ? t.size() - 1 : static_cast<std::size_t>(after - t.begin());
+    if (best > 0 && std::abs(t[best - 1] - time) <= std::abs(t[best] - time)) --best;
+    if (std::abs(t[best] - time) <= tolerance) return {stream, best};
+    const std::size_t low = best > 0 && t[best] > time ? best - 1 : best;
+    const std::size_t high = std::min(t.size() - 1, t[low] < time ? low + 1 : low);
+    nearest += nearest.empty() ? "" : "; ";
+    nearest += low == high
+                   ? fmt::format("{} frame at {:g} s", stream_name(stream), t[low])
+                   : fmt::format("{} frames at {:g} and {:g} s", stream_name(stream), t[low], t[high]);
   }
-  const auto after = std::lower_bound(times.begin(), times.end(), time);
-  auto index = static_cast<std::size_t>(after - times.begin());
-  if (index == times.size() || (index > 0 && time - times[index - 1] <= times[index] - time)) --index;
-  return frame(stream, index);
+  const std::vector<double>& regular = impl_->stream_times(Stream::regular);
+  const std::vector<double>& highspeed = impl_->stream_times(Stream::highspeed);
+  if (regular.empty() && highspeed.empty())
+    throw InputError(
+        fmt::format("{}: the run file has no frames (asked for t = {:g} s)", impl_->ctx.path, time));
+  throw InputError(fmt::format(
+      "{}: no frame at t = {:g} s (nearest: {}; {} regular and {} high-speed frames, the last at {:g} s)",
+      impl_->ctx.path, time, nearest, regular.size(), highspeed.size(),
+      std::max(regular.empty() ? -HUGE_VAL : regular.back(),
+               highspeed.empty() ? -HUGE_VAL : highspeed.back())));
+}
+
+FrameIndex Reader::last_frame_index() const {
+  const std::vector<double>& regular = impl_->stream_times(Stream::regular);
+  const std::vector<double>& highspeed = impl_->stream_times(Stream::highspeed);
+  if (regular.empty() && highspeed.empty())
+    throw InputError(fmt::format("{}: the run file has no frames", impl_->ctx.path));
+  const double tolerance = 0.5 * impl_->header.time_step;
+  if (highspeed.empty() || (!regular.empty() && regular.back() >= highspeed.back() - tolerance))
+    return {Stream::regular, regular.size() - 1};
+  return {Stream::highspeed, highspeed.size() - 1};
 }
 
 std::map<std::string, double> Reader::events() const {

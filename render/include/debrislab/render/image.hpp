@@ -20,6 +20,11 @@ struct Image {
   }
 };
 
+/// The images tiled `columns` to a row, each shrunk `shrink` times by averaging shrink x shrink blocks, with
+/// a white gutter of `gutter` pixels between and around them: a figure panel like the paper's Fig. 3 and 11.
+/// The images must all be of one size (RunError otherwise).
+Image compose_panel(const std::vector<Image>& images, int columns, int shrink, int gutter = 8);
+
 /// zlib levels for PNG: 1 writes a 1080p frame several times faster than 6 for a file ~20% larger.
 inline constexpr int png_fast_compression = 1;
 inline constexpr int png_default_compression = 6;

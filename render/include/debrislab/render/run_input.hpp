@@ -35,7 +35,8 @@ class RunInput {
   std::vector<double> frame_times(FrameStream stream) const;
   /// The particles of frame `index` of `stream`.
   ParticleSet particles(FrameStream stream, std::size_t index) const;
-  /// The particles of the regular frame nearest to `time`; throws InputError when there are no frames.
+  /// The particles of the frame of time `time` (runfile::Reader::frame_index_at: within half a time step, the
+  /// regular stream first); InputError naming the nearest frames when the run has none at that time.
   ParticleSet particles_at(double time) const;
   /// The walls still present at `time` (the bin gate is gone after its removal time).
   FacetSet facets_at(double time) const;

@@ -19,11 +19,22 @@ struct WrittenFiles {
   double seconds = 0.0;
 };
 
-/// One PNG of the regular frame nearest each time, `<prefix>_t<the frame's time in ms>.png` in `directory`; a
-/// frame nearest to several of the times is written once.
+/// One PNG of the frame of each time, `<prefix>_t<the frame's time in ms>.png` in `directory`; InputError
+/// naming the nearest frames for a time the run has no frame of (RunInput::particles_at).
 WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
                              const std::vector<double>& times, const std::string& directory,
                              const std::string& prefix, const SceneStyle& style, ImageSize size);
+
+/// "<png's stem>.txt" beside a figure: its caption, one line, which the report shows under it.
+void write_caption(const std::string& png_path, const std::string& caption);
+
+/// A figure panel as the paper's Fig. 3 and 11: the frames of `times` (write_frame_set, into
+/// `directory`/frames) three to a row at half their size in `directory`/`<prefix>_panel.png`, each stamped
+/// with its time, and its caption: "<what> at t = 0.3, 0.5, ... s" and the run's caption.
+WrittenFiles write_frame_panel(Renderer& renderer, const RunInput& run, View view,
+                               const std::vector<double>& times, const std::string& directory,
+                               const std::string& prefix, const std::string& what, const SceneStyle& style,
+                               ImageSize size);
 
 /// The high-speed animation's playback rate: the 179 frames per second of the paper's camera slowed down
 /// about 18 times, so that the flow can be followed by eye (the report shows this animation).

@@ -196,6 +196,12 @@ struct LostRecord {
   double time = 0.0;
 };
 
+/// A frame of a run file: its stream and its index in it.
+struct FrameIndex {
+  Stream stream = Stream::regular;
+  std::size_t index = 0;
+};
+
 /// Reads a run file, including one whose writer was killed. A missing file, a file that is not a
 /// debrislab run file or a damaged one throws InputError naming the path and what was expected.
 class Reader {
@@ -216,8 +222,12 @@ class Reader {
   std::vector<double> frame_times(Stream stream) const;
   /// Frame number `index` (0-based) of a stream.
   Frame frame(Stream stream, std::size_t index) const;
-  /// The frame whose time is nearest to `time` (the earlier one on a tie).
-  Frame frame_at(Stream stream, double time) const;
+  /// The frame of time `time`: of the regular stream, else of the high-speed one, within half a time step
+  /// (frames are written at the step nearest their due time). A time with no frame is an InputError naming
+  /// the frames nearest to it: a figure or an export of a time never gets a neighbouring frame instead.
+  FrameIndex frame_index_at(double time) const;
+  /// The run's last frame (the later of the two streams' last frames; the regular one at the same instant).
+  FrameIndex last_frame_index() const;
   /// Named event times.
   std::map<std::string, double> events() const;
   /// Names of the stored time series.
