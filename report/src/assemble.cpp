@@ -9,6 +9,7 @@
 
 #include "debrislab/report/charts.hpp"
 #include "debrislab/report/report.hpp"
+#include "debrislab/sim/run_parameters.hpp"
 
 namespace debrislab::report {
 
@@ -81,6 +82,88 @@ Figure figure_for(const fs::path& png) {
   return f;
 }
 
+// The scene parameters by what they describe; the flume's derived points go to the appendix.
+const char* parameter_topic(const std::string& key) {
+  static const std::vector<std::pair<const char*, std::vector<std::string>>> topics = {
+      {"flume",
+       {"start_angle_deg", "slide_angle_deg", "startup_length", "slide_length", "chute_width",
+        "chute_centre_y", "side_wall_height"}},
+      {"valley",
+       {"valley_depth", "valley_length", "bank_angle_deg", "crest_half_width", "ground_far_x",
+        "ground_near_x"}},
+      {"bin",
+       {"bin_length", "bin_width", "bin_height", "bin_column_height", "bin_volume", "bin_packed_fraction",
+        "bin_lid_z", "gate_lift_speed"}},
+      {"material and friction",
+       {"test_group", "scale", "density", "friction_ball_ball", "friction_ball_landslide",
+        "friction_ball_valley", "rolling_friction_ball_ball", "rolling_friction_ball_landslide",
+        "rolling_friction_ball_valley"}},
+      {"rest and settling",
+       {"rest_energy_share", "front_mass_share", "rest_check_interval", "settle_time_s", "settle_rms_speed",
+        "settle_wall_s", "settle_largest_overlap", "packing_time_s", "packing_wall_s"}},
+  };
+  for (const auto& [topic, keys] : topics) {
+    if (std::find(keys.begin(), keys.end(), key) != keys.end()) return topic;
+  }
+  return "derived points";  // outlet, knee, top, bin corners, release point: the appendix
+}
+
+std::string with_unit(const std::string& key) {
+  const auto meaning = runfile::parameter_meaning(key);
+  return meaning && meaning->unit != "1" ? fmt::format("{} [{}]", key, meaning->unit) : key;
+}
+
+std::string mean_and_spread(const GroupMetrics& g, const std::string& id) {
+  const std::vector<double> values = g.sample_values(id);
+  if (values.empty() || std::isnan(g.value(id))) return "n/a";
+  if (values.size() < 2) return fmt::format("{:.3g}", g.value(id));
+  double sum = 0.0;
+  for (double v : values) sum += (v - g.value(id)) * (v - g.value(id));
+  return fmt::format("{:.3g} +/- {:.2g}", g.value(id),
+                     std::sqrt(sum / static_cast<double>(values.size() - 1)));
+}
+
+// What a reader looks for first: per group, the times, where the deposit lies and how it sorted, over seeds.
+Section summary_section(const ReportInput& input, const std::vector<ClaimResult>& claims) {
+  Section summary{"Summary", 1, {}};
+  int tally[4] = {0, 0, 0, 0};
+  for (const ClaimResult& c : claims) ++tally[static_cast<int>(c.verdict)];
+  summary.blocks.push_back(Paragraph{fmt::format(
+      "{} run{} of {} group{}. Of the paper's {} claims, {} agree{}, {} disagree{}, {} {} undecided (the "
+      "seeds' "
+      "spread covers the difference) and {} could not be tested with these groups; the claims table and "
+      "\"Where the lab and the paper differ\" follow.",
+      input.runs.size(), input.runs.size() == 1 ? "" : "s", group_metrics(input).size(),
+      group_metrics(input).size() == 1 ? "" : "s", claims.size(), tally[0], tally[0] == 1 ? "s" : "",
+      tally[1], tally[1] == 1 ? "s" : "", tally[2], tally[2] == 1 ? "is" : "are", tally[3])});
+  static const std::vector<std::pair<std::string, std::string>> columns = {
+      {"time_enter_valley_s", "front enters s"},
+      {"time_accumulation_complete_s", "complete s"},
+      {"trench_mass_share", "in the trench"},
+      {"outlet_distance_m", "centroid from outlet m"},
+      {"centroid_x_m", "centroid x m"},
+      {"opposite_bank_reach_m", "reach up opposite bank m"},
+      {"max_thickness_m", "max thickness m"},
+      {"front_back_diameter_ratio", "front/back diameter"},
+      {"surface_bottom_diameter_ratio", "surface/bottom diameter"}};
+  Table results{"Results by group (mean +/- sample standard deviation over the seeds)",
+                {"group", "start-up", "gradation", "seeds"},
+                {}};
+  for (const auto& [id, heading] : columns) results.header.push_back(heading);
+  for (const GroupMetrics& g : group_metrics(input)) {
+    std::vector<std::string> row = {g.group > 0 ? fmt::format("{}", g.group) : g.label,
+                                    g.start_angle_deg > 0.0 ? fmt::format("{:g} deg", g.start_angle_deg) : "",
+                                    gradation_text(g.gradation), std::to_string(g.replicates)};
+    for (const auto& [id, heading] : columns) row.push_back(mean_and_spread(g, id));
+    results.rows.push_back(row);
+  }
+  summary.blocks.push_back(results);
+  Table verdicts{"The paper's claims", {"id", "claim", "verdict"}, {}};
+  for (const ClaimResult& c : claims) verdicts.rows.push_back({c.id, c.claim, verdict_name(c.verdict)});
+  summary.blocks.push_back(verdicts);
+  return summary;
+}
+
 }  // namespace
 
 std::vector<GroupMetrics> group_metrics(const ReportInput& input) {
@@ -136,6 +219,10 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
       fmt::format("{} run{}; metrics defined in the table \"Metric definitions\"; thickness is vertical",
                   input.runs.size(), input.runs.size() == 1 ? "" : "s");
 
+  doc.sections.push_back(summary_section(input, claims));
+  // Then the claims and what differs; the comparison across groups, each run, provenance and definitions
+  // after them (pushed below in that order).
+
   Section provenance{"Provenance", 1, {}};
   Table runs{"Runs",
              {"run", "run file", "code version", "scene", "scene SHA-256", "seed", "threads", "time step s",
@@ -154,8 +241,8 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                          p.incomplete.empty() ? "complete" : "INCOMPLETE: " + p.incomplete});
   }
   provenance.blocks.push_back(runs);
-  doc.sections.push_back(provenance);
 
+  std::vector<Section> run_sections;
   for (const RunReport& run : input.runs) {
     Section section{run_title(run) + (run.provenance.incomplete.empty() ? "" : " [INCOMPLETE RUN]"), 1, {}};
     if (!run.provenance.incomplete.empty()) {
@@ -174,13 +261,6 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
           100.0 * run.provenance.lost_mass / run.provenance.total_mass,
           run.provenance.lost_count == 1 ? "was" : "were")});
     }
-    if (!run.parameters.empty() || !run.labels.empty()) {
-      Table parameters{"Scene parameters", {"parameter", "value"}, {}};
-      for (const auto& [key, value] : run.labels) parameters.rows.push_back({key, value});
-      for (const auto& [key, value] : run.parameters)
-        parameters.rows.push_back({key, fmt::format("{:g}", value)});
-      section.blocks.push_back(parameters);
-    }
     // An incomplete run's figures and tables say so in their captions: a figure may be shown on its own.
     const std::string mark =
         run.provenance.incomplete.empty() ? "" : " [INCOMPLETE RUN: " + run.provenance.incomplete + "]";
@@ -198,7 +278,18 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     Table metrics{"Deposit metrics" + mark, {"metric", "value", "unit"}, {}};
     for (const Metric& m : run.metrics.metrics) metrics.rows.push_back({m.name, number(m.value), m.unit});
     section.blocks.push_back(metrics);
-    doc.sections.push_back(section);
+    if (!run.parameters.empty() || !run.labels.empty()) {
+      Table parameters{"Scene parameters", {"topic", "parameter", "value"}, {}};
+      for (const auto& [key, value] : run.labels) parameters.rows.push_back({"labels", key, value});
+      for (const char* topic : {"flume", "valley", "bin", "material and friction", "rest and settling"}) {
+        for (const auto& [key, value] : run.parameters) {
+          if (std::string_view(parameter_topic(key)) == topic)
+            parameters.rows.push_back({topic, with_unit(key), fmt::format("{:g}", value)});
+        }
+      }
+      section.blocks.push_back(parameters);
+    }
+    run_sections.push_back(section);
   }
 
   Section across{"Across groups", 1, {}};
@@ -211,7 +302,6 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     every.rows.push_back(row);
   }
   across.blocks.push_back(every);
-  doc.sections.push_back(across);
 
   Section claims_section{"The paper's claims, checked", 1, {}};
   claims_section.blocks.push_back(
@@ -289,11 +379,30 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     doc.sections.push_back(std::move(part));
   }
 
+  doc.sections.push_back(across);
+  for (Section& section : run_sections) doc.sections.push_back(std::move(section));
+  doc.sections.push_back(provenance);
+
   Section glossary{"Metric definitions", 1, {}};
   Table definitions{"", {"id", "unit", "definition"}, {}};
   for (const Metric& m : metric_definitions()) definitions.rows.push_back({m.id, m.unit, m.definition});
   glossary.blocks.push_back(definitions);
   doc.sections.push_back(glossary);
+
+  Section appendix{"Appendix: the flume's derived points", 1, {}};
+  appendix.blocks.push_back(Paragraph{
+      "Points of the flume the lab derived from its scene and stored in each run file (lab frame: x towards "
+      "the "
+      "opposite bank, y along the valley, z up; origin at the left end of the valley's bottom line)."});
+  for (const RunReport& run : input.runs) {
+    Table points{run_title(run), {"parameter", "value"}, {}};
+    for (const auto& [key, value] : run.parameters) {
+      if (std::string_view(parameter_topic(key)) == "derived points")
+        points.rows.push_back({with_unit(key), fmt::format("{:g}", value)});
+    }
+    if (!points.rows.empty()) appendix.blocks.push_back(points);
+  }
+  doc.sections.push_back(appendix);
   return doc;
 }
 
