@@ -141,6 +141,8 @@ void run_render(const RenderOptions& options) {
   auto report = [&](const render::WrittenFiles& written) {
     files.insert(files.end(), written.files.begin(), written.files.end());
   };
+  // The output folder first: a folder that cannot be made is named before any frame is looked for.
+  std::filesystem::create_directories(options.output);
   render::SceneStyle style;
   if (options.figure == "frames") {
     const render::View view = render::parse_view(options.view);

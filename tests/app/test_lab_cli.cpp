@@ -174,9 +174,14 @@ TEST_CASE("a lab run killed with SIGKILL is readable up to its last frame and re
   const Result dump = run_shell("h5dump -H '" + killed + "'");
   CHECK(dump.exit_code == 0);
   const Result render =
-      run("render '" + killed + "' --size 320x180 --times 10 -o '" + (out / "figures").string() + "'");
+      run("render '" + killed + "' --size 320x180 --times 0.5 -o '" + (out / "figures").string() + "'");
   INFO(render.output);
-  CHECK(render.exit_code == 0);  // the latest frame it has, for a time beyond its end
+  CHECK(render.exit_code == 0);
+  // A time beyond its last frame is refused with the frames it has, not drawn from the last one.
+  const Result beyond =
+      run("render '" + killed + "' --size 320x180 --times 10 -o '" + (out / "figures").string() + "'");
+  CHECK(beyond.exit_code == 2);
+  CHECK_THAT(beyond.output, Contains("no frame at t = 10 s") && Contains("the last at"));
 
   const Result resumed = run("--threads 1 simulate --resume '" + killed + "'");
   INFO(resumed.output);

@@ -122,7 +122,10 @@ TEST_CASE("a run file becomes frame sets, a high-speed sequence and deposit figu
   REQUIRE(run.lab() != nullptr);
   CHECK(run.lab()->start_angle_deg == 50.0);
   REQUIRE(run.frame_times(render::FrameStream::regular).size() == 4);
-  CHECK(run.particles_at(0.9).time == Approx(1.0).margin(1e-12));  // nearest frame
+  CHECK(run.particles_at(1.0).time == 1.0);
+  // A time with no frame is refused, never shown by a neighbouring frame.
+  CHECK_THROWS_WITH(run.particles_at(0.9), Catch::Contains("no frame at t = 0.9 s") &&
+                                               Catch::Contains("regular frames at 0.5 and 1 s"));
   const std::size_t all_walls = run.facets_at(-1.0).triangles.size();
   CHECK(run.facets_at(0.5).triangles.size() == all_walls - 2);  // the gate is gone after release
 
@@ -130,9 +133,9 @@ TEST_CASE("a run file becomes frame sets, a high-speed sequence and deposit figu
   const render::ImageSize size{240, 135};
   const std::string out = (scratch / "figures").string();
   std::filesystem::remove_all(out);
-  const auto frames = render::write_frame_set(renderer, run, render::View::highspeed, {0.5, 0.9, 1.0}, out,
+  const auto frames = render::write_frame_set(renderer, run, render::View::highspeed, {0.5, 1.0, 1.0}, out,
                                               "highspeed", render::SceneStyle{}, size);
-  // 0.9 s shows the 1.0 s frame: named by the time it shows, and drawn once for 0.9 and 1.0 s.
+  // Named by the frame's time, drawn once however often it is asked for.
   REQUIRE(frames.files.size() == 2);
   CHECK(std::filesystem::path(frames.files[0]).filename() == "highspeed_t0500ms.png");
   CHECK(std::filesystem::path(frames.files[1]).filename() == "highspeed_t1000ms.png");
