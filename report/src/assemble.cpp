@@ -70,7 +70,7 @@ std::string caption_of(const fs::path& png) {
 }
 
 Figure figure_for(const fs::path& png) {
-  Figure f{caption_of(png), png.string(), ""};
+  Figure f{caption_of(png), png.string(), "", nullptr};
   for (const char* extension : {".pdf", ".svg"}) {
     fs::path vector = png;
     vector.replace_extension(extension);

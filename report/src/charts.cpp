@@ -17,12 +17,14 @@
 
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/output_file.hpp"
+#include "vector_drawing.hpp"
 
 namespace debrislab::report {
 
 namespace {
 
 namespace fs = std::filesystem;
+// A chart's drawing; it owns copies of what it draws, since the PDF draws it again later (VectorDrawing).
 using Draw = std::function<void(cairo_t*, double width, double height)>;
 using Colour = std::array<double, 3>;
 
@@ -64,7 +66,9 @@ Figure render(const Draw& draw, const std::string& stem, int width, int height, 
   check(svg_file, finished);
   png_file.commit();
   svg_file.commit();
-  return Figure{caption, png, svg};
+  return Figure{caption, png, svg,
+                std::make_shared<const VectorDrawing>(
+                    VectorDrawing{draw, static_cast<double>(width), static_cast<double>(height)})};
 }
 
 void text(cairo_t* cr, double x, double y, const std::string& s, double size, double align_x = 0.0,
@@ -231,7 +235,7 @@ Colour ramp(double t) {
 }  // namespace
 
 Figure draw_line_chart(const LineChart& chart, const std::string& stem, int width, int height) {
-  const Draw draw = [&](cairo_t* cr, double w, double h) {
+  const Draw draw = [=](cairo_t* cr, double w, double h) {
     background(cr);
     Axes axes;
     axes.log_x = chart.log_x;
@@ -292,7 +296,7 @@ Figure draw_line_chart(const LineChart& chart, const std::string& stem, int widt
 }
 
 Figure draw_bar_chart(const BarChart& chart, const std::string& stem, int width, int height) {
-  const Draw draw = [&](cairo_t* cr, double w, double h) {
+  const Draw draw = [=](cairo_t* cr, double w, double h) {
     background(cr);
     Axes axes;
     axes.left = 80;
@@ -349,7 +353,7 @@ Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry
     if (std::isfinite(t)) peak = std::max(peak, t);
   }
   const double interval = peak > 0.0 ? tick_step(peak, 5) : 0.01;
-  const Draw draw = [&](cairo_t* cr, double w, double h) {
+  const Draw draw = [=](cairo_t* cr, double w, double h) {
     background(cr);
     // Top view as the paper's Fig. 7 and the rendered contour map: seen from above with the flow (x) upwards,
     // y along the valley runs to the left.

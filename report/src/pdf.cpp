@@ -13,6 +13,7 @@
 #include "debrislab/report/document.hpp"
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/output_file.hpp"
+#include "vector_drawing.hpp"
 
 namespace debrislab::report {
 
@@ -134,7 +135,29 @@ class PdfWriter {
     y_ += 10;
   }
 
-  void block(const Figure& f) { image(f.png_path, f.caption, kTextWidth, kPageHeight * 0.55); }
+  void block(const Figure& f) {
+    if (f.vector) {
+      vector(*f.vector, f.caption, kTextWidth, kPageHeight * 0.55);
+    } else {
+      image(f.png_path, f.caption, kTextWidth, kPageHeight * 0.55);
+    }
+  }
+
+  // One of the report's charts drawn onto the page itself: vectors and text, at the size its PNG would have.
+  void vector(const VectorDrawing& chart, const std::string& caption, double max_width, double max_height) {
+    const double scale = std::min({max_width / chart.width, max_height / chart.height, 1.0});
+    const double caption_height = measure(caption, "DejaVu Sans Oblique 9", kTextWidth);
+    ensure(chart.height * scale + caption_height + 8);
+    cairo_save(cr_);
+    cairo_translate(cr_, kMargin + (kTextWidth - chart.width * scale) / 2, y_);
+    cairo_scale(cr_, scale, scale);
+    cairo_rectangle(cr_, 0, 0, chart.width, chart.height);
+    cairo_clip(cr_);
+    chart.draw(cr_, chart.width, chart.height);
+    cairo_restore(cr_);
+    y_ += chart.height * scale + 4;
+    text_block(caption, "DejaVu Sans Oblique 9", kTextWidth, 12, 0.3);
+  }
 
   // An animation cannot play on paper: its first, middle and last frames side by side.
   void block(const Animation& a) {

@@ -178,6 +178,9 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
     while (std::fgets(buffer, sizeof buffer, pipe) != nullptr) text += buffer;
     pclose(pipe);
   }
+  // The report's own charts are drawn into the PDF as vectors: their axis labels are text on the page.
+  CHECK(text.find("mass finer (%)") != std::string::npos);
+  CHECK(text.find("along the chute outlet, y - chute centre (m)") != std::string::npos);
   for (const char* heading : {"Provenance", "Group 1", "Group 3", "Across groups",
                               "The paper's claims, checked", "Metric definitions", "C11"}) {
     INFO(heading);

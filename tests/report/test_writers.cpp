@@ -80,7 +80,8 @@ Document sample_document(const fs::path& dir) {
   summary.blocks.push_back(metrics);
   doc.sections.push_back(summary);
   Section figures{"Figures of run A", 2, {}};
-  figures.blocks.push_back(Figure{"Top view of the deposit", make_png(dir / "top.png", 640, 360, 0.5), ""});
+  figures.blocks.push_back(
+      Figure{"Top view of the deposit", make_png(dir / "top.png", 640, 360, 0.5), "", nullptr});
   std::vector<std::string> frames;
   for (int k = 0; k < 5; ++k) {
     frames.push_back(make_png(dir / ("hs" + std::to_string(k) + ".png"), 320, 180, k / 4.0));
@@ -127,9 +128,10 @@ TEST_CASE("PDF: A4 pages, headings, metric values and repeated table headers", "
   // Three embedded images for the animation strip plus the figure.
   const std::string images = run("pdfimages -list '" + pdf.string() + "'");
   CHECK(count(images, " image ") + count(images, " smask ") >= 4);
-  CHECK_THROWS_AS(write_pdf(Document{"x", "", {{"s", 1, {Figure{"gone", (dir / "none.png").string(), ""}}}}},
-                            (dir / "bad.pdf").string()),
-                  debrislab::InputError);
+  CHECK_THROWS_AS(
+      write_pdf(Document{"x", "", {{"s", 1, {Figure{"gone", (dir / "none.png").string(), "", nullptr}}}}},
+                (dir / "bad.pdf").string()),
+      debrislab::InputError);
 }
 
 TEST_CASE("HTML: offline folder, every image loads in headless Chromium, no errors, not blank",

@@ -2,11 +2,12 @@
 // and as a PDF. Figures are files (the renderer's PNGs, or the report's own charts), so that the writers
 // never depend on how a figure was made.
 //
-// Figure formats: HTML shows PNG (and links a vector file if one is given); the PDF embeds PNG. A vector
-// figure (PDF or SVG) is not embedded in the PDF: Debian 12's poppler-glib and librsvg development packages
-// are not among the project's dependencies, so the PDF falls back to the figure's PNG.
+// Figure formats: HTML shows PNG (and links a vector file if one is given). The PDF draws the report's own
+// charts as vectors (Figure::vector, the chart's drawing) and embeds the PNG of every other figure (the
+// renderer's images).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <variant>
 #include <vector>
@@ -23,10 +24,14 @@ struct Table {
   std::vector<std::vector<std::string>> rows;
 };
 
+/// How one of the report's own charts is drawn (defined in the library's sources).
+struct VectorDrawing;
+
 struct Figure {
   std::string caption;
   std::string png_path;     ///< raster image (required)
   std::string vector_path;  ///< optional PDF or SVG of the same figure, linked from the HTML page
+  std::shared_ptr<const VectorDrawing> vector;  ///< the report's charts: drawn as vectors in the PDF
 };
 
 /// An image sequence that plays in the page (the high-speed view): the renderer's animated PNG, shown as it
