@@ -224,23 +224,27 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   // after them (pushed below in that order).
 
   Section provenance{"Provenance", 1, {}};
-  Table runs{"Runs",
-             {"run", "run file", "code version", "scene", "scene SHA-256", "seed", "threads", "time step s",
-              "simulated s", "wall time s", "lost particles", "status"},
-             {}};
+  // Two tables of a few columns each, so that no heading is squeezed to a letter a line on paper.
+  Table runs{"Runs", {"run", "run file", "scene", "seed", "status"}, {}};
+  Table details{"How each run was made",
+                {"run", "code version", "scene SHA-256", "threads", "time step s", "simulated s",
+                 "wall time s", "lost particles"},
+                {}};
   for (const RunReport& run : input.runs) {
     const RunProvenance& p = run.provenance;
-    runs.rows.push_back({column_name(run), fs::path(p.run_path).filename().string(), p.code_version,
-                         p.scene_path, p.scene_hash.substr(0, 16), std::to_string(p.seed),
-                         std::to_string(p.thread_count), fmt::format("{:.3g}", p.time_step),
-                         fmt::format("{:.3g}", p.simulated_time),
-                         p.wall_time >= 0.0 ? fmt::format("{:.1f}", p.wall_time) : "n/a",
-                         p.lost_count == 0 ? std::string("none")
-                                           : fmt::format("{} ({:.3g} kg, {:.2g}% of the mass)", p.lost_count,
-                                                         p.lost_mass, 100.0 * p.lost_mass / p.total_mass),
+    runs.rows.push_back({column_name(run), fs::path(p.run_path).filename().string(), p.scene_path,
+                         std::to_string(p.seed),
                          p.incomplete.empty() ? "complete" : "INCOMPLETE: " + p.incomplete});
+    details.rows.push_back(
+        {column_name(run), p.code_version, p.scene_hash.substr(0, 16), std::to_string(p.thread_count),
+         fmt::format("{:.3g}", p.time_step), fmt::format("{:.3g}", p.simulated_time),
+         p.wall_time >= 0.0 ? fmt::format("{:.1f}", p.wall_time) : "n/a",
+         p.lost_count == 0 ? std::string("none")
+                           : fmt::format("{} ({:.3g} kg, {:.2g}% of the mass)", p.lost_count, p.lost_mass,
+                                         100.0 * p.lost_mass / p.total_mass)});
   }
   provenance.blocks.push_back(runs);
+  provenance.blocks.push_back(details);
 
   std::vector<Section> run_sections;
   for (const RunReport& run : input.runs) {
