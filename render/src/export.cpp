@@ -4,7 +4,6 @@
 #include <array>
 #include <cmath>
 #include <fstream>
-#include <limits>
 
 #include <fmt/format.h>
 #include <vtkCellArray.h>
@@ -19,6 +18,7 @@
 #include <vtkXMLPolyDataWriter.h>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 #include "debrislab/sim/run_file.hpp"
 
 namespace debrislab::render {
@@ -37,15 +37,18 @@ std::vector<bool> present_at(const runfile::Reader& reader, double time) {
   return present;
 }
 
-std::ofstream open_output(const std::string& path) {
-  std::ofstream out(path);
-  if (!out) throw InputError(fmt::format("{}: cannot create the export file", path));
+// Every export is written under a temporary name and renamed when complete (OutputFile): a failed export
+// leaves no file that looks whole, and an earlier file of that name stays.
+std::ofstream open_export(const OutputFile& file) {
+  std::ofstream out(file.temporary());
+  if (!out) file.fail_with_errno();
   return out;
 }
 
-void finish(std::ofstream& out, const std::string& path) {
+void finish_export(std::ofstream& out, OutputFile& file) {
   out.close();
-  if (!out) throw RunError(fmt::format("{}: writing the export file failed", path));
+  if (!out) file.fail_with_errno();
+  file.commit();
 }
 
 // Values print in the shortest form that reads back as the same double (a float32 frame value widened to
@@ -78,7 +81,8 @@ void write_lammps(const runfile::Reader& reader, const runfile::Frame& frame,
       }
     }
   }
-  std::ofstream out = open_output(output);
+  OutputFile file(output, "export");
+  std::ofstream out = open_export(file);
   out << fmt::format(
       "LAMMPS data file: {} at t = {:.9g} s, written by debrislab export (units si, atom_style sphere)\n\n",
       reader.path(), frame.time);
@@ -104,13 +108,14 @@ void write_lammps(const runfile::Reader& reader, const runfile::Frame& frame,
     out << fmt::format("{} {} {} {} {} {} {}\n", i + 1, wide(v[0]), wide(v[1]), wide(v[2]), wide(w[0]),
                        wide(w[1]), wide(w[2]));
   }
-  finish(out, output);
+  finish_export(out, file);
 }
 
 void write_csv(const runfile::Reader& reader, const runfile::Frame& frame, const std::vector<bool>& present,
                const std::string& output) {
   const runfile::Particles& particles = reader.particles();
-  std::ofstream out = open_output(output);
+  OutputFile file(output, "export");
+  std::ofstream out = open_export(file);
   out << "id,group,size_class,radius_m,density_kg_m3,x_m,y_m,z_m,vx_m_s,vy_m_s,vz_m_s,wx_rad_s,wy_rad_s,"
          "wz_rad_s\n";
   for (std::size_t i = 0; i < present.size(); ++i) {
@@ -124,7 +129,7 @@ void write_csv(const runfile::Reader& reader, const runfile::Frame& frame, const
         particles.size_class[i], particles.radius[i], particles.density[i], wide(p[0]), wide(p[1]),
         wide(p[2]), wide(v[0]), wide(v[1]), wide(v[2]), wide(w[0]), wide(w[1]), wide(w[2]));
   }
-  finish(out, output);
+  finish_export(out, file);
 }
 
 void write_vtp(const runfile::Reader& reader, const runfile::Frame& frame, const std::vector<bool>& present,
@@ -171,12 +176,14 @@ void write_vtp(const runfile::Reader& reader, const runfile::Frame& frame, const
   time->SetName("TimeValue");
   time->InsertNextValue(frame.time);
   polydata->GetFieldData()->AddArray(time);
+  OutputFile file(output, "export");
   vtkNew<vtkXMLPolyDataWriter> writer;
-  writer->SetFileName(output.c_str());
+  writer->SetFileName(file.temporary().c_str());
   writer->SetInputData(polydata);
   writer->SetDataModeToAppended();
   writer->EncodeAppendedDataOff();
-  if (writer->Write() != 1) throw InputError(fmt::format("{}: cannot write the VTK PolyData file", output));
+  if (writer->Write() != 1) file.fail("VTK's XML writer failed");
+  file.commit();
 }
 
 }  // namespace
@@ -236,11 +243,13 @@ std::vector<std::string> export_walls(const std::string& run_path, double time, 
     polydata->SetPoints(points);
     polydata->SetPolys(triangles);
     const std::string path = fmt::format("{}-{}.stl", prefix, facets.group_names[g]);
+    OutputFile file(path, "walls");
     vtkNew<vtkSTLWriter> writer;
-    writer->SetFileName(path.c_str());
+    writer->SetFileName(file.temporary().c_str());
     writer->SetInputData(polydata);
     writer->SetFileTypeToBinary();
-    if (writer->Write() != 1) throw InputError(fmt::format("{}: cannot write the STL file", path));
+    if (writer->Write() != 1) file.fail("VTK's STL writer failed");
+    file.commit();
     paths.push_back(path);
   }
   return paths;
