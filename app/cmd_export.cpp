@@ -7,6 +7,7 @@
 // one PREFIX-GROUP.stl per facet group (fix mesh/surface in LIGGGHTS).
 #include <fmt/format.h>
 
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <string>
@@ -37,6 +38,9 @@ void run_export(const ExportOptions& options, const GlobalOptions& global) {
         fmt::format("--format '{}': expected lammps (a LAMMPS/LIGGGHTS data file), vtp (VTK PolyData) or csv",
                     options.format));
   }
+  // The output's folder first, made as the other commands make theirs (one that cannot be is bad input).
+  if (const auto folder = std::filesystem::path(options.output).parent_path(); !folder.empty())
+    std::filesystem::create_directories(folder);
   const render::ExportedState state =
       render::export_state(options.run, options.time, *format, options.output);
   std::vector<std::string> walls;
