@@ -136,28 +136,32 @@ Section summary_section(const ReportInput& input, const std::vector<ClaimResult>
       input.runs.size(), input.runs.size() == 1 ? "" : "s", group_metrics(input).size(),
       group_metrics(input).size() == 1 ? "" : "s", claims.size(), tally[0], tally[0] == 1 ? "s" : "",
       tally[1], tally[1] == 1 ? "s" : "", tally[2], tally[2] == 1 ? "is" : "are", tally[3])});
-  static const std::vector<std::pair<std::string, std::string>> columns = {
-      {"time_enter_valley_s", "front enters s"},
-      {"time_accumulation_complete_s", "complete s"},
-      {"trench_mass_share", "in the trench"},
-      {"outlet_distance_m", "centroid from outlet m"},
-      {"centroid_x_m", "centroid x m"},
-      {"opposite_bank_reach_m", "reach up opposite bank m"},
-      {"max_thickness_m", "max thickness m"},
-      {"front_back_diameter_ratio", "front/back diameter"},
-      {"surface_bottom_diameter_ratio", "surface/bottom diameter"}};
-  Table results{"Results by group (mean +/- sample standard deviation over the seeds)",
+  // Two tables of a few columns each, so that they read on paper too.
+  using Columns = std::vector<std::pair<std::string, std::string>>;
+  const auto results = [&](const std::string& caption, const Columns& columns) {
+    Table table{caption + " (mean +/- sample standard deviation over the seeds)",
                 {"group", "start-up", "gradation", "seeds"},
                 {}};
-  for (const auto& [id, heading] : columns) results.header.push_back(heading);
-  for (const GroupMetrics& g : group_metrics(input)) {
-    std::vector<std::string> row = {g.group > 0 ? fmt::format("{}", g.group) : g.label,
-                                    g.start_angle_deg > 0.0 ? fmt::format("{:g} deg", g.start_angle_deg) : "",
-                                    gradation_text(g.gradation), std::to_string(g.replicates)};
-    for (const auto& [id, heading] : columns) row.push_back(mean_and_spread(g, id));
-    results.rows.push_back(row);
-  }
-  summary.blocks.push_back(results);
+    for (const auto& [id, heading] : columns) table.header.push_back(heading);
+    for (const GroupMetrics& g : group_metrics(input)) {
+      std::vector<std::string> row = {
+          g.group > 0 ? fmt::format("{}", g.group) : g.label,
+          g.start_angle_deg > 0.0 ? fmt::format("{:g} deg", g.start_angle_deg) : "",
+          gradation_text(g.gradation), std::to_string(g.replicates)};
+      for (const auto& [id, heading] : columns) row.push_back(mean_and_spread(g, id));
+      table.rows.push_back(row);
+    }
+    summary.blocks.push_back(table);
+  };
+  results("When and where", {{"time_enter_valley_s", "front enters s"},
+                             {"time_accumulation_complete_s", "complete s"},
+                             {"trench_mass_share", "in the trench"},
+                             {"outlet_distance_m", "centroid from outlet m"},
+                             {"centroid_x_m", "centroid x m"}});
+  results("Shape and sorting", {{"opposite_bank_reach_m", "reach up opposite bank m"},
+                                {"max_thickness_m", "max thickness m"},
+                                {"front_back_diameter_ratio", "front/back diameter"},
+                                {"surface_bottom_diameter_ratio", "surface/bottom diameter"}});
   Table verdicts{"The paper's claims", {"id", "claim", "verdict"}, {}};
   for (const ClaimResult& c : claims) verdicts.rows.push_back({c.id, c.claim, verdict_name(c.verdict)});
   summary.blocks.push_back(verdicts);

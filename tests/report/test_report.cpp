@@ -200,7 +200,7 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
   CHECK(html.find("<h2 id=\"s0\">Summary</h2>") != std::string::npos);
   CHECK(html.find("<h2 id=\"s1\">The paper's claims, checked</h2>") != std::string::npos);
   const auto at = [&](const std::string& text) { return html.find(text); };
-  CHECK(at("Results by group") < at("The paper's claims, checked</h2>"));
+  CHECK(at("When and where") < at("The paper's claims, checked</h2>"));
   CHECK(at("Where the lab and the paper differ</h2>") < at("Group 2 (60 deg start-up, even)</h2>"));
   CHECK(at("Group 2 (60 deg start-up, even)</h2>") < at("Provenance</h2>"));
   CHECK(at("Provenance</h2>") < at("Appendix: the flume's derived points</h2>"));
