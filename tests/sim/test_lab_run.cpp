@@ -135,6 +135,27 @@ TEST_CASE("a lab run settles the fill, releases it at t = 0 and stops once accum
   std::size_t beyond_outlet = 0;
   for (const auto& x : last.position) beyond_outlet += x[0] > p.at("outlet_x") ? 1 : 0;
   CHECK(beyond_outlet > last.position.size() / 2);
+  // The size classes' diameter ranges are stored: every sphere lies in its class's range.
+  const runfile::Particles& constants = reader.particles();
+  REQUIRE(!constants.size_class_lower_diameter.empty());
+  for (std::size_t i = 0; i < constants.radius.size(); ++i) {
+    const auto k = static_cast<std::size_t>(constants.size_class[i]);
+    CHECK(2.0 * constants.radius[i] >= constants.size_class_lower_diameter.at(k) * (1 - 1e-12));
+    CHECK(2.0 * constants.radius[i] <= constants.size_class_upper_diameter.at(k) * (1 + 1e-12));
+  }
+
+  // At rest before its high-speed window ends, a run goes on to the window's end (the paper's frames up to
+  // 2.0 s lie in it), with the same accumulation_complete.
+  LabScene longer = lab;
+  longer.high_speed.end = events.at("end") + 0.2;
+  longer.duration = events.at("end") + 0.4;
+  longer.high_speed.rate = 20.0;
+  RunOptions longer_options;
+  longer_options.output_path = scratch("small_longer.h5").string();
+  run_lab(longer, longer_options);
+  const auto longer_events = runfile::Reader(longer_options.output_path).events();
+  CHECK(longer_events.at("accumulation_complete") == events.at("accumulation_complete"));
+  CHECK(longer_events.at("end") == Approx(longer.high_speed.end).margin(0.006));
 }
 
 TEST_CASE("a packed fill grows in the lidded bin, settles in it and is released with its lid", "[lab]") {
