@@ -1,5 +1,6 @@
 // The debrislab executable, run as a user runs it: exit codes, --help and --version, check on every shipped
 // scene, and malformed scenes that must give a clear message and exit code 2, never a crash.
+#include <hdf5.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -367,6 +368,29 @@ radius = 0.01
                        Catch::Contains("[INCOMPLETE RUN]") &&
                        Catch::Contains("INCOMPLETE RUNS are among these verdicts") &&
                        Catch::Contains("Deposit metrics [INCOMPLETE RUN: the run stopped at t = "));
+
+  // A run file with a parameter this version does not know (a misspelt key written by hand): reported, and
+  // the parameter named in a warning rather than silently ignored.
+  const std::string edited = (folder / "edited.h5").string();
+  std::filesystem::copy_file(out, edited);
+  {
+    const hid_t file = H5Fopen(edited.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    REQUIRE(file >= 0);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t dataset = H5Dcreate2(file, "/parameters/valey_depth", H5T_IEEE_F64LE, space, H5P_DEFAULT,
+                                     H5P_DEFAULT, H5P_DEFAULT);
+    const double value = 0.32;
+    H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value);
+    H5Dclose(dataset);
+    H5Sclose(space);
+    H5Fclose(file);
+  }
+  const auto warned =
+      run("report '" + edited + "' -o '" + (folder / "edited").string() + "' --allow-incomplete");
+  CHECK(warned.exit_code == 0);
+  CHECK_THAT(warned.output,
+             Catch::Contains("edited.h5: parameter valey_depth is not known to this version") &&
+                 Catch::Contains("is not used"));
 }
 
 TEST_CASE("a misspelt subcommand, --times nan and --resume with a scene are refused clearly", "[app][cli]") {
