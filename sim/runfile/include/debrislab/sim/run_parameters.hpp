@@ -80,6 +80,17 @@ inline constexpr std::array kParameters = {
                  {"1", "largest overlap at release, over the smaller radius of its pair"}},
     NamedMeaning{"packing_time_s", {"s", "simulated time of a packed fill's growth under its lid"}},
     NamedMeaning{"packing_wall_s", {"s", "wall-clock time of a packed fill's growth"}},
+    // Settings of the report's metrics (report/include/debrislab/report/lab_geometry.hpp): the lab does not
+    // write them; a run file that carries one has the report use it instead of its default.
+    NamedMeaning{"rest_speed", {"m/s", "report: a sphere slower than this is at rest"}},
+    NamedMeaning{"fine_max_diameter", {"m", "report: the fine class holds diameters up to this"}},
+    NamedMeaning{"coarse_min_diameter", {"m", "report: the coarse class holds diameters from this"}},
+    NamedMeaning{"grid_cell", {"m", "report: cell of the deposit's thickness grid"}},
+    NamedMeaning{"profile_half_width", {"m", "report: half width of the band round the chute's centre line"}},
+    NamedMeaning{"profile_step", {"m", "report: spacing of the profile's samples along x"}},
+    NamedMeaning{"lacey_cell", {"m", "report: edge of the cubes of the Lacey mixing index"}},
+    NamedMeaning{"outline_alpha_radius", {"m", "report: radius of the alpha shape of the plan outline"}},
+    NamedMeaning{"early_mass_share", {"1", "report: the early deposit holds this share of the final one"}},
 };
 
 // "bin_corner_<0-7>_<x|y|z>": corner i of the bin (bit 0 along the slope, 0 at the gate; bit 1 across, 0 at
