@@ -4,6 +4,8 @@ include(Catch)
 
 add_library(debrislab_catch_main STATIC catch_main.cpp)
 target_link_libraries(debrislab_catch_main PUBLIC Catch2::Catch2)
+# Helpers shared by the test folders (support/).
+target_include_directories(debrislab_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 # debrislab_add_test(NAME <name> LABEL <label> SOURCES <files...> LIBS <targets...>)
 # One Catch2 executable per folder part; each TEST_CASE becomes a ctest test carrying the folder's label.

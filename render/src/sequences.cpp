@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "debrislab/sim/error.hpp"
+#include "debrislab/sim/output_file.hpp"
 
 namespace debrislab::render {
 namespace {
@@ -46,11 +47,10 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
-}  // namespace
-
-WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
-                             const std::vector<double>& times, const std::string& directory,
-                             const std::string& prefix, const SceneStyle& style, ImageSize size) {
+// write_frame_set, keeping a copy of each frame drawn in `drawn` when it is given (for a panel).
+WrittenFiles draw_frames(Renderer& renderer, const RunInput& run, View view, const std::vector<double>& times,
+                         const std::string& directory, const std::string& prefix, const SceneStyle& style,
+                         ImageSize size, std::vector<Image>* drawn) {
   const auto start = Clock::now();
   WrittenFiles written;
   PngQueue queue;
@@ -64,6 +64,7 @@ WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
     if (std::find(written.files.begin(), written.files.end(), path) != written.files.end()) continue;
     Image image =
         renderer.render_view(particles, run.facets_at(particles.time), run.lab(), view, style, size);
+    if (drawn != nullptr) drawn->push_back(image);
     queue.push(std::move(image), path);
     written.files.push_back(path);
   }
@@ -72,11 +73,21 @@ WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
   return written;
 }
 
+}  // namespace
+
+WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
+                             const std::vector<double>& times, const std::string& directory,
+                             const std::string& prefix, const SceneStyle& style, ImageSize size) {
+  return draw_frames(renderer, run, view, times, directory, prefix, style, size, nullptr);
+}
+
 void write_caption(const std::string& png_path, const std::string& caption) {
-  const std::string path = std::filesystem::path(png_path).replace_extension(".txt").string();
-  std::ofstream out(path);
+  OutputFile file(std::filesystem::path(png_path).replace_extension(".txt").string(), "caption");
+  std::ofstream out(file.temporary());
   out << caption << "\n";
-  if (!out) throw RunError(fmt::format("{}: cannot write the figure's caption", path));
+  out.close();
+  if (!out) file.fail_with_errno();
+  file.commit();
 }
 
 WrittenFiles write_frame_panel(Renderer& renderer, const RunInput& run, View view,
@@ -85,9 +96,8 @@ WrittenFiles write_frame_panel(Renderer& renderer, const RunInput& run, View vie
                                ImageSize size) {
   const auto start = Clock::now();
   const std::string frames = (std::filesystem::path(directory) / "frames").string();
-  WrittenFiles written = write_frame_set(renderer, run, view, times, frames, prefix, style, size);
   std::vector<Image> images;
-  for (const std::string& frame : written.files) images.push_back(read_png(frame));
+  WrittenFiles written = draw_frames(renderer, run, view, times, frames, prefix, style, size, &images);
   const std::string path = in_directory(directory, prefix + "_panel.png");
   write_png(compose_panel(images, 3, 2), path, png_fast_compression);
   std::string list;

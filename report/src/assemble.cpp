@@ -82,30 +82,31 @@ Figure figure_for(const fs::path& png) {
   return f;
 }
 
-// The scene parameters by what they describe; the flume's derived points go to the appendix.
-const char* parameter_topic(const std::string& key) {
-  static const std::vector<std::pair<const char*, std::vector<std::string>>> topics = {
-      {"flume",
-       {"start_angle_deg", "slide_angle_deg", "startup_length", "slide_length", "chute_width",
-        "chute_centre_y", "side_wall_height"}},
-      {"valley",
-       {"valley_depth", "valley_length", "bank_angle_deg", "crest_half_width", "ground_far_x",
-        "ground_near_x"}},
-      {"bin",
-       {"bin_length", "bin_width", "bin_height", "bin_column_height", "bin_volume", "bin_packed_fraction",
-        "bin_lid_z", "gate_lift_speed"}},
-      {"material and friction",
-       {"test_group", "scale", "density", "friction_ball_ball", "friction_ball_landslide",
-        "friction_ball_valley", "rolling_friction_ball_ball", "rolling_friction_ball_landslide",
-        "rolling_friction_ball_valley"}},
-      {"rest and settling",
-       {"rest_energy_share", "front_mass_share", "rest_check_interval", "settle_time_s", "settle_rms_speed",
-        "settle_wall_s", "settle_largest_overlap", "packing_time_s", "packing_wall_s"}},
-  };
-  for (const auto& [topic, keys] : topics) {
-    if (std::find(keys.begin(), keys.end(), key) != keys.end()) return topic;
+// The scene parameters by what they describe (run_parameters.hpp); the flume's derived points go to the
+// appendix, parameters this version does not know under "unknown".
+std::string_view topic_name(const std::string& key) {
+  using runfile::ParameterTopic;
+  const auto meaning = runfile::parameter_meaning(key);
+  if (!meaning) return "unknown";
+  switch (meaning->topic) {
+    case ParameterTopic::flume:
+      return "flume";
+    case ParameterTopic::valley:
+      return "valley";
+    case ParameterTopic::bin:
+      return "bin";
+    case ParameterTopic::derived_point:
+      return "derived points";
+    case ParameterTopic::material:
+      return "material and friction";
+    case ParameterTopic::rest:
+      return "rest criterion";
+    case ParameterTopic::measured:
+      return "measured by the run";
+    case ParameterTopic::report:
+      return "report settings";
   }
-  return "derived points";  // outlet, knee, top, bin corners, release point: the appendix
+  return "unknown";
 }
 
 std::string with_unit(const std::string& key) {
@@ -113,19 +114,10 @@ std::string with_unit(const std::string& key) {
   return meaning && meaning->unit != "1" ? fmt::format("{} [{}]", key, meaning->unit) : key;
 }
 
-std::string mean_and_spread(const GroupMetrics& g, const std::string& id) {
-  const std::vector<double> values = g.sample_values(id);
-  if (values.empty() || std::isnan(g.value(id))) return "n/a";
-  if (values.size() < 2) return fmt::format("{:.3g}", g.value(id));
-  double sum = 0.0;
-  for (double v : values) sum += (v - g.value(id)) * (v - g.value(id));
-  return fmt::format("{:.3g} +/- {:.2g}", g.value(id),
-                     std::sqrt(sum / static_cast<double>(values.size() - 1)));
-}
-
 // What a reader looks for first: per group, the times, where the deposit lies and how it sorted, over seeds.
 Section summary_section(const ReportInput& input, const std::vector<ClaimResult>& claims) {
   Section summary{"Summary", 1, {}};
+  const std::vector<GroupMetrics> groups = group_metrics(input);
   int tally[4] = {0, 0, 0, 0};
   for (const ClaimResult& c : claims) ++tally[static_cast<int>(c.verdict)];
   summary.blocks.push_back(Paragraph{fmt::format(
@@ -133,9 +125,9 @@ Section summary_section(const ReportInput& input, const std::vector<ClaimResult>
       "seeds' "
       "spread covers the difference) and {} could not be tested with these groups; the claims table and "
       "\"Where the lab and the paper differ\" follow.",
-      input.runs.size(), input.runs.size() == 1 ? "" : "s", group_metrics(input).size(),
-      group_metrics(input).size() == 1 ? "" : "s", claims.size(), tally[0], tally[0] == 1 ? "s" : "",
-      tally[1], tally[1] == 1 ? "s" : "", tally[2], tally[2] == 1 ? "is" : "are", tally[3])});
+      input.runs.size(), input.runs.size() == 1 ? "" : "s", groups.size(), groups.size() == 1 ? "" : "s",
+      claims.size(), tally[0], tally[0] == 1 ? "s" : "", tally[1], tally[1] == 1 ? "s" : "", tally[2],
+      tally[2] == 1 ? "is" : "are", tally[3])});
   // Two tables of a few columns each, so that they read on paper too.
   using Columns = std::vector<std::pair<std::string, std::string>>;
   const auto results = [&](const std::string& caption, const Columns& columns) {
@@ -143,12 +135,12 @@ Section summary_section(const ReportInput& input, const std::vector<ClaimResult>
                 {"group", "start-up", "gradation", "seeds"},
                 {}};
     for (const auto& [id, heading] : columns) table.header.push_back(heading);
-    for (const GroupMetrics& g : group_metrics(input)) {
+    for (const GroupMetrics& g : groups) {
       std::vector<std::string> row = {
           g.group > 0 ? fmt::format("{}", g.group) : g.label,
           g.start_angle_deg > 0.0 ? fmt::format("{:g} deg", g.start_angle_deg) : "",
           gradation_text(g.gradation), std::to_string(g.replicates)};
-      for (const auto& [id, heading] : columns) row.push_back(mean_and_spread(g, id));
+      for (const auto& [id, heading] : columns) row.push_back(pooled_figure(g, id));
       table.rows.push_back(row);
     }
     summary.blocks.push_back(table);
@@ -173,15 +165,12 @@ Section summary_section(const ReportInput& input, const std::vector<ClaimResult>
 std::vector<GroupMetrics> group_metrics(const ReportInput& input) {
   std::vector<GroupMetrics> runs;
   std::vector<std::uint64_t> seeds;
-  // What a run measures rather than what its scene sets: left out of the setup that pooling compares.
-  static const std::set<std::string> measured = {
-      "settle_time_s",          "settle_rms_speed", "settle_wall_s",
-      "settle_largest_overlap", "packing_time_s",   "packing_wall_s",
-      "release_top_x",          "release_top_z",    "wall_time_s"};
   for (const RunReport& run : input.runs) {
     GroupMetrics g = run.identity;
+    // What a run measures rather than what its scene sets is left out of the setup that pooling compares.
     for (const auto& [key, value] : run.parameters) {
-      if (!measured.contains(key)) g.setup[key] = value;
+      const auto meaning = runfile::parameter_meaning(key);
+      if (!meaning || meaning->topic != runfile::ParameterTopic::measured) g.setup[key] = value;
     }
     for (const Metric& m : run.metrics.metrics) {
       g.values[m.id] = m.value;
@@ -289,10 +278,12 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     if (!run.parameters.empty() || !run.labels.empty()) {
       Table parameters{"Scene parameters", {"topic", "parameter", "value"}, {}};
       for (const auto& [key, value] : run.labels) parameters.rows.push_back({"labels", key, value});
-      for (const char* topic : {"flume", "valley", "bin", "material and friction", "rest and settling"}) {
+      for (const std::string_view topic :
+           {"flume", "valley", "bin", "material and friction", "rest criterion", "measured by the run",
+            "report settings", "unknown"}) {
         for (const auto& [key, value] : run.parameters) {
-          if (std::string_view(parameter_topic(key)) == topic)
-            parameters.rows.push_back({topic, with_unit(key), fmt::format("{:g}", value)});
+          if (topic_name(key) == topic)
+            parameters.rows.push_back({std::string(topic), with_unit(key), fmt::format("{:g}", value)});
         }
       }
       section.blocks.push_back(parameters);
@@ -405,7 +396,7 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   for (const RunReport& run : input.runs) {
     Table points{run_title(run), {"parameter", "value"}, {}};
     for (const auto& [key, value] : run.parameters) {
-      if (std::string_view(parameter_topic(key)) == "derived points")
+      if (topic_name(key) == "derived points")
         points.rows.push_back({with_unit(key), fmt::format("{:g}", value)});
     }
     if (!points.rows.empty()) appendix.blocks.push_back(points);

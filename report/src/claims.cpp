@@ -397,6 +397,10 @@ std::string verdict_name(Verdict verdict) {
   return "not tested";
 }
 
+std::string pooled_figure(const GroupMetrics& g, const std::string& metric_id) {
+  return figure(g, metric(metric_id));
+}
+
 double GroupMetrics::value(const std::string& id) const {
   const auto found = values.find(id);
   return found == values.end() ? kNaN : found->second;

@@ -1,6 +1,5 @@
 // The debrislab executable, run as a user runs it: exit codes, --help and --version, check on every shipped
 // scene, and malformed scenes that must give a clear message and exit code 2, never a crash.
-#include <hdf5.h>
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -14,6 +13,7 @@
 
 #include "cli.hpp"
 #include "debrislab/sim/run_file.hpp"
+#include "support/run_file_edit.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -373,18 +373,7 @@ radius = 0.01
   // the parameter named in a warning rather than silently ignored.
   const std::string edited = (folder / "edited.h5").string();
   std::filesystem::copy_file(out, edited);
-  {
-    const hid_t file = H5Fopen(edited.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    REQUIRE(file >= 0);
-    const hid_t space = H5Screate(H5S_SCALAR);
-    const hid_t dataset = H5Dcreate2(file, "/parameters/valey_depth", H5T_IEEE_F64LE, space, H5P_DEFAULT,
-                                     H5P_DEFAULT, H5P_DEFAULT);
-    const double value = 0.32;
-    H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value);
-    H5Dclose(dataset);
-    H5Sclose(space);
-    H5Fclose(file);
-  }
+  REQUIRE(debrislab::test::add_run_parameter(edited, "valey_depth", 0.32));
   const auto warned =
       run("report '" + edited + "' -o '" + (folder / "edited").string() + "' --allow-incomplete");
   CHECK(warned.exit_code == 0);

@@ -20,6 +20,7 @@
 
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/run_file.hpp"
+#include "support/run_file_edit.hpp"
 
 namespace rf = debrislab::runfile;
 
@@ -291,18 +292,7 @@ TEST_CASE("a parameter without a meaning is refused when written and named when 
   run.header.parameters.erase("valey_depth");
   const std::string path = (dir / "run.h5").string();
   rf::Writer(path, run.header, run.particles, run.facets).close();
-  {
-    const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
-    REQUIRE(file >= 0);
-    const hid_t space = H5Screate(H5S_SCALAR);
-    const hid_t dataset = H5Dcreate2(file, "/parameters/valey_depth", H5T_IEEE_F64LE, space, H5P_DEFAULT,
-                                     H5P_DEFAULT, H5P_DEFAULT);
-    const double value = 0.32;
-    H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value);
-    H5Dclose(dataset);
-    H5Sclose(space);
-    H5Fclose(file);
-  }
+  REQUIRE(debrislab::test::add_run_parameter(path, "valey_depth", 0.32));
   const rf::Reader reader(path);
   CHECK(reader.unknown_parameters() == std::vector<std::string>{"valey_depth"});
   CHECK(reader.header().parameters.at("valey_depth") == 0.32);

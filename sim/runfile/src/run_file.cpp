@@ -1386,12 +1386,12 @@ FrameIndex Reader::frame_index_at(double time) const {
   for (const Stream stream : {Stream::regular, Stream::highspeed}) {
     const std::vector<double>& t = impl_->stream_times(stream);
     if (t.empty()) continue;
-    const auto after = std::lower_bound(t.begin(), t.end(), time);
-    std::size_t best = after == t.end() ? t.size() - 1 : static_cast<std::size_t>(after - t.begin());
-    if (best > 0 && std::abs(t[best - 1] - time) <= std::abs(t[best] - time)) --best;
+    // The frames on either side of `time` (one frame before the first or after the last).
+    const auto after = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), time) - t.begin());
+    const std::size_t high = std::min(after, t.size() - 1);
+    const std::size_t low = after == 0 ? 0 : after - 1;
+    const std::size_t best = std::abs(t[low] - time) <= std::abs(t[high] - time) ? low : high;
     if (std::abs(t[best] - time) <= tolerance) return {stream, best};
-    const std::size_t low = best > 0 && t[best] > time ? best - 1 : best;
-    const std::size_t high = std::min(t.size() - 1, t[low] < time ? low + 1 : low);
     nearest += nearest.empty() ? "" : "; ";
     nearest += low == high
                    ? fmt::format("{} frame at {:g} s", stream_name(stream), t[low])

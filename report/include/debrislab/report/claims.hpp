@@ -55,6 +55,10 @@ struct GroupMetrics {
   double resolution(const std::string& id) const;
 };
 
+/// A metric of a group as the claims show it: the mean, with the sample standard deviation when the group
+/// pools several seeds ("0.345", "0.345 +/- 0.012", "1.81 +/- 0 (1 of 3 seeds)" when some had none), "n/a".
+std::string pooled_figure(const GroupMetrics& g, const std::string& metric_id);
+
 enum class Verdict { agrees, disagrees, undecided, not_tested };
 std::string verdict_name(Verdict verdict);  ///< "agrees", "disagrees", "undecided", "not tested"
 

@@ -13,8 +13,6 @@
 //   /particles/size_class  [N] int32        gradation size class (-1 where the scene has none)
 //   /particles/size_class_lower_diameter, size_class_upper_diameter [K] float64  each class's diameter
 //                          range [m] at the run's scale (lab runs)
-// Every dataset but the checkpoint's carries the text attributes unit (SI, "1" for a number or an index) and
-// description.
 //   /facets/vertices       [F,3,3] float64  triangle corners
 //   /facets/group          [F] int32        index into /facets attribute group_names
 //   /facets/wall           [F] int32        index of the wall (surface) the facet belongs to
@@ -30,11 +28,14 @@
 //   /series/<name>         [K,C] float64    time series (energy budget), column names as attribute "columns"
 //                                           and their units as attribute "units";
 //                                           the first column is the time; "lost" (when particles were
-//                                           deleted as they left the domain): one row each (sim/run.hpp)
+//                                           deleted as they left the domain): one row each
+//                                           (debrislab/sim/run.hpp)
 //   /events                attributes: named times (release, front_at_outlet, accumulation_complete, end,
 //                          failed) and wall_time_s, the wall-clock seconds the run took (resumes included)
 //   /checkpoint            the last complete engine state in float64, for --resume: attributes time, step;
 //                          datasets reals/<name> [n] float64 and integers/<name> [n] int64
+// Every dataset but the checkpoint's carries the text attributes unit (SI, "1" for a number or an index) and
+// description (docs/format.md lists them).
 // An XDMF sidecar (RUN.xdmf beside RUN.h5) describes the frames so that ParaView opens them as a time series
 // (sim/runfile/src/xdmf.cpp); the writer writes it when it creates the file, at every checkpoint and when it
 // closes.
@@ -92,7 +93,7 @@ struct Header {
   double time_step = 0.0;
   int thread_count = 1;
   /// Named numeric scene parameters that later stages need (lab geometry: valley_depth, chute_width,
-  /// outlet_x, start_angle_deg, ...), stored as attributes of /parameters.
+  /// outlet_x, start_angle_deg, ...), each one of run_parameters.hpp, stored as datasets /parameters/<name>.
   std::map<std::string, double> parameters;
   /// Named text labels (gradation name, group title), stored as attributes of /labels.
   std::map<std::string, std::string> labels;

@@ -1,0 +1,26 @@
+// Editing a run file behind debrislab's back, as a newer version or a hand with h5py would: for the tests of
+// what the readers make of parameters they do not know.
+#pragma once
+
+#include <hdf5.h>
+
+#include <string>
+
+namespace debrislab::test {
+
+/// Adds the scalar float64 dataset /parameters/<name> = `value` to the run file at `path`; false when the
+/// file cannot be opened or the dataset made.
+inline bool add_run_parameter(const std::string& path, const std::string& name, double value) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (file < 0) return false;
+  const hid_t space = H5Screate(H5S_SCALAR);
+  const hid_t dataset = H5Dcreate2(file, ("/parameters/" + name).c_str(), H5T_IEEE_F64LE, space, H5P_DEFAULT,
+                                   H5P_DEFAULT, H5P_DEFAULT);
+  const bool written =
+      dataset >= 0 && H5Dwrite(dataset, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value) >= 0;
+  if (dataset >= 0) H5Dclose(dataset);
+  H5Sclose(space);
+  return H5Fclose(file) >= 0 && written;
+}
+
+}  // namespace debrislab::test
