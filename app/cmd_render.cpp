@@ -4,12 +4,13 @@
 //   debrislab render RUN.h5 --figure highspeed -o DIR        numbered high-speed frames + animated PNG
 //   debrislab render RUN.h5 --figure setup -o DIR            the bin before release, the geometry
 //   debrislab render RUN.h5 --figure deposit -o DIR          the final deposit, side and top
-//   debrislab render RUN.h5 --figure contour -o DIR          the deposit thickness as a contour map
-//   debrislab render A.h5 B.h5 C.h5 --figure outlines -o DIR plan outlines overlaid (PNG, SVG and CSV)
+//   debrislab render RUN.h5 --figure contour -o DIR          the deposit thickness as a contour map (PNG,
+//   SVG) debrislab render A.h5 B.h5 C.h5 --figure outlines -o DIR plan outlines overlaid (PNG, SVG and CSV)
 //   debrislab render A.h5 B.h5 C.h5 --figure profiles -o DIR side profiles overlaid (PNG and SVG)
-// The contour map, the outlines and the profiles draw the report's metrics (the deposit, its thickness grid,
-// outline and profile as the report computes and states them); gradation curves and timing bars are drawn
-// by the report.
+// The contour map, the outlines and the profiles are the report's charts (report/charts.hpp) of the report's
+// metrics (the deposit, its thickness grid, outline and profile as the report computes and states them):
+// `--size` sets the pixels of a view, `--dpi` the resolution of a chart.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -21,14 +22,16 @@
 #include <fmt/format.h>
 
 #include "commands.hpp"
-#include "debrislab/render/figures.hpp"
 #include "debrislab/render/renderer.hpp"
 #include "debrislab/render/run_input.hpp"
 #include "debrislab/render/sequences.hpp"
+#include "debrislab/report/charts.hpp"
 #include "debrislab/report/metrics.hpp"
 #include "debrislab/report/report.hpp"
+#include "debrislab/report/run_input.hpp"
 #include "debrislab/sim/error.hpp"
 #include "debrislab/sim/output_file.hpp"
+#include "debrislab/sim/run_file.hpp"
 #include "render_stage.hpp"
 
 namespace debrislab::app {
@@ -42,6 +45,7 @@ struct RenderOptions {
   std::string figure = "frames";
   std::string size = "1920x1080";
   std::string backend = "egl";
+  double dpi = report::kScreenDpi;
 };
 
 render::ImageSize parse_size(const std::string& text) {
@@ -56,33 +60,62 @@ render::ImageSize parse_size(const std::string& text) {
   return {width, height};
 }
 
-render::WrittenFiles write_chart(render::Renderer& renderer, const render::LineChart& chart,
-                                 render::ImageSize size, const std::string& directory,
-                                 const std::string& name) {
-  std::filesystem::create_directories(directory);
-  const std::string png = (std::filesystem::path(directory) / (name + ".png")).string();
-  const std::string svg = (std::filesystem::path(directory) / (name + ".svg")).string();
-  render::write_png(renderer.render_chart(chart, size), png);
-  renderer.export_chart(chart, size, svg);
-  return {{png, svg}, 0.0};
+/// A lab run as the report reads it: its lab geometry and its metrics (the deposit, its thickness grid,
+/// outline and profile), what the deposit figures draw. InputError when the run is not a lab run.
+struct DepositReading {
+  report::LabGeometry geometry;
+  report::RunMetrics metrics;
+};
+
+DepositReading read_deposit(const render::RunInput& run) {
+  run.flume();  // a lab run, or the error that says the figure is for lab runs only
+  const runfile::Reader reader(run.path());
+  const report::RunInput input = report::read_run_input(reader, run.path());
+  return {input.geometry, report::compute_metrics(input)};
+}
+
+render::WrittenFiles written(const report::Figure& figure) {
+  return {{figure.png_path, figure.vector_path}, 0.0};
+}
+
+/// The deposit thickness of the run's last frame as the report's contour map, `directory`/contour_map.png
+/// and .svg (Fig. 7a) with its caption; nothing when no deposit lies in the valley.
+render::WrittenFiles write_contour_map(const render::RunInput& run, const std::string& directory,
+                                       double dpi) {
+  const DepositReading deposit = read_deposit(run);
+  const report::ThicknessGrid& grid = deposit.metrics.thickness;
+  if (std::none_of(grid.thickness.begin(), grid.thickness.end(), [](double t) { return t > 0.0; })) {
+    fmt::print(stderr, "debrislab render: {}: no deposit in the valley, no contour map\n", run.path());
+    return {};
+  }
+  const std::string stem = (std::filesystem::path(directory) / "contour_map").string();
+  const report::Figure figure =
+      report::draw_thickness_map(grid, deposit.geometry, run.caption(), stem, 1000, 420, dpi);
+  render::write_caption(stem + ".png", figure.caption);
+  return written(figure);
 }
 
 /// The plan outlines of the runs' deposits, each the outer loop of its largest part: the report's outline
 /// (report::plan_outline, whose area, length and width the report states), in the paper's plan axes (Fig.
 /// 6), and its points in the lab frame as `directory`/outlines.csv.
-render::LineChart outline_chart(const std::vector<render::RunInput>& runs, const std::string& directory) {
-  render::LineChart chart{
-      "Deposit outlines in plan", "along the outlet edge (m)", "from the outlet (m)", false, true, {}};
+report::LineChart outline_chart(const std::vector<render::RunInput>& runs, const std::string& directory) {
+  report::LineChart chart{"Deposit outlines in plan",
+                          "along the outlet edge, y - chute centre (m)",
+                          "from the outlet, x - outlet x (m)",
+                          {},
+                          {},
+                          false,
+                          true};
   std::string csv = "run,x_m,y_m\n";
   for (const auto& run : runs) {
-    const report::RunMetrics metrics = deposit_metrics(run);
+    const report::RunMetrics metrics = read_deposit(run).metrics;
     const std::vector<report::Point2>* outer = metrics.outline.outer_loop();
     if (outer == nullptr) {
       fmt::print(stderr, "debrislab render: {}: no deposit in the valley, no outline\n", run.path());
       continue;
     }
     const sim::FlumeGeometry& flume = run.flume();
-    render::Curve curve{run.caption(), {}, {}};
+    report::Series curve{run.caption(), {}, {}, true};
     for (std::size_t k = 0; k <= outer->size(); ++k) {  // closed: back to the first point
       const auto& p = (*outer)[k % outer->size()];
       curve.x.push_back(p[1] - flume.chute_centre_y);
@@ -90,7 +123,7 @@ render::LineChart outline_chart(const std::vector<render::RunInput>& runs, const
       if (k < outer->size())
         csv += fmt::format("{},{:.17g},{:.17g}\n", report::csv_field(run.path()), p[0], p[1]);
     }
-    chart.curves.push_back(std::move(curve));
+    chart.series.push_back(std::move(curve));
   }
   std::filesystem::create_directories(directory);
   write_output_file((std::filesystem::path(directory) / "outlines.csv").string(), csv, "CSV table");
@@ -99,22 +132,13 @@ render::LineChart outline_chart(const std::vector<render::RunInput>& runs, const
 
 /// The deposit profiles along the chute centre line: the report's (report::centreline_profile), with the
 /// valley's section under them.
-render::LineChart profile_chart(const std::vector<render::RunInput>& runs) {
-  render::LineChart chart{"Side profiles on the chute centre line", "x (m)", "z (m)", false, true, {}};
-  bool valley = false;
+report::LineChart profile_chart(const std::vector<render::RunInput>& runs) {
+  report::LineChart chart{
+      "Side profiles on the chute centre line", "x across the valley (m)", "z (m)", {}, {}, false, true};
   for (const auto& run : runs) {
-    const report::Profile profile = deposit_metrics(run).profile;
-    if (!valley) {
-      chart.curves.push_back({"valley", profile.x, profile.valley_z});
-      valley = true;
-    }
-    render::Curve curve{run.caption(), {}, {}};
-    for (std::size_t k = 0; k < profile.x.size(); ++k) {
-      if (std::isnan(profile.surface_z[k])) continue;
-      curve.x.push_back(profile.x[k]);
-      curve.y.push_back(profile.surface_z[k]);
-    }
-    if (!curve.x.empty()) chart.curves.push_back(std::move(curve));
+    const report::Profile profile = read_deposit(run).metrics.profile;
+    if (chart.guides.empty()) chart.guides.push_back({"valley", profile.x, profile.valley_z});
+    chart.series.push_back({run.caption(), profile.x, profile.surface_z});  // NaN: no deposit, a gap
   }
   return chart;
 }
@@ -154,14 +178,17 @@ void run_render(const RenderOptions& options) {
   } else if (options.figure == "setup") {
     report(render::write_setup_figures(renderer, runs.front(), options.output, style, size));
   } else if (options.figure == "contour") {
-    report(write_contour_map(renderer, runs.front(), options.output, size));
+    report(write_contour_map(runs.front(), options.output, options.dpi));
   } else if (options.figure == "deposit") {
     style.caption = runs.front().caption();
     report(render::write_final_deposit(renderer, runs.front(), options.output, style, size));
   } else if (options.figure == "outlines") {
-    report(write_chart(renderer, outline_chart(runs, options.output), size, options.output, "outlines"));
+    const std::string stem = (std::filesystem::path(options.output) / "outlines").string();
+    report(
+        written(report::draw_line_chart(outline_chart(runs, options.output), stem, 1000, 520, options.dpi)));
   } else if (options.figure == "profiles") {
-    report(write_chart(renderer, profile_chart(runs), size, options.output, "profiles"));
+    const std::string stem = (std::filesystem::path(options.output) / "profiles").string();
+    report(written(report::draw_line_chart(profile_chart(runs), stem, 1000, 460, options.dpi)));
   } else {
     throw InputError(
         fmt::format("--figure {}: expected frames, highspeed, setup, deposit, contour, outlines or profiles",
@@ -192,7 +219,11 @@ void add_render_command(CLI::App& parent, const GlobalOptions& /*global*/) {
       ->add_option("--times", options->times,
                    "for --figure frames: times in s (default 0.3,0.5,0.8,1.0,1.5,2.0)")
       ->delimiter(',');
-  command->add_option("--size", options->size, "image size WIDTHxHEIGHT (default 1920x1080)");
+  command->add_option("--size", options->size, "image size of a view, WIDTHxHEIGHT (default 1920x1080)");
+  command
+      ->add_option("--dpi", options->dpi,
+                   "resolution of a chart's PNG (contour, outlines, profiles; default 96, the SVG is vector)")
+      ->check(CLI::Range(24.0, 1200.0));
   command->add_option("--gl-backend", options->backend,
                       "OpenGL context: egl (default, surfaceless) or osmesa");
   command->callback([options] { run_render(*options); });

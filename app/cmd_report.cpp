@@ -1,6 +1,6 @@
 // debrislab report: metrics from run files, the paper's claims checked, the report as HTML and PDF.
 //
-//   debrislab report RUN.h5... -o DIR [--figures FIGDIR] [--title TEXT]
+//   debrislab report RUN.h5... -o DIR [--figures FIGDIR] [--title TEXT] [--dpi N]
 //
 // Writes DIR/index.html (+ DIR/images/), DIR/report.pdf, DIR/metrics.json and DIR/metrics.csv. Figures are
 // picked up from FIGDIR (default DIR/figures when it exists) as report::collect_figures describes:
@@ -29,6 +29,7 @@ struct ReportOptions {
   std::string title = "debrislab experiment report";
   bool allow_incomplete = false;
   bool json = false;
+  double dpi = 96.0;
 };
 
 void run_report(const ReportOptions& options, const GlobalOptions& global) {
@@ -40,7 +41,8 @@ void run_report(const ReportOptions& options, const GlobalOptions& global) {
     throw InputError(
         fmt::format("--figures '{}': not a folder; expected the renderer's output folder", figures));
   }
-  write_report_stage(options.runs, options.output, figures, options.title, options.allow_incomplete,
+  write_report_stage(options.runs, options.output,
+                     {figures, options.title, options.allow_incomplete, options.dpi},
                      {global.quiet, options.json});
 }
 
@@ -60,6 +62,10 @@ void add_report_command(CLI::App& parent, const GlobalOptions& global) {
   command->add_flag("--allow-incomplete", options->allow_incomplete,
                     "report runs that failed or stopped before their end (refused otherwise), marked as "
                     "incomplete in every table and section");
+  command
+      ->add_option("--dpi", options->dpi,
+                   "resolution of the charts' PNGs (default 96; their SVGs and the PDF's charts are vector)")
+      ->check(CLI::Range(24.0, 1200.0));
   command->add_flag("--json", options->json,
                     "print where the report went and the claims' tally as one JSON object on stdout");
   command->callback([options, &global] { run_report(*options, global); });

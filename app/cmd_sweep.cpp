@@ -514,8 +514,8 @@ void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std
       for (const Point& p : study.points) {
         if (p.status == "complete") complete.push_back(p.run_path);
       }
-      write_report_stage(complete, fs::path(outcome.report_index).parent_path().string(), figures.string(),
-                         study.title);
+      write_report_stage(complete, fs::path(outcome.report_index).parent_path().string(),
+                         {figures.string(), study.title});
     }
   }
   const auto failed = std::count_if(study.points.begin(), study.points.end(),

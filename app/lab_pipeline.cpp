@@ -344,8 +344,8 @@ LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipel
   if (!failures.empty() && options.report_without_failed) {
     if (!run_paths.empty()) {
       const fs::path report = root / "report";
-      write_report_stage(run_paths, report.string(), options.render ? figures.string() : std::string(),
-                         options.title);
+      write_report_stage(run_paths, report.string(),
+                         {options.render ? figures.string() : std::string(), options.title});
       outcome.report_index = (report / "index.html").string();
     }
     return outcome;
@@ -360,8 +360,8 @@ LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipel
                     failures.size(), lab.size(), list, figures.string()));
   }
   const fs::path report = root / "report";
-  write_report_stage(run_paths, report.string(), options.render ? figures.string() : std::string(),
-                     options.title);
+  write_report_stage(run_paths, report.string(),
+                     {options.render ? figures.string() : std::string(), options.title});
   outcome.report_index = (report / "index.html").string();
   return outcome;
 }

@@ -2,54 +2,17 @@
 
 #include <algorithm>
 #include <chrono>
-#include <cmath>
 #include <filesystem>
 
 #include <fmt/format.h>
 
-#include "debrislab/render/figures.hpp"
 #include "debrislab/render/image.hpp"
 #include "debrislab/render/run_input.hpp"
 #include "debrislab/render/sequences.hpp"
-#include "debrislab/report/metrics.hpp"
-#include "debrislab/report/run_input.hpp"
 #include "debrislab/sim/run_file.hpp"
 #include "run_stage.hpp"
 
 namespace debrislab::app {
-
-report::RunMetrics deposit_metrics(const render::RunInput& run) {
-  run.flume();  // a lab run, or the error that says the figure is for lab runs only
-  const runfile::Reader reader(run.path());
-  return report::compute_metrics(report::read_run_input(reader, run.path()));
-}
-
-render::WrittenFiles write_contour_map(render::Renderer& renderer, const render::RunInput& run,
-                                       const std::string& directory, render::ImageSize size) {
-  const report::RunMetrics metrics = deposit_metrics(run);
-  const report::ThicknessGrid& cells = metrics.thickness;
-  double thickest = 0.0;
-  for (double t : cells.thickness) thickest = std::isnan(t) ? thickest : std::max(thickest, t);
-  if (cells.nx < 2 || cells.ny < 2 || !(thickest > 0.0)) return {};
-  render::ThicknessGrid grid;  // point values at the cell centres
-  grid.x0 = cells.x_centre(0);
-  grid.y0 = cells.y_centre(0);
-  grid.dx = grid.dy = cells.cell;
-  grid.nx = cells.nx;
-  grid.ny = cells.ny;
-  grid.thickness = cells.thickness;  // both index i + nx j
-  render::ContourMapStyle style;
-  style.title = run.caption() + ": deposit thickness (mm)";
-  // Ten to twenty isolines over a deposit thicker than 0.1 m, at a round step (5, 10 or 20 mm).
-  style.isoline_step = thickest > 0.2 ? 0.02 : thickest > 0.1 ? 0.01 : 0.005;
-  const std::string path = (std::filesystem::path(directory) / "contour_map.png").string();
-  std::filesystem::create_directories(directory);
-  render::write_png(renderer.render_contour_map(grid, run.flume(), style, size), path);
-  render::write_caption(
-      path, fmt::format("Deposit thickness as contour lines every {:g} mm (the paper's Fig. 7a): {}",
-                        1e3 * style.isoline_step, run.caption()));
-  return {{path}, 0.0};
-}
 
 std::size_t render_figure_set(const std::string& run_path, const std::string& directory,
                               const FigureSetOptions& options) {
@@ -90,7 +53,6 @@ std::size_t render_figure_set(const std::string& run_path, const std::string& di
                                   "The chute through its side wall (the high-speed camera's view)", style,
                                   options.size));
   count(render::write_final_deposit(renderer, run, directory, style, options.size));
-  count(write_contour_map(renderer, run, directory, options.size));
   if (!run.frame_times(render::FrameStream::highspeed).empty()) {
     count(render::write_highspeed_sequence(renderer, run,
                                            (std::filesystem::path(directory) / "highspeed").string(), style,

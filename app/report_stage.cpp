@@ -18,11 +18,12 @@ namespace debrislab::app {
 namespace fs = std::filesystem;
 
 void write_report_stage(const std::vector<std::string>& runs, const std::string& output,
-                        const std::string& figures, const std::string& title, bool allow_incomplete,
-                        const RunOutput& say) {
+                        const ReportSettings& settings, const RunOutput& say) {
+  const std::string& figures = settings.figures;
   const bool text = !say.quiet && !say.json;
   report::ReportInput input;
-  input.title = title;
+  input.title = settings.title;
+  input.chart_dpi = settings.chart_dpi;
   std::vector<std::string> incomplete;
   for (const std::string& path : runs) {
     if (!fs::is_regular_file(path)) {
@@ -47,7 +48,7 @@ void write_report_stage(const std::vector<std::string>& runs, const std::string&
     }
     input.runs.push_back(std::move(run));
   }
-  if (!incomplete.empty() && !allow_incomplete) {
+  if (!incomplete.empty() && !settings.allow_incomplete) {
     std::string list;
     for (const std::string& line : incomplete) list += "\n  " + line;
     throw RunError(fmt::format(

@@ -8,12 +8,18 @@
 
 namespace debrislab::app {
 
-/// Reads `runs`, computes their metrics, checks the paper's claims and writes the report into `output`,
-/// with the figures found under `figures` (empty: none; layout in report::collect_figures). Prints where
-/// everything went. A run that failed or stopped before its end is refused (RunError naming it) unless
-/// `allow_incomplete`; then the report marks it wherever it appears.
+struct ReportSettings {
+  std::string figures;  ///< the renderer's figures ("": none; layout in report::collect_figures)
+  std::string title = "debrislab experiment report";
+  /// A run that failed or stopped before its end is refused (RunError naming it) unless this is set; then
+  /// the report marks it wherever it appears.
+  bool allow_incomplete = false;
+  double chart_dpi = 96.0;  ///< resolution of the charts' PNGs
+};
+
+/// Reads `runs`, computes their metrics, checks the paper's claims and writes the report into `output`.
+/// Prints where everything went.
 void write_report_stage(const std::vector<std::string>& runs, const std::string& output,
-                        const std::string& figures, const std::string& title, bool allow_incomplete = false,
-                        const RunOutput& say = {});
+                        const ReportSettings& settings, const RunOutput& say = {});
 
 }  // namespace debrislab::app

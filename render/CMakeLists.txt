@@ -3,8 +3,7 @@
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor FiltersCore FiltersSources FiltersModeling FiltersGeometry
   IOImage IOXML IOGeometry ImagingCore RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
-  RenderingLabel RenderingContext2D RenderingContextOpenGL2 ChartsCore ViewsContext2D
-  RenderingGL2PSOpenGL2 IOExportGL2PS InteractionStyle)
+  InteractionStyle)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -15,7 +14,6 @@ add_library(debrislab_render
   src/style.cpp
   src/renderer.cpp
   src/image.cpp
-  src/figures.cpp
   src/sequences.cpp
   src/run_input.cpp
   src/export.cpp

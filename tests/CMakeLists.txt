@@ -21,6 +21,20 @@ function(debrislab_add_test)
   catch_discover_tests(${T_NAME} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
+# debrislab_golden_test(NAME <name> LABEL <label> COMMAND <driver> <its options...> [THRESHOLD <share>]):
+# compares what the driver draws with golden/<name>.png (tests/render/README.md). THRESHOLD overrides
+# golden_default_threshold (0.005); every override carries a comment saying why.
+function(debrislab_golden_test)
+  cmake_parse_arguments(G "" "NAME;LABEL;THRESHOLD" "COMMAND" ${ARGN})
+  set(arguments ${G_COMMAND} --golden ${DEBRISLAB_SOURCE_DIR}/golden/${G_NAME}.png
+    --output ${CMAKE_BINARY_DIR}/Testing/Temporary/golden)
+  if(G_THRESHOLD)
+    list(APPEND arguments --threshold ${G_THRESHOLD})
+  endif()
+  add_test(NAME golden_${G_NAME} COMMAND ${arguments})
+  set_tests_properties(golden_${G_NAME} PROPERTIES LABELS "${G_LABEL};golden")
+endfunction()
+
 add_subdirectory(sim)
 add_subdirectory(render)
 add_subdirectory(report)

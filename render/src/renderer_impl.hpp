@@ -1,4 +1,4 @@
-// The private state behind debrislab::render::Renderer, shared by the view, map and chart sources.
+// The private state behind debrislab::render::Renderer, shared by its sources.
 #pragma once
 
 #include <vtkSmartPointer.h>

@@ -202,28 +202,4 @@ ParticleSet valley_deposit(const FlumeGeometry& lab, int count, double min_diame
   return set;
 }
 
-ThicknessGrid mound_thickness(const FlumeGeometry& lab, double cell) {
-  ThicknessGrid grid;
-  const double d = lab.valley_depth;
-  grid.x0 = -d;
-  grid.y0 = 0.0;
-  grid.dx = cell;
-  grid.dy = cell;
-  grid.nx = static_cast<int>(std::lround(2.0 * d / cell)) + 1;
-  grid.ny = static_cast<int>(std::lround(lab.valley_length / cell)) + 1;
-  grid.thickness.resize(static_cast<std::size_t>(grid.nx) * grid.ny);
-  for (int j = 0; j < grid.ny; ++j) {
-    for (int i = 0; i < grid.nx; ++i) {
-      const double x = grid.x0 + i * cell;
-      const double y = grid.y0 + j * cell - lab.chute_centre_y;
-      // Two lobes: the main mound and a smaller one towards the opposite bank.
-      const double main = 0.12 * std::exp(-std::pow((x - 0.02) / 0.16, 2) - std::pow(y / 0.35, 2));
-      const double lobe = 0.05 * std::exp(-std::pow((x - 0.2) / 0.07, 2) - std::pow((y - 0.15) / 0.2, 2));
-      const double h = main + lobe - 0.01;
-      grid.thickness[static_cast<std::size_t>(i) + static_cast<std::size_t>(grid.nx) * j] = std::max(h, 0.0);
-    }
-  }
-  return grid;
-}
-
 }  // namespace debrislab::render::synthetic

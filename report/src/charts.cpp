@@ -35,7 +35,11 @@ constexpr std::array<Colour, 6> kPalette = {{{0.12, 0.47, 0.71},
                                              {0.58, 0.40, 0.74},
                                              {0.55, 0.34, 0.29}}};
 
-Figure render(const Draw& draw, const std::string& stem, int width, int height, const std::string& caption) {
+Figure render(const Draw& draw, const std::string& stem, int width, int height, double dpi,
+              const std::string& caption) {
+  if (!(dpi >= 24.0 && dpi <= 1200.0)) {
+    throw InputError(fmt::format("chart {}: {} dpi; expected 24 to 1200", stem, dpi));
+  }
   fs::create_directories(fs::path(stem).parent_path());
   const std::string png = stem + ".png";
   const std::string svg = stem + ".svg";
@@ -46,8 +50,12 @@ Figure render(const Draw& draw, const std::string& stem, int width, int height, 
     file.fail(cairo_status_to_string(status));
   };
   OutputFile png_file(png, "chart");
-  cairo_surface_t* image = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+  const double scale = dpi / kScreenDpi;
+  cairo_surface_t* image =
+      cairo_image_surface_create(CAIRO_FORMAT_RGB24, static_cast<int>(std::lround(width * scale)),
+                                 static_cast<int>(std::lround(height * scale)));
   cairo_t* cr = cairo_create(image);
+  cairo_scale(cr, scale, scale);
   draw(cr, width, height);
   cairo_destroy(cr);
   errno = 0;
@@ -234,7 +242,7 @@ Colour ramp(double t) {
 
 }  // namespace
 
-Figure draw_line_chart(const LineChart& chart, const std::string& stem, int width, int height) {
+Figure draw_line_chart(const LineChart& chart, const std::string& stem, int width, int height, double dpi) {
   const Draw draw = [=](cairo_t* cr, double w, double h) {
     background(cr);
     Axes axes;
@@ -292,10 +300,10 @@ Figure draw_line_chart(const LineChart& chart, const std::string& stem, int widt
     for (const Series& s : chart.series) labels.push_back(s.label);
     legend(cr, axes.right + 16, axes.top + 10, labels);
   };
-  return render(draw, stem, width, height, chart.title);
+  return render(draw, stem, width, height, dpi, chart.title);
 }
 
-Figure draw_bar_chart(const BarChart& chart, const std::string& stem, int width, int height) {
+Figure draw_bar_chart(const BarChart& chart, const std::string& stem, int width, int height, double dpi) {
   const Draw draw = [=](cairo_t* cr, double w, double h) {
     background(cr);
     Axes axes;
@@ -343,33 +351,52 @@ Figure draw_bar_chart(const BarChart& chart, const std::string& stem, int width,
     text(cr, axes.left - 52, (axes.top + axes.bottom) / 2, chart.y_label, 12, 0.5, 0.0, false, -M_PI / 2);
     legend(cr, axes.right + 16, axes.top + 10, chart.series_labels);
   };
-  return render(draw, stem, width, height, chart.title);
+  return render(draw, stem, width, height, dpi, chart.title);
 }
 
 Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry, const std::string& title,
-                          const std::string& stem, int width, int height) {
-  double peak = 0.0;
+                          const std::string& stem, int width, int height, double dpi) {
+  if (grid.nx < 2 || grid.ny < 2 || !(grid.cell > 0.0) ||
+      grid.thickness.size() != static_cast<std::size_t>(grid.nx) * grid.ny) {
+    throw InputError(
+        fmt::format("thickness map {}: a grid of {} x {} cells of {} m holds {} values; expected "
+                    "at least 2 x 2 cells of positive size and nx * ny values",
+                    stem, grid.nx, grid.ny, grid.cell, grid.thickness.size()));
+  }
+  double peak = 0.0;  // [m]
   for (const double t : grid.thickness) {
     if (std::isfinite(t)) peak = std::max(peak, t);
   }
-  const double interval = peak > 0.0 ? tick_step(peak, 5) : 0.01;
-  const Draw draw = [=](cairo_t* cr, double w, double h) {
+  // Contours at a round step in mm (1, 2 or 5 times a power of ten), six to twelve over the thickest point.
+  const double step_mm = peak > 0.0 ? tick_step(1e3 * peak, 12) : 10.0;
+  const double step = 1e-3 * step_mm;
+  // The plan as the top view and the paper's Fig. 7: flow (x) upwards, y along the valley to the left, one
+  // scale on both axes. The plot fills the width; the figure is as high as that needs, at most `height`.
+  Axes axes;
+  axes.x = {grid.y0, grid.y0 + grid.ny * grid.cell};
+  axes.y = {grid.x0, grid.x0 + grid.nx * grid.cell};
+  axes.reverse_x = true;
+  axes.left = 80;
+  axes.top = 40;
+  axes.right = width - 140;
+  const double span_x = axes.x.hi - axes.x.lo, span_y = axes.y.hi - axes.y.lo;
+  const double points_per_metre = std::min((axes.right - axes.left) / span_x, (height - 96.0) / span_y);
+  const double plot_w = span_x * points_per_metre;
+  axes.left += (axes.right - axes.left - plot_w) / 2;
+  axes.right = axes.left + plot_w;
+  axes.bottom = axes.top + span_y * points_per_metre;
+  const int figure_height = static_cast<int>(std::ceil(axes.bottom + 56));
+  const Draw draw = [=](cairo_t* cr, double /*width*/, double /*height*/) {
     background(cr);
-    // Top view as the paper's Fig. 7 and the rendered contour map: seen from above with the flow (x) upwards,
-    // y along the valley runs to the left.
-    Axes axes;
-    axes.left = 80;
-    axes.top = 40;
-    axes.right = w - 120;
-    axes.bottom = h - 56;
-    axes.x = {grid.y0, grid.y0 + grid.ny * grid.cell};
-    axes.y = {grid.x0, grid.x0 + grid.nx * grid.cell};
-    axes.reverse_x = true;
+    const auto thickness = [&](int ix, int iy) {  // no deposit (NaN) and zero alike
+      const double t = grid.at(ix, iy);
+      return std::isfinite(t) && t > 0.0 ? t : 0.0;
+    };
     for (int iy = 0; iy < grid.ny; ++iy) {
       for (int ix = 0; ix < grid.nx; ++ix) {
-        const double t = grid.at(ix, iy);
-        if (!std::isfinite(t)) continue;
-        const Colour c = ramp(peak > 0.0 ? t / peak : 0.0);
+        const double t = thickness(ix, iy);
+        if (t <= 0.0) continue;
+        const Colour c = ramp(t / peak);
         cairo_set_source_rgb(cr, c[0], c[1], c[2]);
         const auto [x0, x1] =
             std::minmax({axes.px(grid.y0 + iy * grid.cell), axes.px(grid.y0 + (iy + 1) * grid.cell)});
@@ -378,21 +405,37 @@ Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry
         cairo_fill(cr);
       }
     }
-    // Contour lines by marching squares over the cell centres (empty cells count as zero thickness).
-    auto value = [&](int ix, int iy) {
-      const double t = grid.at(ix, iy);
-      return std::isfinite(t) ? t : 0.0;
-    };
-    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    // The valley bottom (x = 0) and the chute's axis, thin and dashed under the contours.
+    const sim::FlumeGeometry& flume = geometry.flume;
+    const double dashes[] = {6.0, 4.0};
+    cairo_set_source_rgb(cr, 0.45, 0.45, 0.45);
     cairo_set_line_width(cr, 0.8);
-    for (double level = interval; level < peak; level += interval) {
+    cairo_set_dash(cr, dashes, 2, 0.0);
+    cairo_move_to(cr, axes.left, axes.py(0.0));
+    cairo_line_to(cr, axes.right, axes.py(0.0));
+    cairo_move_to(cr, axes.px(flume.chute_centre_y), axes.top);
+    cairo_line_to(cr, axes.px(flume.chute_centre_y), axes.bottom);
+    cairo_stroke(cr);
+    cairo_set_dash(cr, nullptr, 0, 0.0);
+    // The chute outlet: the chute's width along the landslide crest.
+    cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+    cairo_set_line_width(cr, 3.0);
+    cairo_move_to(cr, axes.px(flume.chute_centre_y - flume.chute_width / 2), axes.py(flume.outlet[0]));
+    cairo_line_to(cr, axes.px(flume.chute_centre_y + flume.chute_width / 2), axes.py(flume.outlet[0]));
+    cairo_stroke(cr);
+    // Contour lines by marching squares over the cell centres, their pieces kept for the labels.
+    std::vector<std::vector<std::array<double, 2>>> pieces;  // [level][midpoint of each piece, in points]
+    cairo_set_line_width(cr, 0.8);
+    for (int k = 1; k * step < peak; ++k) {
+      const double level = k * step;
+      pieces.emplace_back();
       for (int iy = 0; iy + 1 < grid.ny; ++iy) {
         for (int ix = 0; ix + 1 < grid.nx; ++ix) {
           const std::array<std::array<double, 3>, 4> corners = {{
-              {grid.y_centre(iy), grid.x_centre(ix), value(ix, iy)},
-              {grid.y_centre(iy + 1), grid.x_centre(ix), value(ix, iy + 1)},
-              {grid.y_centre(iy + 1), grid.x_centre(ix + 1), value(ix + 1, iy + 1)},
-              {grid.y_centre(iy), grid.x_centre(ix + 1), value(ix + 1, iy)},
+              {grid.y_centre(iy), grid.x_centre(ix), thickness(ix, iy)},
+              {grid.y_centre(iy + 1), grid.x_centre(ix), thickness(ix, iy + 1)},
+              {grid.y_centre(iy + 1), grid.x_centre(ix + 1), thickness(ix + 1, iy + 1)},
+              {grid.y_centre(iy), grid.x_centre(ix + 1), thickness(ix + 1, iy)},
           }};
           std::vector<std::array<double, 2>> crossings;
           for (int e = 0; e < 4; ++e) {
@@ -400,41 +443,96 @@ Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry
             const auto& b = corners[(e + 1) % 4];
             if ((a[2] < level) == (b[2] < level)) continue;
             const double f = (level - a[2]) / (b[2] - a[2]);
-            crossings.push_back({a[0] + f * (b[0] - a[0]), a[1] + f * (b[1] - a[1])});
+            crossings.push_back({axes.px(a[0] + f * (b[0] - a[0])), axes.py(a[1] + f * (b[1] - a[1]))});
           }
-          for (std::size_t k = 0; k + 1 < crossings.size(); k += 2) {
-            cairo_move_to(cr, axes.px(crossings[k][0]), axes.py(crossings[k][1]));
-            cairo_line_to(cr, axes.px(crossings[k + 1][0]), axes.py(crossings[k + 1][1]));
+          for (std::size_t c = 0; c + 1 < crossings.size(); c += 2) {
+            cairo_move_to(cr, crossings[c][0], crossings[c][1]);
+            cairo_line_to(cr, crossings[c + 1][0], crossings[c + 1][1]);
+            pieces.back().push_back(
+                {(crossings[c][0] + crossings[c + 1][0]) / 2, (crossings[c][1] + crossings[c + 1][1]) / 2});
           }
         }
       }
+      cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
       cairo_stroke(cr);
     }
-    cairo_set_source_rgb(cr, 0.8, 0.1, 0.1);
-    cairo_set_line_width(cr, 1.0);
-    const double dashes[] = {6.0, 4.0};
-    cairo_set_dash(cr, dashes, 2, 0.0);
-    cairo_move_to(cr, axes.px(geometry.flume.chute_centre_y), axes.top);
-    cairo_line_to(cr, axes.px(geometry.flume.chute_centre_y), axes.bottom);
-    cairo_stroke(cr);
-    cairo_set_dash(cr, nullptr, 0, 0.0);
-    axes.draw(cr, title, "y along the valley (m)", "x (m)");
-    // Colour bar.
-    const double bar_left = axes.right + 30;
+    // Labels on a white box, each placed only where it overlaps no other label and lies inside the plot:
+    // first the marks, then at most two per contour (the second well away from the first).
+    struct Box {
+      double x0, y0, x1, y1;
+      bool overlaps(const Box& o) const { return x0 < o.x1 && o.x0 < x1 && y0 < o.y1 && o.y0 < y1; }
+    };
+    std::vector<Box> placed;
+    constexpr double kLabelSize = 10.0;
+    const auto label_box = [&](const std::string& s, double cx, double cy) {
+      cairo_select_font_face(cr, "DejaVu Sans", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+      cairo_set_font_size(cr, kLabelSize);
+      cairo_text_extents_t extents;
+      cairo_text_extents(cr, s.c_str(), &extents);
+      const double half_w = extents.x_advance / 2 + 2, half_h = kLabelSize * 0.6;
+      return Box{cx - half_w, cy - half_h, cx + half_w, cy + half_h};
+    };
+    const auto try_label = [&](const std::string& s, double cx, double cy) {
+      const Box box = label_box(s, cx, cy);
+      if (box.x0 < axes.left || box.x1 > axes.right || box.y0 < axes.top || box.y1 > axes.bottom)
+        return false;
+      for (const Box& other : placed) {
+        if (box.overlaps(other)) return false;
+      }
+      placed.push_back(box);
+      cairo_set_source_rgba(cr, 1, 1, 1, 0.85);
+      cairo_rectangle(cr, box.x0, box.y0, box.x1 - box.x0, box.y1 - box.y0);
+      cairo_fill(cr);
+      cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
+      text(cr, cx, cy, s, kLabelSize, 0.5, 0.5);
+      return true;
+    };
+    const double outlet_y = axes.py(flume.outlet[0]);
+    try_label("chute outlet", axes.px(flume.chute_centre_y), outlet_y - kLabelSize);
+    try_label("chute axis", axes.px(flume.chute_centre_y), axes.top + kLabelSize);
+    try_label("valley bottom", axes.left + 40, axes.py(0.0));
+    for (std::size_t k = 0; k < pieces.size(); ++k) {
+      const std::string s = fmt::format("{:g}", (k + 1) * step_mm);
+      const auto& candidates = pieces[k];
+      const std::size_t stride = std::max<std::size_t>(1, candidates.size() / 16);
+      std::vector<std::array<double, 2>> labelled;
+      for (std::size_t c = 0; c < candidates.size() && labelled.size() < 2; c += stride) {
+        const auto& p = candidates[c];
+        const bool far = std::all_of(labelled.begin(), labelled.end(), [&](const auto& q) {
+          return std::hypot(p[0] - q[0], p[1] - q[1]) > 0.25 * (axes.right - axes.left);
+        });
+        if (far && try_label(s, p[0], p[1])) labelled.push_back(p);
+      }
+    }
+    axes.draw(cr, title, "y along the valley (m)", "x across the valley (m)");
+    // Colour bar in mm, ticked at the contours.
+    const double bar_left = axes.right + 24;
+    const double bar_top = axes.top + 14;
     for (int k = 0; k < 100; ++k) {
       const Colour c = ramp(k / 99.0);
       cairo_set_source_rgb(cr, c[0], c[1], c[2]);
-      const double y = axes.bottom - (axes.bottom - axes.top) * (k + 1) / 100.0;
-      cairo_rectangle(cr, bar_left, y, 16, (axes.bottom - axes.top) / 100.0 + 0.5);
+      const double y = axes.bottom - (axes.bottom - bar_top) * (k + 1) / 100.0;
+      cairo_rectangle(cr, bar_left, y, 14, (axes.bottom - bar_top) / 100.0 + 0.5);
       cairo_fill(cr);
     }
     cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-    text(cr, bar_left + 20, axes.top, fmt::format("{:.3g} m", peak), 10, 0.0, 0.5);
-    text(cr, bar_left + 20, axes.bottom, "0", 10, 0.0, 0.5);
+    text(cr, bar_left - 4, axes.top, "thickness (mm)", 10, 0.0, 0.0);
+    if (peak > 0.0) {
+      const double tick_every = tick_step(1e3 * peak, 5);
+      cairo_set_line_width(cr, 1.0);
+      for (double v = 0.0; v <= 1e3 * peak + 1e-9; v += tick_every) {
+        const double y = axes.bottom - (axes.bottom - bar_top) * v / (1e3 * peak);
+        cairo_move_to(cr, bar_left + 14, y);
+        cairo_line_to(cr, bar_left + 18, y);
+        cairo_stroke(cr);
+        text(cr, bar_left + 21, y, fmt::format("{:g}", v), 10, 0.0, 0.5);
+      }
+    }
   };
-  return render(draw, stem, width, height,
-                fmt::format("{} (vertical thickness; contours every {:g} m; dashed: chute centre line)",
-                            title, interval));
+  return render(draw, stem, width, figure_height, dpi,
+                fmt::format("{}: vertical thickness of the deposit in plan, contours every {:g} mm, flow "
+                            "upwards from the chute outlet (dashed: the chute's axis and the valley bottom)",
+                            title, step_mm));
 }
 
 void add_report_charts(ReportInput& input, const std::string& directory) {
@@ -468,13 +566,10 @@ void add_report_charts(ReportInput& input, const std::string& directory) {
     const RunMetrics& m = run.metrics;
     const LabGeometry& geometry = run.geometry;
     const std::string stem = (charts / fmt::format("run{:02d}", r)).string();
-    // The renderer's contour map (figures/<run>/contour_map.png) replaces the report's own drawing.
-    const bool rendered_map = std::any_of(
-        run.figures.figures.begin(), run.figures.figures.end(),
-        [](const Figure& f) { return std::filesystem::path(f.png_path).stem() == "contour_map"; });
-    if (!rendered_map) {
-      run.figures.figures.push_back(draw_thickness_map(
-          m.thickness, geometry, names[r] + ": deposit thickness", stem + "-thickness", 1000, 380));
+    if (m.thickness.nx >= 2 && m.thickness.ny >= 2) {
+      run.figures.figures.push_back(draw_thickness_map(m.thickness, geometry,
+                                                       names[r] + ": deposit thickness", stem + "-thickness",
+                                                       1000, 420, input.chart_dpi));
     }
     Series outline{names[r], {}, {}, true};
     for (const auto& loop : m.outline.loops) {
@@ -495,7 +590,7 @@ void add_report_charts(ReportInput& input, const std::string& directory) {
                      {{"valley", m.profile.x, m.profile.valley_z, false}},
                      false,
                      true};
-    run.figures.figures.push_back(draw_line_chart(single, stem + "-profile", 1000, 420));
+    run.figures.figures.push_back(draw_line_chart(single, stem + "-profile", 1000, 420, input.chart_dpi));
     Series gradation{names[r], {}, {}, false};
     for (const auto& p : m.gradation_curve) {
       gradation.x.push_back(p[0]);
@@ -516,11 +611,14 @@ void add_report_charts(ReportInput& input, const std::string& directory) {
       {"opposite crest",
        {-geometry.flume.chute_centre_y, geometry.flume.valley_length - geometry.flume.chute_centre_y},
        {half - geometry.flume.outlet[0], half - geometry.flume.outlet[0]}});
-  input.comparison_figures.push_back(draw_line_chart(outlines, (charts / "outlines").string(), 1000, 520));
-  input.comparison_figures.push_back(draw_line_chart(profiles, (charts / "profiles").string(), 1000, 460));
-  input.comparison_figures.push_back(draw_bar_chart(timing, (charts / "timing").string(), 1000, 420));
   input.comparison_figures.push_back(
-      draw_line_chart(gradations, (charts / "gradations").string(), 1000, 420));
+      draw_line_chart(outlines, (charts / "outlines").string(), 1000, 520, input.chart_dpi));
+  input.comparison_figures.push_back(
+      draw_line_chart(profiles, (charts / "profiles").string(), 1000, 460, input.chart_dpi));
+  input.comparison_figures.push_back(
+      draw_bar_chart(timing, (charts / "timing").string(), 1000, 420, input.chart_dpi));
+  input.comparison_figures.push_back(
+      draw_line_chart(gradations, (charts / "gradations").string(), 1000, 420, input.chart_dpi));
 }
 
 }  // namespace debrislab::report

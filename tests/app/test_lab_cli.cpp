@@ -42,7 +42,7 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
        {"frames/1-side_t0300ms.png", "frames/2-top_t0800ms.png", "frames/3-highspeed_t0500ms.png",
         "1-side_panel.png", "1-side_panel.txt", "2-top_panel.png", "3-highspeed_panel.png",
         "bin_before_release.png", "geometry.png", "deposit_side.png", "deposit_top.png",
-        "highspeed/highspeed.apng.png", "highspeed/highspeed_00000.png", "contour_map.png"}) {
+        "highspeed/highspeed.apng.png", "highspeed/highspeed_00000.png"}) {
     INFO(figure);
     CHECK(fs::is_regular_file(out / "figures" / "small_lab" / figure));
   }
@@ -61,10 +61,25 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
   // The plan outline `render --figure outlines` draws is the report's: its extents are the deposit length
   // (and width) the report states.
   const fs::path outlines = out / "outlines";
-  REQUIRE(run("render '" + (out / "runs" / "small_lab.h5").string() +
-              "' --figure outlines --size 320x180 -o '" + outlines.string() + "'")
+  REQUIRE(run("render '" + (out / "runs" / "small_lab.h5").string() + "' --figure outlines -o '" +
+              outlines.string() + "'")
               .exit_code == 0);
   CHECK(fs::is_regular_file(outlines / "outlines.png"));
+  CHECK(fs::is_regular_file(outlines / "outlines.svg"));
+  // The contour map is the report's chart, its PNG at the resolution asked for, its SVG beside it.
+  const fs::path contour = out / "contour";
+  REQUIRE(run("render '" + (out / "runs" / "small_lab.h5").string() + "' --figure contour --dpi 192 -o '" +
+              contour.string() + "'")
+              .exit_code == 0);
+  const std::string png = file_text((contour / "contour_map.png").string());
+  REQUIRE(png.size() > 24);  // the width: the first field of the IHDR chunk, 4 bytes big-endian at offset 16
+  CHECK(((static_cast<unsigned char>(png[16]) << 24) | (static_cast<unsigned char>(png[17]) << 16) |
+         (static_cast<unsigned char>(png[18]) << 8) | static_cast<unsigned char>(png[19])) == 2000);
+  CHECK(fs::is_regular_file(contour / "contour_map.svg"));
+  CHECK_THAT(file_text((contour / "contour_map.txt").string()), Contains("contours every"));
+  CHECK(run("render '" + (out / "runs" / "small_lab.h5").string() + "' --figure contour --dpi 5 -o '" +
+            contour.string() + "'")
+            .exit_code == 2);
   double min_x = HUGE_VAL, max_x = -HUGE_VAL, min_y = HUGE_VAL, max_y = -HUGE_VAL;
   std::size_t points = 0;
   {

@@ -1,11 +1,11 @@
 // The off-screen renderer: one GL context per process (EGL surfaceless or OSMesa on Mesa's llvmpipe),
-// views of the lab, contour maps and charts, returned as images. No X server, no GPU.
+// views of the lab returned as images. No X server, no GPU. The 2-D figures (contour maps, charts) are the
+// report's (debrislab/report/charts.hpp), drawn once with cairo for both.
 #pragma once
 
 #include <memory>
 #include <string>
 
-#include "debrislab/render/figures.hpp"
 #include "debrislab/render/image.hpp"
 #include "debrislab/render/scene.hpp"
 
@@ -63,17 +63,6 @@ class Renderer {
   /// on the lab's flume (`lab`), or on what is drawn when `lab` is null (a run that is not a lab run).
   Image render_view(const ParticleSet& particles, const FacetSet& facets, const FlumeGeometry* lab, View view,
                     const SceneStyle& style, ImageSize size);
-
-  /// Draws a thickness grid as a plan contour map with labelled isolines, oriented as the top view.
-  Image render_contour_map(const ThicknessGrid& grid, const FlumeGeometry& layout,
-                           const ContourMapStyle& style, ImageSize size);
-
-  /// Draws a chart (vtkChartXY) as an image.
-  Image render_chart(const LineChart& chart, ImageSize size);
-  Image render_chart(const BarChart& chart, ImageSize size);
-  /// Writes a chart as vector graphics through vtkGL2PSExporter; `path` ends in .svg, .pdf or .eps.
-  void export_chart(const LineChart& chart, ImageSize size, const std::string& path);
-  void export_chart(const BarChart& chart, ImageSize size, const std::string& path);
 
   /// The private state (render/src/renderer_impl.hpp); named here only so the sources can share it.
   struct Impl;

@@ -1,11 +1,11 @@
 // Synthetic, seeded inputs for the golden tests and the benchmark: the lab flume as triangles and
 // particle sets that look like a bin fill, a flow and a deposit. Not physics: only plausible pictures
-// whose every pixel is reproducible (own sampling code on std::mt19937_64, STYLE.md).
+// whose every pixel is reproducible (own sampling code on std::mt19937_64: the standard distributions differ
+// between library versions).
 #pragma once
 
 #include <cstdint>
 
-#include "debrislab/render/figures.hpp"
 #include "debrislab/render/scene.hpp"
 
 namespace debrislab::render::synthetic {
@@ -30,8 +30,5 @@ ParticleSet chute_flow(const FlumeGeometry& layout, int count, double tail, doub
 /// opposite bank (the paper's sorting), with its plan half-axes along X and Y.
 ParticleSet valley_deposit(const FlumeGeometry& layout, int count, double min_diameter, double max_diameter,
                            std::uint64_t seed, double time);
-
-/// A smooth thickness field of a mound in the valley, on a plan grid (for contour map tests).
-ThicknessGrid mound_thickness(const FlumeGeometry& layout, double cell);
 
 }  // namespace debrislab::render::synthetic

@@ -1,6 +1,7 @@
-// The report's own plots, drawn with cairo as PNG (for the pages) and SVG (vector, linked from the HTML):
-// the figures that need the metrics (contour map of the thickness grid, overlaid profiles and outlines,
-// timing bars, gradation curves). The renderer's figures sit beside them as files.
+// The 2-D figures, drawn with cairo as PNG (for the pages) and SVG (vector, linked from the HTML): the
+// contour map of the thickness grid, overlaid profiles and outlines, timing bars, gradation curves. They draw
+// the metrics (metrics.hpp) and are the only chart code: `debrislab render` draws its maps and overlays with
+// them too. The renderer's views of the particles sit beside them as files.
 #pragma once
 
 #include <string>
@@ -39,16 +40,25 @@ struct BarChart {
   std::vector<std::vector<double>> values;  ///< [series][category]; NaN: no bar
 };
 
-/// Writes `stem`.png (width x height pixels) and `stem`.svg; returns the figure (caption = title).
-Figure draw_line_chart(const LineChart& chart, const std::string& stem, int width, int height);
-Figure draw_bar_chart(const BarChart& chart, const std::string& stem, int width, int height);
-/// Thickness grid as a colour map with contour lines every `interval` m, the chute centre line marked.
-Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry, const std::string& title,
-                          const std::string& stem, int width, int height);
+/// A chart is laid out in points of 1/96 inch, `width` x `height` of them; its PNG has `dpi` / 96 pixels a
+/// point, its SVG (and the PDF's drawing of it) is vector at any resolution.
+inline constexpr double kScreenDpi = 96.0;
 
-/// Draws the report's charts into `directory`: per run a thickness map and its centre-line profile (added to
-/// the run's figures); across runs the overlaid outlines, overlaid profiles, timing bars and gradation
-/// curves.
+/// Writes `stem`.png and `stem`.svg; returns the figure (caption = title).
+Figure draw_line_chart(const LineChart& chart, const std::string& stem, int width, int height,
+                       double dpi = kScreenDpi);
+Figure draw_bar_chart(const BarChart& chart, const std::string& stem, int width, int height,
+                      double dpi = kScreenDpi);
+/// The thickness grid in plan as the paper's Fig. 7a (flow upwards, the landslide bank at the bottom): a
+/// colour map with contour lines at a round step in mm, each labelled where no other label is, the chute's
+/// axis and outlet and the valley bottom marked, axes in metres at one scale. Throws InputError for a grid
+/// whose size does not match its values.
+Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry, const std::string& title,
+                          const std::string& stem, int width, int height, double dpi = kScreenDpi);
+
+/// Draws the report's charts into `directory` at `input.chart_dpi`: per run a thickness map and its
+/// centre-line profile (added to the run's figures); across runs the overlaid outlines, overlaid profiles,
+/// timing bars and gradation curves.
 void add_report_charts(ReportInput& input, const std::string& directory);
 
 }  // namespace debrislab::report

@@ -63,6 +63,7 @@ struct ReportInput {
   std::string title = "debrislab experiment report";
   std::vector<RunReport> runs;
   std::vector<Figure> comparison_figures;
+  double chart_dpi = 96.0;  ///< resolution of the charts' PNGs (their SVGs and the PDF's are vector)
 };
 
 /// The paths written by write_report.
