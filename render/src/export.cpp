@@ -24,10 +24,6 @@
 namespace debrislab::render {
 namespace {
 
-const char* stream_name(runfile::Stream stream) {
-  return stream == runfile::Stream::regular ? "regular" : "highspeed";
-}
-
 // Lost particles: deleted by the run at the time they left the domain.
 std::vector<bool> present_at(const runfile::Reader& reader, double time) {
   std::vector<bool> present(reader.particles().radius.size(), true);
@@ -214,7 +210,7 @@ ExportedState export_state(const std::string& run_path, std::optional<double> ti
   }
   ExportedState state;
   state.time = frame.time;
-  state.stream = stream_name(choice.stream);
+  state.stream = runfile::to_string(choice.stream);
   state.particles = static_cast<std::size_t>(std::count(present.begin(), present.end(), true));
   state.left_out = present.size() - state.particles;
   return state;

@@ -62,7 +62,6 @@ namespace {
 using detail::Handle;
 
 constexpr std::string_view format_name = "debrislab run file";
-constexpr std::array<const char*, 2> stream_names = {"regular", "highspeed"};
 constexpr std::array<const char*, 3> frame_array_names = {"position", "velocity", "angular_velocity"};
 constexpr std::array<std::pair<std::string_view, std::string_view>, 3> frame_array_meanings = {{
     {"m", "centre of each sphere in each frame"},
@@ -95,10 +94,6 @@ constexpr std::size_t max_fixed_text_bytes = 16384;
 
 static_assert(sizeof(std::array<float, 3>) == 3 * sizeof(float), "frame rows must be packed float triples");
 static_assert(sizeof(std::array<std::array<double, 3>, 3>) == 9 * sizeof(double), "facets must be packed");
-
-const char* stream_name(Stream stream) {
-  return stream_names[static_cast<std::size_t>(stream)];
-}
 
 // Where a failure is reported: the writer throws RunError (an I/O failure ends the run), the reader
 // InputError (the file given to it is unusable). Both name the file and append HDF5's own reason.
@@ -676,14 +671,14 @@ struct StreamDatasets {
 };
 
 StreamDatasets open_stream(const Context& ctx, hid_t file, Stream stream, hsize_t particle_count) {
-  const Handle group = open_group(ctx, file, fmt::format("frames/{}", stream_name(stream)));
+  const Handle group = open_group(ctx, file, fmt::format("frames/{}", to_string(stream)));
   StreamDatasets datasets;
   datasets.time = open_appendable(ctx, group.get(), "time");
   for (std::size_t i = 0; i < frame_array_names.size(); ++i) {
     datasets.arrays[i] = open_appendable(ctx, group.get(), frame_array_names[i]);
     if (datasets.arrays[i].row_dims != std::vector<hsize_t>{particle_count, 3}) {
       ctx.fail(fmt::format("dataset /frames/{}/{} does not have shape [K,{},3] for {} particles",
-                           stream_name(stream), frame_array_names[i], particle_count, particle_count));
+                           to_string(stream), frame_array_names[i], particle_count, particle_count));
     }
   }
   return datasets;
@@ -977,7 +972,7 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
   {
     const Handle frames = create_group(ctx, file, "frames");
     for (const Stream stream : {Stream::regular, Stream::highspeed}) {
-      const Handle group = create_group(ctx, frames.get(), stream_name(stream));
+      const Handle group = create_group(ctx, frames.get(), to_string(stream));
       StreamDatasets& datasets = impl_->stream(stream);
       datasets.time =
           create_appendable(ctx, group.get(), "time", H5T_IEEE_F64LE, {}, time_rows_per_chunk, true);
@@ -1075,7 +1070,7 @@ void Writer::append_frame(Stream stream, const Frame& frame) {
   if (!std::isfinite(frame.time) || !(frame.time > datasets.last_time)) {
     throw RunError(
         fmt::format("{}: frame time {} s of stream {} does not exceed the previous frame time {} s", ctx.path,
-                    frame.time, stream_name(stream), datasets.last_time));
+                    frame.time, to_string(stream), datasets.last_time));
   }
   const hsize_t row = datasets.frames;
   if (row >= datasets.capacity()) {
@@ -1365,7 +1360,7 @@ Frame Reader::frame(Stream stream, std::size_t index) const {
   const std::vector<double>& times = impl.stream_times(stream);
   if (index >= times.size()) {
     throw InputError(fmt::format("{}: frame {} of stream {} does not exist (the stream has {} frames)",
-                                 impl.ctx.path, index, stream_name(stream), times.size()));
+                                 impl.ctx.path, index, to_string(stream), times.size()));
   }
   const StreamDatasets& datasets = impl.stream(stream);
   Frame frame;
@@ -1393,9 +1388,8 @@ FrameIndex Reader::frame_index_at(double time) const {
     const std::size_t best = std::abs(t[low] - time) <= std::abs(t[high] - time) ? low : high;
     if (std::abs(t[best] - time) <= tolerance) return {stream, best};
     nearest += nearest.empty() ? "" : "; ";
-    nearest += low == high
-                   ? fmt::format("{} frame at {:g} s", stream_name(stream), t[low])
-                   : fmt::format("{} frames at {:g} and {:g} s", stream_name(stream), t[low], t[high]);
+    nearest += low == high ? fmt::format("{} frame at {:g} s", to_string(stream), t[low])
+                           : fmt::format("{} frames at {:g} and {:g} s", to_string(stream), t[low], t[high]);
   }
   const std::vector<double>& regular = impl_->stream_times(Stream::regular);
   const std::vector<double>& highspeed = impl_->stream_times(Stream::highspeed);
@@ -1514,6 +1508,10 @@ Checkpoint Reader::checkpoint() const {
     checkpoint.integers[name] = read_array<std::int64_t>(ctx, integers.get(), name, {});
   }
   return checkpoint;
+}
+
+const char* to_string(Stream stream) {
+  return stream == Stream::regular ? "regular" : "highspeed";
 }
 
 }  // namespace debrislab::runfile

@@ -22,7 +22,7 @@
 
 namespace debrislab::runfile::detail {
 
-constexpr std::array<const char*, 2> kStreamGroups = {"regular", "highspeed"};
+constexpr std::array<Stream, 2> kStreams = {Stream::regular, Stream::highspeed};
 constexpr std::array<const char*, 3> kFrameArrays = {"position", "velocity", "angular_velocity"};
 
 namespace {
@@ -140,7 +140,7 @@ std::string xdmf_text(const XdmfLayout& layout) {
   for (std::size_t s = 0; s < layout.streams.size(); ++s) {
     const XdmfStream& stream = layout.streams[s];
     if (stream.times.empty()) continue;
-    const char* group = kStreamGroups[s];
+    const char* group = to_string(kStreams[s]);
     xml += fmt::format(
         "    <Grid Name=\"particles_{}\" GridType=\"Collection\" CollectionType=\"Temporal\">\n", group);
     for (std::size_t k = 0; k < stream.times.size(); ++k) {
@@ -217,7 +217,7 @@ StoredShape stored_shape(const std::string& run_path) {
   for (std::size_t s = 0; s < 2; ++s) {
     for (std::size_t a = 0; a < 3; ++a) {
       const std::string path =
-          fmt::format("/frames/{}/{}", detail::kStreamGroups[s], detail::kFrameArrays[a]);
+          fmt::format("/frames/{}/{}", to_string(detail::kStreams[s]), detail::kFrameArrays[a]);
       const Handle dataset{H5Dopen2(file.get(), path.c_str(), H5P_DEFAULT), H5Dclose};
       const Handle space{dataset.valid() ? H5Dget_space(dataset.get()) : H5I_INVALID_HID, H5Sclose};
       hsize_t dims[3] = {0, 0, 0};

@@ -82,6 +82,8 @@ std::string sha256_hex(std::string_view text);
 
 /// Frame streams: the regular output and the high-speed camera window (179 frames per second).
 enum class Stream { regular, highspeed };
+/// The stream's name, which is its group under /frames: "regular" or "highspeed".
+const char* to_string(Stream stream);
 
 /// Run-wide attributes, written once when the file is created.
 struct Header {
