@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include <fmt/format.h>
 #include <vtkActor.h>
@@ -82,16 +83,19 @@ Framing framing_on_content(View view, const ParticleSet& particles, const FacetS
   throw RunError("unknown view");
 }
 
-Framing framing_for(View view, const FlumeGeometry& lab) {
+Framing framing_for(View view, const FlumeGeometry& lab, const std::optional<Box3>& frame) {
   const double d = lab.valley_depth;
   const double yc = lab.chute_centre_y;
   const Point3 top = lab.top;
   switch (view) {
-    case View::side:
-      // The valley's cross-section and the foot of the chute; the deposit sits in x in [-d, d].
-      return {{0, 1, 0}, {0, 0, 1}, {-2.3 * d, 0, -0.15 * d}, {2.3 * d, lab.valley_length, 2.0 * d}};
-    case View::top:
-      return {{0, 0, -1}, {1, 0, 0}, {-2.0 * d, -0.05, 0}, {2.0 * d, lab.valley_length + 0.05, d}};
+    case View::side: {
+      const Box3 box = frame.value_or(valley_box(view, lab));
+      return {{0, 1, 0}, {0, 0, 1}, box.low, box.high};
+    }
+    case View::top: {
+      const Box3 box = frame.value_or(valley_box(view, lab));
+      return {{0, 0, -1}, {1, 0, 0}, box.low, box.high};
+    }
     case View::highspeed:
       return {{0, 1, 0},
               {0, 0, 1},
@@ -117,6 +121,17 @@ Framing framing_for(View view, const FlumeGeometry& lab) {
   }
   throw RunError("unknown view");
 }
+
+}  // namespace
+
+Box3 valley_box(View view, const FlumeGeometry& lab) {
+  const double d = lab.valley_depth;
+  // The deposit sits in x in [-d, d]; the side view shows the foot of the chute above the landslide bank.
+  if (view == View::side) return {{-2.3 * d, 0, -0.15 * d}, {2.3 * d, lab.valley_length, 2.0 * d}};
+  return {{-2.0 * d, -0.05, 0}, {2.0 * d, lab.valley_length + 0.05, d}};
+}
+
+namespace {
 
 Point3 cross(const Point3& a, const Point3& b) {
   return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]};
@@ -312,6 +327,14 @@ std::string Renderer::gl_renderer() const {
   return impl_->window.context().renderer_name();
 }
 
+vtkSmartPointer<vtkRenderer> Renderer::Impl::new_margins() {
+  if (!margins) margins = vtkSmartPointer<vtkRenderer>::New();
+  margins->RemoveAllViewProps();
+  margins->SetBackground(detail::background_colour[0], detail::background_colour[1],
+                         detail::background_colour[2]);
+  return margins;
+}
+
 vtkSmartPointer<vtkRenderer> Renderer::Impl::new_renderer() {
   if (!renderer) renderer = vtkSmartPointer<vtkRenderer>::New();
   renderer->RemoveAllViewProps();
@@ -323,8 +346,8 @@ vtkSmartPointer<vtkRenderer> Renderer::Impl::new_renderer() {
   return renderer;
 }
 
-Image Renderer::Impl::draw(vtkRenderer* renderer, ImageSize size) {
-  window.render(renderer, size.width, size.height);
+Image Renderer::Impl::draw(vtkRenderer* margins, vtkRenderer* scene, ImageSize size) {
+  window.render({margins, scene}, size.width, size.height);
   return window.read_pixels();
 }
 
@@ -340,23 +363,40 @@ Image Renderer::render_view(const ParticleSet& particles, const FacetSet& facets
   add_facets(renderer, facets);
 
   const Framing framing =
-      lab != nullptr ? framing_for(view, *lab) : framing_on_content(view, particles, facets);
-  const double metres_per_pixel = place_camera(renderer, framing, size.width, size.height);
+      lab != nullptr ? framing_for(view, *lab, style.frame) : framing_on_content(view, particles, facets);
+  // The margins: a band above the scene for the time and the title, a strip to its right for the legend
+  // and the scale bar; the scene's camera fits its box into what is left.
+  const int font = detail::font_size_for(size.height);
+  const bool scale_bar = style.show_scale_bar && !framing.perspective;
+  const int band = style.show_time || !style.caption.empty() ? static_cast<int>(std::lround(1.8 * font)) : 0;
+  const int strip = style.show_legend || scale_bar ? static_cast<int>(std::lround(0.12 * size.width)) : 0;
+  const int scene_width = size.width - strip;
+  const int scene_height = size.height - band;
+  renderer->SetViewport(0.0, 0.0, static_cast<double>(scene_width) / size.width,
+                        static_cast<double>(scene_height) / size.height);
+  const double metres_per_pixel = place_camera(renderer, framing, scene_width, scene_height);
   renderer->ResetCameraClippingRange();
 
-  const int font = detail::font_size_for(size.height);
+  auto margins = impl_->new_margins();
+  const double top = 1.0 - 0.2 * band / size.height;
   if (style.show_time) {
-    renderer->AddActor2D(
-        detail::make_text(fmt::format("t = {:.2f} s", particles.time), 0.02, 0.97, font, 0, true));
+    margins->AddActor2D(
+        detail::make_text(fmt::format("t = {:.2f} s", particles.time), 0.02, top, font, 0, true));
   }
   if (!style.caption.empty()) {
-    renderer->AddActor2D(detail::make_text(style.caption, 0.5, 0.97, font, 1, true));
+    margins->AddActor2D(detail::make_text(style.caption, 0.5 * scene_width / size.width, top, font, 1, true));
   }
-  if (style.show_legend) renderer->AddActor2D(detail::make_legend(colours, "d (mm)", size.height, true));
-  if (style.show_scale_bar && metres_per_pixel > 0.0) {
-    detail::add_scale_bar(renderer, metres_per_pixel, size.width, size.height);
+  const double strip_x = static_cast<double>(scene_width) / size.width;
+  const double strip_w = static_cast<double>(strip) / size.width;
+  if (style.show_legend) {
+    margins->AddActor2D(detail::make_legend(colours, "d (mm)", size.height, true, strip_x + 0.1 * strip_w,
+                                            0.3, 0.85 * strip_w, 0.62 * scene_height / size.height));
   }
-  return impl_->draw(renderer, size);
+  if (scale_bar) {
+    detail::add_scale_bar(margins, metres_per_pixel, scene_width + 0.1 * strip, 0.06 * size.height,
+                          0.8 * strip, size.width, size.height);
+  }
+  return impl_->draw(margins, renderer, size);
 }
 
 }  // namespace debrislab::render

@@ -17,11 +17,15 @@ struct Renderer::Impl {
   /// and FXAA. One renderer serves every picture: its translucency and FXAA buffers are kept between frames
   /// of one size instead of being allocated and cleared for each.
   vtkSmartPointer<vtkRenderer> new_renderer();
-  /// Renders `renderer` alone at `size` and reads the pixels back.
-  Image draw(vtkRenderer* renderer, ImageSize size);
+  /// The renderer of the margins round the scene (title, time, legend, scale bar), emptied, over the whole
+  /// image.
+  vtkSmartPointer<vtkRenderer> new_margins();
+  /// Renders the margins and then the scene (in its viewport) at `size` and reads the pixels back.
+  Image draw(vtkRenderer* margins, vtkRenderer* scene, ImageSize size);
 
   detail::OffscreenWindow window;
   vtkSmartPointer<vtkRenderer> renderer;  ///< after `window`: released while the context still exists
+  vtkSmartPointer<vtkRenderer> margins;
 };
 
 }  // namespace debrislab::render

@@ -47,23 +47,67 @@ double seconds_since(Clock::time_point start) {
   return std::chrono::duration<double>(Clock::now() - start).count();
 }
 
+// The box round the particles of `set` along each axis, without the farthest `share` of them on either side
+// (a sphere thrown far does not widen it), grown by `pad` [m]. Empty sets give an empty box.
+Box3 particle_box(const ParticleSet& set, double share, double pad) {
+  Box3 box{{HUGE_VAL, HUGE_VAL, HUGE_VAL}, {-HUGE_VAL, -HUGE_VAL, -HUGE_VAL}};
+  if (set.position.empty()) return box;
+  for (int k = 0; k < 3; ++k) {
+    std::vector<double> values;
+    for (const Point3& p : set.position) values.push_back(p[k]);
+    const auto at = [&](double q) {
+      const auto n = static_cast<std::size_t>(q * static_cast<double>(values.size() - 1));
+      std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(n), values.end());
+      return values[n];
+    };
+    box.low[k] = at(share) - pad;
+    box.high[k] = at(1.0 - share) + pad;
+  }
+  return box;
+}
+
+Box3 united(const Box3& a, const Box3& b) {
+  Box3 box;
+  for (int k = 0; k < 3; ++k) {
+    box.low[k] = std::min(a.low[k], b.low[k]);
+    box.high[k] = std::max(a.high[k], b.high[k]);
+  }
+  return box;
+}
+
 // write_frame_set, keeping a copy of each frame drawn in `drawn` when it is given (for a panel).
 WrittenFiles draw_frames(Renderer& renderer, const RunInput& run, View view, const std::vector<double>& times,
                          const std::string& directory, const std::string& prefix, const SceneStyle& style,
                          ImageSize size, std::vector<Image>* drawn) {
   const auto start = Clock::now();
-  WrittenFiles written;
-  PngQueue queue;
+  // The frame of each time (a time the run has no frame of is an error, never a neighbouring frame), named by
+  // its own time; a frame asked for twice is drawn once.
+  std::vector<ParticleSet> frames;
+  std::vector<std::string> paths;
   for (double time : times) {
-    // The frame of that time (a time the run has no frame of is an error, never a neighbouring frame),
-    // named by its own time; a frame asked for twice is drawn once.
-    const ParticleSet particles = run.particles_at(time);
+    ParticleSet particles = run.particles_at(time);
     const std::string path = in_directory(
         directory,
         fmt::format("{}_t{:04d}ms.png", prefix, static_cast<long>(std::lround(particles.time * 1000))));
-    if (std::find(written.files.begin(), written.files.end(), path) != written.files.end()) continue;
+    if (std::find(paths.begin(), paths.end(), path) != paths.end()) continue;
+    paths.push_back(path);
+    frames.push_back(std::move(particles));
+  }
+  // The side and top views of a lab run follow the debris: one camera for all the frames, framed on the
+  // valley and on what the frames' particles cover (the paper's movement photographs, Fig. 3).
+  SceneStyle framed = style;
+  if (run.lab() != nullptr && !framed.frame && (view == View::side || view == View::top) && !frames.empty()) {
+    Box3 box = valley_box(view, *run.lab());
+    for (const ParticleSet& particles : frames) box = united(box, particle_box(particles, 0.001, 0.1));
+    framed.frame = box;
+  }
+  WrittenFiles written;
+  PngQueue queue;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const ParticleSet& particles = frames[k];
+    const std::string& path = paths[k];
     Image image =
-        renderer.render_view(particles, run.facets_at(particles.time), run.lab(), view, style, size);
+        renderer.render_view(particles, run.facets_at(particles.time), run.lab(), view, framed, size);
     if (drawn != nullptr) drawn->push_back(image);
     queue.push(std::move(image), path);
     written.files.push_back(path);
@@ -177,11 +221,30 @@ WrittenFiles write_final_deposit(Renderer& renderer, const RunInput& run, const 
   if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", run.path()));
   const ParticleSet last = run.particles(FrameStream::regular, times.size() - 1);
   const FacetSet walls = run.facets_at(last.time);
+  // The top view is framed on the deposit along the valley (its spheres over the valley, the farthest 0.5%
+  // on either end left out), the side view on the valley's cross-section, which holds it.
+  SceneStyle on_deposit = style;
+  if (const FlumeGeometry* lab = run.lab(); lab != nullptr && !style.frame) {
+    ParticleSet deposit;
+    for (const Point3& p : last.position) {
+      if (std::abs(p[0]) <= lab->crest_half_width && p[1] >= 0.0 && p[1] <= lab->valley_length)
+        deposit.position.push_back(p);
+    }
+    if (!deposit.position.empty()) {
+      Box3 box = valley_box(View::top, *lab);
+      const Box3 along = particle_box(deposit, 0.005, 0.1);
+      box.low[1] = std::max(box.low[1], along.low[1]);
+      box.high[1] = std::min(box.high[1], along.high[1]);
+      on_deposit.frame = box;
+    }
+  }
   WrittenFiles written;
   PngQueue queue;
   for (View view : {View::side, View::top}) {
     const std::string path = in_directory(directory, fmt::format("deposit_{}.png", to_string(view)));
-    queue.push(renderer.render_view(last, walls, run.lab(), view, style, size), path);
+    queue.push(
+        renderer.render_view(last, walls, run.lab(), view, view == View::top ? on_deposit : style, size),
+        path);
     write_caption(path,
                   fmt::format("The final deposit at t = {:.2f} s, {} (the paper's Fig. {}){}", last.time,
                               view == View::side ? "side view along the valley, landslide bank left"

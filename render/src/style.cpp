@@ -57,9 +57,6 @@ vtkSmartPointer<vtkLookupTable> viridis(double low, double high, bool logarithmi
 vtkSmartPointer<vtkLookupTable> viridis_log(double low, double high) {
   return viridis(low, high, true);
 }
-vtkSmartPointer<vtkLookupTable> viridis_linear(double low, double high) {
-  return viridis(low, high, false);
-}
 
 int font_size_for(int height) {
   return std::max(10, static_cast<int>(std::lround(height / 22.0)));
@@ -74,13 +71,14 @@ double round_length_below(double limit) {
 }
 
 vtkSmartPointer<vtkScalarBarActor> make_legend(vtkLookupTable* map, const std::string& title,
-                                               int image_height, bool logarithmic) {
+                                               int image_height, bool logarithmic, double x, double y,
+                                               double width, double height) {
   auto legend = vtkSmartPointer<vtkScalarBarActor>::New();
   legend->SetLookupTable(map);
   legend->SetTitle(title.c_str());
   legend->SetOrientationToVertical();
-  legend->SetPosition(0.90, 0.12);
-  legend->SetPosition2(0.09, 0.76);
+  legend->SetPosition(x, y);
+  legend->SetPosition2(width, height);
   legend->SetBarRatio(0.25);
   legend->SetNumberOfLabels(5);
   legend->UnconstrainedFontSizeOn();
@@ -130,11 +128,10 @@ vtkSmartPointer<vtkTextActor> make_text(const std::string& text, double x, doubl
   return actor;
 }
 
-void add_scale_bar(vtkRenderer* renderer, double metres_per_pixel, int width, int height) {
-  const double length = round_length_below(0.22 * width * metres_per_pixel);
+void add_scale_bar(vtkRenderer* renderer, double metres_per_pixel, double x0, double y0, double max_pixels,
+                   int width, int height) {
+  const double length = round_length_below(max_pixels * metres_per_pixel);
   const double pixels = length / metres_per_pixel;
-  const double x0 = 0.04 * width;
-  const double y0 = 0.06 * height;
   const double tick = 0.015 * height;
   vtkNew<vtkPoints> points;
   points->InsertNextPoint(x0, y0 + tick, 0);

@@ -84,7 +84,7 @@ OffscreenWindow::~OffscreenWindow() {
   window_ = nullptr;
 }
 
-void OffscreenWindow::render(vtkRenderer* renderer, int width, int height) {
+void OffscreenWindow::render(std::initializer_list<vtkRenderer*> renderers, int width, int height) {
   if (width < 1 || height < 1) {
     throw RunError(fmt::format("cannot render an image of {} x {} pixels", width, height));
   }
@@ -93,7 +93,7 @@ void OffscreenWindow::render(vtkRenderer* renderer, int width, int height) {
   context_->make_current(width, height);
   window_->SetSize(width, height);
   window_->GetRenderers()->RemoveAllItems();
-  window_->AddRenderer(renderer);
+  for (vtkRenderer* renderer : renderers) window_->AddRenderer(renderer);
   window_->Render();
 }
 

@@ -1,6 +1,7 @@
 // The VTK render window bound to the project's own GL context, and the helpers every drawing shares.
 #pragma once
 
+#include <initializer_list>
 #include <memory>
 
 #include <vtkGenericOpenGLRenderWindow.h>
@@ -22,8 +23,9 @@ class OffscreenWindow {
 
   GlContext& context() { return *context_; }
   vtkGenericOpenGLRenderWindow* window() { return window_; }
-  /// Resizes the window, makes the context current and renders `renderer` alone into it.
-  void render(vtkRenderer* renderer, int width, int height);
+  /// Resizes the window, makes the context current and renders `renderers` into it, in this order (each
+  /// clears and draws its own viewport).
+  void render(std::initializer_list<vtkRenderer*> renderers, int width, int height);
   /// Reads back the pixels of the last render (no re-render).
   Image read_pixels();
 

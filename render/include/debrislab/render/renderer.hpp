@@ -4,6 +4,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "debrislab/render/image.hpp"
@@ -31,7 +32,14 @@ std::string to_string(View view);
 /// Parses a view name; throws InputError listing the valid names otherwise.
 View parse_view(const std::string& text);
 
-/// What is drawn over a view.
+/// An axis-aligned box in the lab frame [m].
+struct Box3 {
+  Point3 low{};
+  Point3 high{};
+};
+
+/// What is drawn round a view. The title and time sit in a band above the scene, the legend and the scale
+/// bar in a margin to its right: nothing is drawn over the particles.
 struct SceneStyle {
   double min_diameter_mm = 4.0;  ///< colour range of the diameter map (logarithmic), the paper's 4-60 mm
   double max_diameter_mm = 60.0;
@@ -39,6 +47,9 @@ struct SceneStyle {
   bool show_legend = true;
   bool show_scale_bar = true;  ///< only in the orthographic views (side, top, highspeed)
   std::string caption;         ///< e.g. "group 2: even, 60 deg"; empty: none
+  /// The side and top views of a lab: the box to frame instead of the valley (e.g. the flume's part the
+  /// debris passes over during a frame panel); unset: the valley, as the paper's deposit views.
+  std::optional<Box3> frame;
 };
 
 /// Image size; the golden tests use 480 x 270, figures 1920 x 1080.
@@ -46,6 +57,10 @@ struct ImageSize {
   int width = 1920;
   int height = 1080;
 };
+
+/// The box the side or top view of a lab frames when SceneStyle::frame is unset: the valley's cross-section
+/// with the foot of the chute (side), the valley and its banks along its whole length (top).
+Box3 valley_box(View view, const FlumeGeometry& lab);
 
 class Renderer {
  public:
