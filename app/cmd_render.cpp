@@ -4,6 +4,7 @@
 //   debrislab render RUN.h5 --figure highspeed -o DIR        numbered high-speed frames + animated PNG
 //   debrislab render RUN.h5 --figure setup -o DIR            the bin before release, the geometry
 //   debrislab render RUN.h5 --figure deposit -o DIR          the final deposit, side and top
+//   debrislab render RUN.h5 --figure model -o DIR            the final deposit as a glTF model (deposit.gltf)
 //   debrislab render RUN.h5 --figure contour -o DIR          the deposit thickness as a contour map (PNG,
 //   SVG) debrislab render A.h5 B.h5 C.h5 --figure outlines -o DIR plan outlines overlaid (PNG, SVG and CSV)
 //   debrislab render A.h5 B.h5 C.h5 --figure profiles -o DIR side profiles overlaid (PNG and SVG)
@@ -182,6 +183,9 @@ void run_render(const RenderOptions& options) {
   } else if (options.figure == "deposit") {
     style.caption = runs.front().caption();
     report(render::write_final_deposit(renderer, runs.front(), options.output, style, size));
+  } else if (options.figure == "model") {
+    style.caption = runs.front().caption();
+    report(render::write_deposit_model(renderer, runs.front(), options.output, style));
   } else if (options.figure == "outlines") {
     const std::string stem = (std::filesystem::path(options.output) / "outlines").string();
     report(
@@ -190,9 +194,9 @@ void run_render(const RenderOptions& options) {
     const std::string stem = (std::filesystem::path(options.output) / "profiles").string();
     report(written(report::draw_line_chart(profile_chart(runs), stem, 1000, 460, options.dpi)));
   } else {
-    throw InputError(
-        fmt::format("--figure {}: expected frames, highspeed, setup, deposit, contour, outlines or profiles",
-                    options.figure));
+    throw InputError(fmt::format(
+        "--figure {}: expected frames, highspeed, setup, deposit, model, contour, outlines or profiles",
+        options.figure));
   }
   for (const auto& file : files) fmt::print("{}\n", file);
   fmt::print(stderr, "debrislab render: {} files in {:.2f} s ({}, {})\n", files.size(),
@@ -212,7 +216,7 @@ void add_render_command(CLI::App& parent, const GlobalOptions& /*global*/) {
   command->add_option("runs", options->runs, "run files (.h5)")->required()->check(CLI::ExistingFile);
   command->add_option("-o,--output", options->output, "output folder (created if missing)")->required();
   command->add_option("--figure", options->figure,
-                      "frames (default), highspeed, setup, deposit, contour, outlines, profiles");
+                      "frames (default), highspeed, setup, deposit, model, contour, outlines, profiles");
   command->add_option("--view", options->view,
                       "for --figure frames: side (default), top, highspeed, bin, geometry");
   command

@@ -53,6 +53,7 @@ std::size_t render_figure_set(const std::string& run_path, const std::string& di
                                   "The chute through its side wall (the high-speed camera's view)", style,
                                   options.size));
   count(render::write_final_deposit(renderer, run, directory, style, options.size));
+  count(render::write_deposit_model(renderer, run, directory, style));
   if (!run.frame_times(render::FrameStream::highspeed).empty()) {
     count(render::write_highspeed_sequence(renderer, run,
                                            (std::filesystem::path(directory) / "highspeed").string(), style,

@@ -17,7 +17,8 @@ struct FigureSetOptions {
 };
 
 /// Renders into `directory`: the side, top and high-speed views at the paper's times (Fig. 3, 4, 11), the
-/// bin before release and the geometry (Fig. 9, 10), the final deposit side and top (Fig. 4, 12), and the
+/// bin before release and the geometry (Fig. 9, 10), the final deposit side and top (Fig. 4, 12) and as a
+/// glTF model, and the
 /// high-speed sequence with its animation in `directory`/highspeed. Returns the number of files written.
 /// The maps and charts of the deposit (Fig. 5-8) are the report's (report/charts.hpp).
 std::size_t render_figure_set(const std::string& run_path, const std::string& directory,

@@ -3,7 +3,7 @@
 find_package(VTK REQUIRED COMPONENTS
   CommonCore CommonDataModel CommonColor FiltersCore FiltersSources FiltersModeling FiltersGeometry
   IOImage IOXML IOGeometry ImagingCore RenderingCore RenderingOpenGL2 RenderingFreeType RenderingAnnotation
-  InteractionStyle)
+  IOExport InteractionStyle)
 find_package(ZLIB REQUIRED)
 find_package(Threads REQUIRED)
 
@@ -17,6 +17,7 @@ add_library(debrislab_render
   src/sequences.cpp
   src/run_input.cpp
   src/export.cpp
+  src/model.cpp
 )
 target_include_directories(debrislab_render PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_render

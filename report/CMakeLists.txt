@@ -17,6 +17,9 @@ add_library(debrislab_report
   src/charts.cpp
 )
 target_include_directories(debrislab_report PUBLIC include PRIVATE src)
+# three.js (Debian's libjs-three): the HTML report's 3-D viewer, copied into each report folder.
+find_path(DEBRISLAB_THREE_JS_DIR three.min.js PATHS /usr/share/javascript/three NO_DEFAULT_PATH REQUIRED)
+target_compile_definitions(debrislab_report PRIVATE DEBRISLAB_THREE_JS_DIR="${DEBRISLAB_THREE_JS_DIR}")
 target_link_libraries(debrislab_report
   PUBLIC debrislab_options debrislab_runfile
   PRIVATE Eigen3::Eigen CGAL::CGAL PkgConfig::PANGOCAIRO nlohmann_json::nlohmann_json fmt::fmt)

@@ -217,7 +217,11 @@ vtkSmartPointer<vtkActor> make_particles(const ParticleSet& particles, vtkLookup
   return actor;
 }
 
-void add_facets(vtkRenderer* renderer, const FacetSet& facets) {
+}  // namespace
+
+namespace detail {
+
+void add_facets(vtkRenderer* renderer, const FacetSet& facets, bool outlines, double valley_opacity) {
   if (facets.triangles.empty()) return;
   if (facets.group.size() != facets.triangles.size()) {
     throw InputError(
@@ -249,11 +253,12 @@ void add_facets(vtkRenderer* renderer, const FacetSet& facets) {
     vtkNew<vtkActor> surface_actor;
     surface_actor->SetMapper(surface_mapper);
     surface_actor->GetProperty()->SetColor(colour[0], colour[1], colour[2]);
-    surface_actor->GetProperty()->SetOpacity(detail::facet_opacity);
+    surface_actor->GetProperty()->SetOpacity(name == "valley" ? valley_opacity : detail::facet_opacity);
     surface_actor->GetProperty()->SetAmbient(0.4);
     surface_actor->GetProperty()->SetDiffuse(0.6);
     surface_actor->GetProperty()->SetSpecular(0.0);
     renderer->AddActor(surface_actor);
+    if (!outlines) continue;
 
     // The outlines of the walls (boundary and sharp edges), so the geometry reads at low opacity. Facet
     // triangles do not share vertices (every edge would be a boundary): merge coincident points first.
@@ -282,7 +287,7 @@ void add_facets(vtkRenderer* renderer, const FacetSet& facets) {
   }
 }
 
-}  // namespace
+}  // namespace detail
 
 std::string to_string(GlBackend backend) {
   return backend == GlBackend::egl ? "egl" : "osmesa";
@@ -360,7 +365,7 @@ Image Renderer::render_view(const ParticleSet& particles, const FacetSet& facets
   auto renderer = impl_->new_renderer();
   auto colours = detail::viridis_log(style.min_diameter_mm, style.max_diameter_mm);
   if (!particles.position.empty()) renderer->AddActor(make_particles(particles, colours));
-  add_facets(renderer, facets);
+  detail::add_facets(renderer, facets, true, detail::facet_opacity);
 
   const Framing framing =
       lab != nullptr ? framing_for(view, *lab, style.frame) : framing_on_content(view, particles, facets);

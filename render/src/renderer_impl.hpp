@@ -28,4 +28,10 @@ struct Renderer::Impl {
   vtkSmartPointer<vtkRenderer> margins;
 };
 
+namespace detail {
+/// The walls, one actor per facet group (landslide blue-grey and translucent, valley warm grey with
+/// `valley_opacity`), with their outlines (boundary and sharp edges) when `outlines`.
+void add_facets(vtkRenderer* renderer, const FacetSet& facets, bool outlines, double valley_opacity);
+}  // namespace detail
+
 }  // namespace debrislab::render

@@ -258,4 +258,24 @@ WrittenFiles write_final_deposit(Renderer& renderer, const RunInput& run, const 
   return written;
 }
 
+WrittenFiles write_deposit_model(Renderer& renderer, const RunInput& run, const std::string& directory,
+                                 const SceneStyle& style, std::size_t max_spheres) {
+  const auto start = Clock::now();
+  const auto times = run.frame_times(FrameStream::regular);
+  if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", run.path()));
+  const ParticleSet last = run.particles(FrameStream::regular, times.size() - 1);
+  const std::string path = in_directory(directory, "deposit.gltf");
+  const ModelContents model = renderer.write_model(last, run.facets_at(last.time), style, max_spheres, path);
+  const std::string which =
+      model.spheres == model.spheres_available
+          ? fmt::format("all {} spheres", model.spheres)
+          : fmt::format("the {} largest of {} spheres (d >= {:.1f} mm; the smaller ones are left out)",
+                        model.spheres, model.spheres_available, 1e3 * model.smallest_diameter);
+  write_caption(path,
+                fmt::format("The final deposit at t = {:.2f} s in 3-D, {}, coloured by diameter; drag to "
+                            "rotate, scroll to zoom{}",
+                            last.time, which, style.caption.empty() ? "" : ": " + style.caption));
+  return {{path}, seconds_since(start)};
+}
+
 }  // namespace debrislab::render

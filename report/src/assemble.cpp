@@ -187,6 +187,9 @@ RunFigures collect_figures(const std::string& figures_directory, const std::stri
   if (figures_directory.empty()) return figures;
   const fs::path run_directory = fs::path(figures_directory) / run_name;
   for (const fs::path& png : pngs_in(run_directory)) figures.figures.push_back(figure_for(png));
+  if (const fs::path model = run_directory / "deposit.gltf"; fs::is_regular_file(model)) {
+    figures.deposit_model = Model{caption_of(model), model.string()};
+  }
   for (const fs::path& png : pngs_in(run_directory / "highspeed")) {
     // The renderer's animation of the frames (*.apng.png) sits beside them.
     if (png.stem().string().ends_with(".apng")) {
@@ -268,6 +271,11 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     if (!run.figures.highspeed_animation.empty() && !run.figures.highspeed_frames.empty()) {
       section.blocks.push_back(Animation{"High-speed view (179 frames per second), slowed down" + mark,
                                          run.figures.highspeed_animation, run.figures.highspeed_frames});
+    }
+    if (run.figures.deposit_model) {
+      Model model = *run.figures.deposit_model;
+      model.caption += mark;
+      section.blocks.push_back(model);
     }
     if (run.figures.figures.empty() && run.figures.highspeed_frames.empty()) {
       section.blocks.push_back(Paragraph{"No rendered figures were found for this run."});

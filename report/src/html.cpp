@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 
 #include "debrislab/report/document.hpp"
@@ -49,6 +50,7 @@ th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; vertical-align: top; tex
 th { background: #eee; }
 td.agrees { background: #dff0d8; } td.disagrees { background: #f2dede; } td.undecided { background: #fcf8e3; } td.not-tested { background: #f5f5f5; }
 figure { margin: 1em 0; } figure img { max-width: 100%; border: 1px solid #ddd; }
+figure.model iframe { width: 100%; height: 34em; border: 1px solid #ddd; }
 figcaption { font-size: 0.9em; color: #444; }
 #image-status { color: #a00; font-weight: bold; }
 )";
@@ -67,6 +69,114 @@ window.addEventListener('load', function () {
   if (broken.length > 0) status.textContent = 'Images that failed to load: ' + broken.join(', ');
 });
 )";
+
+// The 3-D viewer page beside a model: three.js from the folder, the model from a script that sets it (a page
+// opened from disk may not fetch a file beside it, a script it may load), framed on the deposit (the mesh
+// with vertex colours), the lab's z up. Errors are shown on the page and logged to the console.
+constexpr const char* kViewer = R"(<!DOCTYPE html>
+<html lang="en">
+<head>
+<meta charset="utf-8">
+<title>{title}</title>
+<style>
+html, body {{ margin: 0; height: 100%; overflow: hidden; background: #fff; font-family: "DejaVu Sans", sans-serif; }}
+#status {{ position: absolute; left: 8px; top: 6px; font-size: 12px; color: #444; }}
+</style>
+</head>
+<body>
+<div id="status">Loading the model ...</div>
+<script src="js/three.min.js"></script>
+<script src="js/GLTFLoader.js"></script>
+<script src="js/OrbitControls.js"></script>
+<script src="{model_script}"></script>
+<script>
+(function () {{
+  var status = document.getElementById('status');
+  try {{
+    var renderer = new THREE.WebGLRenderer({{antialias: true, preserveDrawingBuffer: true}});
+    renderer.setPixelRatio(window.devicePixelRatio || 1);
+    renderer.setSize(window.innerWidth, window.innerHeight);
+    document.body.appendChild(renderer.domElement);
+    var scene = new THREE.Scene();
+    scene.background = new THREE.Color(0xffffff);
+    scene.add(new THREE.HemisphereLight(0xffffff, 0x777777, 0.9));
+    var sun = new THREE.DirectionalLight(0xffffff, 0.5);
+    sun.position.set(-1, -2, 3);
+    scene.add(sun);
+    var camera = new THREE.PerspectiveCamera(30, window.innerWidth / window.innerHeight, 0.01, 100);
+    camera.up.set(0, 0, 1);
+    var controls = new THREE.OrbitControls(camera, renderer.domElement);
+    var draw = function () {{ renderer.render(scene, camera); }};
+    controls.addEventListener('change', draw);
+    window.addEventListener('resize', function () {{
+      camera.aspect = window.innerWidth / window.innerHeight;
+      camera.updateProjectionMatrix();
+      renderer.setSize(window.innerWidth, window.innerHeight);
+      draw();
+    }});
+    new THREE.GLTFLoader().parse(JSON.stringify(window.debrislabModel), '', function (gltf) {{
+      var deposit = null;
+      gltf.scene.traverse(function (node) {{
+        if (!node.isMesh) return;
+        node.geometry.computeVertexNormals();
+        node.material.flatShading = false;
+        if (node.material.opacity < 1) {{
+          node.material.transparent = true;
+          node.material.depthWrite = false;
+          node.material.side = THREE.DoubleSide;
+        }}
+        node.material.needsUpdate = true;
+        if (node.geometry.attributes.color !== undefined) deposit = node.geometry.attributes.position;
+      }});
+      scene.add(gltf.scene);
+      // The camera looks at the deposit's bulk (the 2nd to 98th percentile of its vertices on each axis, so
+      // a few spheres thrown far do not move it), from above the opposite bank towards the chute.
+      var low = new THREE.Vector3(), high = new THREE.Vector3();
+      if (deposit !== null && deposit.count > 0) {{
+        for (var axis = 0; axis < 3; ++axis) {{
+          var values = new Float32Array(deposit.count);
+          for (var i = 0; i < deposit.count; ++i) values[i] = deposit.array[i * deposit.itemSize + axis];
+          values.sort();
+          low.setComponent(axis, values[Math.floor(0.02 * (values.length - 1))]);
+          high.setComponent(axis, values[Math.ceil(0.98 * (values.length - 1))]);
+        }}
+      }} else {{
+        var all = new THREE.Box3().setFromObject(gltf.scene);
+        low.copy(all.min);
+        high.copy(all.max);
+      }}
+      var centre = low.clone().add(high).multiplyScalar(0.5);
+      var size = Math.max(high.clone().sub(low).length(), 0.1);
+      controls.target.copy(centre);
+      camera.position.set(centre.x + 1.6 * size, centre.y - 1.2 * size, centre.z + 1.5 * size);
+      camera.near = size / 200;
+      camera.far = size * 50;
+      camera.updateProjectionMatrix();
+      controls.update();
+      draw();
+      status.textContent = 'Drag to rotate, right-drag to pan, scroll to zoom';
+      document.title = 'model shown';
+    }}, function (error) {{
+      console.error('debrislab model: ' + error);
+      status.textContent = 'The model could not be read: ' + error;
+    }});
+  }} catch (error) {{
+    console.error('debrislab viewer: ' + error);
+    status.textContent = 'This browser cannot show the model (WebGL): ' + error;
+  }}
+}})();
+</script>
+</body>
+</html>
+)";
+
+std::string read_text(const fs::path& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("{} '{}': cannot be read", what, path.string()));
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 std::string cell_class(const std::string& text) {
   if (text == "agrees") return " class=\"agrees\"";
@@ -125,6 +235,26 @@ class HtmlWriter {
     out << "</figcaption></figure>\n";
   }
 
+  // The model (copied, so a reader can take it to another viewer), the script that hands it to the viewer,
+  // the viewer page, and three.js once for all models of the folder.
+  void block(std::ostream& out, const Model& m) {
+    const std::string gltf = copy_image(m.gltf_path);
+    const std::string stem = fs::path(gltf).stem().string();
+    write_output_file((directory_ / "images" / (stem + ".js")).string(),
+                      "window.debrislabModel = " + read_text(m.gltf_path, "glTF model") + ";\n",
+                      "model script");
+    write_output_file(
+        (directory_ / "images" / (stem + ".html")).string(),
+        fmt::format(kViewer, fmt::arg("title", escape(m.caption)), fmt::arg("model_script", stem + ".js")),
+        "model viewer");
+    copy_three_js();
+    const std::string viewer = "images/" + stem + ".html";
+    out << "<figure class=\"model\"><iframe src=\"" << escape(viewer) << "\" title=\"" << escape(m.caption)
+        << "\"></iframe><figcaption>" << escape(m.caption) << " (<a href=\"" << escape(viewer)
+        << "\">the viewer on its own</a>, <a href=\"" << escape(gltf)
+        << "\">glTF</a>)</figcaption></figure>\n";
+  }
+
   void block(std::ostream& out, const Animation& a) {
     const std::string src = copy_image(a.animation_path);
     out << "<figure class=\"animation\"><img src=\"" << escape(src) << "\" alt=\"" << escape(a.caption)
@@ -133,8 +263,30 @@ class HtmlWriter {
   }
 
  private:
+  void copy_three_js() {
+    if (three_js_copied_) return;
+    const fs::path three = DEBRISLAB_THREE_JS_DIR;
+    const fs::path js = directory_ / "images" / "js";
+    fs::create_directories(js);
+    for (const fs::path& file : {three / "three.min.js", three / "examples/js/loaders/GLTFLoader.js",
+                                 three / "examples/js/controls/OrbitControls.js"}) {
+      if (!fs::is_regular_file(file)) {
+        throw InputError(
+            fmt::format("the 3-D viewer needs '{}' (Debian package libjs-three: "
+                        "tools/install-deps.sh installs it)",
+                        file.string()));
+      }
+      fs::copy_file(file, js / file.filename(), fs::copy_options::overwrite_existing);
+    }
+    // three.js is MIT-licensed: its notice travels with it.
+    if (const fs::path notice = "/usr/share/doc/libjs-three/copyright"; fs::is_regular_file(notice))
+      fs::copy_file(notice, js / "three.js-copyright.txt", fs::copy_options::overwrite_existing);
+    three_js_copied_ = true;
+  }
+
   fs::path directory_;
   int image_count_ = 0;
+  bool three_js_copied_ = false;
 };
 
 }  // namespace

@@ -159,6 +159,13 @@ class PdfWriter {
     text_block(caption, "DejaVu Sans Oblique 9", kTextWidth, 12, 0.3);
   }
 
+  // A model cannot turn on paper: its caption says where the viewer is.
+  void block(const Model& m) {
+    text_block(
+        m.caption + " (a 3-D model: the HTML report shows it in a viewer, and the glTF file is beside it)",
+        "DejaVu Sans Oblique 9", kTextWidth, 12, 0.3);
+  }
+
   // An animation cannot play on paper: its first, middle and last frames side by side.
   void block(const Animation& a) {
     if (a.frame_paths.empty()) return;

@@ -42,7 +42,7 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
        {"frames/1-side_t0300ms.png", "frames/2-top_t0800ms.png", "frames/3-highspeed_t0500ms.png",
         "1-side_panel.png", "1-side_panel.txt", "2-top_panel.png", "3-highspeed_panel.png",
         "bin_before_release.png", "geometry.png", "deposit_side.png", "deposit_top.png",
-        "highspeed/highspeed.apng.png", "highspeed/highspeed_00000.png"}) {
+        "highspeed/highspeed.apng.png", "highspeed/highspeed_00000.png", "deposit.gltf", "deposit.txt"}) {
     INFO(figure);
     CHECK(fs::is_regular_file(out / "figures" / "small_lab" / figure));
   }
@@ -57,6 +57,10 @@ TEST_CASE("lab runs, renders and reports a scene into one folder, and keeps a co
   CHECK_THAT(file_text((out / "report" / "index.html").string()),
              Contains("Side view along the valley at t = 0.3"));
   CHECK_THAT(first.output, Contains("claims:"));
+  // The deposit in 3-D: the report's viewer page beside its model and three.js, all in the folder.
+  const std::string index_html = file_text((out / "report" / "index.html").string());
+  CHECK_THAT(index_html, Contains("<figure class=\"model\"><iframe src=\"images/"));
+  CHECK(fs::is_regular_file(out / "report" / "images" / "js" / "three.min.js"));
 
   // The plan outline `render --figure outlines` draws is the report's: its extents are the deposit length
   // (and width) the report states.

@@ -7,7 +7,7 @@ debrislab_add_test(NAME debrislab_report_claims_tests LABEL report
   LIBS debrislab_report debrislab_lab)
 debrislab_add_test(NAME debrislab_report_writer_tests LABEL report
   SOURCES test_writers.cpp test_charts.cpp
-  LIBS debrislab_report debrislab_lab debrislab_render PkgConfig::PANGOCAIRO)
+  LIBS debrislab_report debrislab_lab debrislab_render debrislab_render_synthetic PkgConfig::PANGOCAIRO)
 debrislab_add_test(NAME debrislab_report_assembly_tests LABEL report
   SOURCES test_report.cpp
   LIBS debrislab_report debrislab_lab nlohmann_json::nlohmann_json)

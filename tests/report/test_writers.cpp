@@ -1,6 +1,7 @@
 // The HTML folder (opened in headless Chromium), the PDF (read back with poppler) and the animated PNG.
 #include <cairo.h>
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cstdio>
 #include <cstdlib>
@@ -9,6 +10,8 @@
 #include <regex>
 #include <sstream>
 
+#include "debrislab/render/renderer.hpp"
+#include "debrislab/render/synthetic.hpp"
 #include "debrislab/report/document.hpp"
 #include "debrislab/sim/error.hpp"
 
@@ -185,4 +188,72 @@ TEST_CASE("HTML: offline folder, every image loads in headless Chromium, no erro
                                  "-broken --virtual-time-budget=5000 --dump-dom '" + url + "' 2>/dev/null");
   CHECK(broken.find("data-broken=\"1\"") != std::string::npos);
   CHECK(broken.find("Images that failed to load: images/000-top.png") != std::string::npos);
+}
+
+TEST_CASE("HTML: a deposit model turns in its viewer offline in headless Chromium, with no errors",
+          "[report][writers][chromium]") {
+  const fs::path dir = scratch("model");
+  // A mound of spheres in the paper's flume, written by the renderer as the figure set writes it.
+  const debrislab::render::FlumeGeometry lab = debrislab::render::synthetic::paper_flume();
+  const debrislab::render::ParticleSet deposit =
+      debrislab::render::synthetic::valley_deposit(lab, 300, 0.008, 0.06, 5, 2.0);
+  debrislab::render::Renderer renderer;
+  const fs::path gltf = dir / "deposit.gltf";
+  const debrislab::render::ModelContents contents =
+      renderer.write_model(deposit, debrislab::render::synthetic::lab_flume(lab, false),
+                           debrislab::render::SceneStyle{}, 200, gltf.string());
+  CHECK(contents.spheres == 200);  // the cap keeps the largest 200 of 300
+  CHECK(contents.spheres_available == 300);
+  const std::string model = slurp(gltf);
+  CHECK(model.find("\"count\" : 2400") != std::string::npos);  // 12 vertices a sphere
+  CHECK(model.find("data:application/octet-stream;base64,") != std::string::npos);
+
+  Document doc{"Model", "", {{"Run A", 1, {Model{"The deposit in 3-D", gltf.string()}}}}};
+  const fs::path out = dir / "report";
+  const std::string index = write_html(doc, out.string());
+  const std::string html = slurp(index);
+  CHECK(html.find("<iframe src=\"images/000-deposit.html\"") != std::string::npos);
+  CHECK(html.find("http") == std::string::npos);  // nothing fetched from a network
+  for (const char* file : {"000-deposit.gltf", "000-deposit.js", "000-deposit.html", "js/three.min.js",
+                           "js/GLTFLoader.js", "js/OrbitControls.js"}) {
+    INFO(file);
+    CHECK(fs::is_regular_file(out / "images" / file));
+  }
+  // WebGL in a headless browser: Chromium's software renderer (SwiftShader), no GPU.
+  const std::string webgl = std::string(kChromium) + "--use-angle=swiftshader --enable-unsafe-swiftshader ";
+  const std::string viewer = "file://" + fs::absolute(out / "images" / "000-deposit.html").string();
+  const fs::path shot = dir / "viewer.png";
+  const std::string profile = (dir / "chromium-profile").string();
+  run(webgl + "--user-data-dir=" + profile +
+      " --window-size=640,400 --virtual-time-budget=10000 --screenshot=" + shot.string() + " '" + viewer +
+      "' 2>" + (dir / "viewer.log").string());
+  const std::string log = slurp(dir / "viewer.log");
+  INFO(log);
+  CHECK(log.find("Uncaught") == std::string::npos);
+  CHECK(log.find("debrislab model") == std::string::npos);
+  CHECK(log.find("debrislab viewer") == std::string::npos);
+  const std::string dom = run(webgl + "--user-data-dir=" + profile +
+                              "-dom --virtual-time-budget=10000 --dump-dom '" + viewer + "' 2>/dev/null");
+  CHECK(dom.find("<title>model shown</title>") != std::string::npos);
+  cairo_surface_t* image = cairo_image_surface_create_from_png(shot.c_str());
+  REQUIRE(cairo_surface_status(image) == CAIRO_STATUS_SUCCESS);
+  const int width = cairo_image_surface_get_width(image);
+  const int height = cairo_image_surface_get_height(image);
+  const int stride = cairo_image_surface_get_stride(image);
+  const unsigned char* pixels = cairo_image_surface_get_data(image);
+  long coloured = 0;  // the deposit's viridis colours: far from grey
+  for (int y = 0; y < height; ++y) {
+    for (int x = 0; x < width; ++x) {
+      const unsigned char* p = pixels + y * stride + 4 * x;
+      if (std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}) > 60) ++coloured;
+    }
+  }
+  cairo_surface_destroy(image);
+  CHECK(coloured > static_cast<long>(width) * height / 100);
+
+  // The check can fail: without its loader the viewer reports the error and shows nothing.
+  fs::remove(out / "images" / "js" / "GLTFLoader.js");
+  run(webgl + "--user-data-dir=" + profile + "-broken --virtual-time-budget=10000 --dump-dom '" + viewer +
+      "' 2>" + (dir / "broken.log").string());
+  CHECK(slurp(dir / "broken.log").find("debrislab viewer") != std::string::npos);
 }

@@ -62,6 +62,13 @@ struct ImageSize {
 /// with the foot of the chute (side), the valley and its banks along its whole length (top).
 Box3 valley_box(View view, const FlumeGeometry& lab);
 
+/// What a glTF model of a particle set holds.
+struct ModelContents {
+  std::size_t spheres = 0;            ///< in the model
+  std::size_t spheres_available = 0;  ///< in the particle set
+  double smallest_diameter = 0.0;     ///< [m] of the spheres in the model
+};
+
 class Renderer {
  public:
   /// Creates the GL context; throws RunError naming the missing Debian package when it cannot.
@@ -78,6 +85,12 @@ class Renderer {
   /// on the lab's flume (`lab`), or on what is drawn when `lab` is null (a run that is not a lab run).
   Image render_view(const ParticleSet& particles, const FacetSet& facets, const FlumeGeometry* lab, View view,
                     const SceneStyle& style, ImageSize size);
+
+  /// Writes the particles and the walls as a glTF 2.0 model with its data inline (`path`, .gltf; VTK's glTF
+  /// exporter): each sphere a 12-vertex icosahedron with smooth normals coloured by diameter as in the
+  /// views, the valley opaque and the flume translucent. A set of more than `max_spheres` keeps the largest.
+  ModelContents write_model(const ParticleSet& particles, const FacetSet& facets, const SceneStyle& style,
+                            std::size_t max_spheres, const std::string& path);
 
   /// The private state (render/src/renderer_impl.hpp); named here only so the sources can share it.
   struct Impl;

@@ -54,4 +54,12 @@ WrittenFiles write_setup_figures(Renderer& renderer, const RunInput& run, const 
 WrittenFiles write_final_deposit(Renderer& renderer, const RunInput& run, const std::string& directory,
                                  const SceneStyle& style, ImageSize size);
 
+/// Spheres a deposit model holds at most: about 16 MB of glTF, which a browser opens in a few seconds.
+inline constexpr std::size_t deposit_model_spheres = 30000;
+
+/// The last frame as a glTF model, `deposit.gltf` (Renderer::write_model, at most `max_spheres`, the
+/// largest), with its caption (which says when the smallest spheres are left out).
+WrittenFiles write_deposit_model(Renderer& renderer, const RunInput& run, const std::string& directory,
+                                 const SceneStyle& style, std::size_t max_spheres = deposit_model_spheres);
+
 }  // namespace debrislab::render

@@ -1,6 +1,6 @@
-// The report as a document: sections of paragraphs, tables, figures and animations, written as an HTML folder
-// and as a PDF. Figures are files (the renderer's PNGs, or the report's own charts), so that the writers
-// never depend on how a figure was made.
+// The report as a document: sections of paragraphs, tables, figures, animations and 3-D models, written as an
+// HTML folder and as a PDF. Figures are files (the renderer's PNGs, or the report's own charts), so that the
+// writers never depend on how a figure was made.
 //
 // Figure formats: HTML shows PNG (and links a vector file if one is given). The PDF draws the report's own
 // charts as vectors (Figure::vector, the chart's drawing) and embeds the PNG of every other figure (the
@@ -42,7 +42,15 @@ struct Animation {
   std::vector<std::string> frame_paths;  ///< its frames as PNG files, in order
 };
 
-using Block = std::variant<Paragraph, Table, Figure, Animation>;
+/// A 3-D model the reader can rotate and zoom (the renderer's glTF of the final deposit): in the HTML a
+/// viewer page with three.js beside it in the folder, so it works offline; on paper its caption and where
+/// the viewer is.
+struct Model {
+  std::string caption;
+  std::string gltf_path;  ///< glTF 2.0 with its data inline
+};
+
+using Block = std::variant<Paragraph, Table, Figure, Animation, Model>;
 
 struct Section {
   std::string heading;

@@ -5,6 +5,7 @@
 // Figures plug in as files. collect_figures() is the hook for the renderer: it picks up
 //   <figures>/<run>/*.png             the run's figures, in file-name order (caption from the file name)
 //   <figures>/<run>/highspeed/*.png   the high-speed frames, played as an animation
+//   <figures>/<run>/deposit.gltf      the final deposit as a 3-D model
 //   <figures>/*.png                   figures across groups (overlaid outlines, profiles, timing bars,
 //   gradations)
 // with an optional <name>.pdf or <name>.svg beside a PNG linked as its vector version.
@@ -12,6 +13,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,6 +48,7 @@ struct RunFigures {
   std::vector<Figure> figures;
   std::vector<std::string> highspeed_frames;
   std::string highspeed_animation;  ///< the renderer's animated PNG of the frames ("" when there is none)
+  std::optional<Model> deposit_model;  ///< the renderer's glTF of the final deposit (deposit.gltf)
 };
 
 /// One run in the report.
