@@ -221,22 +221,15 @@ WrittenFiles write_final_deposit(Renderer& renderer, const RunInput& run, const 
   if (times.empty()) throw InputError(fmt::format("{}: the run file has no regular frames", run.path()));
   const ParticleSet last = run.particles(FrameStream::regular, times.size() - 1);
   const FacetSet walls = run.facets_at(last.time);
-  // The top view is framed on the deposit along the valley (its spheres over the valley, the farthest 0.5%
-  // on either end left out), the side view on the valley's cross-section, which holds it.
+  // The top view is framed on the deposit along the valley (the last frame's spheres, the farthest 0.5% at
+  // either end left out, inside the valley's length), the side view on the valley's cross-section.
   SceneStyle on_deposit = style;
-  if (const FlumeGeometry* lab = run.lab(); lab != nullptr && !style.frame) {
-    ParticleSet deposit;
-    for (const Point3& p : last.position) {
-      if (std::abs(p[0]) <= lab->crest_half_width && p[1] >= 0.0 && p[1] <= lab->valley_length)
-        deposit.position.push_back(p);
-    }
-    if (!deposit.position.empty()) {
-      Box3 box = valley_box(View::top, *lab);
-      const Box3 along = particle_box(deposit, 0.005, 0.1);
-      box.low[1] = std::max(box.low[1], along.low[1]);
-      box.high[1] = std::min(box.high[1], along.high[1]);
-      on_deposit.frame = box;
-    }
+  if (const FlumeGeometry* lab = run.lab(); lab != nullptr && !style.frame && !last.position.empty()) {
+    Box3 box = valley_box(View::top, *lab);
+    const Box3 along = particle_box(last, 0.005, 0.1);
+    box.low[1] = std::max(box.low[1], along.low[1]);
+    box.high[1] = std::min(box.high[1], along.high[1]);
+    on_deposit.frame = box;
   }
   WrittenFiles written;
   PngQueue queue;

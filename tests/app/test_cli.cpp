@@ -487,8 +487,8 @@ TEST_CASE("a full disk is named as such, and leaves no file that looks complete"
   const fs::path elsewhere = scratch_folder("full_disk_run");
   const std::string run_path = (elsewhere / "box.h5").string();
   const Result made = run("--threads 1 simulate '" + scene + "' -o '" + run_path + "'");
-  const Result rendered =
-      run("render '" + run_path + "' --size 1280x720 -o '" + (disk / "figures").string() + "'");
+  const Result rendered = run("render '" + run_path + "' --size 1280x720 --times 0.3,0.5 -o '" +
+                              (disk / "figures").string() + "'");
   std::vector<fs::path> partial;
   for (const auto& entry : fs::recursive_directory_iterator(disk)) {
     if (entry.path().extension() == ".partial") partial.push_back(entry.path());

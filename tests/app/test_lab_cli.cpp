@@ -183,17 +183,19 @@ TEST_CASE("a lab run killed with SIGKILL is readable up to its last frame and re
   REQUIRE(fs::exists(killed));
 
   std::size_t frames_left = 0;
+  double last_frame = 0.0;  // how far the run got depends on the machine's load
   {
     const runfile::Reader reader(killed);
     frames_left = reader.frame_times(runfile::Stream::regular).size();
+    if (frames_left > 0) last_frame = reader.frame_times(runfile::Stream::regular).back();
     CHECK(frames_left >= 1);
     CHECK(reader.has_checkpoint());
     CHECK_FALSE(reader.events().contains("end"));
   }
   const Result dump = run_shell("h5dump -H '" + killed + "'");
   CHECK(dump.exit_code == 0);
-  const Result render =
-      run("render '" + killed + "' --size 320x180 --times 0.5 -o '" + (out / "figures").string() + "'");
+  const Result render = run(fmt::format("render '{}' --size 320x180 --times {} -o '{}'", killed, last_frame,
+                                        (out / "figures").string()));
   INFO(render.output);
   CHECK(render.exit_code == 0);
   // A time beyond its last frame is refused with the frames it has, not drawn from the last one.

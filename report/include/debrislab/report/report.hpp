@@ -47,7 +47,7 @@ struct RunProvenance {
 struct RunFigures {
   std::vector<Figure> figures;
   std::vector<std::string> highspeed_frames;
-  std::string highspeed_animation;  ///< the renderer's animated PNG of the frames ("" when there is none)
+  std::string highspeed_animation;     ///< the renderer's animated PNG of the frames ("" when there is none)
   std::optional<Model> deposit_model;  ///< the renderer's glTF of the final deposit (deposit.gltf)
 };
 
