@@ -104,12 +104,7 @@ vtkSmartPointer<vtkActor> sphere_meshes(const ParticleSet& particles, const std:
 ModelContents Renderer::write_model(const ParticleSet& particles, const FacetSet& facets,
                                     const SceneStyle& style, std::size_t max_spheres,
                                     const std::string& path) {
-  if (particles.radius.size() != particles.position.size()) {
-    throw InputError(
-        fmt::format("particle set at t = {} s has {} positions and {} radii; expected one radius "
-                    "per position",
-                    particles.time, particles.position.size(), particles.radius.size()));
-  }
+  detail::check_particles(particles);
   // The largest spheres first (ties by index), so a capped model keeps what shapes the deposit.
   std::vector<std::size_t> order(particles.radius.size());
   std::iota(order.begin(), order.end(), std::size_t{0});

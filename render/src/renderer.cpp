@@ -171,12 +171,7 @@ double place_camera(vtkRenderer* renderer, const Framing& f, int width, int heig
 }
 
 vtkSmartPointer<vtkActor> make_particles(const ParticleSet& particles, vtkLookupTable* colours) {
-  if (particles.radius.size() != particles.position.size()) {
-    throw InputError(
-        fmt::format("particle set at t = {} s has {} positions and {} radii; expected one radius "
-                    "per position",
-                    particles.time, particles.position.size(), particles.radius.size()));
-  }
+  detail::check_particles(particles);
   vtkNew<vtkPoints> points;
   points->SetDataTypeToFloat();
   points->SetNumberOfPoints(static_cast<vtkIdType>(particles.position.size()));
@@ -220,6 +215,15 @@ vtkSmartPointer<vtkActor> make_particles(const ParticleSet& particles, vtkLookup
 }  // namespace
 
 namespace detail {
+
+void check_particles(const ParticleSet& particles) {
+  if (particles.radius.size() != particles.position.size()) {
+    throw InputError(
+        fmt::format("particle set at t = {} s has {} positions and {} radii; expected one radius "
+                    "per position",
+                    particles.time, particles.position.size(), particles.radius.size()));
+  }
+}
 
 void add_facets(vtkRenderer* renderer, const FacetSet& facets, bool outlines, double valley_opacity) {
   if (facets.triangles.empty()) return;

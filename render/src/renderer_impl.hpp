@@ -29,6 +29,8 @@ struct Renderer::Impl {
 };
 
 namespace detail {
+/// InputError unless the set has one radius per position.
+void check_particles(const ParticleSet& particles);
 /// The walls, one actor per facet group (landslide blue-grey and translucent, valley warm grey with
 /// `valley_opacity`), with their outlines (boundary and sharp edges) when `outlines`.
 void add_facets(vtkRenderer* renderer, const FacetSet& facets, bool outlines, double valley_opacity);

@@ -95,11 +95,12 @@ between = ["sand", "lift"]
 between = ["gravel", "lift"]
 )";
 
-std::string small_run() {
-  std::filesystem::create_directories(scratch);
-  const std::string scene_path = (scratch / "drop.toml").string();
+// The small run, in a folder of its own for each test (ctest runs tests side by side).
+std::string small_run(const std::string& folder) {
+  std::filesystem::create_directories(scratch / folder);
+  const std::string scene_path = (scratch / folder / "drop.toml").string();
   std::ofstream(scene_path) << kScene;
-  const std::string run_path = (scratch / "drop.h5").string();
+  const std::string run_path = (scratch / folder / "drop.h5").string();
   sim::RunOptions options;
   options.output_path = run_path;
   sim::run_scene(sim::read_scene_file(scene_path), options);
@@ -115,7 +116,7 @@ std::string read_text(const std::string& path) {
 
 TEST_CASE("an exported LAMMPS data file and STL walls read back as a scene give the run's frame",
           "[export]") {
-  const std::string run = small_run();
+  const std::string run = small_run("lammps");
   const runfile::Reader reader(run);
   const std::vector<double> times = reader.frame_times(runfile::Stream::regular);
   REQUIRE(times.size() == 6);
@@ -182,7 +183,7 @@ TEST_CASE("an exported LAMMPS data file and STL walls read back as a scene give 
 }
 
 TEST_CASE("an exported frame as CSV and VTK PolyData holds every sphere with its constants", "[export]") {
-  const std::string run = small_run();
+  const std::string run = small_run("csv_vtp");
   const runfile::Reader reader(run);
   const runfile::Frame last =
       reader.frame(runfile::Stream::regular, reader.frame_times(runfile::Stream::regular).size() - 1);
@@ -215,7 +216,7 @@ TEST_CASE("an exported frame as CSV and VTK PolyData holds every sphere with its
 }
 
 TEST_CASE("export refuses a time with no frame and an unknown format", "[export]") {
-  const std::string run = small_run();
+  const std::string run = small_run("refused");
   try {
     render::export_state(run, 0.03, render::ExportFormat::csv, (scratch / "none.csv").string());
     FAIL("a time between two frames was exported");

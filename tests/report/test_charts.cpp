@@ -6,19 +6,13 @@
 #include "debrislab/render/image.hpp"
 #include "debrislab/report/charts.hpp"
 #include "debrislab/sim/error.hpp"
+#include "scratch.hpp"
 #include "synthetic.hpp"
 
 using namespace debrislab::report;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(DEBRISLAB_BINARY_DIR) / "Testing" / "Temporary" / "report" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 // A cone of deposit round the chute's axis on the valley's grid; cells outside it hold `empty`.
 ThicknessGrid cone(const LabGeometry& geometry, double empty) {
@@ -40,7 +34,7 @@ ThicknessGrid cone(const LabGeometry& geometry, double empty) {
 
 TEST_CASE("a contour map draws cells without deposit alike, NaN or zero, and refuses a broken grid",
           "[report][charts]") {
-  const fs::path dir = scratch("contour");
+  const fs::path dir = testing::scratch("contour");
   const LabGeometry geometry = testing::paper_geometry();
   const Figure zeros =
       draw_thickness_map(cone(geometry, 0.0), geometry, "t", (dir / "zeros").string(), 800, 400);
@@ -67,7 +61,7 @@ TEST_CASE("a contour map draws cells without deposit alike, NaN or zero, and ref
 
 TEST_CASE("a chart's PNG has dpi / 96 pixels a point, and its SVG is the same at any dpi",
           "[report][charts]") {
-  const fs::path dir = scratch("dpi");
+  const fs::path dir = testing::scratch("dpi");
   const LineChart chart{"c", "x", "y", {{"a", {0.0, 1.0, 2.0}, {0.0, 1.0, 0.5}}}, {}, false, false};
   const Figure screen = draw_line_chart(chart, (dir / "screen").string(), 600, 300);
   const Figure print = draw_line_chart(chart, (dir / "print").string(), 600, 300, 288.0);

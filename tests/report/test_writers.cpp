@@ -14,18 +14,14 @@
 #include "debrislab/render/synthetic.hpp"
 #include "debrislab/report/document.hpp"
 #include "debrislab/sim/error.hpp"
+#include "scratch.hpp"
 
 using namespace debrislab::report;
+using debrislab::report::testing::count_pixels;
+using debrislab::report::testing::scratch;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path scratch(const std::string& name) {
-  const fs::path dir = fs::path(DEBRISLAB_BINARY_DIR) / "Testing" / "Temporary" / "report" / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 // A test image: a grey frame with a coloured disc whose position follows `phase`.
 std::string make_png(const fs::path& path, int width, int height, double phase,
@@ -165,22 +161,10 @@ TEST_CASE("HTML: offline folder, every image loads in headless Chromium, no erro
   const fs::path shot = dir / "screenshot.png";
   run(std::string(kChromium) + "--user-data-dir=" + profile +
       "-shot --window-size=1000,1400 --screenshot=" + shot.string() + " '" + url + "' 2>/dev/null");
-  cairo_surface_t* image = cairo_image_surface_create_from_png(shot.c_str());
-  REQUIRE(cairo_surface_status(image) == CAIRO_STATUS_SUCCESS);
-  const int width = cairo_image_surface_get_width(image);
-  const int height = cairo_image_surface_get_height(image);
-  const int stride = cairo_image_surface_get_stride(image);
-  const unsigned char* pixels = cairo_image_surface_get_data(image);
-  long not_white = 0;
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      const unsigned char* p = pixels + y * stride + 4 * x;
-      if (p[0] < 240 || p[1] < 240 || p[2] < 240) ++not_white;
-    }
-  }
-  cairo_surface_destroy(image);
+  const long not_white =
+      count_pixels(shot, [](int r, int g, int b) { return r < 240 || g < 240 || b < 240; });
   // Text, table rules and the test figure: a blank page would have none.
-  CHECK(not_white > static_cast<long>(width) * height / 50);
+  CHECK(not_white > 1000L * 1400 / 50);  // the window's size
 
   // The check can fail: remove one image and the page reports it.
   fs::remove(out / "images" / "000-top.png");
@@ -235,21 +219,10 @@ TEST_CASE("HTML: a deposit model turns in its viewer offline in headless Chromiu
   const std::string dom = run(webgl + "--user-data-dir=" + profile +
                               "-dom --virtual-time-budget=10000 --dump-dom '" + viewer + "' 2>/dev/null");
   CHECK(dom.find("<title>model shown</title>") != std::string::npos);
-  cairo_surface_t* image = cairo_image_surface_create_from_png(shot.c_str());
-  REQUIRE(cairo_surface_status(image) == CAIRO_STATUS_SUCCESS);
-  const int width = cairo_image_surface_get_width(image);
-  const int height = cairo_image_surface_get_height(image);
-  const int stride = cairo_image_surface_get_stride(image);
-  const unsigned char* pixels = cairo_image_surface_get_data(image);
-  long coloured = 0;  // the deposit's viridis colours: far from grey
-  for (int y = 0; y < height; ++y) {
-    for (int x = 0; x < width; ++x) {
-      const unsigned char* p = pixels + y * stride + 4 * x;
-      if (std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]}) > 60) ++coloured;
-    }
-  }
-  cairo_surface_destroy(image);
-  CHECK(coloured > static_cast<long>(width) * height / 100);
+  const long coloured = count_pixels(shot, [](int r, int g, int b) {  // the deposit's viridis colours
+    return std::max({r, g, b}) - std::min({r, g, b}) > 60;
+  });
+  CHECK(coloured > 640L * 400 / 100);  // the window's size
 
   // The check can fail: without its loader the viewer reports the error and shows nothing.
   fs::remove(out / "images" / "js" / "GLTFLoader.js");
