@@ -20,7 +20,9 @@ struct WrittenFiles {
 };
 
 /// One PNG of the frame of each time, `<prefix>_t<the frame's time in ms>.png` in `directory`; InputError
-/// naming the nearest frames for a time the run has no frame of (RunInput::particles_at).
+/// naming the nearest frames for a time the run has no frame of (RunInput::particles_at), before any is
+/// drawn. The side and top views of a lab run follow the debris: one camera for all the frames, framed on the
+/// valley and on what the frames' particles cover (unless `style.frame` says otherwise).
 WrittenFiles write_frame_set(Renderer& renderer, const RunInput& run, View view,
                              const std::vector<double>& times, const std::string& directory,
                              const std::string& prefix, const SceneStyle& style, ImageSize size);
@@ -50,7 +52,8 @@ WrittenFiles write_highspeed_sequence(Renderer& renderer, const RunInput& run, c
 WrittenFiles write_setup_figures(Renderer& renderer, const RunInput& run, const std::string& directory,
                                  const SceneStyle& style, ImageSize size);
 
-/// The last frame in the side and the top view: `deposit_side.png`, `deposit_top.png`.
+/// The last frame in the side and the top view: `deposit_side.png` (the valley's cross-section),
+/// `deposit_top.png` (framed on the deposit along the valley).
 WrittenFiles write_final_deposit(Renderer& renderer, const RunInput& run, const std::string& directory,
                                  const SceneStyle& style, ImageSize size);
 
