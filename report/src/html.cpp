@@ -148,7 +148,7 @@ html, body {{ margin: 0; height: 100%; overflow: hidden; background: #fff; font-
       var centre = low.clone().add(high).multiplyScalar(0.5);
       var size = Math.max(high.clone().sub(low).length(), 0.1);
       controls.target.copy(centre);
-      camera.position.set(centre.x + 1.6 * size, centre.y - 1.2 * size, centre.z + 1.5 * size);
+      camera.position.set(centre.x + 2.0 * size, centre.y - 1.5 * size, centre.z + 1.9 * size);
       camera.near = size / 200;
       camera.far = size * 50;
       camera.updateProjectionMatrix();
