@@ -351,8 +351,11 @@ std::string difference_of(const std::string& id) {
        "The bank heights are the highest profile points in a 0.1 m band round the chute axis; a single large "
        "sphere on the profile sets them, so they move with the seed."},
       {"C11",
-       "The profile angle is a least-squares line through the centre-line profile across the trench, which "
-       "the V's own shape dominates."},
+       "The profile angle is the slope of a least-squares line through the centre-line profile across the "
+       "trench, positive rising towards the opposite bank. The lab's profiles fall towards the opposite bank "
+       "at every gradation (the deposit is highest on the landslide bank's side), and coarser fills tilt "
+       "them "
+       "less, towards the paper's rising profile, by about as much as the seeds move them."},
   };
   const auto found = known.find(id);
   return found == known.end() ? std::string() : found->second;
@@ -482,7 +485,6 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
   const auto greater_than_one = [](const std::vector<double>& v) {
     return std::all_of(v.begin(), v.end(), [](double x) { return x > 1.0; });
   };
-  const Measure absolute_angle = {"profile_angle_deg", [](double x) { return std::abs(x); }};
   std::vector<ClaimResult> claims;
   claims.push_back(make("C1",
                         "Sorting: coarse particles at the front and the surface of the deposit, fine ones at "
@@ -563,9 +565,14 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
       "3.3, Fig. 8", "per start-up angle, with coarseness: inner-bank height falls, outer-bank height rises",
       {along_coarseness(groups, "inner-bank height", metric("inner_bank_height_m"), false),
        along_coarseness(groups, "outer-bank height", metric("outer_bank_height_m"), true)}));
-  claims.push_back(make("C11", "The more coarse particles, the steeper the deposit profile", "3.3, concl. 3",
-                        "per start-up angle: |profile angle| rises with coarseness",
-                        {along_coarseness(groups, "|profile angle| deg", absolute_angle, true)}));
+  // The paper's angle is the profile's rise towards the opposite bank ("climbing", 3.3; "the angle of the
+  // accumulation area tending to the bank of the landslide gradually increases", 4.2): the signed angle,
+  // not its size (a profile tilting ever more towards the landslide bank would be the opposite trend).
+  claims.push_back(make("C11", "The more coarse particles, the steeper the deposit profile",
+                        "3.3, 4.2, concl. 3",
+                        "per start-up angle: the profile angle (rising towards the opposite bank) rises with "
+                        "coarseness",
+                        {along_coarseness(groups, "profile angle deg", metric("profile_angle_deg"), true)}));
   return claims;
 }
 

@@ -88,6 +88,19 @@ TEST_CASE("claims: a contradicting run is shown as disagreeing with its figures"
   CHECK(find(claims, "C11").verdict == Verdict::agrees);  // untouched claims keep agreeing
 }
 
+TEST_CASE("claims: the profile angle is read with its sign, rising towards the opposite bank",
+          "[report][claims]") {
+  auto groups = agreeing_groups();
+  // Profiles falling towards the opposite bank ever less with coarseness: a rise, the paper's trend.
+  for (std::size_t k = 0; k < groups.size(); ++k)
+    groups[k].values["profile_angle_deg"] = -9.0 + 2.0 * (k % 3);
+  CHECK(find(check_claims(groups), "C11").verdict == Verdict::agrees);
+  // Ever steeper towards the landslide bank: a larger angle in size, but the opposite of the paper's trend.
+  for (std::size_t k = 0; k < groups.size(); ++k)
+    groups[k].values["profile_angle_deg"] = -5.0 - 2.0 * (k % 3);
+  CHECK(find(check_claims(groups), "C11").verdict == Verdict::disagrees);
+}
+
 TEST_CASE("claims: groups missing or values missing leave claims not tested", "[report][claims]") {
   const auto all = agreeing_groups();
   // Only the 60 deg groups: no angle pairs (C5, C6 not tested), the gradation series still testable.
