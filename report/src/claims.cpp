@@ -306,29 +306,18 @@ std::string difference_of(const std::string& id) {
        "What would move it: a gate opening that releases the coarse fill faster."},
       {"C5",
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
-       "(the "
-       "bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both angles "
-       "tend "
-       "to the same speed, so the deposits lie within a few centimetres of each other, less than the seed "
-       "spread at a reduced scale. At full scale (groups 3 and 6, coarse, one seed each) the deposit at 50 "
-       "deg "
-       "lies as far from the outlet as at 60 deg (0.316 against 0.312 m): the model's start-up angle does "
-       "not "
-       "move it, and the larger angle's gain on the start-up zone is partly lost at its sharper knee."},
+       "(the bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both "
+       "angles tend to the same speed, and the larger angle's gain is partly lost at its sharper knee (20 "
+       "against 10 deg of change of slope). At full scale (one seed each) the deposit at 50 deg lies a few "
+       "millimetres farther from the outlet than at 60 deg, for the even gradation (0.308 against 0.304 m) "
+       "as for the coarse one (0.316 against 0.312 m): the model's start-up angle does not move it. A bin "
+       "placed lower on the start-up zone would let the angle act over a longer slide."},
       {"C6",
-       "The reach up the opposite bank is larger at 50 deg than at 60 deg (0.24 against 0.21 and 0.20 m, a "
-       "step "
-       "of the 0.02 m grid being 0.02 m of height), and the coarse share of the middle third is equal within "
-       "its "
-       "spread. The start-up angle acts only over the 0.1 m between the gate and the knee (the bin sits at "
-       "the "
-       "top of the 0.6 m start-up zone), so the flows reach the outlet at nearly the same speed; a bin "
-       "placed "
-       "lower on the start-up zone, or the whole fill released on it, would let the angle matter more. At "
-       "full "
-       "scale (coarse) it is the same: reach 0.25 m at 60 deg and 0.29 m at 50 deg, coarse share of the "
-       "middle "
-       "third 0.915 and 0.921."},
+       "The reach up the opposite bank is as large or larger at 50 deg than at 60 deg (full scale, one seed "
+       "each: 0.25 against 0.23 m even, 0.29 against 0.25 m coarse; one step of the 0.02 m grid is 0.02 m of "
+       "height), and the coarse share of the middle third is the same (0.707 and 0.706 even, 0.921 and "
+       "0.915 coarse). The start-up angle acts only over the 0.1 m between the gate and the knee, so the "
+       "flows reach the outlet at nearly the same speed (C5)."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
        "opposite bank move it as much as the gradation does."},
