@@ -316,6 +316,23 @@ TEST_CASE("lab scene settling and rest keys are read and checked", "[lab]") {
                     Catch::Contains("typo.toml") && Catch::Contains("rms_sped"));
 }
 
+TEST_CASE("the ball-landslide contacts may have a dashpot mode of their own", "[lab]") {
+  const LabScene plain = parse_lab_scene(small_lab_text(), "plain.toml");
+  CHECK_FALSE(plain.landslide_dashpot_mode.has_value());
+  for (const ContactRule& rule : lab_contact_rules(plain))
+    CHECK(rule.params.dashpot_mode == DashpotMode::full);
+  const LabScene chute =
+      parse_lab_scene(small_lab_text() + "\n[lab.material]\ndashpot_mode_ball_landslide = 3\n", "chute.toml");
+  const std::vector<ContactRule> rules = lab_contact_rules(chute);
+  REQUIRE(rules.size() == 3);
+  CHECK(rules[0].params.dashpot_mode == DashpotMode::full);                           // ball-ball
+  CHECK(rules[1].params.dashpot_mode == DashpotMode::no_tension_no_sliding_dashpot);  // ball-landslide
+  CHECK(rules[2].params.dashpot_mode == DashpotMode::full);                           // ball-valley
+  CHECK_THROWS_WITH(
+      parse_lab_scene(small_lab_text() + "\n[lab.material]\ndashpot_mode_ball_landslide = 4\n", "bad.toml"),
+      Catch::Contains("bad.toml") && Catch::Contains("dashpot_mode_ball_landslide") && Catch::Contains("4"));
+}
+
 TEST_CASE("a fill that cannot settle in max_time stops the run with a message saying what to change",
           "[lab]") {
   const LabScene lab = parse_lab_scene(small_lab_text() + "\n[lab.settle]\nmax_time = 0.05\n",

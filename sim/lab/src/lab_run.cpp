@@ -247,6 +247,9 @@ std::map<std::string, double> lab_parameters(const LabScene& lab, const RunOptio
   p["rolling_friction_ball_ball"] = lab.rolling_friction.ball_ball;
   p["rolling_friction_ball_landslide"] = lab.rolling_friction.ball_landslide;
   p["rolling_friction_ball_valley"] = lab.rolling_friction.ball_valley;
+  p["dashpot_mode"] = static_cast<double>(lab.material.dashpot_mode);
+  p["dashpot_mode_ball_landslide"] =
+      static_cast<double>(lab.landslide_dashpot_mode.value_or(lab.material.dashpot_mode));
   p["rest_energy_share"] = lab.rest.energy_share;
   p["front_mass_share"] = lab.rest.front_mass_share;
   p["rest_check_interval"] = kCheckInterval;

@@ -256,6 +256,11 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
     params.dashpot_mode = static_cast<DashpotMode>(material->integer_or(
         "dashpot_mode", static_cast<int>(params.dashpot_mode), 0, 3,
         "a dashpot mode 0..3 (0 full, 1 no tension, 2 no shear dashpot while sliding, 3 both)"));
+    if (material->has("dashpot_mode_ball_landslide")) {
+      scene.landslide_dashpot_mode = static_cast<DashpotMode>(material->integer_or(
+          "dashpot_mode_ball_landslide", 0, 0, 3,
+          "a dashpot mode 0..3 (0 full, 1 no tension, 2 no shear dashpot while sliding, 3 both)"));
+    }
     material->reject_unknown_keys();
   }
   scene.friction = paper_friction(scene.gradation);
@@ -313,8 +318,9 @@ std::vector<ContactRule> lab_contact_rules(const LabScene& lab) {
     result.params.rolling_friction = rolling;
     return result;
   };
-  return {rule(0, false, lab.friction.ball_ball, lab.rolling_friction.ball_ball),
-          rule(0, true, lab.friction.ball_landslide, lab.rolling_friction.ball_landslide),
+  ContactRule landslide = rule(0, true, lab.friction.ball_landslide, lab.rolling_friction.ball_landslide);
+  landslide.params.dashpot_mode = lab.landslide_dashpot_mode.value_or(lab.material.dashpot_mode);
+  return {rule(0, false, lab.friction.ball_ball, lab.rolling_friction.ball_ball), landslide,
           rule(1, true, lab.friction.ball_valley, lab.rolling_friction.ball_valley)};
 }
 

@@ -107,6 +107,13 @@ inline constexpr std::array kParameters = {
     NamedMeaning{"rolling_friction_ball_valley",
                  {"1", "rolling resistance coefficient on the valley walls", ParameterTopic::material}},
     NamedMeaning{
+        "dashpot_mode",
+        {"1", "PFC's dp_mode of the contacts: 0 full, 1 no tension, 2 no shear dashpot while sliding, 3 both",
+         ParameterTopic::material}},
+    NamedMeaning{
+        "dashpot_mode_ball_landslide",
+        {"1", "dp_mode of the ball-landslide contacts (the bin and the chute)", ParameterTopic::material}},
+    NamedMeaning{
         "rest_energy_share",
         {"1", "accumulation is complete below this share of the peak kinetic energy", ParameterTopic::rest}},
     NamedMeaning{

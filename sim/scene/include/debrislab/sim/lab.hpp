@@ -6,6 +6,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -118,6 +119,9 @@ struct LabScene {
   ContactParams material{
       .dashpot_mode =
           lab_dashpot_mode};  ///< modulus, stiffness ratio, damping, dashpot mode; friction fields unused
+  /// The dashpot mode of the ball-landslide contacts (the bin, the chute's bed and side walls); that of
+  /// `material` when unset ([lab.material] dashpot_mode_ball_landslide).
+  std::optional<DashpotMode> landslide_dashpot_mode;
   LabFrictionTable friction;
   LabFrictionTable rolling_friction;
 
