@@ -290,20 +290,17 @@ std::string difference_of(const std::string& id) {
        "although "
        "the plan view shows a deposit round the axis."},
       {"C4",
-       "The lab's entering times do not fall with coarseness (scale 2.5, 3 seeds: 60 deg 0.759, 0.780, 0.765 "
-       "s; "
-       "50 deg 0.796, 0.809, 0.852 s), while its completion times do (2.35, 2.09, 2.04 s). The front is the "
-       "first "
-       "1% of the mass past the outlet, a handful of spheres of the coarse fill at that scale. In dashpot "
-       "mode 0 "
-       "a grain sliding on the chute is braked by the shear dashpot more than by its Coulomb limit, so Table "
-       "3's "
-       "lower chute friction for the coarse material (0.12 against 0.18) hardly speeds its front; the "
-       "dashpot "
-       "brakes a grain by a force that, over its weight, falls as 1 / r, which favours the coarse front only "
-       "where its grains slide. Full scale does not change it: the coarse front enters after the even one "
-       "(group 3 0.752 s, group 2 0.744 s) while its accumulation completes earlier (1.977 against 2.102 s). "
-       "What would move it: a gate opening that releases the coarse fill faster."},
+       "The lab's entering times do not fall with coarseness (scale 2, 3 seeds: 60 deg 0.748, 0.745, 0.761 "
+       "s; 50 deg 0.781, 0.791, 0.797 s), while its completion times do (60 deg 2.32, 2.14, 2.07 s). Full "
+       "scale does not change it: the coarse front enters after the even one (60 deg 0.752 against 0.744 s, "
+       "50 deg 0.792 against 0.768 s) while its accumulation completes earlier (1.977 against 2.102 s). Nor "
+       "does the chute's contact law: with no shear dashpot while a grain slides on the chute (dashpot mode "
+       "3 "
+       "there, so that Table 3's lower chute friction of the coarse material, 0.12 against 0.15, alone "
+       "brakes "
+       "it) the coarse front enters no sooner (0.664 against 0.667 s at 60 deg, scale 2, one seed; "
+       "scenes/CALIBRATION.md). The front is the first 1% of the mass past the outlet. What would move it "
+       "has not been found: neither the scale nor the chute's dashpot does."},
       {"C5",
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
        "(the bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both "
