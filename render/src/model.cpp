@@ -123,8 +123,7 @@ ModelContents Renderer::write_model(const ParticleSet& particles, const FacetSet
   const auto colours = detail::viridis_log(style.min_diameter_mm, style.max_diameter_mm);
   if (!order.empty()) renderer->AddActor(sphere_meshes(particles, order, colours));
   detail::add_facets(renderer, facets, false, 1.0);  // an opaque valley: the deposit lies in it
-  auto margins = impl_->new_margins();
-  impl_->window.render({margins, renderer}, 16, 16);  // the exporter reads the window's renderers
+  impl_->window.render({renderer}, 16, 16);          // the exporter reads the window's renderers
   vtkNew<vtkGLTFExporter> exporter;
   exporter->SetRenderWindow(impl_->window.window());
   exporter->InlineDataOn();
