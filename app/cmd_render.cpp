@@ -5,8 +5,8 @@
 //   debrislab render RUN.h5 --figure setup -o DIR            the bin before release, the geometry
 //   debrislab render RUN.h5 --figure deposit -o DIR          the final deposit, side and top
 //   debrislab render RUN.h5 --figure model -o DIR            the final deposit as a glTF model (deposit.gltf)
-//   debrislab render RUN.h5 --figure contour -o DIR          the deposit thickness as a contour map (PNG,
-//   SVG) debrislab render A.h5 B.h5 C.h5 --figure outlines -o DIR plan outlines overlaid (PNG, SVG and CSV)
+//   debrislab render RUN.h5 --figure contour -o DIR          the deposit thickness, contour map (PNG, SVG)
+//   debrislab render A.h5 B.h5 C.h5 --figure outlines -o DIR plan outlines overlaid (PNG, SVG and CSV)
 //   debrislab render A.h5 B.h5 C.h5 --figure profiles -o DIR side profiles overlaid (PNG and SVG)
 // The contour map, the outlines and the profiles are the report's charts (report/charts.hpp) of the report's
 // metrics (the deposit, its thickness grid, outline and profile as the report computes and states them):

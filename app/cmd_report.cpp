@@ -29,7 +29,7 @@ struct ReportOptions {
   std::string title = "debrislab experiment report";
   bool allow_incomplete = false;
   bool json = false;
-  double dpi = 96.0;
+  double dpi = report::kScreenDpi;
 };
 
 void run_report(const ReportOptions& options, const GlobalOptions& global) {

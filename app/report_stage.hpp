@@ -2,6 +2,7 @@
 #pragma once
 
 #include "commands.hpp"
+#include "debrislab/report/report.hpp"
 
 #include <string>
 #include <vector>
@@ -14,7 +15,7 @@ struct ReportSettings {
   /// A run that failed or stopped before its end is refused (RunError naming it) unless this is set; then
   /// the report marks it wherever it appears.
   bool allow_incomplete = false;
-  double chart_dpi = 96.0;  ///< resolution of the charts' PNGs
+  double chart_dpi = report::kScreenDpi;  ///< resolution of the charts' PNGs
 };
 
 /// Reads `runs`, computes their metrics, checks the paper's claims and writes the report into `output`.

@@ -40,9 +40,8 @@ struct BarChart {
   std::vector<std::vector<double>> values;  ///< [series][category]; NaN: no bar
 };
 
-/// A chart is laid out in points of 1/96 inch, `width` x `height` of them; its PNG has `dpi` / 96 pixels a
-/// point, its SVG (and the PDF's drawing of it) is vector at any resolution.
-inline constexpr double kScreenDpi = 96.0;
+/// A chart is laid out in points of 1/96 inch, `width` x `height` of them; its PNG has `dpi` / kScreenDpi
+/// pixels a point (report.hpp), its SVG (and the PDF's drawing of it) is vector at any resolution.
 
 /// Writes `stem`.png and `stem`.svg; returns the figure (caption = title).
 Figure draw_line_chart(const LineChart& chart, const std::string& stem, int width, int height,

@@ -62,11 +62,14 @@ struct RunReport {
   RunFigures figures;
 };
 
+/// The resolution of a chart's PNG at one pixel a point (charts.hpp).
+inline constexpr double kScreenDpi = 96.0;
+
 struct ReportInput {
   std::string title = "debrislab experiment report";
   std::vector<RunReport> runs;
   std::vector<Figure> comparison_figures;
-  double chart_dpi = 96.0;  ///< resolution of the charts' PNGs (their SVGs and the PDF's are vector)
+  double chart_dpi = kScreenDpi;  ///< resolution of the charts' PNGs (their SVGs and the PDF's are vector)
 };
 
 /// The paths written by write_report.
