@@ -3,6 +3,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <bit>
 #include <chrono>
@@ -189,16 +190,24 @@ struct IncomingPair {
 };
 
 /// A contact that ended this step: its pair and the spring energy it lost.
-struct Release {
-  std::size_t pair = 0;
-  double energy = 0.0;
+/// What a part's pair walk found in a stretch of pairs, in the pairs' order: each pair whose spheres
+/// touch, each pair whose contact ended now, and each boundary pair (see part_pair_forces).
+struct PairEvents {
+  static constexpr std::size_t kCapacity = 256;
+  enum Kind : std::uint8_t { contact, ended, boundary };
+  std::array<std::int32_t, kCapacity> pair, row;
+  std::array<std::uint8_t, kCapacity> kind;
+  std::array<double, kCapacity> energy;  ///< of an ended contact: its springs' energy
+  /// Of the touching pairs, in their order: the offset xj - xi and its square.
+  std::array<Vec3, contact::BallContactBatch::kCapacity> offset;
+  std::array<double, contact::BallContactBatch::kCapacity> offset2;
 };
 
 /// What a thread gathers while it walks a part's pairs (see part_pair_forces) and a sphere's wall contacts
 /// (gravity_and_walls); kept from step to step, so that a step allocates nothing.
 struct alignas(64) ThreadScratch {
   contact::BallContactBatch batch;
-  std::vector<Release> released;
+  PairEvents events;
   std::vector<FacetTouch> touches;
   std::vector<std::uint8_t> chosen;
 };
@@ -853,9 +862,10 @@ struct Engine::Impl {
   /// (ascending owner: first the boundary pairs of earlier parts, whose owners are the lowest), then the
   /// pairs it owns (ascending partner), so the parts decide nothing.
   ///
-  /// The part's pairs are walked twice, a batch at a time: first their touching contacts are gathered
-  /// until the batch is full, and evaluated together; then every pair up to there is booked in its order,
-  /// so the batch changes no sum's order.
+  /// The part's pairs are taken a stretch at a time: a scan lists, in the pairs' order and without a branch
+  /// on the overlap test, the pairs that matter (touching, just ended, boundary) until a batch of touching
+  /// contacts is full; the batch is evaluated together; then the listed pairs are booked in their order,
+  /// so the batch changes no sum's order, and the pairs that stay apart cost nothing after the scan.
   void part_pair_forces(std::size_t p, ThreadScratch& scratch) {
     const std::size_t first = part_bound[p];
     const std::size_t last = part_bound[p + 1];
@@ -883,27 +893,29 @@ struct Engine::Impl {
 
     contact::BallContactBatch& batch = scratch.batch;
     if (first == last) return;
-    std::vector<Release>& released = scratch.released;
-    batch.size = 0;
-    released.clear();
+    PairEvents& events = scratch.events;
+    // Scanning: the next pair and its row. Booking: the row, its sums so far, the next boundary slot.
+    auto scanned = static_cast<std::size_t>(offsets[first]);
     const auto pairs_end = static_cast<std::size_t>(offsets[last]);
-    // Gathering: the next pair and its row. Booking: the next pair and its row, the row's sums so far, the
-    // next boundary slot.
-    auto gathered = static_cast<std::size_t>(offsets[first]);
-    std::size_t gather_row = first;
-    std::size_t booked = gathered;
+    std::size_t scan_row = first;
     std::size_t row = first;
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     std::size_t slot = part_boundary_begin[p];
-    for (;;) {
-      Vec3 xi = positions[gather_row];
-      double ri = radii[gather_row];
-      for (; gathered < pairs_end && !batch.full(); ++gathered) {
-        const std::size_t k = gathered;
-        while (k >= static_cast<std::size_t>(offsets[gather_row + 1])) {
-          ++gather_row;
-          xi = positions[gather_row];
-          ri = radii[gather_row];
+    while (scanned < pairs_end) {
+      // Every pair up to a full batch (or a full event list) becomes an event or nothing, without a branch
+      // on whether its spheres overlap: a touching contact, a contact that ended, or a boundary pair
+      // (whose contact is kept). Which one a pair is, is a coin toss the processor cannot predict.
+      std::size_t count = 0, contacts = 0;
+      Vec3 xi = positions[scan_row];
+      double ri = radii[scan_row];
+      for (; scanned < pairs_end && contacts < contact::BallContactBatch::kCapacity &&
+             count < PairEvents::kCapacity;
+           ++scanned) {
+        const std::size_t k = scanned;
+        while (k >= static_cast<std::size_t>(offsets[scan_row + 1])) {
+          ++scan_row;
+          xi = positions[scan_row];
+          ri = radii[scan_row];
         }
         const auto j = static_cast<std::size_t>(partners[k]);
         if (k + kPrefetchAhead < pair_count) {
@@ -916,45 +928,66 @@ struct Engine::Impl {
             __builtin_prefetch(&histories[k + kPrefetchAhead]);
           }
         }
-        if (j >= last) continue;  // a boundary pair: its contact is kept
         const Vec3 d = positions[j] - xi;
         const double reach = ri + radii[j];
         const double distance2 = d.squaredNorm();
-        if (distance2 < reach * reach) {
-          gather_contact(scratch, gather_row, j, k, d, distance2);
-        } else if (touching[k]) {
-          released.push_back({k, release_pair(gather_row, j, k)});
+        const bool boundary = j >= last;
+        const bool overlaps = !boundary && distance2 < reach * reach;
+        const bool ended = !boundary && !overlaps && touching[k] != 0;
+        events.pair[count] = static_cast<std::int32_t>(k);
+        events.row[count] = static_cast<std::int32_t>(scan_row);
+        events.kind[count] = static_cast<std::uint8_t>(
+            overlaps ? PairEvents::contact : (boundary ? PairEvents::boundary : PairEvents::ended));
+        events.offset[contacts] = d;
+        events.offset2[contacts] = distance2;
+        count += static_cast<std::size_t>(boundary || overlaps || ended);
+        contacts += static_cast<std::size_t>(overlaps);
+      }
+
+      batch.size = 0;
+      for (std::size_t e = 0; e < count; ++e) {
+        const auto k = static_cast<std::size_t>(events.pair[e]);
+        const auto i = static_cast<std::size_t>(events.row[e]);
+        if (events.kind[e] == PairEvents::contact) {
+          gather_contact(scratch, i, static_cast<std::size_t>(partners[k]), k, events.offset[batch.size],
+                         events.offset2[batch.size]);
+        } else if (events.kind[e] == PairEvents::ended) {
+          events.energy[e] = release_pair(i, static_cast<std::size_t>(partners[k]), k);
         }
       }
       evaluate_gathered(scratch);
 
-      std::size_t s = 0, r = 0;
-      for (; booked < gathered; ++booked) {
-        while (booked >= static_cast<std::size_t>(offsets[row + 1])) {
+      // Booking, in the pairs' order: each row's sums close when the walk passes the row.
+      std::size_t s = 0;
+      for (std::size_t e = 0; e < count; ++e) {
+        const auto event_row = static_cast<std::size_t>(events.row[e]);
+        while (row < event_row) {
           forces[row] += f;
           torques[row] += t;
           f.setZero();
           t.setZero();
           ++row;
         }
-        const auto j = static_cast<std::size_t>(partners[booked]);
-        if (j >= last) {
-          book_on_owner(row, slot++, f, t);
-        } else if (s < batch.size && static_cast<std::size_t>(batch.pair[s]) == booked) {
-          const Vec3 force_on_i = batch.force_on_i(s);
-          book_contact(row, force_on_i, batch.moment_on_i(s), batch.dissipation(s), f, t);
-          forces[j] -= force_on_i;
-          torques[j] += batch.moment_on_j(s);
-          ++s;
-        } else if (r < released.size() && released[r].pair == booked) {
-          dissipated[row].friction += released[r].energy;
-          ++r;
+        switch (events.kind[e]) {
+          case PairEvents::contact: {
+            const Vec3 force_on_i = batch.force_on_i(s);
+            const auto j = static_cast<std::size_t>(partners[static_cast<std::size_t>(events.pair[e])]);
+            book_contact(row, force_on_i, batch.moment_on_i(s), batch.dissipation(s), f, t);
+            forces[j] -= force_on_i;
+            torques[j] += batch.moment_on_j(s);
+            ++s;
+            break;
+          }
+          case PairEvents::boundary:
+            book_on_owner(row, slot++, f, t);
+            break;
+          default:
+            dissipated[row].friction += events.energy[e];
+            break;
         }
       }
-      batch.size = 0;
-      released.clear();
-      if (gathered == pairs_end) break;
     }
+    batch.size = 0;
     for (; row < last; ++row) {
       forces[row] += f;
       torques[row] += t;
