@@ -878,6 +878,7 @@ struct Engine::Impl {
     Vec3* const torques = torque.data();
     const std::int32_t* const offsets = pairs.offset.data();
     const std::int32_t* const partners = pairs.partner.data();
+    const std::int32_t* const owners = pairs.owner.data();
     const std::uint8_t* const touching = pair_touching.data();
     const contact::History* const histories = pair_history.data();
     const PairContact* const kept = boundary_contact.data();
@@ -894,10 +895,9 @@ struct Engine::Impl {
     contact::BallContactBatch& batch = scratch.batch;
     if (first == last) return;
     PairEvents& events = scratch.events;
-    // Scanning: the next pair and its row. Booking: the row, its sums so far, the next boundary slot.
+    // Scanning: the next pair. Booking: the row, its sums so far, the next boundary slot.
     auto scanned = static_cast<std::size_t>(offsets[first]);
     const auto pairs_end = static_cast<std::size_t>(offsets[last]);
-    std::size_t scan_row = first;
     std::size_t row = first;
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     std::size_t slot = part_boundary_begin[p];
@@ -906,17 +906,13 @@ struct Engine::Impl {
       // on whether its spheres overlap: a touching contact, a contact that ended, or a boundary pair
       // (whose contact is kept). Which one a pair is, is a coin toss the processor cannot predict.
       std::size_t count = 0, contacts = 0;
-      Vec3 xi = positions[scan_row];
-      double ri = radii[scan_row];
       for (; scanned < pairs_end && contacts < contact::BallContactBatch::kCapacity &&
              count < PairEvents::kCapacity;
            ++scanned) {
         const std::size_t k = scanned;
-        while (k >= static_cast<std::size_t>(offsets[scan_row + 1])) {
-          ++scan_row;
-          xi = positions[scan_row];
-          ri = radii[scan_row];
-        }
+        // The owner from its own array, not by walking the rows: a row ends after a few pairs, and each end
+        // was a branch the processor missed.
+        const auto i = static_cast<std::size_t>(owners[k]);
         const auto j = static_cast<std::size_t>(partners[k]);
         if (k + kPrefetchAhead < pair_count) {
           const auto ahead = static_cast<std::size_t>(partners[k + kPrefetchAhead]);
@@ -928,14 +924,14 @@ struct Engine::Impl {
             __builtin_prefetch(&histories[k + kPrefetchAhead]);
           }
         }
-        const Vec3 d = positions[j] - xi;
-        const double reach = ri + radii[j];
+        const Vec3 d = positions[j] - positions[i];
+        const double reach = radii[i] + radii[j];
         const double distance2 = d.squaredNorm();
         const bool boundary = j >= last;
         const bool overlaps = !boundary && distance2 < reach * reach;
         const bool ended = !boundary && !overlaps && touching[k] != 0;
         events.pair[count] = static_cast<std::int32_t>(k);
-        events.row[count] = static_cast<std::int32_t>(scan_row);
+        events.row[count] = static_cast<std::int32_t>(i);
         events.kind[count] = static_cast<std::uint8_t>(
             overlaps ? PairEvents::contact : (boundary ? PairEvents::boundary : PairEvents::ended));
         events.offset[contacts] = d;
