@@ -189,7 +189,6 @@ struct IncomingPair {
   std::int32_t slot = 0;
 };
 
-/// A contact that ended this step: its pair and the spring energy it lost.
 /// What a part's pair walk found in a stretch of pairs, in the pairs' order: each pair whose spheres
 /// touch, each pair whose contact ended now, and each boundary pair (see part_pair_forces).
 struct PairEvents {
@@ -983,7 +982,7 @@ struct Engine::Impl {
         }
       }
     }
-    batch.size = 0;
+    batch.size = 0;  // left empty, as boundary_contacts expects it
     for (; row < last; ++row) {
       forces[row] += f;
       torques[row] += t;
