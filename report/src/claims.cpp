@@ -305,15 +305,17 @@ std::string difference_of(const std::string& id) {
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
        "(the bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both "
        "angles tend to the same speed, and the larger angle's gain is partly lost at its sharper knee (20 "
-       "against 10 deg of change of slope). At full scale (one seed each) the deposit at 50 deg lies a few "
-       "millimetres farther from the outlet than at 60 deg, for the even gradation (0.308 against 0.304 m) "
-       "as for the coarse one (0.316 against 0.312 m): the model's start-up angle does not move it. A bin "
-       "placed lower on the start-up zone would let the angle act over a longer slide."},
+       "against 10 deg of change of slope). At full scale the deposit at 50 deg lies a few millimetres "
+       "farther from the outlet than at 60 deg: coarse, three seeds (packed fill), 0.317 +/- 0.004 against "
+       "0.313 +/- 0.004 m; even, one seed, 0.308 against 0.304 m. With 0.6 m of free start-up slope below "
+       "the bin (scenes/CALIBRATION.md) the two angles' deposits still lie within a millimetre of each "
+       "other: the model's start-up angle does not move the deposit."},
       {"C6",
-       "The reach up the opposite bank is as large or larger at 50 deg than at 60 deg (full scale, one seed "
-       "each: 0.25 against 0.23 m even, 0.29 against 0.25 m coarse; one step of the 0.02 m grid is 0.02 m of "
-       "height), and the coarse share of the middle third is the same (0.707 and 0.706 even, 0.921 and "
-       "0.915 coarse). The start-up angle acts only over the 0.1 m between the gate and the knee, so the "
+       "The reach up the opposite bank is as large or larger at 50 deg than at 60 deg (full scale: coarse, "
+       "three seeds, 0.257 +/- 0.012 against 0.250 +/- 0 m; even, one seed, 0.25 against 0.23 m; one step of "
+       "the 0.02 m grid is 0.02 m of height), and the coarse share of the middle third is the same (coarse "
+       "0.915 +/- 0.005 against 0.913 +/- 0.005; even 0.707 and 0.706). The start-up angle acts only over "
+       "the 0.1 m between the gate and the knee, so the "
        "flows reach the outlet at nearly the same speed (C5)."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
