@@ -315,8 +315,8 @@ std::string difference_of(const std::string& id) {
        "three seeds, 0.257 +/- 0.012 against 0.250 +/- 0 m; even, one seed, 0.25 against 0.23 m; one step of "
        "the 0.02 m grid is 0.02 m of height), and the coarse share of the middle third is the same (coarse "
        "0.915 +/- 0.005 against 0.913 +/- 0.005; even 0.707 and 0.706). The start-up angle acts only over "
-       "the 0.1 m between the gate and the knee, so the "
-       "flows reach the outlet at nearly the same speed (C5)."},
+       "the 0.1 m between the gate and the knee, so the flows reach the outlet at nearly the same speed "
+       "(C5)."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
        "opposite bank move it as much as the gradation does."},

@@ -976,7 +976,7 @@ struct Engine::Impl {
           case PairEvents::boundary:
             book_on_owner(row, slot++, f, t);
             break;
-          default:
+          case PairEvents::ended:
             dissipated[row].friction += events.energy[e];
             break;
         }
