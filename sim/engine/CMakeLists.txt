@@ -4,7 +4,7 @@ add_library(debrislab_engine
   src/scene.cpp
   src/neighbor_grid.cpp
   src/engine.cpp
-  src/ball_contacts.cpp
+  src/contact_batch.cpp
   src/facet_geometry.cpp
   src/wall_contacts.cpp
 )
@@ -14,7 +14,7 @@ target_link_libraries(debrislab_engine
   PRIVATE fmt::fmt)
 # The batched contact law is optimised for vectorisation in every build type, so that the tests run the
 # code a release build runs.
-set_source_files_properties(src/ball_contacts.cpp PROPERTIES COMPILE_OPTIONS -O3)
+set_source_files_properties(src/contact_batch.cpp PROPERTIES COMPILE_OPTIONS -O3)
 # A checked engine: every neighbour build and part plan verified against its definition (Engine::set_validation
 # on by default). Slow; for debugging a run that looks wrong.
 option(DEBRISLAB_VALIDATE "check the engine's neighbour lists, part plans and boundary lists at every build" OFF)

@@ -4,7 +4,7 @@ debrislab_add_test(NAME test_sim LABEL sim
     test_scene_file.cpp
     test_neighbor_grid.cpp
     test_contact_law.cpp
-    test_ball_contacts.cpp
+    test_contact_batch.cpp
     test_engine_physics.cpp
     test_wall_contacts.cpp
     test_engine_determinism.cpp

@@ -14,7 +14,7 @@
 
 #include <fmt/format.h>
 
-#include "ball_contacts.hpp"
+#include "contact_batch.hpp"
 #include "contact_law.hpp"
 #include "debrislab/sim/error.hpp"
 #include "facet_geometry.hpp"
@@ -202,11 +202,21 @@ struct PairEvents {
   std::array<double, contact::BallContactBatch::kCapacity> offset2;
 };
 
-/// What a thread gathers while it walks a part's pairs (see part_pair_forces) and a sphere's wall contacts
-/// (gravity_and_walls); kept from step to step, so that a step allocates nothing.
+/// What a part's wall stage books, in the order its spheres' contacts were found (see part_walls): a
+/// touching contact (the next lane of the wall batch) or the spring energy of a contact that ended now.
+struct WallEvent {
+  std::int32_t sphere = 0;
+  std::int32_t candidate = -1;  ///< the touching contact's candidate; -1: a contact that ended
+  double energy = 0.0;          ///< of a contact that ended: its springs' energy
+};
+
+/// What a thread gathers while it walks a part's pairs (see part_pair_forces) and its spheres' wall
+/// contacts (part_walls); kept from step to step, so that a step allocates nothing.
 struct alignas(64) ThreadScratch {
   contact::BallContactBatch batch;
   PairEvents events;
+  contact::WallContactBatch wall_batch;
+  std::vector<WallEvent> wall_events;
   std::vector<FacetTouch> touches;
   std::vector<std::uint8_t> chosen;
 };
@@ -735,9 +745,7 @@ struct Engine::Impl {
 #pragma omp barrier
       while (part_queue.next(thread, p)) {
         const auto walls_start = Clock::now();
-        for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) {
-          gravity_and_walls(i, scratch.touches, scratch.chosen);
-        }
+        part_walls(p, scratch);
         const auto walls_end = Clock::now();
         part_pair_forces(p, scratch);
         const auto integration_start = Clock::now();
@@ -1032,48 +1040,85 @@ struct Engine::Impl {
     choose_contacts(touches, xi, ri);
   }
 
-  /// Sets sphere i's force and moment to gravity and its wall contacts.
-  void gravity_and_walls(std::size_t i, std::vector<FacetTouch>& touches, std::vector<std::uint8_t>& chosen) {
-    force[i] = mass[i] * gravity;
-    torque[i].setZero();
-    const auto begin = static_cast<std::size_t>(candidate_offset[i]);
-    const auto end = static_cast<std::size_t>(candidate_offset[i + 1]);
-    if (begin == end) return;
-    const Vec3 xi = position[i];
-    const double ri = radius[i];
-    find_wall_contacts(i, touches);
-    chosen.assign(end - begin, 0);
-    for (const FacetTouch& t : touches) chosen[static_cast<std::size_t>(t.candidate)] = 1;
-
-    for (const FacetTouch& t : touches) {
-      WallContactState& state = candidate_state[begin + static_cast<std::size_t>(t.candidate)];
-      const Vec3 d = t.point - xi;
-      const double distance = d.norm();
-      const Vec3 normal =
-          distance > 0.0 ? Vec3(d / distance) : Vec3(-facets[static_cast<std::size_t>(t.facet)].unit_normal);
-      if (!state.touching) inherit_history(begin, end, chosen, normal, state);
-      const contact::ContactLaw law = facet_law(i, facets[static_cast<std::size_t>(t.facet)]);
-      const Vec3 arm = d;
-      const Vec3& wall_velocity = facet_velocity[static_cast<std::size_t>(t.facet)];
-      const bool wall_moves = wall_velocity != Vec3::Zero();
-      Vec3 vc = -(velocity[i] + spin[i].cross(arm));
-      if (wall_moves) vc += wall_velocity;
-      const contact::ContactForce cf =
-          contact::evaluate(law, ri - distance, normal, vc, -spin[i], dt, state.history, dissipated[i]);
-      if (wall_moves) wall_work[i] += cf.force.dot(wall_velocity) * dt;
-      state.touching = true;
-      state.normal = normal;
-      force[i] += cf.force;
-      torque[i] += arm.cross(cf.force) + cf.rolling_moment;
-    }
-    for (std::size_t c = begin; c < end; ++c) {
-      WallContactState& state = candidate_state[c];
-      if (state.touching && !chosen[c - begin]) {
-        const contact::ContactLaw law = facet_law(i, facets[static_cast<std::size_t>(candidate_facet[c])]);
-        dissipated[i].friction += contact::strain_energy(law, 0.0, state.history);
-        state = {};
+  /// Sets the force and moment of part p's spheres to gravity and their wall contacts. The touching
+  /// contacts of a stretch of spheres go into the wall batch, whose law runs for all of them at once; each
+  /// sphere's contacts are then booked in the order of finding them, the springs' energy of its contacts
+  /// that ended after them: the order, and so the bits, of one contact at a time.
+  void part_walls(std::size_t p, ThreadScratch& scratch) {
+    contact::WallContactBatch& batch = scratch.wall_batch;
+    std::vector<WallEvent>& events = scratch.wall_events;
+    std::vector<FacetTouch>& touches = scratch.touches;
+    std::vector<std::uint8_t>& chosen = scratch.chosen;
+    for (std::size_t i = part_bound[p]; i < part_bound[p + 1]; ++i) {
+      force[i] = mass[i] * gravity;
+      torque[i].setZero();
+      const auto begin = static_cast<std::size_t>(candidate_offset[i]);
+      const auto end = static_cast<std::size_t>(candidate_offset[i + 1]);
+      if (begin == end) continue;
+      const Vec3 xi = position[i];
+      find_wall_contacts(i, touches);
+      chosen.assign(end - begin, 0);
+      for (const FacetTouch& t : touches) chosen[static_cast<std::size_t>(t.candidate)] = 1;
+      for (const FacetTouch& t : touches) {
+        const std::size_t c = begin + static_cast<std::size_t>(t.candidate);
+        const Facet& facet = facets[static_cast<std::size_t>(t.facet)];
+        WallContactState& state = candidate_state[c];
+        const Vec3 arm = t.point - xi;
+        if (!state.touching) {
+          const double distance = arm.norm();
+          inherit_history(begin, end, chosen,
+                          distance > 0.0 ? Vec3(arm / distance) : Vec3(-facet.unit_normal), state);
+        }
+        if (batch.full()) book_walls(scratch);
+        batch.add(arm, radius[i], mass[i], velocity[i], spin[i],
+                  facet_velocity[static_cast<std::size_t>(t.facet)], facet.unit_normal,
+                  *rules.facet(group[i], facet.group), state.history);
+        events.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(c), 0.0});
+      }
+      for (std::size_t c = begin; c < end; ++c) {
+        WallContactState& state = candidate_state[c];
+        if (state.touching && !chosen[c - begin]) {
+          const contact::ContactLaw law = facet_law(i, facets[static_cast<std::size_t>(candidate_facet[c])]);
+          events.push_back(
+              {static_cast<std::int32_t>(i), -1, contact::strain_energy(law, 0.0, state.history)});
+          state = {};
+        }
       }
     }
+    book_walls(scratch);
+  }
+
+  /// Evaluates the wall batch and books the events gathered with it (see part_walls).
+  void book_walls(ThreadScratch& scratch) {
+    contact::WallContactBatch& batch = scratch.wall_batch;
+    batch.evaluate(dt);
+    std::size_t s = 0;
+    for (const WallEvent& e : scratch.wall_events) {
+      const auto i = static_cast<std::size_t>(e.sphere);
+      contact::Dissipation& lost = dissipated[i];
+      if (e.candidate < 0) {
+        lost.friction += e.energy;
+        continue;
+      }
+      const auto c = static_cast<std::size_t>(e.candidate);
+      WallContactState& state = candidate_state[c];
+      state.history = batch.history(s);
+      state.touching = true;
+      state.normal = batch.normal_of(s);
+      const Vec3 f = batch.force_on_i(s);
+      const Vec3& wall_velocity = facet_velocity[static_cast<std::size_t>(candidate_facet[c])];
+      if (wall_velocity != Vec3::Zero()) wall_work[i] += f.dot(wall_velocity) * dt;
+      force[i] += f;
+      torque[i] += batch.moment_on_i(s);
+      // contact::evaluate's order of sums.
+      lost.damping += batch.normal_dashpot_work[s];
+      lost.friction += batch.slip[s];
+      lost.damping += batch.shear_dashpot_work[s];
+      lost.rolling += batch.rolling_slip[s];
+      ++s;
+    }
+    batch.size = 0;
+    scratch.wall_events.clear();
   }
 
   // A sphere rolling from one facet onto the next (a seam of coplanar triangles, a gentle fold) keeps its

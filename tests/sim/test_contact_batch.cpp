@@ -1,4 +1,5 @@
-// The batched ball-ball contacts against the contact law evaluated one contact at a time: the same bits.
+// The batched ball-ball and ball-facet contacts against the contact law evaluated one contact at a time:
+// the same bits.
 #include <catch2/catch.hpp>
 
 #include <bit>
@@ -6,7 +7,7 @@
 #include <random>
 #include <vector>
 
-#include "ball_contacts.hpp"
+#include "contact_batch.hpp"
 #include "contact_law.hpp"
 
 using debrislab::sim::ContactParams;
@@ -138,9 +139,9 @@ TEST_CASE("batched ball-ball contacts give the bits of the contact law one conta
       CHECK(same_bits(batch.moment_on_j(s), e.moment_j));
       CHECK(same_bits(batch.history(s).shear_spring, e.history.shear_spring));
       CHECK(same_bits(batch.history(s).rolling_moment, e.history.rolling_moment));
-      CHECK(same_bits(batch.damping[s], e.dissipated.damping));
-      CHECK(same_bits(batch.slip[s], e.dissipated.friction));
-      CHECK(same_bits(batch.rolling_slip[s], e.dissipated.rolling));
+      CHECK(same_bits(batch.dissipation(s).damping, e.dissipated.damping));
+      CHECK(same_bits(batch.dissipation(s).friction, e.dissipated.friction));
+      CHECK(same_bits(batch.dissipation(s).rolling, e.dissipated.rolling));
       sliding += e.dissipated.friction > 0.0;
       rolling_slips += e.dissipated.rolling > 0.0;
       ++checked;
@@ -158,6 +159,133 @@ TEST_CASE("batched ball-ball contacts give the bits of the contact law one conta
   check_batch();
   CHECK(checked == count);
   // Both sides of each choice were taken.
+  CHECK(sliding > count / 10);
+  CHECK(sliding < count);
+  CHECK(rolling_slips > count / 10);
+  CHECK(rolling_slips < count);
+}
+
+namespace {
+
+struct WallCase {
+  Sphere sphere{Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
+  Vec3 arm = Vec3::Zero();  // contact point - centre
+  Vec3 facet_normal = Vec3::UnitZ(), facet_velocity = Vec3::Zero();
+  std::size_t rule = 0;
+  contact::History history;
+};
+
+/// One ball-facet contact the way the engine evaluated it one at a time: the normal towards the contact
+/// point (the facet's when the centre lies on it), the facet's velocity added when it moves, then
+/// contact::evaluate with the sphere's own radius and mass, its dissipation summed into `lost`.
+Expected facet_one_at_a_time(const WallCase& w, const ContactParams& params, double dt,
+                             contact::Dissipation lost) {
+  const double distance = w.arm.norm();
+  const Vec3 normal = distance > 0.0 ? Vec3(w.arm / distance) : Vec3(-w.facet_normal);
+  const contact::ContactLaw law = contact::make_contact_law(
+      params, contact::ball_facet_stiffness(w.sphere.radius, params.modulus, params.stiffness_ratio),
+      w.sphere.radius, w.sphere.mass);
+  Vec3 vc = -(w.sphere.velocity + w.sphere.spin.cross(w.arm));
+  if (w.facet_velocity != Vec3::Zero()) vc += w.facet_velocity;
+  Expected e;
+  e.history = w.history;
+  e.dissipated = lost;
+  const contact::ContactForce f = contact::evaluate(law, w.sphere.radius - distance, normal, vc,
+                                                    -w.sphere.spin, dt, e.history, e.dissipated);
+  e.force = f.force;
+  e.moment_i = w.arm.cross(f.force) + f.rolling_moment;
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("batched ball-facet contacts give the bits of the contact law one contact at a time", "[contact]") {
+  std::mt19937_64 rng(20261223);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double dt = 1.0e-5;
+  std::vector<ContactParams> rules;
+  for (int mode = 0; mode < 4; ++mode) {
+    for (const double rolling : {0.0, 0.2}) {
+      ContactParams p;
+      p.dashpot_mode = static_cast<DashpotMode>(mode);
+      p.friction = 0.1;
+      p.rolling_friction = rolling;
+      p.stiffness_ratio = mode == 2 ? 1.5 : 1.0;
+      rules.push_back(p);
+    }
+  }
+  ContactParams soft;
+  soft.modulus = 0.0;
+  rules.push_back(soft);
+
+  const std::size_t count = 1000;
+  std::vector<WallCase> cases;
+  for (std::size_t c = 0; c < count; ++c) {
+    WallCase w;
+    w.sphere.radius = 0.002 + 0.028 * unit(rng);
+    w.sphere.mass = 2650.0 * 4.18879 * w.sphere.radius * w.sphere.radius * w.sphere.radius;
+    w.sphere.velocity = random_vector(rng, 2.0);
+    w.sphere.spin = random_vector(rng, 50.0);
+    w.facet_normal = random_vector(rng, 1.0).normalized();
+    // The contact point on the facet's side, a little closer than the radius; every tenth centre lies on
+    // the facet (no direction to the contact point); every third facet moves; some spheres do not spin.
+    const double distance = c % 10 == 0 ? 0.0 : w.sphere.radius * (1.0 - 0.05 * unit(rng));
+    w.arm = -distance * w.facet_normal;
+    if (c % 3 == 0) w.facet_velocity = random_vector(rng, 1.0);
+    if (c % 7 == 0) w.sphere.spin = Vec3::Zero();
+    switch (c % 4) {
+      case 0:
+        break;
+      case 1:
+        w.history = {random_vector(rng, 1e-4), random_vector(rng, 1e-7)};
+        break;
+      case 2:
+        w.history = {random_vector(rng, 10.0), random_vector(rng, 10.0)};
+        break;
+      default:
+        w.history = {3.0 * w.facet_normal, -1e-3 * w.facet_normal};
+        break;
+    }
+    w.rule = c % rules.size();
+    cases.push_back(w);
+  }
+
+  // What a sphere has dissipated before: the batch's parts are added to it in contact::evaluate's order.
+  const contact::Dissipation before{0.25, 0.5, 0.125};
+  contact::WallContactBatch batch;
+  std::size_t first = 0, checked = 0, sliding = 0, rolling_slips = 0;
+  const auto check_batch = [&] {
+    batch.evaluate(dt);
+    for (std::size_t s = 0; s < batch.size; ++s) {
+      const std::size_t c = first + s;
+      const Expected e = facet_one_at_a_time(cases[c], rules[cases[c].rule], dt, before);
+      INFO("contact " << c << ", rule " << cases[c].rule << ", history case " << c % 4);
+      CHECK(same_bits(batch.force_on_i(s), e.force));
+      CHECK(same_bits(batch.moment_on_i(s), e.moment_i));
+      CHECK(same_bits(batch.history(s).shear_spring, e.history.shear_spring));
+      CHECK(same_bits(batch.history(s).rolling_moment, e.history.rolling_moment));
+      contact::Dissipation lost = before;
+      lost.damping += batch.normal_dashpot_work[s];
+      lost.friction += batch.slip[s];
+      lost.damping += batch.shear_dashpot_work[s];
+      lost.rolling += batch.rolling_slip[s];
+      CHECK(same_bits(lost.damping, e.dissipated.damping));
+      CHECK(same_bits(lost.friction, e.dissipated.friction));
+      CHECK(same_bits(lost.rolling, e.dissipated.rolling));
+      sliding += e.dissipated.friction > before.friction;
+      rolling_slips += e.dissipated.rolling > before.rolling;
+      ++checked;
+    }
+    first += batch.size;
+    batch.size = 0;
+  };
+  for (const WallCase& w : cases) {
+    batch.add(w.arm, w.sphere.radius, w.sphere.mass, w.sphere.velocity, w.sphere.spin, w.facet_velocity,
+              w.facet_normal, rules[w.rule], w.history);
+    if (batch.full()) check_batch();
+  }
+  check_batch();
+  CHECK(checked == count);
   CHECK(sliding > count / 10);
   CHECK(sliding < count);
   CHECK(rolling_slips > count / 10);
