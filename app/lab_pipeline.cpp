@@ -65,10 +65,13 @@ struct LabScene {
   std::string failure;  // why its simulation failed; empty while it has not
 };
 
-/// The command line of a child process that simulates (or resumes) one scene on `threads` threads.
+/// The command line of a child process that simulates (or resumes) one scene on `threads` threads; its
+/// first word names the program for the messages (spawn_logged runs this very program).
 std::vector<std::string> simulate_command(const LabScene& scene, int threads) {
-  std::vector<std::string> argv = {fs::read_symlink("/proc/self/exe").string(), "--threads",
-                                   std::to_string(threads), "simulate"};
+  std::error_code unnamed;
+  std::string program = fs::read_symlink("/proc/self/exe", unnamed).string();
+  if (program.empty()) program = "debrislab";
+  std::vector<std::string> argv = {program, "--threads", std::to_string(threads), "simulate"};
   if (scene.existing == Existing::resumable) {
     argv.insert(argv.end(), {"--resume", scene.run_path});
   } else {
@@ -79,7 +82,10 @@ std::vector<std::string> simulate_command(const LabScene& scene, int threads) {
   return argv;
 }
 
-/// Starts `argv` with its stdout and stderr going to the file `log`; returns its process id.
+/// Starts this program again with the arguments `argv` (argv[0] names it), its stdout and stderr going to
+/// the file `log`; returns its process id. It executes /proc/self/exe, the program this process runs: a
+/// build that replaced the file meanwhile (whose path then names a deleted file) does not stop a lab, and
+/// all its runs are simulated by one program.
 pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
@@ -89,7 +95,7 @@ pid_t spawn_logged(const std::vector<std::string>& argv, const std::string& log)
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   pid_t pid = 0;
-  const int error = posix_spawn(&pid, args[0], &actions, nullptr, args.data(), environ);
+  const int error = posix_spawn(&pid, "/proc/self/exe", &actions, nullptr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   if (error != 0) throw RunError(fmt::format("lab: cannot start '{}': {}", args[0], std::strerror(error)));
   return pid;
@@ -145,7 +151,15 @@ void simulate_side_by_side(std::vector<LabScene*> pending, int jobs, int threads
     while (next < pending.size() && running.size() < static_cast<std::size_t>(jobs)) {
       LabScene& scene = *pending[next++];
       const std::string log = (runs / (scene.stem + ".log")).string();
-      const pid_t pid = spawn_logged(simulate_command(scene, threads_per_job), log);
+      pid_t pid = 0;
+      try {
+        pid = spawn_logged(simulate_command(scene, threads_per_job), log);
+      } catch (const RunError& error) {  // this scene fails; the running ones and the rest go on
+        scene.failure = fmt::format("{} ({})", scene.plan->path, error.what());
+        fmt::print("failed          {}: {}\n", scene.plan->path, error.what());
+        std::fflush(stdout);
+        continue;
+      }
       running.emplace(pid, Running{&scene, log, Clock::now()});
       fmt::print("started         {}{} (log {})\n", scene.plan->path,
                  scene.existing == Existing::resumable ? ", resuming its run file" : "", log);

@@ -265,6 +265,37 @@ TEST_CASE("lab --jobs simulates scenes side by side in their own processes, with
   CHECK_THAT(again.output, Contains("is complete for this scene: kept"));
 }
 
+TEST_CASE("lab --jobs runs every scene with its own program when a build replaces the file meanwhile",
+          "[cli][lab]") {
+  const fs::path out = scratch_folder("replaced");
+  const fs::path program = out / "debrislab";
+  fs::copy_file(DEBRISLAB_EXECUTABLE, program);
+  const std::string text = file_text(small_lab);
+  const std::size_t seed = text.find("seed = 5");
+  REQUIRE(seed != std::string::npos);
+  std::string scenes;
+  for (const char* s : {"5", "6", "7"}) {
+    const std::string scene = (out / (std::string("s") + s + ".toml")).string();
+    write_text(scene, std::string(text).replace(seed, 8, std::string("seed = ") + s));
+    scenes += " '" + scene + "'";
+  }
+  // Two scenes start at once, the third when one has ended: after the program's file was deleted, as a
+  // rebuild does (the linker writes a new file under the old name).
+  const std::string lab = (out / "lab").string();
+  const Result result =
+      run_shell("'" + program.string() + "' --threads 2 lab --jobs 2" + scenes + " -o '" + lab +
+                "' --set lab.duration=0.3 & pid=$!; until [ \"$(readlink /proc/$pid/exe)\" = '" +
+                program.string() + "' ]; do sleep 0.01; done; rm '" + program.string() + "'; wait $pid");
+  INFO(result.output);
+  CHECK_FALSE(fs::exists(program));
+  REQUIRE(result.exit_code == 0);
+  for (const char* stem : {"s5", "s6", "s7"}) {
+    INFO(stem);
+    const runfile::Reader reader((out / "lab" / "runs" / (std::string(stem) + ".h5")).string());
+    CHECK(reader.events().contains("end"));
+  }
+}
+
 TEST_CASE("lab refuses two scenes that would write one run file", "[cli][lab]") {
   const fs::path out = scratch_folder("same_stem");
   fs::create_directories(out / "x");
