@@ -531,6 +531,32 @@ void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std
   }
 }
 
+/// What the run files of the planned points hold, for a manifest written when the pipeline stopped before
+/// its end (a signal, an error of the pipeline itself): complete, interrupted (a checkpoint to resume from),
+/// failed, or not run.
+void statuses_from_run_files(Study& study, const std::string& why) {
+  for (Point* p : study.planned) {
+    p->status = "not run";
+    p->message = why;
+    if (!fs::exists(p->run_path)) continue;
+    try {
+      const runfile::Reader reader(p->run_path);
+      const auto events = reader.events();
+      if (events.contains("end")) {
+        p->status = "complete";
+        p->message.clear();
+      } else if (events.contains("failed")) {
+        p->status = "failed";
+      } else if (reader.has_checkpoint()) {
+        p->status = "interrupted";
+        p->message += "; the same command resumes it from its checkpoint";
+      }
+    } catch (const InputError&) {
+      // not a readable run file: it is run again, as a point not run
+    }
+  }
+}
+
 void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
   Study study = plan_study(options, true);
   fs::create_directories(options.output);
@@ -539,7 +565,17 @@ void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
   std::fflush(stdout);
   write_manifest(study.manifest, study.sweep, study.points);
   LabOutcome outcome;
-  if (!study.plans.empty()) outcome = run_lab_pipeline(study.plans, report_options(options, global, study));
+  try {
+    if (!study.plans.empty()) outcome = run_lab_pipeline(study.plans, report_options(options, global, study));
+  } catch (const Interrupted& stop) {
+    statuses_from_run_files(study, fmt::format("the sweep was stopped by signal {}", stop.signal()));
+    write_manifest(study.manifest, study.sweep, study.points);
+    throw;
+  } catch (const std::exception& error) {
+    statuses_from_run_files(study, fmt::format("the sweep stopped: {}", error.what()));
+    write_manifest(study.manifest, study.sweep, study.points);
+    throw;
+  }
   finish_study(study, outcome, {});
 }
 

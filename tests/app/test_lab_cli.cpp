@@ -422,6 +422,8 @@ TEST_CASE("a sweep stopped while a point runs resumes that point from its checkp
   INFO(stopped.output << file_text(folder + ".log"));
   REQUIRE_THAT(stopped.output, Contains("exit 130"));
   REQUIRE(runfile::Reader(run_path).has_checkpoint());
+  // The manifest says so.
+  CHECK_THAT(file_text(folder + "/sweep.csv"), Contains("small_lab_seed-4.h5,interrupted,"));
   const Result resumed = run("--threads 1 sweep '" + sweep + "' -o '" + folder + "'");
   INFO(resumed.output);
   CHECK(resumed.exit_code == 0);
