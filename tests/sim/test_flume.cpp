@@ -27,8 +27,7 @@ LabScene paper_lab(Gradation gradation = Gradation::even) {
   LabScene lab;
   lab.gradation = gradation;
   lab.friction = paper_friction(gradation);
-  lab.rolling_friction = {calibrated_rolling_friction, calibrated_rolling_friction,
-                          calibrated_rolling_friction};
+  lab.rolling_friction = calibrated_rolling_friction(gradation);
   return lab;
 }
 

@@ -666,6 +666,12 @@ TEST_CASE("lab scene: the paper's defaults, test groups and overrides", "[scene_
   CHECK(group4.gradation == Gradation::fine);
   CHECK(group4.friction.ball_ball == Approx(0.45));
   CHECK(group4.friction.ball_valley == Approx(0.12));
+  // Rolling resistance graded as Table 3 grades friction: the fine material's 1.125, 1.2 and 1.2 times the
+  // even material's 0.2.
+  CHECK(group4.rolling_friction.ball_ball == Approx(0.225));
+  CHECK(group4.rolling_friction.ball_landslide == Approx(0.24));
+  CHECK(group4.rolling_friction.ball_valley == Approx(0.24));
+  CHECK(defaults.rolling_friction.ball_landslide == Approx(0.2));
 
   const LabScene custom = parse_lab_scene(
       "[lab]\ngradation = \"coarse\"\nscale = 2.0\n[lab.friction]\nball_valley = 0.2\n"
@@ -674,7 +680,7 @@ TEST_CASE("lab scene: the paper's defaults, test groups and overrides", "[scene_
   CHECK(custom.friction.ball_ball == Approx(0.35));
   CHECK(custom.friction.ball_valley == Approx(0.2));
   CHECK(custom.rolling_friction.ball_ball == Approx(0.05));
-  CHECK(custom.rolling_friction.ball_valley == Approx(calibrated_rolling_friction));
+  CHECK(custom.rolling_friction.ball_valley == Approx(0.16));  // the coarse material's default
   CHECK(custom.start_angle_deg == 55.0);
 
   const LabEstimate estimate = estimate_lab_scene(custom);

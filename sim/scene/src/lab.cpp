@@ -85,6 +85,18 @@ LabFrictionTable paper_friction(Gradation gradation) {
   return {0.40, 0.15, 0.10};
 }
 
+LabFrictionTable calibrated_rolling_friction(Gradation gradation) {
+  switch (gradation) {
+    case Gradation::fine:
+      return {0.225, 0.24, 0.24};
+    case Gradation::even:
+      return {0.2, 0.2, 0.2};
+    case Gradation::coarse:
+      return {0.175, 0.16, 0.16};
+  }
+  return {0.2, 0.2, 0.2};
+}
+
 bool is_lab_scene(std::string_view text) {
   try {
     return toml::parse(text).contains("lab");
@@ -265,8 +277,7 @@ LabScene parse_lab_scene(std::string_view text, const std::string& path_for_mess
   }
   scene.friction = paper_friction(scene.gradation);
   read_friction_table(lab.table("friction"), scene.friction);
-  scene.rolling_friction = {calibrated_rolling_friction, calibrated_rolling_friction,
-                            calibrated_rolling_friction};
+  scene.rolling_friction = calibrated_rolling_friction(scene.gradation);
   read_friction_table(lab.table("rolling_friction"), scene.rolling_friction);
   if (auto output = lab.table("output")) {
     scene.output_interval = output->number_or("interval", scene.output_interval, rules::non_negative_time);

@@ -40,9 +40,12 @@ struct LabFrictionTable {
 /// Table 3 of the paper.
 LabFrictionTable paper_friction(Gradation gradation);
 
-/// The rolling-resistance coefficient the paper does not give, ball-ball and ball-facet: calibrated on test
-/// group 2 against the paper's timeline and deposit (scenes/CALIBRATION.md).
-inline constexpr double calibrated_rolling_friction = 0.2;
+/// The rolling-resistance coefficients the paper does not give. The even gradation's, 0.2 for every contact
+/// class, are calibrated on test group 2 against the paper's timeline and deposit; the other gradations'
+/// are scaled from them as Table 3 scales each class's friction (coarse 0.35/0.40, 0.12/0.15, 0.08/0.10 of
+/// the even material's, fine 0.45/0.40, 0.18/0.15, 0.12/0.10): rolling resistance stands for the grains'
+/// shape and roughness, which Table 3 grades by material (scenes/CALIBRATION.md).
+LabFrictionTable calibrated_rolling_friction(Gradation gradation);
 
 /// The dashpot mode of a lab scene's contacts: PFC's default dp_mode 0 (the paper gives Table 2's damping
 /// ratios and no mode). It decides the deposit more than any coefficient: only with the shear dashpot acting
