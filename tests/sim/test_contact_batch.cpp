@@ -65,27 +65,48 @@ Vec3 random_vector(std::mt19937_64& rng, double scale) {
   return {u(rng), u(rng), u(rng)};
 }
 
-}  // namespace
-
-TEST_CASE("batched ball-ball contacts give the bits of the contact law one contact at a time", "[contact]") {
-  std::mt19937_64 rng(20261217);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  const double dt = 1.0e-5;
-  // Every dashpot mode, with and without rolling resistance, and a rule without stiffness (no rolling
-  // spring).
+/// Every dashpot mode with and without rolling resistance (`rolling`), `friction` (if > 0) for all, mode
+/// `other_ratio_mode` with another stiffness ratio, and a rule without stiffness (no rolling spring).
+std::vector<ContactParams> every_mode(double rolling, int other_ratio_mode, double friction = 0.0) {
   std::vector<ContactParams> rules;
   for (int mode = 0; mode < 4; ++mode) {
-    for (const double rolling : {0.0, 0.1}) {
+    for (const double r : {0.0, rolling}) {
       ContactParams p;
       p.dashpot_mode = static_cast<DashpotMode>(mode);
-      p.rolling_friction = rolling;
-      p.stiffness_ratio = mode == 1 ? 1.5 : 1.0;
+      if (friction > 0.0) p.friction = friction;
+      p.rolling_friction = r;
+      p.stiffness_ratio = mode == other_ratio_mode ? 1.5 : 1.0;
       rules.push_back(p);
     }
   }
   ContactParams soft;
   soft.modulus = 0.0;
   rules.push_back(soft);
+  return rules;
+}
+
+/// Contact c's stored springs, by c % 4: new (no history), far below the caps, far above them (a rolling
+/// moment up to `large_moment`), along the normal `along`.
+contact::History history_case(std::size_t c, std::mt19937_64& rng, const Vec3& along, double large_moment) {
+  switch (c % 4) {
+    case 0:
+      return {};
+    case 1:
+      return {random_vector(rng, 1e-4), random_vector(rng, 1e-7)};
+    case 2:
+      return {random_vector(rng, 10.0), random_vector(rng, large_moment)};
+    default:
+      return {3.0 * along, -1e-3 * along};
+  }
+}
+
+}  // namespace
+
+TEST_CASE("batched ball-ball contacts give the bits of the contact law one contact at a time", "[contact]") {
+  std::mt19937_64 rng(20261217);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const double dt = 1.0e-5;
+  const std::vector<ContactParams> rules = every_mode(0.1, 1);
 
   const std::size_t count = 1000;  // many batches, the last one partly filled
   std::vector<Sphere> owners, partners;
@@ -105,21 +126,7 @@ TEST_CASE("batched ball-ball contacts give the bits of the contact law one conta
     b.velocity = random_vector(rng, 2.0);
     a.spin = random_vector(rng, 50.0);
     b.spin = random_vector(rng, 50.0);
-    // New contacts (no history), stored springs far below and far above the caps, one along the normal.
-    contact::History h;
-    switch (c % 4) {
-      case 0:
-        break;
-      case 1:
-        h = {random_vector(rng, 1e-4), random_vector(rng, 1e-7)};
-        break;
-      case 2:
-        h = {random_vector(rng, 10.0), random_vector(rng, 0.1)};
-        break;
-      default:
-        h = {3.0 * direction, -1e-3 * direction};
-        break;
-    }
+    const contact::History h = history_case(c, rng, direction, 0.1);
     owners.push_back(a);
     partners.push_back(b);
     rule_of.push_back(c % rules.size());
@@ -203,20 +210,7 @@ TEST_CASE("batched ball-facet contacts give the bits of the contact law one cont
   std::mt19937_64 rng(20261223);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   const double dt = 1.0e-5;
-  std::vector<ContactParams> rules;
-  for (int mode = 0; mode < 4; ++mode) {
-    for (const double rolling : {0.0, 0.2}) {
-      ContactParams p;
-      p.dashpot_mode = static_cast<DashpotMode>(mode);
-      p.friction = 0.1;
-      p.rolling_friction = rolling;
-      p.stiffness_ratio = mode == 2 ? 1.5 : 1.0;
-      rules.push_back(p);
-    }
-  }
-  ContactParams soft;
-  soft.modulus = 0.0;
-  rules.push_back(soft);
+  const std::vector<ContactParams> rules = every_mode(0.2, 2, 0.1);
 
   const std::size_t count = 1000;
   std::vector<WallCase> cases;
@@ -233,19 +227,7 @@ TEST_CASE("batched ball-facet contacts give the bits of the contact law one cont
     w.arm = -distance * w.facet_normal;
     if (c % 3 == 0) w.facet_velocity = random_vector(rng, 1.0);
     if (c % 7 == 0) w.sphere.spin = Vec3::Zero();
-    switch (c % 4) {
-      case 0:
-        break;
-      case 1:
-        w.history = {random_vector(rng, 1e-4), random_vector(rng, 1e-7)};
-        break;
-      case 2:
-        w.history = {random_vector(rng, 10.0), random_vector(rng, 10.0)};
-        break;
-      default:
-        w.history = {3.0 * w.facet_normal, -1e-3 * w.facet_normal};
-        break;
-    }
+    w.history = history_case(c, rng, w.facet_normal, 10.0);
     w.rule = c % rules.size();
     cases.push_back(w);
   }

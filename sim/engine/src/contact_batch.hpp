@@ -335,6 +335,9 @@ struct WallContactBatch : ContactLanes {
   void evaluate(double dt);
 
  private:
+  /// The contact frame (the normal towards the facet's closest point, the facet's when the centre lies on
+  /// it), the velocity of the facet relative to the sphere there, the law with ball_facet_stiffness and the
+  /// sphere's own radius and mass, and the normal force.
   void frame_and_normal_force(double dt) {
     const std::size_t count = size;
     for (std::size_t s = 0; s < count; ++s) {
@@ -359,6 +362,7 @@ struct WallContactBatch : ContactLanes {
     }
   }
 
+  /// The moment on i of the contact force at the facet's point, and the rolling moment.
   void moments() {
     const std::size_t count = size;
     for (std::size_t s = 0; s < count; ++s) {
