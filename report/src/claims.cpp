@@ -290,54 +290,56 @@ std::string difference_of(const std::string& id) {
        "although "
        "the plan view shows a deposit round the axis."},
       {"C4",
-       "The lab's entering times do not fall with coarseness (scale 2, 3 seeds: 60 deg 0.748, 0.745, 0.761 "
-       "s; 50 deg 0.781, 0.791, 0.797 s), while its completion times do (60 deg 2.32, 2.14, 2.07 s). Full "
-       "scale does not change it: the coarse front enters after the even one (60 deg 0.752 against 0.744 s, "
-       "50 deg 0.792 against 0.768 s) while its accumulation completes earlier (1.977 against 2.102 s). Nor "
-       "does the chute's contact law: with no shear dashpot while a grain slides on the chute (dashpot mode "
-       "3 "
-       "there, so that Table 3's lower chute friction of the coarse material, 0.12 against 0.15, alone "
-       "brakes "
-       "it) the coarse front enters no sooner (0.664 against 0.667 s at 60 deg, scale 2, one seed; "
-       "scenes/CALIBRATION.md). The front is the first 1% of the mass past the outlet. What would move it "
-       "has not been found: neither the scale nor the chute's dashpot does."},
+       "Completion falls with coarseness in every seed at both angles (60 deg: 2.46, 2.09, 1.96 s; 50 deg: "
+       "2.53, 2.18, 2.02 s), and the entering time falls in the means (60 deg: 0.756, 0.744, 0.736 s; 50 "
+       "deg: 0.796, 0.773, 0.769 s) but by less than the seeds' spread (single runs of group 2 enter "
+       "0.737-0.759 s). The front is the first 1% of the mass past the outlet: in every gradation it is "
+       "the largest spheres, which sorting brings forward, so its time moves less than the bulk's. What "
+       "moved it is the rolling resistance, which brakes the grains on the chute in dashpot mode 0 (they "
+       "roll there rather than slide): graded by material as Table 3 grades friction (coarse 0.175 / 0.16 "
+       "/ 0.16, fine 0.225 / 0.24 / 0.24 against 0.2), the coarse front came 0.019 s earlier at 60 deg "
+       "(0.736 against 0.755 s with 0.2 for all materials) and the fine front 0.010 s later at 50 deg. "
+       "Differences beyond the spread (1.6-2.5 times the present ones) would take a stronger grading, not "
+       "run (scenes/CALIBRATION.md)."},
       {"C5",
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
        "(the bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both "
        "angles tend to the same speed, and the larger angle's gain is partly lost at its sharper knee (20 "
-       "against 10 deg of change of slope). At full scale the deposit at 50 deg lies a few millimetres "
-       "farther from the outlet than at 60 deg: coarse, three seeds (packed fill), 0.317 +/- 0.004 against "
-       "0.313 +/- 0.004 m; even, one seed, 0.308 against 0.304 m. With 0.6 m of free start-up slope below "
-       "the bin (scenes/CALIBRATION.md) the two angles' deposits still lie within a millimetre of each "
-       "other: the model's start-up angle does not move the deposit."},
+       "against 10 deg of change of slope). Over three seeds the outlet distances of the two angles lie "
+       "within their spread at every gradation (fine 0.300 / 0.294, even 0.310 / 0.310, coarse 0.324 / "
+       "0.322 m at 50 / 60 deg), the 50 deg deposit as far out as the 60 deg one or farther. Neither 0.6 m "
+       "of free start-up slope below the bin nor Coulomb friction alone on the chute (dashpot mode 3 "
+       "there) separated them (scenes/CALIBRATION.md): the model's start-up angle does not move the "
+       "deposit."},
       {"C6",
-       "The reach up the opposite bank is as large or larger at 50 deg than at 60 deg (full scale: coarse, "
-       "three seeds, 0.257 +/- 0.012 against 0.250 +/- 0 m; even, one seed, 0.25 against 0.23 m; one step of "
-       "the 0.02 m grid is 0.02 m of height), and the coarse share of the middle third is the same (coarse "
-       "0.915 +/- 0.005 against 0.913 +/- 0.005; even 0.707 and 0.706). The start-up angle acts only over "
-       "the 0.1 m between the gate and the knee, so the flows reach the outlet at nearly the same speed "
-       "(C5)."},
+       "The even material's coarse share of the middle third is larger at 50 deg than at 60 deg in every "
+       "seed (0.706 +/- 0.002 against 0.696 +/- 0.006); the coarse and fine materials' shares, and the "
+       "reach up the opposite bank at every gradation (0.24-0.26 m, one 0.02 m cell of the grid apart), "
+       "are the same at both angles within the spread. The start-up angle acts only over the 0.1 m "
+       "between the gate and the knee, so the flows reach the outlet at nearly the same speed (C5)."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
        "opposite bank move it as much as the gradation does."},
       {"C8",
-       "The comparison reads 'flatter' as a lower maximum thickness, which is highest for the even material "
-       "in "
-       "the lab. The paper says 'flat and narrow' of the plan contour (section 3.3, Fig. 7a: 'the contour "
-       "shape "
-       "gradually becomes flat and narrow'), which a thickness does not measure; without the paper's figures "
-       "the "
-       "reading is kept and marked here. The widths fall with coarseness (60 deg: 1.81, 1.78, 1.71 m) but "
-       "within "
-       "their spread, and the outline irregularity falls instead of rising: the coarse outline is drawn "
-       "round "
-       "fewer, larger discs."},
+       "The comparison reads 'flatter' as a lower maximum thickness: it falls with coarseness at 50 deg "
+       "(0.333, 0.326, 0.310 m) and not at 60 deg (0.314, 0.306, 0.314 m), within the spread at both. The "
+       "outline irregularity (1 - plan area / area of its convex hull) falls with coarseness at both "
+       "angles (60 deg: 0.344, 0.312, 0.293), where the paper's contour becomes 'no longer smooth': the "
+       "coarse outline is drawn round fewer, larger discs, and the fine groups' outlines at scale 2 round "
+       "spheres twice their size. The widths compare only seeds whose outline closes before the end walls "
+       "(single spheres along the V join some outlines to an end wall), and the coarse deposit is the "
+       "widest at 60 deg (1.88 against 1.83 m even). The paper says 'flat and narrow' of the plan contour "
+       "(section 3.3, Fig. 7a), which a thickness does not measure; without the paper's figures the "
+       "reading is kept and marked here."},
       {"C9",
        "The fine-zone area counts grid cells more than half fine by mass; at a reduced scale the fine class "
        "(d <= 10 mm x scale) is a small share of the coarse gradation's mass, so its zone is a few cells."},
       {"C10",
-       "The bank heights are the highest profile points in a 0.1 m band round the chute axis; a single large "
-       "sphere on the profile sets them, so they move with the seed."},
+       "At 50 deg the inner bank falls with coarseness in every seed (0.359, 0.339, 0.319 m); at 60 deg it "
+       "falls from fine to even and not from even to coarse (0.373, 0.329, 0.329 m). The outer bank is "
+       "highest for the coarse material at both angles (0.325 and 0.339 m) but lowest for the even one "
+       "(0.313 and 0.325 m), within the spread. The heights are the highest profile points in a 0.1 m "
+       "band round the chute axis, where a single large sphere sets them, so they move with the seed."},
       {"C11",
        "The profile angle is the slope of a least-squares line through the centre-line profile across the "
        "trench, positive rising towards the opposite bank. The lab's profiles fall towards the opposite bank "
