@@ -535,24 +535,24 @@ void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std
 /// its end (a signal, an error of the pipeline itself): complete, interrupted (a checkpoint to resume from),
 /// failed, or not run.
 void statuses_from_run_files(Study& study, const std::string& why) {
-  for (Point* p : study.planned) {
-    p->status = "not run";
-    p->message = why;
-    if (!fs::exists(p->run_path)) continue;
-    try {
-      const runfile::Reader reader(p->run_path);
-      const auto events = reader.events();
-      if (events.contains("end")) {
-        p->status = "complete";
-        p->message.clear();
-      } else if (events.contains("failed")) {
-        p->status = "failed";
-      } else if (reader.has_checkpoint()) {
-        p->status = "interrupted";
-        p->message += "; the same command resumes it from its checkpoint";
-      }
-    } catch (const InputError&) {
-      // not a readable run file: it is run again, as a point not run
+  for (std::size_t k = 0; k < study.planned.size(); ++k) {
+    Point& p = *study.planned[k];
+    p.status = "not run";
+    p.message = why;
+    switch (run_file_state(p.run_path, study.plans[k].text)) {
+      case RunFileState::complete:
+        p.status = "complete";
+        p.message.clear();
+        break;
+      case RunFileState::failed:
+        p.status = "failed";
+        break;
+      case RunFileState::resumable:
+        p.status = "interrupted";
+        p.message += "; the same command resumes it from its checkpoint";
+        break;
+      case RunFileState::none:
+        break;
     }
   }
 }

@@ -41,19 +41,19 @@ std::string file_text(const std::string& path) {
 
 enum class Existing { none, complete, resumable, simulated_side_by_side };
 
-/// What an existing run file at `run_path` holds for the scene text `scene_text` (after its overrides).
+/// What lab does with an existing run file: keeps a complete one, resumes one with a checkpoint, runs the
+/// scene again otherwise (a failed run included).
 Existing existing_run(const std::string& run_path, const std::string& scene_text) {
-  if (!fs::exists(run_path)) return Existing::none;
-  try {
-    const runfile::Reader reader(run_path);
-    if (reader.header().scene_hash != runfile::sha256_hex(scene_text)) return Existing::none;
-    const auto events = reader.events();
-    if (events.contains("end")) return Existing::complete;
-    if (events.contains("failed")) return Existing::none;
-    return reader.has_checkpoint() ? Existing::resumable : Existing::none;
-  } catch (const InputError&) {
-    return Existing::none;  // not a readable run file: run again
+  switch (run_file_state(run_path, scene_text)) {
+    case RunFileState::complete:
+      return Existing::complete;
+    case RunFileState::resumable:
+      return Existing::resumable;
+    case RunFileState::none:
+    case RunFileState::failed:
+      break;
   }
+  return Existing::none;
 }
 
 /// One scene of the lab: where its run file goes and what is there already.
@@ -262,6 +262,20 @@ void simulate_here(LabScene& scene, int threads) {
 }
 
 }  // namespace
+
+RunFileState run_file_state(const std::string& run_path, const std::string& scene_text) {
+  if (!fs::exists(run_path)) return RunFileState::none;
+  try {
+    const runfile::Reader reader(run_path);
+    if (reader.header().scene_hash != runfile::sha256_hex(scene_text)) return RunFileState::none;
+    const auto events = reader.events();
+    if (events.contains("end")) return RunFileState::complete;
+    if (events.contains("failed")) return RunFileState::failed;
+    return reader.has_checkpoint() ? RunFileState::resumable : RunFileState::none;
+  } catch (const InputError&) {
+    return RunFileState::none;  // not a readable run file
+  }
+}
 
 std::string simulate_or_keep(const ScenePlan& plan, const std::string& run_path, int threads) {
   LabScene scene;

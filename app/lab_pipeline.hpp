@@ -46,6 +46,14 @@ struct LabOutcome {
   std::vector<SceneOutcome> scenes;  ///< in the order of the plans
 };
 
+/// What a run file holds for a scene: nothing usable (no file, an unreadable one, or the run of another scene
+/// text), a complete run, a run that failed, or one that stopped with a checkpoint to resume from.
+enum class RunFileState { none, complete, failed, resumable };
+
+/// The state of the run file at `run_path` for the scene text `scene_text` (after its overrides, as
+/// ScenePlan::text holds it).
+RunFileState run_file_state(const std::string& run_path, const std::string& scene_text);
+
 /// Makes `run_path` a complete run of `plan` in this process: kept when it is one already, resumed from its
 /// checkpoint, or simulated. Returns why it failed, "" when it did not.
 std::string simulate_or_keep(const ScenePlan& plan, const std::string& run_path, int threads);
