@@ -42,9 +42,10 @@ struct ContactLanes {
   // The history: the shear spring force on i (in and out), the rolling moment on i (in, out).
   Vec3Lanes spring, moment, rolling_moment;
 
-  // Outputs: the force on i (the partner gets the opposite), the energy dissipated by the normal dashpot,
-  // the shear dashpot, the Coulomb slider and the rolling slip.
-  Vec3Lanes force;
+  // Outputs: the force on i (the partner gets the opposite), its moment on i about i's centre with the
+  // rolling moment, the energy dissipated by the normal dashpot, the shear dashpot, the Coulomb slider and
+  // the rolling slip.
+  Vec3Lanes force, moment_i;
   Lanes<double> normal_dashpot_work, shear_dashpot_work, slip, rolling_slip;
 
   // Between the stages.
@@ -53,12 +54,13 @@ struct ContactLanes {
 
   bool full() const { return size == kCapacity; }
 
-  History history(std::size_t s) const {
-    return {Vec3(spring[0][s], spring[1][s], spring[2][s]),
-            Vec3(rolling_moment[0][s], rolling_moment[1][s], rolling_moment[2][s])};
-  }
-  Vec3 force_on_i(std::size_t s) const { return {force[0][s], force[1][s], force[2][s]}; }
-  Vec3 normal_of(std::size_t s) const { return {normal[0][s], normal[1][s], normal[2][s]}; }
+  History history(std::size_t s) const { return {lane(spring, s), lane(rolling_moment, s)}; }
+  Vec3 force_on_i(std::size_t s) const { return lane(force, s); }
+  Vec3 moment_on_i(std::size_t s) const { return lane(moment_i, s); }
+  Vec3 normal_of(std::size_t s) const { return lane(normal, s); }
+
+  /// Lane s of `v` as a vector.
+  static Vec3 lane(const Vec3Lanes& v, std::size_t s) { return {v[0][s], v[1][s], v[2][s]}; }
 
  protected:
   /// Stores lane s's parameters and history.
@@ -209,8 +211,8 @@ struct BallContactBatch : ContactLanes {
   Vec3Lanes d, vi, vj, wi, wj;
   Lanes<double> distance2, ri, rj, mi, mj;
 
-  // Outputs besides the force: the moments on i and on j.
-  Vec3Lanes moment_i, moment_j;
+  // Output besides the force and the moment on i: the moment on j.
+  Vec3Lanes moment_j;
   // Between the stages: the lever arms of the contact point along the normal.
   Lanes<double> arm_i, arm_j;
 
@@ -234,8 +236,7 @@ struct BallContactBatch : ContactLanes {
     add_law(s, params, history);
   }
 
-  Vec3 moment_on_i(std::size_t s) const { return {moment_i[0][s], moment_i[1][s], moment_i[2][s]}; }
-  Vec3 moment_on_j(std::size_t s) const { return {moment_j[0][s], moment_j[1][s], moment_j[2][s]}; }
+  Vec3 moment_on_j(std::size_t s) const { return lane(moment_j, s); }
   /// What the contact dissipated, summed as `contact::evaluate` sums it into a fresh Dissipation.
   Dissipation dissipation(std::size_t s) const {
     return {0.0 + normal_dashpot_work[s] + shear_dashpot_work[s], slip[s], rolling_slip[s]};
@@ -308,9 +309,6 @@ struct WallContactBatch : ContactLanes {
   Vec3Lanes d, vi, wi, facet_velocity, fallback_normal;
   Lanes<double> distance2, ri, mi, moving;
 
-  // Output besides the force: the moment on i, arm x force + rolling moment.
-  Vec3Lanes moment_i;
-
   void add(const Vec3& arm, double radius, double mass, const Vec3& velocity, const Vec3& spin,
            const Vec3& wall_velocity, const Vec3& facet_unit_normal, const ContactParams& params,
            const History& history) {
@@ -329,7 +327,9 @@ struct WallContactBatch : ContactLanes {
     add_law(s, params, history);
   }
 
-  Vec3 moment_on_i(std::size_t s) const { return {moment_i[0][s], moment_i[1][s], moment_i[2][s]}; }
+  /// The velocity of lane s's facet, and whether it moves.
+  Vec3 facet_velocity_of(std::size_t s) const { return lane(facet_velocity, s); }
+  bool facet_moves(std::size_t s) const { return moving[s] != 0.0; }
 
   /// Evaluates all contacts over the time step `dt`: forces, moments, dissipation, and the new history.
   void evaluate(double dt);

@@ -1106,8 +1106,7 @@ struct Engine::Impl {
       state.touching = true;
       state.normal = batch.normal_of(s);
       const Vec3 f = batch.force_on_i(s);
-      const Vec3& wall_velocity = facet_velocity[static_cast<std::size_t>(candidate_facet[c])];
-      if (wall_velocity != Vec3::Zero()) wall_work[i] += f.dot(wall_velocity) * dt;
+      if (batch.facet_moves(s)) wall_work[i] += f.dot(batch.facet_velocity_of(s)) * dt;
       force[i] += f;
       torque[i] += batch.moment_on_i(s);
       // contact::evaluate's order of sums.
