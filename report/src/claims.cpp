@@ -335,11 +335,14 @@ std::string difference_of(const std::string& id) {
        "The fine-zone area counts grid cells more than half fine by mass; at a reduced scale the fine class "
        "(d <= 10 mm x scale) is a small share of the coarse gradation's mass, so its zone is a few cells."},
       {"C10",
-       "At 50 deg the inner bank falls with coarseness in every seed (0.359, 0.339, 0.319 m); at 60 deg it "
-       "falls from fine to even and not from even to coarse (0.373, 0.329, 0.329 m). The outer bank is "
-       "highest for the coarse material at both angles (0.325 and 0.339 m) but lowest for the even one "
-       "(0.313 and 0.325 m), within the spread. The heights are the highest profile points in a 0.1 m "
-       "band round the chute axis, where a single large sphere sets them, so they move with the seed."},
+       "The heights are the mean surface of the centre-line profile over each side of the trench (the "
+       "highest point, read before, was set by single large spheres near the crests and ordered no "
+       "gradation). The inner side falls with coarseness at both angles in every seed (60 deg: 0.342, "
+       "0.314, 0.300 m; 50 deg: 0.334, 0.315, 0.298 m) and the outer side rises at 60 deg (0.278, 0.294, "
+       "0.305 m); at 50 deg it rises in every seed too (0.291, 0.295, 0.314 m), but from the fine to the "
+       "even material by 4 mm against a spread of 5 mm, so the claim stays undecided on that one step. The "
+       "trend is the paper's climbing: the coarser the fill, the more of the deposit lies on the opposite "
+       "bank (C7, C11)."},
       {"C11",
        "The profile angle is the slope of a least-squares line through the centre-line profile across the "
        "trench, positive rising towards the opposite bank. The lab's profiles fall towards the opposite bank "

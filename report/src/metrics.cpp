@@ -132,9 +132,13 @@ std::vector<Metric> metric_definitions() {
       {"outlet_distance_m", "Distance from the chute outlet", "m", "deposit centroid x - chute outlet x",
        kNaN},
       {"inner_bank_height_m", "Height at the landslide bank", "m",
-       "highest deposit surface on the centre-line profile over x < 0 (above the valley bottom)", kNaN},
+       "mean deposit surface on the centre-line profile over x < 0 (above the valley bottom), where it has "
+       "debris",
+       kNaN},
       {"outer_bank_height_m", "Height at the opposite bank", "m",
-       "highest deposit surface on the centre-line profile over x > 0 (above the valley bottom)", kNaN},
+       "mean deposit surface on the centre-line profile over x > 0 (above the valley bottom), where it has "
+       "debris",
+       kNaN},
       {"opposite_bank_reach_m", "Reach up the opposite bank", "m",
        "highest valley-surface elevation on the opposite bank (x > 0) covered by the deposit (thickness "
        "grid)",
@@ -487,17 +491,19 @@ RunMetrics compute_metrics(const RunInput& run) {
   set("centroid_z_m", centroid[2]);
   set("outlet_distance_m", centroid[0] - g.flume.outlet[0]);
 
-  double inner = kNaN;
-  double outer = kNaN;
+  // The stacking height of each side (paper Fig. 8) is the mean of the profile over that side, not its
+  // highest point: one large sphere perched near a crest would set a maximum.
+  double height_sum[2] = {0.0, 0.0};
+  int height_count[2] = {0, 0};
   for (std::size_t k = 0; k < result.profile.x.size(); ++k) {
     const double z = result.profile.surface_z[k];
-    if (std::isnan(z)) continue;
-    double& side = result.profile.x[k] < 0.0 ? inner : outer;
-    if (result.profile.x[k] == 0.0) continue;
-    if (std::isnan(side) || z > side) side = z;
+    if (std::isnan(z) || result.profile.x[k] == 0.0) continue;
+    const int side = result.profile.x[k] < 0.0 ? 0 : 1;
+    height_sum[side] += z;
+    ++height_count[side];
   }
-  set("inner_bank_height_m", inner);
-  set("outer_bank_height_m", outer);
+  set("inner_bank_height_m", height_count[0] > 0 ? height_sum[0] / height_count[0] : kNaN);
+  set("outer_bank_height_m", height_count[1] > 0 ? height_sum[1] / height_count[1] : kNaN);
   set("profile_angle_deg", degrees(std::atan(result.profile.fit_slope)));
   set("profile_roughness_m", result.profile.fit_rms_residual);
 
