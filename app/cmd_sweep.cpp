@@ -22,6 +22,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <string>
@@ -37,6 +38,7 @@
 #include "mpi_queue.hpp"
 #include "report_stage.hpp"
 #include "scene_plan.hpp"
+#include "stop_signals.hpp"
 
 namespace debrislab::app {
 
@@ -581,8 +583,11 @@ void run_sweep(const SweepOptions& options, const GlobalOptions& global) {
 
 /// The sweep as one rank of an MPI job: rank 0 hands the points out (a work queue) and then writes the
 /// manifest and the report; every other rank simulates the points it is handed, each on its OpenMP threads.
+/// SIGINT or SIGTERM (mpirun and srun pass them to every rank): the ranks checkpoint the runs under way and
+/// take no more points, and rank 0 writes the manifest from the run files, as a stopped serial sweep does.
 void run_sweep_over_ranks(const SweepOptions& options, const GlobalOptions& global) {
   const MpiSession session;
+  catch_stop_signals();
   Study study = plan_study(options, session.rank() == 0);
   if (session.rank() == 0) {
     fs::create_directories(options.output);
@@ -591,14 +596,50 @@ void run_sweep_over_ranks(const SweepOptions& options, const GlobalOptions& glob
     std::fflush(stdout);
     write_manifest(study.manifest, study.sweep, study.points);
   }
-  const std::vector<std::string> failures =
-      run_task_queue(session, static_cast<int>(study.plans.size()), [&](int task) {
+  const std::vector<TaskResult> results = run_task_queue(
+      session, static_cast<int>(study.plans.size()),
+      [&](int task) -> TaskResult {
         const auto k = static_cast<std::size_t>(task);
+        if (stop_signal()->load() != 0) return std::nullopt;  // stopped between two points
         fmt::print("rank {}          {}\n", session.rank(), study.planned[k]->name);
         std::fflush(stdout);
-        return simulate_or_keep(study.plans[k], study.planned[k]->run_path, global.threads);
-      });
+        try {
+          return simulate_or_keep(study.plans[k], study.planned[k]->run_path, global.threads);
+        } catch (const Interrupted& stop) {
+          fmt::print("rank {}          {}: {}\n", session.rank(), study.planned[k]->name, stop.what());
+          std::fflush(stdout);
+          return std::nullopt;
+        }
+      },
+      stop_signal());
+  // A rank that was stopped ends normally: its runs keep their checkpoints, and rank 0, which mpirun or srun
+  // stopped as well, says so and exits with the signal's code (a rank exiting with it first would make mpirun
+  // kill rank 0 before its message).
   if (session.rank() != 0) return;
+  const int signal = stop_signal()->load();
+  const bool all_done =
+      std::all_of(results.begin(), results.end(), [](const TaskResult& r) { return r.has_value(); });
+  if (signal != 0 || !all_done) {
+    statuses_from_run_files(study, signal != 0
+                                       ? fmt::format("the sweep was stopped by signal {}", signal)
+                                       : std::string("a rank was stopped before this point was done"));
+    write_manifest(study.manifest, study.sweep, study.points);
+    fmt::print("manifest        {}\n", study.manifest.string());
+    const std::string why = signal != 0
+                                ? fmt::format("sweep stopped by signal {}", signal)
+                                : std::string("sweep: a rank was stopped before every point was done");
+    // Said here too, before MPI_Finalize: mpirun kills the ranks 1 s after it passed a signal on (unless
+    // --mca odls_base_sigkill_timeout gives them longer), which may be before main() prints the error.
+    fmt::print(
+        "stopped         {}: the same command keeps the complete points and resumes the interrupted "
+        "ones\n",
+        why);
+    std::fflush(stdout);
+    if (signal != 0) throw Interrupted(signal, why);
+    throw RunError(why);
+  }
+  std::vector<std::string> failures;
+  for (const TaskResult& r : results) failures.push_back(*r);
   // The report over the complete points: their run files are kept as they are.
   std::vector<ScenePlan> complete;
   for (std::size_t k = 0; k < study.plans.size(); ++k) {

@@ -31,9 +31,14 @@ bool launched_as_mpi_ranks() {
 
 namespace {
 
-constexpr int kResultTag = 1;  // a rank's result of its last task ("" before its first), asking for the next
+constexpr int kResultTag = 1;  // a rank's report on its last task, asking for the next
 constexpr int kTaskTag = 2;    // rank 0's answer: the next task, or -1 for none
 
+// A report is one letter and the result's text: 'r' ready (before the first task), 'd' done, 's' stopped
+// (the task was not done, the rank takes no more).
+std::string report(char kind, const std::string& text = {}) {
+  return kind + text;
+}
 }  // namespace
 
 MpiSession::MpiSession() {
@@ -47,14 +52,15 @@ MpiSession::~MpiSession() {
   MPI_Finalize();
 }
 
-std::vector<std::string> run_task_queue(const MpiSession& session, int task_count,
-                                        const std::function<std::string(int task)>& work) {
+std::vector<TaskResult> run_task_queue(const MpiSession& session, int task_count,
+                                       const std::function<TaskResult(int task)>& work,
+                                       const std::atomic<int>* stop) {
   if (session.size() < 2) throw RunError("the MPI task queue needs at least two ranks");
   if (session.rank() == 0) {
-    std::vector<std::string> results(static_cast<std::size_t>(task_count));
+    std::vector<TaskResult> results(static_cast<std::size_t>(task_count));
     std::vector<int> doing(static_cast<std::size_t>(session.size()), -1);
-    int next = 0, stopped = 0;
-    while (stopped < session.size() - 1) {
+    int next = 0, finished = 0;
+    while (finished < session.size() - 1) {
       int waiting = 0;
       MPI_Status status;
       MPI_Iprobe(MPI_ANY_SOURCE, kResultTag, MPI_COMM_WORLD, &waiting, &status);
@@ -64,26 +70,30 @@ std::vector<std::string> run_task_queue(const MpiSession& session, int task_coun
       }
       int length = 0;
       MPI_Get_count(&status, MPI_CHAR, &length);
-      std::string result(static_cast<std::size_t>(length), '\0');
-      MPI_Recv(result.data(), length, MPI_CHAR, status.MPI_SOURCE, kResultTag, MPI_COMM_WORLD,
+      std::string message(static_cast<std::size_t>(length), '\0');
+      MPI_Recv(message.data(), length, MPI_CHAR, status.MPI_SOURCE, kResultTag, MPI_COMM_WORLD,
                MPI_STATUS_IGNORE);
       const int source = status.MPI_SOURCE;
       int& task_of_source = doing[static_cast<std::size_t>(source)];
-      if (task_of_source >= 0) results[static_cast<std::size_t>(task_of_source)] = result;
-      const int task = next < task_count ? next++ : -1;
+      const char kind = message.empty() ? 'r' : message.front();
+      if (task_of_source >= 0 && kind == 'd')
+        results[static_cast<std::size_t>(task_of_source)] = message.substr(1);
+      const bool stopping = kind == 's' || (stop != nullptr && stop->load() != 0);
+      const int task = !stopping && next < task_count ? next++ : -1;
       task_of_source = task;
-      if (task < 0) ++stopped;
+      if (task < 0) ++finished;
       MPI_Send(&task, 1, MPI_INT, source, kTaskTag, MPI_COMM_WORLD);
     }
     return results;
   }
-  std::string result;
+  std::string message = report('r');
   for (;;) {
-    MPI_Send(result.data(), static_cast<int>(result.size()), MPI_CHAR, 0, kResultTag, MPI_COMM_WORLD);
+    MPI_Send(message.data(), static_cast<int>(message.size()), MPI_CHAR, 0, kResultTag, MPI_COMM_WORLD);
     int task = -1;
     MPI_Recv(&task, 1, MPI_INT, 0, kTaskTag, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
     if (task < 0) return {};
-    result = work(task);
+    const TaskResult result = work(task);
+    message = result ? report('d', *result) : report('s');
   }
 }
 
@@ -92,7 +102,8 @@ std::vector<std::string> run_task_queue(const MpiSession& session, int task_coun
 MpiSession::MpiSession() {}
 MpiSession::~MpiSession() = default;
 
-std::vector<std::string> run_task_queue(const MpiSession&, int, const std::function<std::string(int)>&) {
+std::vector<TaskResult> run_task_queue(const MpiSession&, int, const std::function<TaskResult(int)>&,
+                                       const std::atomic<int>*) {
   throw RunError("this debrislab was built without MPI: the sweep runs on one machine (--jobs N)");
 }
 

@@ -5,7 +5,9 @@
 // spins). Built only when CMake finds MPI (DEBRISLAB_WITH_MPI).
 #pragma once
 
+#include <atomic>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,10 +32,17 @@ class MpiSession {
   int size_ = 1;
 };
 
+/// What a rank made of a task: its result text (empty for success), or nothing when the rank was stopped (a
+/// signal) before the task was done; a stopped rank takes no more tasks.
+using TaskResult = std::optional<std::string>;
+
 /// Runs tasks 0 .. task_count - 1 over the ranks: on rank 0 returns each task's result (what `work` returned
-/// for it on the rank that did it), on every other rank does the tasks it is handed and returns an empty
-/// list. Needs at least two ranks.
-std::vector<std::string> run_task_queue(const MpiSession& session, int task_count,
-                                        const std::function<std::string(int task)>& work);
+/// for it on the rank that did it; nothing for a task a stopped rank gave back or that was never handed
+/// out), on every other rank does the tasks it is handed and returns an empty list. Once `stop` holds on
+/// rank 0 (the signal it received), rank 0 hands out no more tasks and waits for the tasks under way. Needs
+/// at least two ranks.
+std::vector<TaskResult> run_task_queue(const MpiSession& session, int task_count,
+                                       const std::function<TaskResult(int task)>& work,
+                                       const std::atomic<int>* stop);
 
 }  // namespace debrislab::app
