@@ -328,25 +328,26 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   {
     // What the verdicts rest on: how many seeds each group pooled, and at which scale.
     std::map<std::string, std::vector<std::string>> seeds_of;
+    std::map<std::string, std::set<std::string>> scales_of;
     std::vector<std::string> group_order;
-    std::set<std::string> scales;
     for (const RunReport& run : input.runs) {
       const std::string name = column_name(run);
       if (!seeds_of.count(name)) group_order.push_back(name);
       seeds_of[name].push_back(std::to_string(run.provenance.seed));
       if (const auto scale = run.parameters.find("scale"); scale != run.parameters.end()) {
-        scales.insert(fmt::format("{:g}", scale->second));
+        scales_of[name].insert(fmt::format("{:g}", scale->second));
       }
     }
     std::string basis;
     for (const std::string& name : group_order) {
       std::string list;
       for (const std::string& s : seeds_of[name]) list += (list.empty() ? "" : ", ") + s;
-      basis += fmt::format("{}{}: {} seed{} ({})", basis.empty() ? "" : "; ", name, seeds_of[name].size(),
-                           seeds_of[name].size() == 1 ? "" : "s", list);
+      std::string scales;
+      for (const std::string& s : scales_of[name]) scales += (scales.empty() ? "" : " and ") + s;
+      basis += fmt::format("{}{}: {} seed{} ({}){}", basis.empty() ? "" : "; ", name, seeds_of[name].size(),
+                           seeds_of[name].size() == 1 ? "" : "s", list,
+                           scales.empty() ? "" : fmt::format(", scale {}", scales));
     }
-    std::string scale_list;
-    for (const std::string& s : scales) scale_list += (scale_list.empty() ? "" : ", ") + s;
     std::string incomplete;
     for (const RunReport& run : input.runs) {
       if (!run.provenance.incomplete.empty())
@@ -358,12 +359,11 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                                                 "verdicts that use them are not the lab's."});
     }
     claims_section.blocks.push_back(Paragraph{fmt::format(
-        "The verdicts rest on {} run{}: {}. Scale (every diameter multiplied by): {}. Runs of one group that "
-        "differ only by seed are pooled: a comparison reads their means, shown as mean +/- sample standard "
-        "deviation, is too close to tell when the means differ by no more than the spread of a difference "
-        "of single runs, and says in how many seeds it holds.",
-        input.runs.size(), input.runs.size() == 1 ? "" : "s", basis,
-        scale_list.empty() ? "n/a" : scale_list)});
+        "The verdicts rest on {} run{}: {} (the scale multiplies every diameter; 1 is the paper's). Runs of "
+        "one group that differ only by seed are pooled: a comparison reads their means, shown as mean +/- "
+        "sample standard deviation, is too close to tell when the means differ by no more than the spread "
+        "of a difference of single runs, and says in how many seeds it holds.",
+        input.runs.size(), input.runs.size() == 1 ? "" : "s", basis)});
   }
   doc.sections.push_back(claims_section);
 

@@ -31,7 +31,8 @@ class SyntheticReader {
     header_.parameters = testing::paper_parameters({{"group", group},
                                                     {"start_angle_deg", start_angle},
                                                     {"wall_time_s", 12.5},
-                                                    {"front_mass_share", 0.01}});
+                                                    {"front_mass_share", 0.01},
+                                                    {"scale", 1.0}});
     header_.labels = {{"gradation", gradation}};
     for (double x = -0.1; x <= 0.1; x += 0.02) {
       for (double y = 1.0; y <= 1.5; y += 0.02) {
@@ -187,6 +188,9 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
     CHECK(text.find(heading) != std::string::npos);
   }
   const std::string html = slurp(files.html_index);
+  // The claims say what they rest on: each group's seeds and scale.
+  CHECK(html.find("The verdicts rest on 3 runs: G1: 1 seed (42), scale 1; G2: 1 seed (42), scale 1;") !=
+        std::string::npos);
   // The report's own charts: per run a thickness map and a profile, across runs four overlays (PNG and SVG).
   for (const char* chart :
        {"run00-thickness", "run02-profile", "outlines", "profiles", "timing", "gradations"}) {
