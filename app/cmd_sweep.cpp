@@ -628,8 +628,8 @@ void run_sweep_over_ranks(const SweepOptions& options, const GlobalOptions& glob
     const std::string why = signal != 0
                                 ? fmt::format("sweep stopped by signal {}", signal)
                                 : std::string("sweep: a rank was stopped before every point was done");
-    // Said here too, before MPI_Finalize: mpirun kills the ranks 1 s after it passed a signal on (unless
-    // --mca odls_base_sigkill_timeout gives them longer), which may be before main() prints the error.
+    // Said here too, before MPI_Finalize: a signal to mpirun itself reaches the ranks, and Open MPI kills
+    // them a second later, which may be before main() prints the error.
     fmt::print(
         "stopped         {}: the same command keeps the complete points and resumes the interrupted "
         "ones\n",

@@ -131,11 +131,11 @@ std::vector<Metric> metric_definitions() {
       {"centroid_z_m", "Centroid z", "m", "mass-weighted mean z of the deposit", kNaN},
       {"outlet_distance_m", "Distance from the chute outlet", "m", "deposit centroid x - chute outlet x",
        kNaN},
-      {"inner_bank_height_m", "Height at the landslide bank", "m",
+      {"inner_bank_height_m", "Stacking height, landslide side", "m",
        "mean deposit surface on the centre-line profile over x < 0 (above the valley bottom), where it has "
        "debris",
        kNaN},
-      {"outer_bank_height_m", "Height at the opposite bank", "m",
+      {"outer_bank_height_m", "Stacking height, opposite side", "m",
        "mean deposit surface on the centre-line profile over x > 0 (above the valley bottom), where it has "
        "debris",
        kNaN},
