@@ -485,6 +485,18 @@ int draw_sweep_charts(const Study& study, const Results& results, const fs::path
   return drawn;
 }
 
+/// A complete run's wall time: its flow (and resumes) and, for a lab run, the settling before its file
+/// began; negative when the file does not say.
+double run_wall_seconds(const std::string& run_path) {
+  const runfile::Reader reader(run_path);
+  const auto events = reader.events();
+  const auto wall = events.find("wall_time_s");
+  if (wall == events.end()) return -1.0;
+  const auto& parameters = reader.header().parameters;
+  const auto settle = parameters.find("settle_wall_s");
+  return wall->second + (settle != parameters.end() ? settle->second : 0.0);
+}
+
 /// Statuses from the pipeline's outcome (one a plan), wall times from the run files; the manifest written,
 /// the report named, and a RunError when a point did not complete.
 void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std::string>& failures) {
@@ -493,17 +505,7 @@ void finish_study(Study& study, const LabOutcome& outcome, const std::vector<std
     const std::string failure = k < failures.size() ? failures[k] : outcome.scenes.at(k).failure;
     p.status = failure.empty() ? "complete" : "failed";
     p.message = failure;
-    if (p.status == "complete") {
-      // The run's wall time: its flow (and resumes) and, for a lab run, the settling before its file began.
-      const runfile::Reader reader(p.run_path);
-      const auto events = reader.events();
-      if (const auto wall = events.find("wall_time_s"); wall != events.end()) p.wall_seconds = wall->second;
-      const auto& parameters = reader.header().parameters;
-      if (const auto settle = parameters.find("settle_wall_s");
-          settle != parameters.end() && p.wall_seconds >= 0.0) {
-        p.wall_seconds += settle->second;
-      }
-    }
+    if (p.status == "complete") p.wall_seconds = run_wall_seconds(p.run_path);
   }
   write_manifest(study.manifest, study.sweep, study.points);
   if (!outcome.report_index.empty()) {
@@ -545,6 +547,7 @@ void statuses_from_run_files(Study& study, const std::string& why) {
       case RunFileState::complete:
         p.status = "complete";
         p.message.clear();
+        p.wall_seconds = run_wall_seconds(p.run_path);
         break;
       case RunFileState::failed:
         p.status = "failed";

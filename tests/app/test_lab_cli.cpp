@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -436,7 +437,7 @@ TEST_CASE("a sweep stopped while a point runs resumes that point from its checkp
         runfile::Reader(whole).checkpoint().reals.at("position"));
 }
 
-TEST_CASE("a sweep over MPI ranks stopped while its points run says which to resume, and resumes them",
+TEST_CASE("a sweep over MPI ranks stopped while a point runs says which to resume, and resumes them",
           "[cli][sweep]") {
   REQUIRE(run_shell("command -v mpirun > /dev/null").exit_code == 0);  // openmpi-bin: tools/install-deps.sh
   const fs::path out = scratch_folder("sweep_mpi_stopped");
@@ -444,13 +445,13 @@ TEST_CASE("a sweep over MPI ranks stopped while its points run says which to res
   write_text(sweep, "[sweep]\nscenes = [\"" + small_lab + "\"]\n[sweep.axes]\n\"lab.seed\" = [4, 5, 6]\n");
   const std::string folder = (out / "study").string();
   const std::string mpirun =
-      fmt::format("mpirun {} --oversubscribe -np 3 '{}' --threads 1 sweep '{}' -o '{}'",
+      fmt::format("mpirun {} --oversubscribe -np 2 '{}' --threads 1 sweep '{}' -o '{}'",
                   geteuid() == 0 ? "--allow-run-as-root" : "", DEBRISLAB_EXECUTABLE, sweep, folder);
-  // Ranks 1 and 2 run seeds 4 and 5; once seed 4's run file is there, every rank gets SIGTERM, as a batch
+  // Rank 1 runs the seeds in turn; once seed 5's run file is there, both ranks get SIGTERM, as a batch
   // system's stop sends it (the ranks are mpirun's children).
   const Result stopped = run_shell(fmt::format(
       "{mpirun} > '{out}.log' 2>&1 & pid=$!; "
-      "for i in $(seq 1 600); do [ -f '{out}/runs/small_lab_seed-4.h5' ] && break; sleep 0.05; done; "
+      "for i in $(seq 1 600); do [ -f '{out}/runs/small_lab_seed-5.h5' ] && break; sleep 0.05; done; "
       "sleep 0.5; pkill -TERM -P $pid; wait $pid; echo \"exit $?\"",
       fmt::arg("mpirun", mpirun), fmt::arg("out", folder)));
   const std::string log = file_text(folder + ".log");
@@ -459,13 +460,16 @@ TEST_CASE("a sweep over MPI ranks stopped while its points run says which to res
   CHECK_THAT(log, Contains("stopped         sweep stopped by signal 15"));
   const std::string manifest = file_text(folder + "/sweep.csv");
   INFO(manifest);
-  CHECK_THAT(manifest, Contains("small_lab_seed-4.h5,interrupted,") &&
-                           Contains("small_lab_seed-5.h5,interrupted,") &&
-                           Contains("small_lab_seed-6.h5,not run,"));
+  // The complete point with its wall time, the interrupted one to resume, the last not run.
+  CHECK(std::regex_search(manifest, std::regex("small_lab_seed-4\\.h5,complete,[0-9]+\\.[0-9],")));
+  CHECK_THAT(manifest,
+             Contains("small_lab_seed-5.h5,interrupted,") && Contains("small_lab_seed-6.h5,not run,"));
   const Result resumed = run_shell(mpirun + " 2>&1");
   INFO(resumed.output);
   CHECK(resumed.exit_code == 0);
-  CHECK_THAT(resumed.output, Contains("small_lab_seed-4.h5 was interrupted: resuming from its checkpoint"));
+  CHECK_THAT(resumed.output,
+             Contains("small_lab_seed-4.h5 is complete for this scene: kept") &&
+                 Contains("small_lab_seed-5.h5 was interrupted: resuming from its checkpoint"));
   for (const char* point : {"small_lab_seed-4", "small_lab_seed-5", "small_lab_seed-6"}) {
     CHECK_THAT(file_text(folder + "/sweep.csv"), Contains(std::string(point) + ".h5,complete,"));
   }
