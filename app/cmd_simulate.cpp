@@ -24,6 +24,9 @@ struct SimulateOptions {
   bool force = false;                  ///< replace an existing run file
   bool json = false;                   ///< the summary as JSON
   std::vector<std::string> overrides;  ///< --set KEY=VALUE
+  /// The SHA-256 of the scene text a lab or sweep planned for this run (its hidden --planned-scene-hash): the
+  /// run is refused when the scene file changed since, rather than run with other text than planned.
+  std::string planned_scene_hash;
 };
 
 namespace fs = std::filesystem;
@@ -86,6 +89,12 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
   }
   if (options.scene.empty()) throw InputError("simulate: give a scene file, or --resume RUN.h5");
   const ScenePlan plan = plan_scene_file(options.scene, options.overrides);  // bad input ends here: exit 2
+  if (!options.planned_scene_hash.empty() && runfile::sha256_hex(plan.text) != options.planned_scene_hash) {
+    throw InputError(fmt::format(
+        "{}: the scene file changed after the lab or sweep that runs it read it: a lab or sweep runs its "
+        "scenes with the text they had when it started; run it again for the new text",
+        options.scene));
+  }
   const std::string output =
       options.output_given ? options.output : fs::path(options.scene).stem().string() + ".h5";
   check_output(output, options.scene, options.force);
@@ -110,6 +119,8 @@ void add_simulate_command(CLI::App& parent, const GlobalOptions& global) {
   command->add_option("--resume", options->resume,
                       "continue RUN.h5 from its last checkpoint; the result is bitwise the same as an "
                       "uninterrupted run");
+  // Given by lab and sweep to the runs they start as processes of their own; not for users (no help line).
+  command->add_option("--planned-scene-hash", options->planned_scene_hash)->group("");
   command->callback([options, &global] { run_simulate(*options, global); });
 }
 

@@ -78,6 +78,8 @@ std::vector<std::string> simulate_command(const LabScene& scene, int threads) {
     // lab decided to simulate the scene again: its old run file, if any, is replaced.
     argv.insert(argv.end(), {scene.plan->path, "-o", scene.run_path, "--force"});
     for (const std::string& o : scene.plan->overrides) argv.insert(argv.end(), {"--set", o});
+    // The child reads the scene file again: it must find the text this process planned.
+    argv.insert(argv.end(), {"--planned-scene-hash", runfile::sha256_hex(scene.plan->text)});
   }
   return argv;
 }

@@ -297,6 +297,36 @@ TEST_CASE("lab --jobs runs every scene with its own program when a build replace
   }
 }
 
+TEST_CASE("lab --jobs runs the scene text it read at its start, and refuses a scene file changed since",
+          "[cli][lab]") {
+  const fs::path out = scratch_folder("edited");
+  const std::string text = file_text(small_lab);
+  const std::size_t seed = text.find("seed = 5");
+  REQUIRE(seed != std::string::npos);
+  std::string scenes;
+  for (const char* s : {"5", "6", "7"}) {
+    const std::string scene = (out / (std::string("s") + s + ".toml")).string();
+    write_text(scene, std::string(text).replace(seed, 8, std::string("seed = ") + s));
+    scenes += " '" + scene + "'";
+  }
+  // Two scenes start at once, the third when one has ended: s7.toml's seed is edited once the first two run.
+  const std::string lab = (out / "lab").string();
+  const Result result = run_shell(
+      fmt::format("'{exe}' --threads 2 lab --jobs 2{scenes} -o '{lab}' --set lab.duration=0.3 & pid=$!; "
+                  "until [ -f '{lab}/runs/s5.log' ] && [ -f '{lab}/runs/s6.log' ]; do sleep 0.01; done; "
+                  "sed -i 's/seed = 7/seed = 8/' '{s7}'; wait $pid",
+                  fmt::arg("exe", DEBRISLAB_EXECUTABLE), fmt::arg("scenes", scenes), fmt::arg("lab", lab),
+                  fmt::arg("s7", (out / "s7.toml").string())));
+  INFO(result.output);
+  CHECK(result.exit_code == 1);
+  CHECK_THAT(file_text(lab + "/runs/s7.log"), Contains("s7.toml: the scene file changed after the lab"));
+  CHECK_FALSE(fs::exists(lab + "/runs/s7.h5"));
+  for (const char* stem : {"s5", "s6"}) {
+    INFO(stem);
+    CHECK(runfile::Reader(lab + "/runs/" + stem + ".h5").events().contains("end"));
+  }
+}
+
 TEST_CASE("lab refuses two scenes that would write one run file", "[cli][lab]") {
   const fs::path out = scratch_folder("same_stem");
   fs::create_directories(out / "x");
