@@ -290,59 +290,66 @@ std::string difference_of(const std::string& id) {
        "although "
        "the plan view shows a deposit round the axis."},
       {"C4",
-       "Completion falls with coarseness in every seed at both angles (60 deg: 2.46, 2.09, 1.96 s; 50 deg: "
-       "2.53, 2.18, 2.02 s), and the entering time falls in the means (60 deg: 0.756, 0.744, 0.736 s; 50 "
-       "deg: 0.796, 0.773, 0.769 s) but by less than the seeds' spread (single runs of group 2 enter "
-       "0.737-0.759 s). The front is the first 1% of the mass past the outlet: in every gradation it is "
-       "the largest spheres, which sorting brings forward, so its time moves less than the bulk's. What "
-       "moved it is the rolling resistance, which brakes the grains on the chute in dashpot mode 0 (they "
-       "roll there rather than slide): graded by material as Table 3 grades friction (coarse 0.175 / 0.16 "
-       "/ 0.16, fine 0.225 / 0.24 / 0.24 against 0.2), the coarse front came 0.019 s earlier at 60 deg "
-       "(0.736 against 0.755 s with 0.2 for all materials) and the fine front 0.010 s later at 50 deg. "
-       "Differences beyond the spread (1.6-2.5 times the present ones) would take a stronger grading, not "
-       "run (scenes/CALIBRATION.md)."},
+       "In the lab's calibration ensemble (scenes/CALIBRATION.md: five seeds a group, the fine groups at "
+       "scale 2) completion falls with coarseness in every seed at both angles (60 deg: 2.46, 2.10, 1.96 s; "
+       "50 "
+       "deg: 2.53, 2.18, 2.01 s), and the entering time falls in the means at both angles (60 deg: 0.750, "
+       "0.747, 0.740 s; 50 deg: 0.795, 0.770, 0.768 s) but beyond the seeds' spread only from the fine to "
+       "the even material at 50 deg. The front is the first 1% of the mass past the outlet: in every "
+       "gradation it is the largest spheres, which sorting brings forward, so its time moves less than the "
+       "bulk's. What moved it is the rolling resistance, which brakes the grains on the chute in dashpot "
+       "mode 0 (they roll there rather than slide): graded by material as Table 3 grades friction, it "
+       "brought the coarse front 0.019 s earlier at 60 deg. One fine run at full scale entered 0.02 s "
+       "sooner than the scale-2 ones, as early as the even material: the fines' order may be the scale's."},
       {"C5",
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
        "(the bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both "
        "angles tend to the same speed, and the larger angle's gain is partly lost at its sharper knee (20 "
-       "against 10 deg of change of slope). Over three seeds the outlet distances of the two angles lie "
-       "within their spread at every gradation (fine 0.300 / 0.294, even 0.310 / 0.310, coarse 0.324 / "
-       "0.322 m at 50 / 60 deg), the 50 deg deposit as far out as the 60 deg one or farther. Neither 0.6 m "
-       "of free start-up slope below the bin nor Coulomb friction alone on the chute (dashpot mode 3 "
-       "there) separated them (scenes/CALIBRATION.md): the model's start-up angle does not move the "
-       "deposit."},
+       "against 10 deg of change of slope). in the lab's calibration ensemble (scenes/CALIBRATION.md: five "
+       "seeds a group, the fine groups at scale 2) the outlet distances of the two angles lie within 2-4 mm "
+       "of "
+       "each other at every gradation (fine 0.295 / 0.291, even 0.311 / 0.309, coarse 0.323 / 0.321 m at "
+       "50 / 60 deg), the 50 deg deposit the farther in the means. Neither 0.6 m of free start-up slope "
+       "below the bin nor Coulomb friction alone on the chute (dashpot mode 3 there) separated them "
+       "(scenes/CALIBRATION.md): the model's start-up angle does not move the deposit."},
       {"C6",
-       "The even material's coarse share of the middle third is larger at 50 deg than at 60 deg in every "
-       "seed (0.706 +/- 0.002 against 0.696 +/- 0.006); the coarse and fine materials' shares, and the "
-       "reach up the opposite bank at every gradation (0.24-0.26 m, one 0.02 m cell of the grid apart), "
-       "are the same at both angles within the spread. The start-up angle acts only over the 0.1 m "
-       "between the gate and the knee, so the flows reach the outlet at nearly the same speed (C5)."},
+       "In the lab's calibration ensemble (scenes/CALIBRATION.md: five seeds a group, the fine groups at "
+       "scale 2) every comparison lies within the seeds' spread: the coarse share of the middle third (fine "
+       "0.373 "
+       "/ 0.386, even 0.707 / 0.703, coarse 0.908 / 0.911 at 50 / 60 deg) and the reach up the opposite "
+       "bank (0.23-0.26 m, within one 0.02 m cell of the grid at every gradation). Over three seeds the "
+       "even material's share was larger at 50 deg in every seed; two more seeds undid that. The start-up "
+       "angle acts only over the 0.1 m between the gate and the knee, so the flows reach the outlet at "
+       "nearly the same speed (C5)."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
        "opposite bank move it as much as the gradation does."},
       {"C8",
-       "The comparison reads 'flatter' as a lower maximum thickness: it falls with coarseness at 50 deg "
-       "(0.333, 0.326, 0.310 m) and not at 60 deg (0.314, 0.306, 0.314 m), within the spread at both. The "
-       "outline irregularity (1 - plan area / area of its convex hull) falls with coarseness at both "
-       "angles (60 deg: 0.344, 0.312, 0.293), where the paper's contour becomes 'no longer smooth': the "
-       "coarse outline is drawn round fewer, larger discs, and the fine groups' outlines at scale 2 round "
-       "spheres twice their size. The widths compare only seeds whose outline closes before the end walls "
-       "(single spheres along the V join some outlines to an end wall), and the coarse deposit is the "
-       "widest at 60 deg (1.88 against 1.83 m even). The paper says 'flat and narrow' of the plan contour "
-       "(section 3.3, Fig. 7a), which a thickness does not measure; without the paper's figures the "
-       "reading is kept and marked here."},
+       "The comparison reads 'flatter' as a lower maximum thickness: in the lab's calibration ensemble "
+       "(scenes/CALIBRATION.md: five seeds a group, the fine groups at scale 2) it falls with coarseness at "
+       "50 deg "
+       "(0.328, 0.322, 0.311 m) and not at 60 deg (0.313, 0.308, 0.318 m), within the spread at both. The "
+       "outline irregularity (1 - plan area / area of its convex hull) falls with coarseness in the means "
+       "(60 deg: 0.328, 0.321, 0.301), where the paper's contour becomes 'no longer smooth', within the "
+       "spread: the coarse outline is drawn round fewer, larger discs, and the fine groups' outlines at "
+       "scale 2 round spheres twice their size. The widths compare only seeds whose outline closes before "
+       "the end walls (single spheres along the V join some outlines to an end wall); they differ by less "
+       "than their spread. The paper says 'flat and narrow' of the plan contour (section 3.3, Fig. 7a), "
+       "which a thickness does not measure; without the paper's figures the reading is kept and marked "
+       "here."},
       {"C9",
        "The fine-zone area counts grid cells more than half fine by mass; at a reduced scale the fine class "
        "(d <= 10 mm x scale) is a small share of the coarse gradation's mass, so its zone is a few cells."},
       {"C10",
        "The heights are the mean surface of the centre-line profile over each side of the trench (the "
        "highest point, read before, was set by single large spheres near the crests and ordered no "
-       "gradation). The inner side falls with coarseness at both angles in every seed (60 deg: 0.342, "
-       "0.314, 0.300 m; 50 deg: 0.334, 0.315, 0.298 m) and the outer side rises at 60 deg (0.278, 0.294, "
-       "0.305 m); at 50 deg it rises in every seed too (0.291, 0.295, 0.314 m), but from the fine to the "
-       "even material by 4 mm against a spread of 5 mm, so the claim stays undecided on that one step. The "
-       "trend is the paper's climbing: the coarser the fill, the more of the deposit lies on the opposite "
-       "bank (C7, C11)."},
+       "gradation). In the lab's calibration ensemble (scenes/CALIBRATION.md: five seeds a group, the fine "
+       "groups at scale 2) the inner side falls with coarseness at both angles in every seed (60 deg: 0.344, "
+       "0.316, 0.301 m; 50 deg: 0.338, 0.313, 0.296 m) and the outer side rises at 60 deg beyond the spread "
+       "(0.270, 0.292, 0.306 m); at 50 deg it rises in 4 of 5 seeds (0.283, 0.297, 0.311 m), from the fine "
+       "to the even material by 0.014 m against a spread of 0.015 m, so the claim stays undecided on that "
+       "step. The trend is the paper's climbing: the coarser the fill, the more of the deposit lies on the "
+       "opposite bank (C7, C11)."},
       {"C11",
        "The profile angle is the slope of a least-squares line through the centre-line profile across the "
        "trench, positive rising towards the opposite bank. The lab's profiles fall towards the opposite bank "
