@@ -266,11 +266,9 @@ TEST_CASE("lab --jobs simulates scenes side by side in their own processes, with
   CHECK_THAT(again.output, Contains("is complete for this scene: kept"));
 }
 
-TEST_CASE("lab --jobs runs every scene with its own program when a build replaces the file meanwhile",
-          "[cli][lab]") {
-  const fs::path out = scratch_folder("replaced");
-  const fs::path program = out / "debrislab";
-  fs::copy_file(DEBRISLAB_EXECUTABLE, program);
+namespace {
+// The small lab scene with seeds 5, 6 and 7 as OUT/s5.toml ... s7.toml; their paths, quoted for a shell.
+std::string small_lab_seeds_5_to_7(const fs::path& out) {
   const std::string text = file_text(small_lab);
   const std::size_t seed = text.find("seed = 5");
   REQUIRE(seed != std::string::npos);
@@ -280,6 +278,16 @@ TEST_CASE("lab --jobs runs every scene with its own program when a build replace
     write_text(scene, std::string(text).replace(seed, 8, std::string("seed = ") + s));
     scenes += " '" + scene + "'";
   }
+  return scenes;
+}
+}  // namespace
+
+TEST_CASE("lab --jobs runs every scene with its own program when a build replaces the file meanwhile",
+          "[cli][lab]") {
+  const fs::path out = scratch_folder("replaced");
+  const fs::path program = out / "debrislab";
+  fs::copy_file(DEBRISLAB_EXECUTABLE, program);
+  const std::string scenes = small_lab_seeds_5_to_7(out);
   // Two scenes start at once, the third when one has ended: after the program's file was deleted, as a
   // rebuild does (the linker writes a new file under the old name).
   const std::string lab = (out / "lab").string();
@@ -300,15 +308,7 @@ TEST_CASE("lab --jobs runs every scene with its own program when a build replace
 TEST_CASE("lab --jobs runs the scene text it read at its start, and refuses a scene file changed since",
           "[cli][lab]") {
   const fs::path out = scratch_folder("edited");
-  const std::string text = file_text(small_lab);
-  const std::size_t seed = text.find("seed = 5");
-  REQUIRE(seed != std::string::npos);
-  std::string scenes;
-  for (const char* s : {"5", "6", "7"}) {
-    const std::string scene = (out / (std::string("s") + s + ".toml")).string();
-    write_text(scene, std::string(text).replace(seed, 8, std::string("seed = ") + s));
-    scenes += " '" + scene + "'";
-  }
+  const std::string scenes = small_lab_seeds_5_to_7(out);
   // Two scenes start at once, the third when one has ended: s7.toml's seed is edited once the first two run.
   const std::string lab = (out / "lab").string();
   const Result result = run_shell(
