@@ -159,11 +159,13 @@ TEST_CASE("thickness, profile angle and bank heights of a tilted fill", "[report
         Approx(std::atan(0.2) * 180 / M_PI).margin(1.5));          // 1.5 deg: lattice steps
   CHECK(m.value("profile_roughness_m") < 0.005);                   // below one radius
   CHECK(m.value("max_thickness_m") == Approx(0.15).margin(0.01));  // 10 mm: one lattice step
-  // The spheres' tops lie up to one lattice step (10 mm) below the plane: margins of 15 mm.
   // Each side's stacking height is the mean of the plane over its span: 0.15 - 0.2 x 0.125 / 2 = 0.1375
-  // over x in [-0.125, 0], 0.15 + 0.2 x 0.1875 / 2 = 0.16875 over [0, 0.1875].
+  // over x in [-0.125, 0], 0.15 + 0.2 x 0.1875 / 2 = 0.16875 over [0, 0.1875]; the spheres' tops lie up
+  // to one lattice step (10 mm) below the plane: margins of 10 mm.
   CHECK(m.value("inner_bank_height_m") == Approx(0.1375).margin(0.01));
   CHECK(m.value("outer_bank_height_m") == Approx(0.16875).margin(0.01));
+  CHECK(m.value("outer_bank_height_m") > m.value("inner_bank_height_m"));
+  // The reach: margin of 20 mm, one cell up the bank.
   CHECK(m.value("opposite_bank_reach_m") == Approx(0.1875).margin(0.02));
   CHECK(resolution(m, "opposite_bank_reach_m") == Approx(0.02));  // one 2 cm cell up the 45 deg bank
   CHECK(resolution(m, "max_thickness_m") == 0.0);
