@@ -128,6 +128,26 @@ Section summary_section(const ReportInput& input, const std::vector<ClaimResult>
       input.runs.size(), input.runs.size() == 1 ? "" : "s", groups.size(), groups.size() == 1 ? "" : "s",
       claims.size(), tally[0], tally[0] == 1 ? "s" : "", tally[1], tally[1] == 1 ? "s" : "", tally[2],
       tally[2] == 1 ? "is" : "are", tally[3])});
+  {
+    // The paper's own simulation (section 4.2) was shown to reproduce some claims only: the others are the
+    // experiment's alone, which no model of the paper's was compared with.
+    std::string reproduced;
+    int agree = 0, count = 0;
+    for (const ClaimResult& c : claims) {
+      if (!c.paper_model_reproduced) continue;
+      reproduced += (reproduced.empty() ? "" : ", ") + c.id;
+      ++count;
+      if (c.verdict == Verdict::agrees) ++agree;
+    }
+    if (count > 0) {
+      summary.blocks.push_back(Paragraph{fmt::format(
+          "The paper's own simulation (section 4.2: PFC with its Tables 2 and 3, the three gradations at 60 "
+          "deg) was shown to reproduce {} of the claims ({}); the lab agrees with {} of those. The others "
+          "are the experiment's alone, which the paper did not compare its simulation with (the claims "
+          "table's column \"paper's simulation\", and \"Where the lab and the paper differ\").",
+          count, reproduced, agree)});
+    }
+  }
   // Two tables of a few columns each, so that they read on paper too.
   using Columns = std::vector<std::pair<std::string, std::string>>;
   const auto results = [&](const std::string& caption, const Columns& columns) {
@@ -318,11 +338,14 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                 "claim disagrees when any comparison that could run fails, is undecided when none fails but "
                 "one is too close to tell, agrees when every one holds, and is not tested when the groups "
                 "it needs are missing."});
-  Table table{"Claims", {"id", "claim", "section", "comparison", "measured", "verdict"}, {}};
+  Table table{
+      "Claims", {"id", "claim", "section", "comparison", "measured", "paper's simulation", "verdict"}, {}};
   for (const ClaimResult& c : claims) {
     std::string evidence;
     for (const auto& line : c.evidence) evidence += (evidence.empty() ? "" : "\n") + line;
-    table.rows.push_back({c.id, c.claim, c.section, c.test, evidence, verdict_name(c.verdict)});
+    // The table has the paper_model's verdict ("Reproduced", "Not compared"), the section below its words.
+    table.rows.push_back({c.id, c.claim, c.section, c.test, evidence,
+                          c.paper_model.substr(0, c.paper_model.find(':')), verdict_name(c.verdict)});
   }
   claims_section.blocks.push_back(table);
   {
@@ -382,6 +405,7 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     std::string evidence;
     for (const auto& line : c.evidence) evidence += (evidence.empty() ? "" : "\n") + line;
     part.blocks.push_back(Paragraph{"Measured: " + evidence});
+    if (!c.paper_model.empty()) part.blocks.push_back(Paragraph{"The paper's simulation: " + c.paper_model});
     if (!c.difference.empty()) part.blocks.push_back(Paragraph{c.difference});
     doc.sections.push_back(std::move(part));
   }

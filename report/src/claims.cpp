@@ -8,6 +8,9 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
+#include <tuple>
+#include <utility>
 
 namespace debrislab::report {
 
@@ -24,6 +27,9 @@ constexpr double kTimeTolerance = 0.25;
 // 20%.
 constexpr double kCentredOffset = 0.125;
 constexpr double kSpreadRatio = 1.2;
+// The start-up angle of the paper's comparisons of the gradations (Fig. 7 and 8, section 3.3) and of its own
+// simulation (section 4.2): the claims it states of those tests alone, and in no conclusion, count there.
+constexpr double kPaperGradationAngle = 60.0;
 
 // A metric as the comparisons read it: its id, and a transform of each value (|angle|).
 struct Measure {
@@ -96,6 +102,7 @@ std::string group_name(const GroupMetrics& g) {
 struct Outcome {
   Verdict verdict = Verdict::not_tested;
   std::string line;
+  bool counted = true;  ///< false: shown beside the claim's comparisons, not part of its verdict
 };
 
 // The verdict of several comparisons: disagrees when any fails, else undecided when any is too close to
@@ -201,9 +208,11 @@ std::vector<Outcome> per_group(const std::vector<GroupMetrics>& groups, const st
 }
 
 // For each start-up angle, the groups ordered by coarseness must show `name` rising (or falling) at every
-// step.
+// step. With `counted_angle`, the other angles' comparisons are shown and not counted: the paper makes the
+// claim at that angle only.
 std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, const std::string& name,
-                                      const Measure& measure, bool rising) {
+                                      const Measure& measure, bool rising,
+                                      std::optional<double> counted_angle = std::nullopt) {
   std::map<long, std::vector<const GroupMetrics*>> by_angle;
   for (const GroupMetrics& g : groups) {
     if (!g.gradation) continue;
@@ -228,8 +237,11 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
       steps.push_back(step(*members[k - 1], *members[k], measure, rising));
     }
     o.verdict = complete ? worst(steps) : Verdict::not_tested;
+    o.counted = !counted_angle || std::lround(*counted_angle * 1000.0) == angle;
+    const std::string not_counted =
+        o.counted ? "" : fmt::format("; not counted: the paper compares it at {:g} deg only", *counted_angle);
     o.line += resolution_note(members, measure) + " (" + mark(o.verdict) +
-              seeds_note(members, measure, rising) + ")";
+              seeds_note(members, measure, rising) + not_counted + ")";
     outcomes.push_back(o);
   }
   return outcomes;
@@ -336,40 +348,97 @@ std::string difference_of(const std::string& id) {
        "the end walls (single spheres along the V join some outlines to an end wall); they differ by less "
        "than their spread. The paper says 'flat and narrow' of the plan contour (section 3.3, Fig. 7a), "
        "which a thickness does not measure; without the paper's figures the reading is kept and marked "
-       "here."},
+       "here. 'Narrow' is said of Fig. 7a's 60 deg tests alone (conclusion 3 has 'more flat and uneven'), "
+       "so the width counts at 60 deg."},
       {"C9",
        "The fine-zone area counts grid cells more than half fine by mass; at a reduced scale the fine class "
        "(d <= 10 mm x scale) is a small share of the coarse gradation's mass, so its zone is a few cells."},
       {"C10",
        "The heights are the mean surface of the centre-line profile over each side of the trench (the "
        "highest point, read before, was set by single large spheres near the crests and ordered no "
-       "gradation). In the lab's calibration ensemble (scenes/CALIBRATION.md: five seeds a group, the fine "
-       "groups at scale 2) the inner side falls with coarseness at both angles in every seed (60 deg: 0.344, "
-       "0.316, 0.301 m; 50 deg: 0.338, 0.313, 0.296 m) and the outer side rises at 60 deg beyond the spread "
-       "(0.270, 0.292, 0.306 m); at 50 deg it rises in 4 of 5 seeds (0.283, 0.297, 0.311 m), from the fine "
-       "to the even material by 0.014 m against a spread of 0.015 m, so the claim stays undecided on that "
-       "step. The trend is the paper's climbing: the coarser the fill, the more of the deposit lies on the "
-       "opposite bank (C7, C11)."},
+       "gradation). The paper states the claim of its 60 deg tests (Fig. 8) and of its own simulation "
+       "(section 4.2, Fig. 12, 60 deg) and in no conclusion, so it counts at 60 deg and the 50 deg "
+       "comparison is shown beside it. In the lab's calibration ensemble (scenes/CALIBRATION.md: five seeds "
+       "a group, the fine groups at scale 2) the inner side falls with coarseness at both angles in every "
+       "seed (60 deg: 0.344, 0.316, 0.301 m; 50 deg: 0.338, 0.313, 0.296 m) and the outer side rises at 60 "
+       "deg beyond the spread (0.270, 0.292, 0.306 m); at 50 deg it rises in 4 of 5 seeds (0.283, 0.297, "
+       "0.311 m), from the fine to the even material by 0.014 m against a spread of 0.015 m. The trend is "
+       "the paper's climbing: the coarser the fill, the more of the deposit lies on the opposite bank (C7, "
+       "C11)."},
       {"C11",
        "The profile angle is the slope of a least-squares line through the centre-line profile across the "
-       "trench, positive rising towards the opposite bank. The lab's profiles fall towards the opposite bank "
-       "at every gradation (the deposit is highest on the landslide bank's side), and coarser fills tilt "
-       "them "
-       "less, towards the paper's rising profile, by about as much as the seeds move them."},
+       "trench, positive rising towards the opposite bank. In the lab's calibration ensemble "
+       "(scenes/CALIBRATION.md) it rises with coarseness beyond the seeds' spread at both angles (60 deg: "
+       "-14.7, -4.5, +1.2 deg; 50 deg: -11.0, -2.9, +3.2 deg): the fine and even deposits stand highest on "
+       "the landslide bank's side, the coarse ones climb the opposite bank. A few large spheres in the "
+       "profile's 0.1 m band move one run's angle by 2-3 deg."},
   };
   const auto found = known.find(id);
   return found == known.end() ? std::string() : found->second;
 }
 
+// What the paper's own simulation showed of claim `id`. Section 4.2 ran the three gradations at 60 deg in
+// PFC with Tables 2 and 3, compared the movement of group 2 with the photographs (Fig. 11 against Fig. 3)
+// and the deposits with the 60 deg tests (Fig. 12 against Fig. 7 and 8): what it names is reproduced.
+std::pair<bool, std::string> paper_model_of(const std::string& id) {
+  static const std::map<std::string, std::pair<bool, std::string>> known = {
+      {"C1",
+       {true,
+        "Reproduced: 'large particles gather in advance on the opposite side of the valley, while small "
+        "particles lag behind on the side of the landslide bank' (4.2, Fig. 12)."}},
+      {"C2",
+       {true,
+        "Reproduced as a sequence: group 2's simulated movement at t = 0.3-2.0 s (Fig. 11) 'in good "
+        "agreement' with the photographs at the same times (Fig. 3)."}},
+      {"C3",
+       {false,
+        "Not compared: section 4.2 compares the flow's shape on the chute and the final deposits, not where "
+        "the deposit starts."}},
+      {"C4", {false, "Not compared: the paper's simulation gives no times per gradation."}},
+      {"C5", {false, "Not simulated: the paper's simulation ran the 60 deg start-up zone only (4.2)."}},
+      {"C6", {false, "Not simulated: the paper's simulation ran the 60 deg start-up zone only (4.2)."}},
+      {"C7",
+       {true,
+        "Reproduced: with more coarse particles 'the debris gradually moves towards the opposite bank of the "
+        "valley' (4.2, Fig. 12)."}},
+      {"C8",
+       {false,
+        "Not compared: section 4.2 compares the deposits' surface angle, length, size distribution and "
+        "contour heights, not their width or unevenness."}},
+      {"C9",
+       {true,
+        "Reproduced: the size distribution 'a high coincidence' with Fig. 7 (b)-(d), small particles behind "
+        "on the landslide bank, 'the shape and location of the boundary between large and small particles' "
+        "consistent (4.2, Fig. 12)."}},
+      {"C10",
+       {true,
+        "Reproduced: 'the contour lines of the accumulation area on the side of the landslide bank gradually "
+        "decrease, while the contour lines on the opposite side of valley gradually increase' (4.2, Fig. "
+        "12)."}},
+      {"C11",
+       {true,
+        "Reproduced: with more coarse particles 'the angle of the accumulation area ... gradually increases' "
+        "(4.2, Fig. 12's side views)."}},
+  };
+  const auto found = known.find(id);
+  return found == known.end() ? std::pair<bool, std::string>{false, ""} : found->second;
+}
+
 ClaimResult make(const std::string& id, const std::string& claim, const std::string& section,
                  const std::string& test, const std::vector<std::vector<Outcome>>& parts) {
-  ClaimResult result{id, claim, section, test, {}, difference_of(id), Verdict::not_tested};
+  ClaimResult result;
+  result.id = id;
+  result.claim = claim;
+  result.section = section;
+  result.test = test;
+  result.difference = difference_of(id);
+  std::tie(result.paper_model_reproduced, result.paper_model) = paper_model_of(id);
   std::vector<Outcome> all;
   for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
   std::vector<Verdict> verdicts;
   for (const Outcome& o : all) {
     result.evidence.push_back(o.line);
-    verdicts.push_back(o.verdict);
+    if (o.counted) verdicts.push_back(o.verdict);
   }
   if (all.empty()) result.evidence.push_back("no group present can test it");
   result.verdict = worst(verdicts);
@@ -546,11 +615,11 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
       "C8",
       "The more coarse particles, the flatter, narrower and more uneven the deposit's outline and surface",
       "3.3, concl. 3",
-      "per start-up angle, with coarseness: maximum thickness and width fall, outline irregularity and "
-      "profile "
-      "roughness rise",
+      "per start-up angle, with coarseness: maximum thickness falls, outline irregularity and profile "
+      "roughness rise; the width falls at 60 deg ('narrow' is said of Fig. 7a's 60 deg tests alone; 50 deg "
+      "shown, not counted)",
       {along_coarseness(groups, "maximum thickness", metric("max_thickness_m"), false),
-       along_coarseness(groups, "width", metric("deposit_width_m"), false),
+       along_coarseness(groups, "width", metric("deposit_width_m"), false, kPaperGradationAngle),
        along_coarseness(groups, "outline irregularity", metric("outline_irregularity"), true),
        along_coarseness(groups, "profile roughness", metric("profile_roughness_m"), true)}));
   claims.push_back(
@@ -562,9 +631,13 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
   claims.push_back(make(
       "C10",
       "The more coarse particles, the lower the inner (landslide-bank) height and the higher the outer one",
-      "3.3, Fig. 8", "per start-up angle, with coarseness: inner-bank height falls, outer-bank height rises",
-      {along_coarseness(groups, "inner-bank height", metric("inner_bank_height_m"), false),
-       along_coarseness(groups, "outer-bank height", metric("outer_bank_height_m"), true)}));
+      "3.3, Fig. 8, 4.2",
+      "at 60 deg (Fig. 8 and the paper's simulation; 50 deg shown, not counted), with coarseness: inner-bank "
+      "height falls, outer-bank height rises",
+      {along_coarseness(groups, "inner-bank height", metric("inner_bank_height_m"), false,
+                        kPaperGradationAngle),
+       along_coarseness(groups, "outer-bank height", metric("outer_bank_height_m"), true,
+                        kPaperGradationAngle)}));
   // The paper's angle is the profile's rise towards the opposite bank ("climbing", 3.3; "the angle of the
   // accumulation area tending to the bank of the landslide gradually increases", 4.2): the signed angle,
   // not its size (a profile tilting ever more towards the landslide bank would be the opposite trend).

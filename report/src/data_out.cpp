@@ -75,12 +75,14 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
   root["runs"] = runs;
   json claim_rows = json::array();
   for (const ClaimResult& c : claims) {
-    claim_rows.push_back({{"id", c.id},
-                          {"claim", c.claim},
-                          {"section", c.section},
-                          {"comparison", c.test},
-                          {"evidence", c.evidence},
-                          {"verdict", verdict_name(c.verdict)}});
+    claim_rows.push_back(
+        {{"id", c.id},
+         {"claim", c.claim},
+         {"section", c.section},
+         {"comparison", c.test},
+         {"evidence", c.evidence},
+         {"paper_simulation", {{"reproduced", c.paper_model_reproduced}, {"text", c.paper_model}}},
+         {"verdict", verdict_name(c.verdict)}});
   }
   root["claims"] = claim_rows;
   write_output_file(path, root.dump(1) + "\n", "metrics file");

@@ -101,6 +101,49 @@ TEST_CASE("claims: the profile angle is read with its sign, rising towards the o
   CHECK(find(check_claims(groups), "C11").verdict == Verdict::disagrees);
 }
 
+TEST_CASE(
+    "claims: a claim the paper makes of its 60 deg tests alone counts at 60 deg, the 50 deg series shown",
+    "[report][claims]") {
+  auto groups = agreeing_groups();
+  // The 50 deg outer stacking height falls with coarseness, against C10, and so does the 50 deg width rise.
+  for (std::size_t k = 3; k < 6; ++k) {
+    groups[k].values["outer_bank_height_m"] = 0.3 - 0.03 * static_cast<double>(k - 3);
+    groups[k].values["deposit_width_m"] = 0.8 + 0.05 * static_cast<double>(k - 3);
+  }
+  auto claims = check_claims(groups);
+  const auto& c10 = find(claims, "C10");
+  CHECK(c10.verdict == Verdict::agrees);
+  REQUIRE(c10.evidence.size() == 4);  // inner and outer height at each angle, every series shown
+  CHECK_THAT(c10.evidence[2], Catch::StartsWith("50 deg, outer-bank height") && Catch::Contains("FAILS") &&
+                                  Catch::Contains("not counted: the paper compares it at 60 deg only"));
+  CHECK_THAT(c10.evidence[3], Catch::StartsWith("60 deg") && !Catch::Contains("not counted"));
+  CHECK(find(claims, "C8").verdict == Verdict::agrees);  // the width counts at 60 deg; thickness at both
+  // The same failure at 60 deg counts.
+  for (std::size_t k = 0; k < 3; ++k)
+    groups[k].values["outer_bank_height_m"] = 0.3 - 0.03 * static_cast<double>(k);
+  CHECK(find(check_claims(groups), "C10").verdict == Verdict::disagrees);
+  // A claim stated in the paper's conclusions counts at both angles: C8's thickness at 50 deg.
+  groups = agreeing_groups();
+  groups[5].values["max_thickness_m"] = 0.5;
+  CHECK(find(check_claims(groups), "C8").verdict == Verdict::disagrees);
+}
+
+TEST_CASE("claims: each says whether the paper's own simulation reproduced it", "[report][claims]") {
+  const auto claims = check_claims(agreeing_groups());
+  int reproduced = 0;
+  for (const auto& c : claims) {
+    INFO(c.id);
+    CHECK_THAT(c.paper_model, Catch::StartsWith(c.paper_model_reproduced ? "Reproduced" : "Not "));
+    reproduced += c.paper_model_reproduced ? 1 : 0;
+  }
+  // Section 4.2 ran the 60 deg start-up zone alone and compared the deposits' angle, length, sorting and
+  // contour heights: C1, C2, C7, C9, C10, C11.
+  CHECK(reproduced == 6);
+  CHECK_FALSE(find(claims, "C5").paper_model_reproduced);
+  CHECK_THAT(find(claims, "C5").paper_model, Catch::Contains("60 deg start-up zone only"));
+  CHECK(find(claims, "C10").paper_model_reproduced);
+}
+
 TEST_CASE("claims: groups missing or values missing leave claims not tested", "[report][claims]") {
   const auto all = agreeing_groups();
   // Only the 60 deg groups: no angle pairs (C5, C6 not tested), the gradation series still testable.

@@ -161,6 +161,10 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
   CHECK(json["claims"][6]["id"] == "C7");
   CHECK(json["claims"][6]["verdict"] == "agrees");
   CHECK(json["claims"][4]["verdict"] == "not tested");  // C5 needs the 50 deg groups
+  // Whether the paper's own simulation reproduced a claim: C5 (50 deg never simulated) no, C10 yes.
+  CHECK(json["claims"][4]["paper_simulation"]["reproduced"] == false);
+  CHECK(json["claims"][9]["id"] == "C10");
+  CHECK(json["claims"][9]["paper_simulation"]["reproduced"] == true);
   CHECK(json["runs"][0]["metrics"]["heim_ratio_com"]["value"].is_number());
 
   const std::string csv = slurp(files.metrics_csv);
@@ -188,6 +192,10 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
     CHECK(text.find(heading) != std::string::npos);
   }
   const std::string html = slurp(files.html_index);
+  // The summary says which claims the paper's own simulation reproduced; the claims table has the column.
+  CHECK(html.find("was shown to reproduce 6 of the claims (C1, C2, C7, C9, C10, C11); the lab agrees with") !=
+        std::string::npos);
+  CHECK(html.find("<th>paper's simulation</th>") != std::string::npos);
   // The claims say what they rest on: each group's seeds and scale.
   CHECK(html.find("The verdicts rest on 3 runs: G1: 1 seed (42), scale 1; G2: 1 seed (42), scale 1;") !=
         std::string::npos);

@@ -5,6 +5,9 @@
 //   - along coarseness: for each start-up angle, the groups ordered mainly fine < even < mainly coarse must
 //     show a strictly monotonic metric (C4, C7-C11);
 //   - along the start-up angle: for each gradation, the larger angle must give the larger metric (C5, C6).
+// A comparison counts where the paper makes it: a claim stated only of the 60 deg tests (its figures of
+// section 3.3 and its own simulation, section 4.2) and in no conclusion counts at 60 deg (C8's width, C10);
+// its 50 deg comparison is shown and marked as not counted.
 // Groups may pool several runs (seeds, pool_replicates): a comparison then reads the means, and two means
 // that differ by no more than the spread of a difference of single runs (sqrt(sd1^2 + sd2^2), the sample
 // standard deviations over the seeds) or than the metric's resolution (Metric::resolution: a grid cell, an
@@ -72,6 +75,10 @@ struct ClaimResult {
   /// What is known of why the lab can differ from the paper here, and which parameter or metric moves it
   /// (shown in the report's "Where the lab and the paper differ" when the claim does not agree).
   std::string difference;
+  /// Whether the paper's own simulation (section 4.2: PFC, the three gradations at 60 deg) was shown to
+  /// reproduce the claim, and `paper_model` says where, or why it was not.
+  bool paper_model_reproduced = false;
+  std::string paper_model;
   Verdict verdict = Verdict::not_tested;
 };
 
