@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -24,8 +25,9 @@ struct SimulateOptions {
   bool force = false;                  ///< replace an existing run file
   bool json = false;                   ///< the summary as JSON
   std::vector<std::string> overrides;  ///< --set KEY=VALUE
-  /// The SHA-256 of the scene text a lab or sweep planned for this run (its hidden --planned-scene-hash): the
-  /// run is refused when the scene file changed since, rather than run with other text than planned.
+  /// plan_identity of the scene a lab or sweep planned for this run (its hidden --planned-scene-hash): the
+  /// run is refused when the scene file or a file it reads changed since, rather than run with other input
+  /// than planned.
   std::string planned_scene_hash;
 };
 
@@ -89,11 +91,15 @@ void run_simulate(const SimulateOptions& options, const GlobalOptions& global) {
   }
   if (options.scene.empty()) throw InputError("simulate: give a scene file, or --resume RUN.h5");
   const ScenePlan plan = plan_scene_file(options.scene, options.overrides);  // bad input ends here: exit 2
-  if (!options.planned_scene_hash.empty() && runfile::sha256_hex(plan.text) != options.planned_scene_hash) {
+  if (!options.planned_scene_hash.empty() && plan_identity(plan) != options.planned_scene_hash) {
+    const std::string what =
+        plan.input_files.empty()
+            ? std::string("the scene file")
+            : fmt::format("the scene file, or a file it reads ({}),", fmt::join(plan.input_files, ", "));
     throw InputError(fmt::format(
-        "{}: the scene file changed after the lab or sweep that runs it read it: a lab or sweep runs its "
-        "scenes with the text they had when it started; run it again for the new text",
-        options.scene));
+        "{}: {} changed after the lab or sweep that runs it read it: a lab or sweep runs its scenes as they "
+        "were when it started; run it again for the new contents",
+        options.scene, what));
   }
   const std::string output =
       options.output_given ? options.output : fs::path(options.scene).stem().string() + ".h5";

@@ -543,7 +543,7 @@ void statuses_from_run_files(Study& study, const std::string& why) {
     Point& p = *study.planned[k];
     p.status = "not run";
     p.message = why;
-    switch (run_file_state(p.run_path, study.plans[k].text)) {
+    switch (run_file_state(p.run_path, study.plans[k])) {
       case RunFileState::complete:
         p.status = "complete";
         p.message.clear();

@@ -43,8 +43,8 @@ enum class Existing { none, complete, resumable, simulated_side_by_side };
 
 /// What lab does with an existing run file: keeps a complete one, resumes one with a checkpoint, runs the
 /// scene again otherwise (a failed run included).
-Existing existing_run(const std::string& run_path, const std::string& scene_text) {
-  switch (run_file_state(run_path, scene_text)) {
+Existing existing_run(const std::string& run_path, const ScenePlan& plan) {
+  switch (run_file_state(run_path, plan)) {
     case RunFileState::complete:
       return Existing::complete;
     case RunFileState::resumable:
@@ -78,8 +78,9 @@ std::vector<std::string> simulate_command(const LabScene& scene, int threads) {
     // lab decided to simulate the scene again: its old run file, if any, is replaced.
     argv.insert(argv.end(), {scene.plan->path, "-o", scene.run_path, "--force"});
     for (const std::string& o : scene.plan->overrides) argv.insert(argv.end(), {"--set", o});
-    // The child reads the scene file again: it must find the text this process planned.
-    argv.insert(argv.end(), {"--planned-scene-hash", runfile::sha256_hex(scene.plan->text)});
+    // The child reads the scene file and the files it reads again: it must find them as this process
+    // planned them.
+    argv.insert(argv.end(), {"--planned-scene-hash", plan_identity(*scene.plan)});
   }
   return argv;
 }
@@ -265,11 +266,15 @@ void simulate_here(LabScene& scene, int threads) {
 
 }  // namespace
 
-RunFileState run_file_state(const std::string& run_path, const std::string& scene_text) {
+RunFileState run_file_state(const std::string& run_path, const ScenePlan& plan) {
   if (!fs::exists(run_path)) return RunFileState::none;
   try {
     const runfile::Reader reader(run_path);
-    if (reader.header().scene_hash != runfile::sha256_hex(scene_text)) return RunFileState::none;
+    const runfile::Header& header = reader.header();
+    if (header.scene_hash != runfile::sha256_hex(plan.text)) return RunFileState::none;
+    if (header.input_files && !runfile::same_input_contents(*header.input_files, plan.input_record)) {
+      return RunFileState::none;
+    }
     const auto events = reader.events();
     if (events.contains("end")) return RunFileState::complete;
     if (events.contains("failed")) return RunFileState::failed;
@@ -283,7 +288,7 @@ std::string simulate_or_keep(const ScenePlan& plan, const std::string& run_path,
   LabScene scene;
   scene.plan = &plan;
   scene.run_path = run_path;
-  scene.existing = existing_run(run_path, plan.text);
+  scene.existing = existing_run(run_path, plan);
   if (scene.existing == Existing::complete) {
     fmt::print("run file        {} is complete for this scene: kept\n", run_path);
     return {};
@@ -317,7 +322,7 @@ LabOutcome run_lab_pipeline(const std::vector<ScenePlan>& scenes, const LabPipel
                       scenes[k].path, lab[k].stem));
     }
     lab[k].run_path = (runs / (lab[k].stem + ".h5")).string();
-    lab[k].existing = existing_run(lab[k].run_path, scenes[k].text);
+    lab[k].existing = existing_run(lab[k].run_path, scenes[k]);
     const auto [it, fresh] = stems.emplace(lab[k].stem, scenes[k].path);
     if (!fresh) {
       throw InputError(

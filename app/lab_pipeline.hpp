@@ -46,13 +46,14 @@ struct LabOutcome {
   std::vector<SceneOutcome> scenes;  ///< in the order of the plans
 };
 
-/// What a run file holds for a scene: nothing usable (no file, an unreadable one, or the run of another scene
-/// text), a complete run, a run that failed, or one that stopped with a checkpoint to resume from.
+/// What a run file holds for a scene: nothing usable (no file, an unreadable one, the run of another scene
+/// text, or of other contents of a file the scene reads), a complete run, a run that failed, or one that
+/// stopped with a checkpoint to resume from.
 enum class RunFileState { none, complete, failed, resumable };
 
-/// The state of the run file at `run_path` for the scene text `scene_text` (after its overrides, as
-/// ScenePlan::text holds it).
-RunFileState run_file_state(const std::string& run_path, const std::string& scene_text);
+/// The state of the run file at `run_path` for `plan`: its scene text (after the overrides) and the contents
+/// of the files it reads (a run file from before they were recorded is judged by its text alone).
+RunFileState run_file_state(const std::string& run_path, const ScenePlan& plan);
 
 /// Makes `run_path` a complete run of `plan` in this process: kept when it is one already, resumed from its
 /// checkpoint, or simulated. Returns why it failed, "" when it did not.

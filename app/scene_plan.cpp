@@ -16,6 +16,7 @@
 #include "debrislab/sim/gradation.hpp"
 #include "debrislab/sim/gradation_name.hpp"
 #include "debrislab/sim/lab.hpp"
+#include "debrislab/sim/run_file.hpp"
 #include "debrislab/sim/scene_file.hpp"
 #include "progress.hpp"
 
@@ -108,6 +109,7 @@ ScenePlan plan_generic(const std::string& text, const std::string& path,
   ScenePlan plan;
   plan.text = scene.source_text;
   plan.path = path;
+  plan.input_files = scene.input_files;
   plan.particle_count = static_cast<double>(scene.particles.size());
 
   std::vector<std::size_t> members(scene.particle_groups.size(), 0);
@@ -188,6 +190,7 @@ ScenePlan plan_lab(const std::string& text, const std::string& path, const sim::
   // The curve is read here, so that a missing or malformed curve file is found by check, not by the run.
   plan.gradation_curve = sim::gradation_file_path(lab);
   sim::read_gradation_file(plan.gradation_curve);
+  plan.input_files = {plan.gradation_curve};
   plan.lines.emplace_back(
       "gradation", fmt::format("{}: curve {}", sim::gradation_title(lab.gradation), plan.gradation_curve));
   plan.lines.emplace_back(
@@ -258,8 +261,16 @@ ScenePlan plan_scene_file(const std::string& path, const sim::SceneOverrides& ov
   ScenePlan plan =
       sim::is_lab_scene(text) ? plan_lab(text, path, overrides) : plan_generic(text, path, overrides);
   plan.overrides = overrides;
+  for (std::string& file : plan.input_files) {
+    file = std::filesystem::absolute(file).lexically_normal().string();
+  }
+  plan.input_record = runfile::input_file_lines(plan.input_files);
   for (const std::string& o : overrides) plan.lines.emplace_back("override", "--set " + o);
   return plan;
+}
+
+std::string plan_identity(const ScenePlan& plan) {
+  return runfile::sha256_hex(plan.text + '\n' + plan.input_record);
 }
 
 std::string format_plan(const ScenePlan& plan) {

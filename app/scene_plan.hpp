@@ -25,7 +25,11 @@ struct ScenePlan {
   std::string text;               ///< the scene text after the overrides: what the run parses and records
   std::string run_name;           ///< the run's name in a lab or sweep folder; "" for the scene file's stem
   bool is_lab = false;
-  std::string gradation_curve;   ///< lab scenes: the gradation curve file the fill is drawn from
+  std::string gradation_curve;  ///< lab scenes: the gradation curve file the fill is drawn from
+  /// The files the scene reads besides its text (a lab's gradation curve; a generic scene's meshes and
+  /// particle files), and their contents when planned: runfile::input_file_lines of them.
+  std::vector<std::string> input_files;
+  std::string input_record;
   double particle_count = 0.0;   ///< exact for a generic scene, an estimate for a lab scene
   double critical_step = 0.0;    ///< [s]
   double critical_radius = 0.0;  ///< [m] radius of the sphere that sets the critical step
@@ -41,6 +45,10 @@ struct ScenePlan {
   /// Labelled lines in print order ("particles", "2 in group grain").
   std::vector<std::pair<std::string, std::string>> lines;
 };
+
+/// The SHA-256 of what a run of `plan` depends on: its scene text and the contents of the files it reads, as
+/// planned. A lab or sweep hands it to the process that runs the scene (simulate's --planned-scene-hash).
+std::string plan_identity(const ScenePlan& plan);
 
 /// Reads, validates and plans the scene at `path`. Throws InputError for bad input, including a time step
 /// above the safety factor times the critical step.

@@ -5,6 +5,7 @@ add_library(debrislab_runfile
   src/xdmf.cpp
   src/write_lock.cpp
   src/sha256.cpp
+  src/input_files.cpp
 )
 target_include_directories(debrislab_runfile PUBLIC include PRIVATE src)
 target_link_libraries(debrislab_runfile PUBLIC debrislab_core PRIVATE hdf5::hdf5 fmt::fmt)

@@ -20,6 +20,7 @@
 
 #include "cli.hpp"
 #include "debrislab/sim/run_file.hpp"
+#include "support/run_file_edit.hpp"
 
 namespace fs = std::filesystem;
 using Catch::Matchers::Contains;
@@ -319,7 +320,74 @@ TEST_CASE("lab --jobs runs the scene text it read at its start, and refuses a sc
                   fmt::arg("s7", (out / "s7.toml").string())));
   INFO(result.output);
   CHECK(result.exit_code == 1);
-  CHECK_THAT(file_text(lab + "/runs/s7.log"), Contains("s7.toml: the scene file changed after the lab"));
+  CHECK_THAT(file_text(lab + "/runs/s7.log"), Contains("s7.toml: the scene file, or a file it reads"));
+  CHECK_FALSE(fs::exists(lab + "/runs/s7.h5"));
+  for (const char* stem : {"s5", "s6"}) {
+    INFO(stem);
+    CHECK(runfile::Reader(lab + "/runs/" + stem + ".h5").events().contains("end"));
+  }
+}
+
+TEST_CASE("a run file records the files its scene read; a lab runs a scene again whose curve changed",
+          "[cli][lab]") {
+  const fs::path out = scratch_folder("curve");
+  const std::string scene = (out / "scene.toml").string();
+  fs::copy_file(small_lab, scene);
+  fs::create_directories(out / "gradations");
+  const fs::path curve = out / "gradations" / "coarse.csv";  // beside the scene: read before the shipped one
+  fs::copy_file(DEBRISLAB_SOURCE_DIR "/scenes/gradations/coarse.csv", curve);
+  const std::string curve_path = fs::absolute(curve).lexically_normal().string();
+  const std::string lab =
+      fmt::format("--threads 1 lab '{}' -o '{}' --set lab.duration=0.3", scene, (out / "lab").string());
+  const std::string run_path = (out / "lab" / "runs" / "scene.h5").string();
+
+  const Result first = run(lab);
+  INFO(first.output);
+  REQUIRE(first.exit_code == 0);
+  // As sha256sum writes it: `sha256sum -c` checks the run's inputs.
+  CHECK(runfile::Reader(run_path).header().input_files ==
+        runfile::sha256_hex(file_text(curve.string())) + "  " + curve_path + "\n");
+  CHECK_THAT(run(lab).output, Contains("is complete for this scene: kept"));
+
+  // Another curve under the same name: the run file is not this scene's run any more.
+  std::string text = file_text(curve.string());
+  const std::size_t row = text.find("\n5,0.45\n");
+  REQUIRE(row != std::string::npos);
+  write_text(curve.string(), text.replace(row, 9, "\n5,0.55\n"));
+  const Result again = run(lab);
+  INFO(again.output);
+  CHECK(again.exit_code == 0);
+  CHECK_THAT(again.output, !Contains("kept"));
+  CHECK(runfile::Reader(run_path).header().input_files ==
+        runfile::sha256_hex(file_text(curve.string())) + "  " + curve_path + "\n");
+
+  // A run file written before the inputs were recorded is judged by its scene text alone: kept.
+  REQUIRE(delete_root_attribute(run_path, "input_files"));
+  write_text(curve.string(), file_text(curve.string()) + "# edited\n");
+  CHECK_THAT(run(lab).output, Contains("is complete for this scene: kept"));
+}
+
+TEST_CASE("lab --jobs refuses a scene whose gradation curve changed after the lab read it", "[cli][lab]") {
+  const fs::path out = scratch_folder("curve_jobs");
+  small_lab_seeds_5_to_7(out);
+  // s7 reads a curve of its own, beside it; it is edited once s5 and s6 run.
+  fs::create_directories(out / "seven" / "gradations");
+  fs::rename(out / "s7.toml", out / "seven" / "s7.toml");
+  const fs::path curve = out / "seven" / "gradations" / "coarse.csv";
+  fs::copy_file(DEBRISLAB_SOURCE_DIR "/scenes/gradations/coarse.csv", curve);
+  const std::string lab = (out / "lab").string();
+  const Result result = run_shell(fmt::format(
+      "'{exe}' --threads 2 lab --jobs 2 '{out}/s5.toml' '{out}/s6.toml' '{out}/seven/s7.toml' -o '{lab}' "
+      "--set lab.duration=0.3 & pid=$!; "
+      "until [ -f '{lab}/runs/s5.log' ] && [ -f '{lab}/runs/s6.log' ]; do sleep 0.01; done; "
+      "sed -i 's/^5,0.45$/5,0.55/' '{curve}'; wait $pid",
+      fmt::arg("exe", DEBRISLAB_EXECUTABLE), fmt::arg("out", out.string()), fmt::arg("lab", lab),
+      fmt::arg("curve", curve.string())));
+  INFO(result.output);
+  CHECK(result.exit_code == 1);
+  CHECK_THAT(file_text(lab + "/runs/s7.log"),
+             Contains("s7.toml: the scene file, or a file it reads (" +
+                      fs::absolute(curve).lexically_normal().string() + "), changed after the lab"));
   CHECK_FALSE(fs::exists(lab + "/runs/s7.h5"));
   for (const char* stem : {"s5", "s6"}) {
     INFO(stem);

@@ -156,9 +156,15 @@ TEST_CASE("a resume refuses a scene whose mesh changed since the run started", "
   const sim::RunOptions broken = interrupted_at(scene_path + ".h5", 2500);
   CHECK_THROWS_AS(sim::run_scene(sim::read_scene_file(scene_path), broken), Crashed);
   write_floor(floor, 0.1);  // the floor tilted since
-  CHECK_THROWS_WITH(sim::resume_run(broken.output_path, {}),
-                    Catch::Contains(broken.output_path + ": cannot resume") &&
-                        Catch::Contains("gives other walls than the run's"));
+  CHECK_THROWS_WITH(
+      sim::resume_run(broken.output_path, {}),
+      Catch::Contains(broken.output_path + ": cannot resume") &&
+          Catch::Contains("gives other walls than the run's") &&
+          Catch::Contains("The file " + std::filesystem::absolute(floor).lexically_normal().string() +
+                          " is not the one the run read (SHA-256 "));
+  // The run recorded the mesh it read, as sha256sum writes it.
+  CHECK_THAT(*runfile::Reader(broken.output_path).header().input_files,
+             Catch::EndsWith("  " + std::filesystem::absolute(floor).lexically_normal().string() + "\n"));
   write_floor(floor, 0.0);  // as it was: the run resumes to its end
   CHECK(sim::resume_run(broken.output_path, {}).end_time == Approx(0.05));
 }

@@ -52,6 +52,7 @@ SyntheticRun synthetic_run(std::size_t particle_count, std::size_t facet_count) 
   run.header.thread_count = 2;
   run.header.parameters = {{"valley_depth", 0.35}, {"start_angle_deg", 60.0}, {"outlet_x", -1.25}};
   run.header.labels = {{"gradation", "even"}, {"title", "Group 2 <60°> & co"}};
+  run.header.input_files = rf::sha256_hex("4,0\n60,100\n") + "  /data/curve.csv\n";
   for (std::size_t i = 0; i < particle_count; ++i) {
     run.particles.radius.push_back(0.002 + 0.001 * static_cast<double>(i));
     run.particles.density.push_back(2650.0 + static_cast<double>(i));
@@ -139,6 +140,29 @@ TEST_CASE("sha256_hex reproduces the FIPS 180-2 test vectors", "[run_file]") {
         "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
 
+TEST_CASE("the record of a scene's input files: sha256sum's lines, compared by content alone", "[run_file]") {
+  const auto dir = scratch_dir("inputs");
+  const std::string a = (dir / "a.csv").string(), b = (dir / "b.stl").string();
+  std::ofstream(a) << "abc";
+  std::ofstream(b) << "";
+  const std::string record = rf::input_file_lines({a, b});
+  CHECK(record == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad  " + a +
+                      "\ne3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855  " + b + "\n");
+  CHECK(rf::input_file_lines({}).empty());
+  // The same contents elsewhere are the same inputs; other contents, another order or another count are not.
+  std::filesystem::create_directories(dir / "moved");
+  std::filesystem::copy_file(a, dir / "moved" / "a.csv");
+  std::filesystem::copy_file(b, dir / "moved" / "b.stl");
+  CHECK(rf::same_input_contents(record, rf::input_file_lines({(dir / "moved" / "a.csv").string(),
+                                                              (dir / "moved" / "b.stl").string()})));
+  CHECK_FALSE(rf::same_input_contents(record, rf::input_file_lines({b, a})));
+  CHECK_FALSE(rf::same_input_contents(record, rf::input_file_lines({a})));
+  std::ofstream(a) << "abd";
+  CHECK_FALSE(rf::same_input_contents(record, rf::input_file_lines({a, b})));
+  CHECK_THROWS_WITH(rf::input_file_lines({(dir / "missing.csv").string()}),
+                    Catch::Contains("missing.csv: cannot read a file the scene reads"));
+}
+
 TEST_CASE("a run file round trip keeps header, constants, frames, series, events and checkpoint",
           "[run_file]") {
   const auto dir = scratch_dir("round_trip");
@@ -183,6 +207,14 @@ TEST_CASE("a run file round trip keeps header, constants, frames, series, events
   CHECK(header.scene_path == run.header.scene_path);
   CHECK(header.scene_text == run.header.scene_text);
   CHECK(header.scene_hash == rf::sha256_hex(run.header.scene_text));  // filled in by the writer
+  CHECK(header.input_files == run.header.input_files);
+  // A run file written before the inputs were recorded: none recorded, which is not "none read".
+  {
+    const std::string older = (dir / "older.h5").string();
+    std::filesystem::copy_file(path, older);
+    REQUIRE(debrislab::test::delete_root_attribute(older, "input_files"));
+    CHECK_FALSE(rf::Reader(older).header().input_files.has_value());
+  }
   CHECK(header.seed == run.header.seed);
   CHECK(header.time_step == run.header.time_step);
   CHECK(header.thread_count == run.header.thread_count);

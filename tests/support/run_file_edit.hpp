@@ -1,5 +1,5 @@
 // Editing a run file behind debrislab's back, as a newer version or a hand with h5py would: for the tests of
-// what the readers make of parameters they do not know.
+// what the readers make of parameters they do not know, and of run files written before an attribute existed.
 #pragma once
 
 #include <hdf5.h>
@@ -21,6 +21,15 @@ inline bool add_run_parameter(const std::string& path, const std::string& name, 
   if (dataset >= 0) H5Dclose(dataset);
   H5Sclose(space);
   return H5Fclose(file) >= 0 && written;
+}
+
+/// Deletes the attribute `name` of the run file's root, as a run file written before it existed lacks it;
+/// false when the file cannot be opened or the attribute deleted.
+inline bool delete_root_attribute(const std::string& path, const std::string& name) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (file < 0) return false;
+  const bool deleted = H5Adelete(file, name.c_str()) >= 0;
+  return H5Fclose(file) >= 0 && deleted;
 }
 
 }  // namespace debrislab::test

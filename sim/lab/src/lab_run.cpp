@@ -262,6 +262,7 @@ std::map<std::string, double> lab_parameters(const LabScene& lab, const RunOptio
 Scene lab_scene(const LabScene& lab) {
   Scene scene = build_flume(lab);
   const GradationCurve curve = load_gradation(lab);
+  scene.input_files.push_back(gradation_file_path(lab));
   scene.particles = fill_bin(lab, curve, lab.seed);
   for (const double diameter : curve.diameters) scene.size_class_edges.push_back(diameter * lab.scale);
   return scene;
@@ -281,6 +282,8 @@ RunSummary resume_lab(const LabScene& lab, const Scene& scene, const runfile::Ch
 
 RunSummary run_lab(const LabScene& lab, const RunOptions& options) {
   Scene scene = detail::lab_scene(lab);
+  const std::string inputs =
+      detail::input_record(scene);  // the curve as the fill read it, not after settling
   if (options.on_phase && lab.fill == BinFill::packed)
     options.on_phase({"packing", 0.0, detail::kGrowthStages * detail::kGrowthStageMaxTime, 0});
   const detail::Settling grown = detail::grow_packed_fill(scene, lab, options);
@@ -315,7 +318,7 @@ RunSummary run_lab(const LabScene& lab, const RunOptions& options) {
   for (const auto& [key, value] : options.labels) flow.labels[key] = value;
 
   detail::LabWatch watch(lab, flow.parameters.at("outlet_x"), detail::total_mass(engine));
-  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, flow),
+  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, flow, inputs),
                          detail::particle_constants(scene), detail::facet_geometry(scene));
   if (options.on_phase) options.on_phase({"flow", engine.time(), scene.duration, engine.step_count()});
   RunSummary summary = detail::drive(scene, engine, writer, flow, nullptr, &watch);

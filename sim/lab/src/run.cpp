@@ -4,6 +4,8 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <optional>
+#include <sstream>
 
 #include <fmt/format.h>
 
@@ -55,7 +57,7 @@ runfile::Facets facet_geometry(const Scene& scene) {
 }
 
 void check_resumed_scene(const std::string& path, const Scene& scene, const runfile::Particles& particles,
-                         const runfile::Facets& facets) {
+                         const runfile::Facets& facets, const std::optional<std::string>& recorded_inputs) {
   const runfile::Particles rebuilt = particle_constants(scene);
   std::string changed;
   if (rebuilt.radius.size() != particles.radius.size()) {
@@ -66,12 +68,27 @@ void check_resumed_scene(const std::string& path, const Scene& scene, const runf
   } else if (facet_geometry(scene).vertices != facets.vertices) {
     changed = "other walls than the run's";
   }
-  if (changed.empty()) return;
+  if (changed.empty()) return;  // the files it reads may have changed, but not what the run has of them
+  std::string why =
+      "A file it reads (a gradation curve, a particle file, a mesh) has changed or is not "
+      "found from here";
+  if (recorded_inputs) {
+    // The run recorded the files' contents, a line "<SHA-256>  <path>" each: name the one that changed.
+    std::istringstream then_lines(*recorded_inputs), now_lines(input_record(scene));
+    std::string then_line, now_line;
+    while (std::getline(then_lines, then_line) && std::getline(now_lines, now_line)) {
+      if (runfile::same_input_contents(then_line, now_line)) continue;
+      const std::size_t split = now_line.find("  ");
+      why = fmt::format("The file {} is not the one the run read (SHA-256 {} now, {} when the run started)",
+                        now_line.substr(split + 2), now_line.substr(0, split),
+                        then_line.substr(0, then_line.find(' ')));
+      break;
+    }
+  }
   throw InputError(
-      fmt::format("{}: cannot resume: the run's scene ({}), rebuilt here, gives {}. A file it reads "
-                  "(a gradation curve, a particle file, a mesh) has changed or is not found from "
-                  "here; run the scene again from the start",
-                  path, scene.source_path, changed));
+      fmt::format("{}: cannot resume: the run's scene ({}), rebuilt here, gives {}. {}; run the "
+                  "scene again from the start",
+                  path, scene.source_path, changed, why));
 }
 
 namespace {
@@ -146,13 +163,23 @@ class Schedule {
 
 }  // namespace
 
-runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options) {
+std::string input_record(const Scene& scene) {
+  std::vector<std::string> paths;
+  for (const std::string& file : scene.input_files) {
+    paths.push_back(std::filesystem::absolute(file).lexically_normal().string());
+  }
+  return runfile::input_file_lines(paths);
+}
+
+runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options,
+                           const std::string& inputs) {
   runfile::Header header;
   // Absolute, so that a resume from another folder finds the files the scene reads.
   header.scene_path = scene.source_path.empty()
                           ? std::string()
                           : std::filesystem::absolute(scene.source_path).lexically_normal().string();
   header.scene_text = scene.source_text;
+  header.input_files = inputs;
   header.seed = scene.seed;
   header.time_step = engine.time_step();
   header.thread_count = options.thread_count;
@@ -337,8 +364,9 @@ const std::vector<std::string>& lost_units() {
 }
 
 RunSummary run_scene(const Scene& scene, const RunOptions& options) {
+  const std::string inputs = detail::input_record(scene);
   Engine engine(scene);
-  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, options),
+  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, options, inputs),
                          detail::particle_constants(scene), detail::facet_geometry(scene));
   return detail::drive(scene, engine, writer, options, nullptr, nullptr);
 }
@@ -346,6 +374,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
 RunSummary resume_run(const std::string& path, const RunOptions& options) {
   runfile::Checkpoint checkpoint;
   std::string scene_text, scene_path;
+  std::optional<std::string> recorded_inputs;
   runfile::Particles particles;
   runfile::Facets facets;
   {
@@ -359,6 +388,7 @@ RunSummary resume_run(const std::string& path, const RunOptions& options) {
     checkpoint = reader.checkpoint();
     scene_text = reader.header().scene_text;
     scene_path = reader.header().scene_path;
+    recorded_inputs = reader.header().input_files;
     particles = reader.particles();
     facets = reader.facets();
   }
@@ -367,11 +397,11 @@ RunSummary resume_run(const std::string& path, const RunOptions& options) {
   if (is_lab_scene(scene_text)) {
     const LabScene lab = parse_lab_scene(scene_text, scene_path);
     const Scene scene = detail::lab_scene(lab);
-    detail::check_resumed_scene(path, scene, particles, facets);
+    detail::check_resumed_scene(path, scene, particles, facets, recorded_inputs);
     return detail::resume_lab(lab, scene, checkpoint, resumed);
   }
   const Scene scene = parse_scene(scene_text, scene_path);
-  detail::check_resumed_scene(path, scene, particles, facets);
+  detail::check_resumed_scene(path, scene, particles, facets, recorded_inputs);
   Engine engine(scene);
   engine.restore(checkpoint);
   runfile::Writer writer = runfile::Writer::reopen(path, checkpoint.time);

@@ -2,6 +2,7 @@
 // checkpoint, and let a watch record events and end the run early.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "debrislab/sim/engine.hpp"
@@ -24,16 +25,22 @@ class RunWatch {
   virtual void load(const runfile::Checkpoint& checkpoint) = 0;
 };
 
-/// What the run file stores of a scene.
-runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options);
+/// What the run file records of the files `scene` read besides its text (Header::input_files), with their
+/// absolute paths. It reads them: call it as soon as the scene is built, before a lab's settling.
+std::string input_record(const Scene& scene);
+
+/// What the run file stores of a scene; `inputs` from input_record() when the scene was built.
+runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options,
+                           const std::string& inputs);
 runfile::Particles particle_constants(const Scene& scene);
 runfile::Facets facet_geometry(const Scene& scene);
 
 /// Throws InputError, naming the run file `path`, when `scene`, rebuilt from the run's copy of its scene file
 /// to resume it, is not the scene the run started from: other particles (count, radius, density) or walls
-/// than the run file stores (a file the scene reads changed, or is not found from the current folder).
+/// than the run file stores (a file the scene reads changed, or is not found from the current folder). With
+/// the run's `recorded_inputs` (Header::input_files) the message names the file that changed.
 void check_resumed_scene(const std::string& path, const Scene& scene, const runfile::Particles& particles,
-                         const runfile::Facets& facets);
+                         const runfile::Facets& facets, const std::optional<std::string>& recorded_inputs);
 
 /// Steps `engine` to the scene's duration (or until `watch` says so), writing into `writer`; closes it and
 /// writes the XDMF sidecar, also when the run fails (RunError is rethrown after the event "failed").

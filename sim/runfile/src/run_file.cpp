@@ -903,6 +903,7 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
   write_text_attribute(ctx, file, "scene_text", header.scene_text);
   write_text_attribute(ctx, file, "scene_hash",
                        header.scene_hash.empty() ? sha256_hex(header.scene_text) : header.scene_hash);
+  write_text_attribute(ctx, file, "input_files", header.input_files.value_or(""));
   write_number_attribute<std::uint64_t>(ctx, file, "seed", header.seed);
   write_number_attribute<double>(ctx, file, "time_step", header.time_step);
   write_number_attribute<std::int64_t>(ctx, file, "thread_count", header.thread_count);
@@ -1245,6 +1246,7 @@ Reader::Reader(const std::string& path) : impl_(std::make_unique<Impl>()) {
   header.scene_path = read_text_attribute(ctx, file, "scene_path");
   header.scene_text = read_text_attribute(ctx, file, "scene_text");
   header.scene_hash = read_text_attribute(ctx, file, "scene_hash");
+  if (H5Aexists(file, "input_files") > 0) header.input_files = read_text_attribute(ctx, file, "input_files");
   header.seed = read_number_attribute<std::uint64_t>(ctx, file, "seed");
   header.time_step = read_number_attribute<double>(ctx, file, "time_step");
   header.thread_count = static_cast<int>(read_number_attribute<std::int64_t>(ctx, file, "thread_count"));

@@ -147,7 +147,7 @@ std::vector<Triangle> box_triangles(TableReader& wall) {
   return triangles;
 }
 
-WallSpec read_wall(TableReader& wall, int index, const Scene& scene) {
+WallSpec read_wall(TableReader& wall, int index, Scene& scene) {
   WallSpec spec;
   spec.name = wall.string_or("name", fmt::format("wall{}", index), "a wall name (a string)");
   const std::string type = wall.string("type", "the wall type: \"plane\", \"triangle\", \"box\" or \"stl\"");
@@ -181,7 +181,9 @@ WallSpec read_wall(TableReader& wall, int index, const Scene& scene) {
     const std::string file = wall.string("path", "the STL file's path, relative to the scene file");
     const double scale = wall.number_or("scale", 1.0, rules::positive_scale);
     const Vec3 translate = wall.vec3_or("translate", Vec3::Zero(), "an offset [x, y, z] in metres");
-    spec.triangles = read_stl_file(detail::resolve_relative(wall.path(), file), scale);
+    const std::string stl = detail::resolve_relative(wall.path(), file);
+    spec.triangles = read_stl_file(stl, scale);
+    scene.input_files.push_back(stl);
     for (Triangle& triangle : spec.triangles) {
       triangle.a += translate;
       triangle.b += translate;
@@ -216,8 +218,9 @@ void read_particle_file(TableReader& entry, Scene& scene) {
   }
   const int group = read_group(entry, scene.particle_groups, "particle");
   entry.reject_unknown_keys();
-  const std::vector<ParticleSpec> particles =
-      read_lammps_data_file(detail::resolve_relative(entry.path(), file), group);
+  const std::string data = detail::resolve_relative(entry.path(), file);
+  const std::vector<ParticleSpec> particles = read_lammps_data_file(data, group);
+  scene.input_files.push_back(data);
   scene.particles.insert(scene.particles.end(), particles.begin(), particles.end());
 }
 

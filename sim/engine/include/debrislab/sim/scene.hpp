@@ -122,6 +122,9 @@ struct HighSpeedWindow {
 struct Scene {
   std::string source_path;  ///< the scene file, for messages and provenance
   std::string source_text;  ///< its full text, stored in the run file
+  /// The files the scene read besides its text (STL meshes, particle data files, a lab's gradation curve),
+  /// in reading order: the run file records their SHA-256, so that a run is known to be of these contents.
+  std::vector<std::string> input_files;
 
   std::vector<std::string> particle_groups;
   std::vector<std::string> facet_groups;

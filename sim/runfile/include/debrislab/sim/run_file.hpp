@@ -2,7 +2,9 @@
 //
 // Layout (HDF5 1.8 file format, readable by h5dump, h5py and ParaView's HDF5):
 //   /                      attributes: format ("debrislab run file"), format_version, code_version,
-//                          scene_text, scene_hash, scene_path, seed, time_step, thread_count
+//                          scene_text, scene_hash, scene_path, seed, time_step, thread_count,
+//                          input_files (the SHA-256 and path of each file the scene read besides its
+//                          text; absent in run files written before it was recorded)
 //   /parameters/<name>     scalar float64: named scene parameters (Header::parameters), each with the
 //                          attributes unit and description (run_parameters.hpp; format 1: attributes of
 //                          /parameters, no units)
@@ -66,6 +68,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -80,6 +83,14 @@ inline constexpr int format_version = 2;
 /// Lower-case hex SHA-256 (FIPS 180-4) of `text`; Header::scene_hash is this of the scene text.
 std::string sha256_hex(std::string_view text);
 
+/// What Header::input_files records of the files at `paths`: a line "<SHA-256 of its bytes>  <path>" each,
+/// in order, as sha256sum writes them (so that `sha256sum -c` checks them). Throws InputError naming a file
+/// that cannot be read.
+std::string input_file_lines(const std::vector<std::string>& paths);
+/// Whether two records of input_file_lines() name the same contents in the same order; the paths may differ
+/// (a folder moved or mounted elsewhere).
+bool same_input_contents(std::string_view a, std::string_view b);
+
 /// Frame streams: the regular output and the high-speed camera window (179 frames per second).
 enum class Stream { regular, highspeed };
 /// The stream's name, which is its group under /frames: "regular" or "highspeed".
@@ -91,6 +102,9 @@ struct Header {
   std::string scene_path;
   std::string scene_text;
   std::string scene_hash;  ///< hex SHA-256 of scene_text (empty: computed by Writer)
+  /// The files the scene read besides its text (input_file_lines of Scene::input_files); nullopt when read
+  /// from a run file made before they were recorded. A writer records "" for nullopt.
+  std::optional<std::string> input_files;
   std::uint64_t seed = 0;
   double time_step = 0.0;
   int thread_count = 1;
