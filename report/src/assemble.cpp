@@ -5,7 +5,10 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
+#include <sstream>
+#include <string>
 
 #include "debrislab/report/charts.hpp"
 #include "debrislab/report/report.hpp"
@@ -261,6 +264,28 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   }
   provenance.blocks.push_back(runs);
   provenance.blocks.push_back(details);
+  // The files the scenes read (gradation curves, meshes): which contents each run was made of.
+  Table inputs{
+      "Files the scenes read besides their text, as each run recorded them", {"run", "file", "SHA-256"}, {}};
+  const bool recorded = std::any_of(input.runs.begin(), input.runs.end(), [](const RunReport& run) {
+    return run.provenance.input_files.has_value();
+  });
+  for (const RunReport& run : input.runs) {
+    if (!recorded) break;
+    const std::optional<std::string>& files = run.provenance.input_files;
+    if (!files) {
+      inputs.rows.push_back({column_name(run), "not recorded (a run file of an earlier version)", ""});
+      continue;
+    }
+    std::istringstream lines(*files);
+    std::string line;
+    while (std::getline(lines, line)) {
+      const std::size_t split = line.find("  ");
+      if (split == std::string::npos) continue;
+      inputs.rows.push_back({column_name(run), line.substr(split + 2), line.substr(0, 16)});
+    }
+  }
+  if (!inputs.rows.empty()) provenance.blocks.push_back(inputs);
 
   std::vector<Section> run_sections;
   for (const RunReport& run : input.runs) {
@@ -394,10 +419,13 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   Section differ{"Where the lab and the paper differ", 1, {}};
   const bool all_agree = std::all_of(claims.begin(), claims.end(),
                                      [](const ClaimResult& c) { return c.verdict == Verdict::agrees; });
-  differ.blocks.push_back(Paragraph{all_agree
-                                        ? "Every claim agrees."
-                                        : "Each claim that does not agree: what was measured, and what is "
-                                          "known of why the lab differs there and what would move it."});
+  differ.blocks.push_back(
+      Paragraph{all_agree ? "Every claim agrees."
+                          : "Each claim that does not agree: what was measured, a chart of each "
+                            "quantity it compares over the groups (every seed a dot, the mean "
+                            "with one standard deviation either side), what the paper's own "
+                            "simulation showed of it, and what is known of why the lab differs "
+                            "there and what would move it."});
   doc.sections.push_back(differ);
   for (const ClaimResult& c : claims) {
     if (c.verdict == Verdict::agrees) continue;
@@ -405,6 +433,9 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     std::string evidence;
     for (const auto& line : c.evidence) evidence += (evidence.empty() ? "" : "\n") + line;
     part.blocks.push_back(Paragraph{"Measured: " + evidence});
+    if (const auto charts = input.claim_figures.find(c.id); charts != input.claim_figures.end()) {
+      for (const Figure& f : charts->second) part.blocks.push_back(f);
+    }
     if (!c.paper_model.empty()) part.blocks.push_back(Paragraph{"The paper's simulation: " + c.paper_model});
     if (!c.difference.empty()) part.blocks.push_back(Paragraph{c.difference});
     doc.sections.push_back(std::move(part));
@@ -441,7 +472,9 @@ ReportFiles write_report(const ReportInput& input, const std::string& directory)
   fs::create_directories(directory);
   ReportInput with_charts = input;
   add_report_charts(with_charts, directory);
-  const std::vector<ClaimResult> claims = check_claims(group_metrics(input));
+  const std::vector<GroupMetrics> groups = group_metrics(input);
+  const std::vector<ClaimResult> claims = check_claims(groups);
+  add_claim_charts(with_charts, groups, claims, directory);
   const Document doc = build_document(with_charts, claims);
   ReportFiles files;
   files.html_index = write_html(doc, directory);

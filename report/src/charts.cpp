@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <functional>
 #include <limits>
+#include <map>
 #include <numbers>
 
 #include "debrislab/sim/error.hpp"
@@ -127,7 +128,8 @@ struct Axes {
   double left = 0, top = 0, right = 0, bottom = 0;
   Range x, y;
   bool log_x = false;
-  bool reverse_x = false;  // x.hi on the left
+  bool reverse_x = false;               // x.hi on the left
+  std::vector<std::string> categories;  // when given: x ticks at 0, 1, ... with these names
 
   double px(double v) const {
     const double t = log_x ? (std::log10(v) - std::log10(x.lo)) / (std::log10(x.hi) - std::log10(x.lo))
@@ -143,7 +145,9 @@ struct Axes {
     cairo_rectangle(cr, left, top, right - left, bottom - top);
     cairo_stroke(cr);
     std::vector<double> x_ticks;
-    if (log_x) {
+    if (!categories.empty()) {
+      for (std::size_t k = 0; k < categories.size(); ++k) x_ticks.push_back(static_cast<double>(k));
+    } else if (log_x) {
       for (double decade = std::pow(10.0, std::floor(std::log10(x.lo))); decade <= x.hi; decade *= 10.0) {
         for (const double m : {1.0, 2.0, 5.0}) {
           if (m * decade >= x.lo && m * decade <= x.hi) x_ticks.push_back(m * decade);
@@ -157,7 +161,9 @@ struct Axes {
       cairo_move_to(cr, px(v), bottom);
       cairo_line_to(cr, px(v), bottom + 4);
       cairo_stroke(cr);
-      text(cr, px(v), bottom + 16, fmt::format("{:g}", std::abs(v) < 1e-12 ? 0.0 : v), 11, 0.5);
+      const std::string label = categories.empty() ? fmt::format("{:g}", std::abs(v) < 1e-12 ? 0.0 : v)
+                                                   : categories[static_cast<std::size_t>(std::lround(v))];
+      text(cr, px(v), bottom + 16, label, 11, 0.5);
     }
     const double step = tick_step(y.hi - y.lo, 5);
     for (double v = std::ceil(y.lo / step) * step; v <= y.hi + 1e-9 * step; v += step) {
@@ -177,14 +183,36 @@ void background(cairo_t* cr) {
   cairo_paint(cr);
 }
 
-void legend(cairo_t* cr, double x, double y, const std::vector<std::string>& labels) {
-  for (std::size_t k = 0; k < labels.size(); ++k) {
-    const Colour& c = kPalette[k % kPalette.size()];
+void legend(cairo_t* cr, double x, double y, const std::vector<std::pair<std::string, Colour>>& entries) {
+  for (std::size_t k = 0; k < entries.size(); ++k) {
+    const Colour& c = entries[k].second;
     cairo_set_source_rgb(cr, c[0], c[1], c[2]);
     cairo_rectangle(cr, x, y + 18.0 * k - 5, 14, 10);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0.1, 0.1, 0.1);
-    text(cr, x + 20, y + 18.0 * k, labels[k], 11, 0.0, 0.5);
+    text(cr, x + 20, y + 18.0 * k, entries[k].first, 11, 0.0, 0.5);
+  }
+}
+
+// The palette's colours in order, for charts whose series are their place in it.
+std::vector<std::pair<std::string, Colour>> in_order(const std::vector<std::string>& labels) {
+  std::vector<std::pair<std::string, Colour>> entries;
+  for (std::size_t k = 0; k < labels.size(); ++k)
+    entries.emplace_back(labels[k], kPalette[k % kPalette.size()]);
+  return entries;
+}
+
+// The colour of series `s`, the `k`-th of its chart.
+const Colour& colour_of(const Series& s, std::size_t k) {
+  return kPalette[(s.colour >= 0 ? static_cast<std::size_t>(s.colour) : k) % kPalette.size()];
+}
+
+// A small dot at each point of a series.
+void dots(cairo_t* cr, const Axes& axes, const Series& s) {
+  for (std::size_t k = 0; k < s.x.size() && k < s.y.size(); ++k) {
+    if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k])) continue;
+    cairo_arc(cr, axes.px(s.x[k]), axes.py(s.y[k]), 2.0, 0.0, 2.0 * std::numbers::pi);
+    cairo_fill(cr);
   }
 }
 
@@ -264,7 +292,10 @@ Figure draw_line_chart(const LineChart& chart, const std::string& stem, int widt
         }
       }
     }
-    if (chart.log_x) {
+    if (!chart.x_categories.empty()) {
+      axes.categories = chart.x_categories;
+      axes.x = {-0.5, static_cast<double>(chart.x_categories.size()) - 0.5};
+    } else if (chart.log_x) {
       if (axes.x.empty()) axes.x = {1.0, 10.0};
     } else {
       axes.x.pad(0.03);
@@ -288,17 +319,22 @@ Figure draw_line_chart(const LineChart& chart, const std::string& stem, int widt
     cairo_set_source_rgb(cr, 0.6, 0.6, 0.6);
     for (const Series& s : chart.guides) stroke_series(cr, axes, s);
     cairo_set_line_width(cr, 2.0);
+    std::vector<std::pair<std::string, Colour>> entries;
     for (std::size_t k = 0; k < chart.series.size(); ++k) {
-      const Colour& c = kPalette[k % kPalette.size()];
+      const Series& s = chart.series[k];
+      const Colour& c = colour_of(s, k);
       cairo_set_source_rgb(cr, c[0], c[1], c[2]);
-      stroke_series(cr, axes, chart.series[k]);
-      error_bars(cr, axes, chart.series[k]);
+      if (s.dots) {
+        dots(cr, axes, s);
+      } else {
+        stroke_series(cr, axes, s);
+      }
+      error_bars(cr, axes, s);
+      if (!s.label.empty()) entries.emplace_back(s.label, c);
     }
     cairo_restore(cr);
     axes.draw(cr, chart.title, chart.x_label, chart.y_label);
-    std::vector<std::string> labels;
-    for (const Series& s : chart.series) labels.push_back(s.label);
-    legend(cr, axes.right + 16, axes.top + 10, labels);
+    legend(cr, axes.right + 16, axes.top + 10, entries);
   };
   return render(draw, stem, width, height, dpi, chart.title);
 }
@@ -349,7 +385,7 @@ Figure draw_bar_chart(const BarChart& chart, const std::string& stem, int width,
     }
     text(cr, (axes.left + axes.right) / 2, axes.top - 12, chart.title, 14, 0.5, 0.0, true);
     text(cr, axes.left - 52, (axes.top + axes.bottom) / 2, chart.y_label, 12, 0.5, 0.0, false, -M_PI / 2);
-    legend(cr, axes.right + 16, axes.top + 10, chart.series_labels);
+    legend(cr, axes.right + 16, axes.top + 10, in_order(chart.series_labels));
   };
   return render(draw, stem, width, height, dpi, chart.title);
 }
@@ -533,6 +569,65 @@ Figure draw_thickness_map(const ThicknessGrid& grid, const LabGeometry& geometry
                 fmt::format("{}: vertical thickness of the deposit in plan, contours every {:g} mm, flow "
                             "upwards from the chute outlet (dashed: the chute's axis and the valley bottom)",
                             title, step_mm));
+}
+
+Figure draw_group_spread_chart(const std::vector<GroupMetrics>& groups, const std::string& metric_id,
+                               const std::string& title, const std::string& y_label, const std::string& stem,
+                               int width, int height, double dpi) {
+  LineChart chart{title, "gradation", y_label, {}, {}, false, false, {}};
+  for (const Gradation g : {Gradation::fine, Gradation::even, Gradation::coarse})
+    chart.x_categories.push_back(gradation_text(g));
+  std::map<long, std::vector<const GroupMetrics*>> by_angle;  // in thousandths of a degree
+  for (const GroupMetrics& g : groups) {
+    if (g.gradation) by_angle[std::lround(g.start_angle_deg * 1000.0)].push_back(&g);
+  }
+  constexpr double kAngleSpacing = 0.14;  // the angles' columns side by side within a gradation
+  constexpr double kSeedSpacing = 0.02;   // a group's seeds side by side within its column
+  int colour = 0;
+  for (const auto& [angle, members] : by_angle) {
+    const double offset = kAngleSpacing * (colour - 0.5 * (static_cast<double>(by_angle.size()) - 1.0));
+    Series means{fmt::format("{:g} deg start-up zone", angle / 1000.0), {}, {}};
+    Series seeds{"", {}, {}};
+    means.colour = seeds.colour = colour++;
+    seeds.dots = true;
+    std::vector<const GroupMetrics*> ordered = members;
+    std::stable_sort(ordered.begin(), ordered.end(), [](const GroupMetrics* a, const GroupMetrics* b) {
+      return a->gradation < b->gradation;
+    });
+    for (const GroupMetrics* g : ordered) {
+      const double x = static_cast<double>(static_cast<int>(*g->gradation)) + offset;
+      means.x.push_back(x);
+      means.y.push_back(g->value(metric_id));
+      means.error.push_back(sample_spread(*g, metric_id));
+      const std::vector<double> samples = g->sample_values(metric_id);
+      for (std::size_t k = 0; k < samples.size(); ++k) {
+        seeds.x.push_back(x + kSeedSpacing * (static_cast<double>(k) - 0.5 * (samples.size() - 1.0)));
+        seeds.y.push_back(samples[k]);
+      }
+    }
+    chart.series.push_back(means);
+    chart.series.push_back(seeds);
+  }
+  return draw_line_chart(chart, stem, width, height, dpi);
+}
+
+void add_claim_charts(ReportInput& input, const std::vector<GroupMetrics>& groups,
+                      const std::vector<ClaimResult>& claims, const std::string& directory) {
+  const std::vector<Metric> definitions = metric_definitions();
+  for (const ClaimResult& c : claims) {
+    if (c.verdict == Verdict::agrees || c.verdict == Verdict::not_tested) continue;
+    for (const std::string& id : c.metric_ids) {
+      const auto found =
+          std::find_if(definitions.begin(), definitions.end(), [&](const Metric& m) { return m.id == id; });
+      if (found == definitions.end()) continue;
+      const std::string y_label =
+          found->unit == "1" ? found->name : fmt::format("{} ({})", found->name, found->unit);
+      input.claim_figures[c.id].push_back(draw_group_spread_chart(
+          groups, id, fmt::format("{}: {} over the seeds", c.id, found->name), y_label,
+          (fs::path(directory) / "charts" / fmt::format("claim-{}-{}", c.id, id)).string(), 1000, 420,
+          input.chart_dpi));
+    }
+  }
 }
 
 void add_report_charts(ReportInput& input, const std::string& directory) {

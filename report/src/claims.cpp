@@ -31,17 +31,12 @@ constexpr double kSpreadRatio = 1.2;
 // simulation (section 4.2): the claims it states of those tests alone, and in no conclusion, count there.
 constexpr double kPaperGradationAngle = 60.0;
 
-// A metric as the comparisons read it: its id, and a transform of each value (|angle|).
+// A metric as the comparisons read it: its id, the mean and spread of its values over a group's replicates.
 struct Measure {
   std::string id;
-  std::function<double(double)> transform = [](double x) { return x; };
 
-  /// Each replicate's transformed value (NaN where the run had none).
-  std::vector<double> samples(const GroupMetrics& g) const {
-    std::vector<double> v = g.sample_values(id);
-    for (double& x : v) x = transform(x);
-    return v;
-  }
+  /// Each replicate's value (NaN where the run had none).
+  std::vector<double> samples(const GroupMetrics& g) const { return g.sample_values(id); }
   /// The mean over the replicates with a value; NaN when none has one.
   double value(const GroupMetrics& g) const {
     double sum = 0.0;
@@ -103,6 +98,7 @@ struct Outcome {
   Verdict verdict = Verdict::not_tested;
   std::string line;
   bool counted = true;  ///< false: shown beside the claim's comparisons, not part of its verdict
+  std::vector<std::string> metric_ids;  ///< what it compares
 };
 
 // The verdict of several comparisons: disagrees when any fails, else undecided when any is too close to
@@ -191,6 +187,7 @@ std::vector<Outcome> per_group(const std::vector<GroupMetrics>& groups, const st
     }
     Outcome o;
     o.verdict = !complete ? Verdict::not_tested : condition(v) ? Verdict::agrees : Verdict::disagrees;
+    for (const auto& [name, measure] : values) o.metric_ids.push_back(measure.id);
     std::string note;
     if (g.replicates > 1 && seeds > 0 && seeds != std::numeric_limits<std::size_t>::max()) {
       int holding = 0;
@@ -224,6 +221,7 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
       return a->gradation < b->gradation;  // both set: runs without one were left out
     });
     Outcome o;
+    o.metric_ids = {measure.id};
     o.line =
         fmt::format("{:g} deg, {} {} with coarseness:", angle / 1000.0, name, rising ? "rising" : "falling");
     bool complete = members.size() >= 2;
@@ -261,6 +259,7 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
       return a->start_angle_deg < b->start_angle_deg;
     });
     Outcome o;
+    o.metric_ids = {measure.id};
     o.line = fmt::format(
         "{}, {} rising with the start-up angle:", gradation_text(static_cast<Gradation>(gradation)), name);
     bool complete = true;
@@ -439,6 +438,10 @@ ClaimResult make(const std::string& id, const std::string& claim, const std::str
   for (const Outcome& o : all) {
     result.evidence.push_back(o.line);
     if (o.counted) verdicts.push_back(o.verdict);
+    for (const std::string& metric_id : o.metric_ids) {
+      if (std::find(result.metric_ids.begin(), result.metric_ids.end(), metric_id) == result.metric_ids.end())
+        result.metric_ids.push_back(metric_id);
+    }
   }
   if (all.empty()) result.evidence.push_back("no group present can test it");
   result.verdict = worst(verdicts);
@@ -467,6 +470,10 @@ std::string verdict_name(Verdict verdict) {
       break;
   }
   return "not tested";
+}
+
+double sample_spread(const GroupMetrics& g, const std::string& metric_id) {
+  return metric(metric_id).spread(g);
 }
 
 std::string pooled_figure(const GroupMetrics& g, const std::string& metric_id) {

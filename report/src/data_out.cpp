@@ -81,6 +81,7 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
          {"section", c.section},
          {"comparison", c.test},
          {"evidence", c.evidence},
+         {"metrics", c.metric_ids},
          {"paper_simulation", {{"reproduced", c.paper_model_reproduced}, {"text", c.paper_model}}},
          {"verdict", verdict_name(c.verdict)}});
   }

@@ -21,3 +21,4 @@ debrislab_golden_test(NAME plan_outlines LABEL report COMMAND chart_golden --cha
 debrislab_golden_test(NAME side_profiles LABEL report COMMAND chart_golden --chart profiles)
 debrislab_golden_test(NAME gradation_curves LABEL report COMMAND chart_golden --chart gradation)
 debrislab_golden_test(NAME timing_bars LABEL report COMMAND chart_golden --chart timing)
+debrislab_golden_test(NAME claim_spread LABEL report COMMAND chart_golden --chart spread)

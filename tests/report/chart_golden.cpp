@@ -2,8 +2,8 @@
 // deterministic input and compares its PNG with golden/<name>.png (tests/render/README.md gives the
 // protocol). Registered per image by debrislab_golden_test() in tests/CMakeLists.txt.
 //
-//   chart_golden --chart thickness|outlines|profiles|gradation|timing --golden PATH --output DIR [--threshold
-//   T]
+//   chart_golden --chart thickness|outlines|profiles|gradation|timing|spread --golden PATH --output DIR
+//   [--threshold T]
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -135,8 +135,37 @@ report::Figure draw(const std::string& chart, const std::string& stem) {
                                 {{0.86, 0.80, 0.72}, {2.25, 2.0, 1.8}}};
     return report::draw_bar_chart(bars, stem, kWidth, kHeight);
   }
-  throw InputError(
-      fmt::format("golden chart {}: unknown (thickness, outlines, profiles, gradation, timing)", chart));
+  if (chart == "spread") {
+    // Six groups of three seeds: a metric rising with coarseness, the 60 deg groups higher and one 50 deg
+    // group (even) without a value in its second seed.
+    std::vector<report::GroupMetrics> groups;
+    const report::Gradation gradations[] = {report::Gradation::fine, report::Gradation::even,
+                                            report::Gradation::coarse};
+    for (const double angle : {50.0, 60.0}) {
+      for (int c = 0; c < 3; ++c) {
+        report::GroupMetrics g;
+        g.start_angle_deg = angle;
+        g.gradation = gradations[c];
+        g.replicates = 3;
+        std::vector<double> seeds;
+        for (int s = 0; s < 3; ++s)
+          seeds.push_back(0.30 + 0.01 * c + 0.004 * (angle - 50.0) / 10 + 0.003 * (s - 1));
+        if (angle == 50.0 && c == 1) seeds[1] = std::nan("");
+        g.samples["centroid_x_m"] = seeds;
+        double sum = 0.0;
+        int n = 0;
+        for (const double v : seeds) {
+          if (std::isfinite(v)) sum += v, ++n;
+        }
+        g.values["centroid_x_m"] = sum / n;
+        groups.push_back(g);
+      }
+    }
+    return report::draw_group_spread_chart(groups, "centroid_x_m", "C7: centroid x over the seeds",
+                                           "centroid x (m)", stem, kWidth, kHeight);
+  }
+  throw InputError(fmt::format(
+      "golden chart {}: unknown (thickness, outlines, profiles, gradation, timing, spread)", chart));
 }
 
 }  // namespace

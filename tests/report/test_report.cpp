@@ -34,6 +34,7 @@ class SyntheticReader {
                                                     {"front_mass_share", 0.01},
                                                     {"scale", 1.0}});
     header_.labels = {{"gradation", gradation}};
+    header_.input_files = std::string(64, 'a') + "  /lab/gradations/" + gradation + ".csv\n";
     for (double x = -0.1; x <= 0.1; x += 0.02) {
       for (double y = 1.0; y <= 1.5; y += 0.02) {
         particles_.radius.push_back(x + shift > 0.0 ? 0.012 : 0.004);
@@ -196,6 +197,26 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
   CHECK(html.find("was shown to reproduce 6 of the claims (C1, C2, C7, C9, C10, C11); the lab agrees with") !=
         std::string::npos);
   CHECK(html.find("<th>paper's simulation</th>") != std::string::npos);
+  // Provenance: the files each run's scene read, as the run recorded them.
+  CHECK(html.find("Files the scenes read besides their text") != std::string::npos);
+  CHECK(html.find("<td>/lab/gradations/mainly_coarse.csv</td><td>aaaaaaaaaaaaaaaa</td>") !=
+        std::string::npos);
+  // Each tested claim that does not agree has a chart of each quantity it compares in its part of "Where the
+  // lab and the paper differ".
+  int charted = 0;
+  for (const auto& claim : json["claims"]) {
+    if (claim["verdict"] != "undecided" && claim["verdict"] != "disagrees") continue;
+    REQUIRE_FALSE(claim["metrics"].empty());
+    for (const auto& metric : claim["metrics"]) {
+      const std::string chart = "claim-" + claim["id"].get<std::string>() + "-" + metric.get<std::string>();
+      INFO(chart);
+      CHECK(fs::file_size(dir / "charts" / (chart + ".png")) > 5000);
+      CHECK(html.find(chart + ".png\"") != std::string::npos);
+      ++charted;
+    }
+  }
+  CHECK(charted > 0);
+  CHECK_FALSE(fs::exists(dir / "charts" / "claim-C7-centroid_x_m.png"));  // C7 agrees: no chart
   // The claims say what they rest on: each group's seeds and scale.
   CHECK(html.find("The verdicts rest on 3 runs: G1: 1 seed (42), scale 1; G2: 1 seed (42), scale 1;") !=
         std::string::npos);

@@ -58,6 +58,10 @@ struct GroupMetrics {
   double resolution(const std::string& id) const;
 };
 
+/// The sample standard deviation of metric `metric_id` over the group's replicates with a value (0 for fewer
+/// than two): the spread the claims compare differences with.
+double sample_spread(const GroupMetrics& g, const std::string& metric_id);
+
 /// A metric of a group as the claims show it: the mean, with the sample standard deviation when the group
 /// pools several seeds ("0.345", "0.345 +/- 0.012", "1.81 +/- 0 (1 of 3 seeds)" when some had none), "n/a".
 std::string pooled_figure(const GroupMetrics& g, const std::string& metric_id);
@@ -67,11 +71,12 @@ std::string verdict_name(Verdict verdict);  ///< "agrees", "disagrees", "undecid
 
 /// One row of the claims table.
 struct ClaimResult {
-  std::string id;                     ///< C1 ... C11
-  std::string claim;                  ///< the paper's statement
-  std::string section;                ///< where the paper makes it
-  std::string test;                   ///< the stated comparison
-  std::vector<std::string> evidence;  ///< the measured figures, one line per comparison, with its outcome
+  std::string id;                       ///< C1 ... C11
+  std::string claim;                    ///< the paper's statement
+  std::string section;                  ///< where the paper makes it
+  std::string test;                     ///< the stated comparison
+  std::vector<std::string> evidence;    ///< the measured figures, one line per comparison, with its outcome
+  std::vector<std::string> metric_ids;  ///< the metrics its comparisons read, in order, each once
   /// What is known of why the lab can differ from the paper here, and which parameter or metric moves it
   /// (shown in the report's "Where the lab and the paper differ" when the claim does not agree).
   std::string difference;

@@ -29,6 +29,9 @@ struct RunProvenance {
   std::string code_version;
   std::string scene_path;
   std::string scene_hash;
+  /// The files its scene read besides its text, a line "<SHA-256>  <path>" each (runfile::Header::
+  /// input_files); nullopt for a run file that did not record them.
+  std::optional<std::string> input_files;
   std::uint64_t seed = 0;
   int thread_count = 0;
   double time_step = 0.0;       ///< s
@@ -69,6 +72,8 @@ struct ReportInput {
   std::string title = "debrislab experiment report";
   std::vector<RunReport> runs;
   std::vector<Figure> comparison_figures;
+  /// Per claim id: the charts of its part of "Where the lab and the paper differ" (add_claim_charts).
+  std::map<std::string, std::vector<Figure>> claim_figures;
   double chart_dpi = kScreenDpi;  ///< resolution of the charts' PNGs (their SVGs and the PDF's are vector)
 };
 

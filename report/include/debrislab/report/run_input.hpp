@@ -129,6 +129,7 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
   p.code_version = header.code_version;
   p.scene_path = header.scene_path;
   p.scene_hash = header.scene_hash;
+  p.input_files = header.input_files;
   p.seed = header.seed;
   p.thread_count = header.thread_count;
   p.time_step = header.time_step;
