@@ -264,27 +264,36 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   }
   provenance.blocks.push_back(runs);
   provenance.blocks.push_back(details);
-  // The files the scenes read (gradation curves, meshes): which contents each run was made of.
+  // The files the scenes read (gradation curves, meshes): which contents each run was made of, one row a
+  // file and its contents, with the runs that read them.
   Table inputs{
-      "Files the scenes read besides their text, as each run recorded them", {"run", "file", "SHA-256"}, {}};
+      "Files the scenes read besides their text, as the runs recorded them", {"file", "SHA-256", "runs"}, {}};
   const bool recorded = std::any_of(input.runs.begin(), input.runs.end(), [](const RunReport& run) {
     return run.provenance.input_files.has_value();
   });
+  std::map<std::pair<std::string, std::string>, std::string> readers;  // (path, digest) -> the runs
+  std::string unrecorded;
+  const auto add_run = [](std::string& list, const std::string& name) {
+    list += (list.empty() ? "" : ", ") + name;
+  };
   for (const RunReport& run : input.runs) {
     if (!recorded) break;
     const std::optional<std::string>& files = run.provenance.input_files;
     if (!files) {
-      inputs.rows.push_back({column_name(run), "not recorded (a run file of an earlier version)", ""});
+      add_run(unrecorded, column_name(run));
       continue;
     }
     std::istringstream lines(*files);
     std::string line;
     while (std::getline(lines, line)) {
       const std::size_t split = line.find("  ");
-      if (split == std::string::npos) continue;
-      inputs.rows.push_back({column_name(run), line.substr(split + 2), line.substr(0, 16)});
+      if (split != std::string::npos)
+        add_run(readers[{line.substr(split + 2), line.substr(0, 16)}], column_name(run));
     }
   }
+  for (const auto& [file, runs] : readers) inputs.rows.push_back({file.first, file.second, runs});
+  if (!unrecorded.empty())
+    inputs.rows.push_back({"not recorded (run files of an earlier version)", "", unrecorded});
   if (!inputs.rows.empty()) provenance.blocks.push_back(inputs);
 
   std::vector<Section> run_sections;

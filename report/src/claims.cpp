@@ -310,8 +310,11 @@ std::string difference_of(const std::string& id) {
        "gradation it is the largest spheres, which sorting brings forward, so its time moves less than the "
        "bulk's. What moved it is the rolling resistance, which brakes the grains on the chute in dashpot "
        "mode 0 (they roll there rather than slide): graded by material as Table 3 grades friction, it "
-       "brought the coarse front 0.019 s earlier at 60 deg. One fine run at full scale entered 0.02 s "
-       "sooner than the scale-2 ones, as early as the even material: the fines' order may be the scale's."},
+       "brought the coarse front 0.019 s earlier at 60 deg. At full scale (seed 2 of all six groups, seed 1 "
+       "of "
+       "group 1) the three gradations enter within 4 ms of each other at each angle (60 deg: 0.741, 0.737, "
+       "0.740 s; 50 deg: 0.770, 0.772, 0.771 s): the fines' later entry at scale 2 is the scale's, and "
+       "completion still falls with coarseness (60 deg: 2.40, 2.08, 1.94 s)."},
       {"C5",
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
        "(the bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both "

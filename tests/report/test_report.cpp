@@ -199,7 +199,7 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
   CHECK(html.find("<th>paper's simulation</th>") != std::string::npos);
   // Provenance: the files each run's scene read, as the run recorded them.
   CHECK(html.find("Files the scenes read besides their text") != std::string::npos);
-  CHECK(html.find("<td>/lab/gradations/mainly_coarse.csv</td><td>aaaaaaaaaaaaaaaa</td>") !=
+  CHECK(html.find("<td>/lab/gradations/mainly_coarse.csv</td><td>aaaaaaaaaaaaaaaa</td><td>G3</td>") !=
         std::string::npos);
   // Each tested claim that does not agree has a chart of each quantity it compares in its part of "Where the
   // lab and the paper differ".
