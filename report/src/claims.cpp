@@ -53,12 +53,16 @@ struct Measure {
     const double mean = value(g);
     double squares = 0.0;
     int n = 0;
+    bool equal = true;  // replicates on one grid step: their mean's rounding is no spread
+    double first = kNaN;
     for (const double x : samples(g)) {
       if (std::isnan(x)) continue;
+      if (std::isnan(first)) first = x;
+      equal = equal && x == first;
       squares += (x - mean) * (x - mean);
       ++n;
     }
-    return n > 1 ? std::sqrt(squares / (n - 1)) : 0.0;
+    return n > 1 && !equal ? std::sqrt(squares / (n - 1)) : 0.0;
   }
   double resolution(const GroupMetrics& g) const { return g.resolution(id); }
 };

@@ -1,5 +1,6 @@
 // The claims table on synthetic group metric sets whose verdicts are known.
 #include <catch2/catch.hpp>
+#include <cmath>
 
 #include "debrislab/report/claims.hpp"
 
@@ -244,4 +245,23 @@ TEST_CASE("claims: seeds of one group are pooled; a difference within their spre
   CHECK(find(claims, "C7").verdict == Verdict::undecided);
   // A claim that does not agree says what is known of why.
   CHECK_FALSE(find(claims, "C7").difference.empty());
+}
+
+TEST_CASE("claims: seeds with one value have no spread, whatever their mean rounds to", "[report][claims]") {
+  // Five seeds on one 0.02 m grid step: the mean of 0.23 five times is 0.22999999999999998.
+  std::vector<GroupMetrics> runs;
+  std::vector<std::uint64_t> seeds;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    GroupMetrics g = agreeing_groups().front();
+    g.values["opposite_bank_reach_m"] = 0.23;
+    runs.push_back(g);
+    seeds.push_back(seed);
+  }
+  const std::vector<GroupMetrics> pooled = pool_replicates(runs, seeds);
+  REQUIRE(pooled.size() == 1);
+  CHECK(sample_spread(pooled.front(), "opposite_bank_reach_m") == 0.0);
+  CHECK(pooled_figure(pooled.front(), "opposite_bank_reach_m") == "0.23 +/- 0");
+  runs.back().values["opposite_bank_reach_m"] = 0.25;
+  CHECK(sample_spread(pool_replicates(runs, seeds).front(), "opposite_bank_reach_m") ==
+        Approx(0.02 / std::sqrt(5.0)).epsilon(1e-9));
 }
