@@ -284,6 +284,15 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
   return outcomes;
 }
 
+// `outcomes` shown beside a claim's comparisons and not counted in its verdict, saying why.
+std::vector<Outcome> shown_beside(std::vector<Outcome> outcomes, const std::string& why) {
+  for (Outcome& o : outcomes) {
+    o.counted = false;
+    if (!o.line.empty() && o.line.back() == ')') o.line.insert(o.line.size() - 1, "; not counted: " + why);
+  }
+  return outcomes;
+}
+
 // What is known of why the lab can differ from the paper on claim `id`, from the calibration
 // (scenes/CALIBRATION.md, "Where the lab and the paper differ"): shown with a claim that does not agree.
 std::string difference_of(const std::string& id) {
@@ -318,7 +327,13 @@ std::string difference_of(const std::string& id) {
        "of "
        "group 1) the three gradations enter within 4 ms of each other at each angle (60 deg: 0.741, 0.737, "
        "0.740 s; 50 deg: 0.770, 0.772, 0.771 s): the fines' later entry at scale 2 is the scale's, and "
-       "completion still falls with coarseness (60 deg: 2.40, 2.08, 1.94 s)."},
+       "completion still falls with coarseness (60 deg: 2.40, 2.08, 1.94 s). The bulk does arrive in the "
+       "paper's order: with every group at scale 2 over five seeds, half the mass has passed the outlet at "
+       "1.311, 1.242, 1.153 s (60 deg) and 1.414, 1.326, 1.189 s (50 deg) from the fine to the coarse "
+       "material, every step beyond the spread and in every seed (shown above, not counted); a quarter of "
+       "it as well, the first 1%, 5% and 10% not. So the model orders the flows as the paper does, and what "
+       "it leaves undecided is the time of their first grains, the front edge the paper reads off its "
+       "photographs."},
       {"C5",
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
        "(the bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both "
@@ -604,9 +619,14 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
       make("C4",
            "The more coarse particles, the shorter the times of entering the valley and of completing "
            "accumulation",
-           "3.1, Fig. 5", "per start-up angle: both times fall from mainly fine to even to mainly coarse",
+           "3.1, Fig. 5",
+           "per start-up angle: both times fall from mainly fine to even to mainly coarse (the time half the "
+           "mass has passed the outlet shown, not counted)",
            {along_coarseness(groups, "entering time", metric("time_enter_valley_s"), false),
-            along_coarseness(groups, "completion time", metric("time_accumulation_complete_s"), false)}));
+            along_coarseness(groups, "completion time", metric("time_accumulation_complete_s"), false),
+            shown_beside(along_coarseness(groups, "half the mass past the outlet",
+                                          metric("time_half_past_outlet_s"), false),
+                         "the paper times the front edge, not the bulk")}));
   claims.push_back(
       make("C5",
            "A larger start-up angle puts the deposit farther from the chute outlet, nearer the opposite bank",

@@ -160,6 +160,10 @@ std::vector<Metric> metric_definitions() {
        "time the flow front (the x beyond which front_mass_share = 1% of the mass lies) crosses the chute "
        "outlet: run event front_at_outlet (every step), else from the frames",
        kNaN},
+      {"time_half_past_outlet_s", "Time half the mass has passed the outlet", "s",
+       "time the x beyond which half the mass lies crosses the chute outlet (the bulk of the flow, not its "
+       "front), interpolated between the regular frames",
+       kNaN},
       {"time_accumulation_complete_s", "Time of completing accumulation", "s",
        "run event accumulation_complete, else first time after the peak that kinetic energy < rest share x "
        "peak",
@@ -232,7 +236,9 @@ FrameSummary summarize_frame(const LabGeometry& geometry, const ParticleConstant
   }
   // The front: the x beyond which front_mass_share of the mass lies (a lone particle ahead is not the front).
   summary.front_x = all_x.empty() ? -std::numeric_limits<double>::infinity()
-                                  : weighted_quantile(std::move(all_x), 1.0 - geometry.front_mass_share);
+                                  : weighted_quantile(all_x, 1.0 - geometry.front_mass_share);
+  summary.half_mass_x =
+      all_x.empty() ? -std::numeric_limits<double>::infinity() : weighted_quantile(std::move(all_x), 0.5);
   return summary;
 }
 
@@ -543,6 +549,9 @@ RunMetrics compute_metrics(const RunInput& run) {
     set("time_enter_valley_s", crossing_time(history, 0, g.flume.outlet[0], &FrameSummary::front_x, true));
     set_resolution("time_enter_valley_s", frame_spacing);
   }
+  set("time_half_past_outlet_s",
+      crossing_time(history, 0, g.flume.outlet[0], &FrameSummary::half_mass_x, true));
+  set_resolution("time_half_past_outlet_s", frame_spacing);
   if (const auto e = run.events.find("accumulation_complete"); e != run.events.end()) {
     set("time_accumulation_complete_s", e->second);
     set_resolution("time_accumulation_complete_s", g.rest_check_interval);

@@ -26,6 +26,7 @@ std::vector<GroupMetrics> agreeing_groups() {
         {"surface_bottom_diameter_ratio", 1.3},
         {"time_enter_valley_s", 0.9 - 0.05 * c - 0.05 * a},
         {"time_accumulation_complete_s", 2.1 - 0.1 * c - 0.1 * a},
+        {"time_half_past_outlet_s", 1.3 - 0.1 * c - 0.05 * a},
         {"early_centre_offset_m", 0.02},
         {"spread_ratio", 2.0},
         {"outlet_distance_m", 0.3 + 0.02 * c + 0.03 * a},
@@ -264,4 +265,20 @@ TEST_CASE("claims: seeds with one value have no spread, whatever their mean roun
   runs.back().values["opposite_bank_reach_m"] = 0.25;
   CHECK(sample_spread(pool_replicates(runs, seeds).front(), "opposite_bank_reach_m") ==
         Approx(0.02 / std::sqrt(5.0)).epsilon(1e-9));
+}
+
+TEST_CASE("claims: C4 shows when half the mass has passed the outlet and does not count it",
+          "[report][claims]") {
+  std::vector<GroupMetrics> groups = agreeing_groups();
+  const ClaimResult agreeing = find(check_claims(groups), "C4");
+  REQUIRE(agreeing.evidence.size() == 6);  // entering, completion, half the mass; at each angle
+  CHECK_THAT(agreeing.evidence[4],
+             Catch::Contains("half the mass past the outlet") &&
+                 Catch::Contains("(holds; not counted: the paper times the front edge"));
+  // The bulk arriving later with coarseness is shown as failing, and C4 still agrees on the front's times.
+  for (GroupMetrics& g : groups)
+    g.values["time_half_past_outlet_s"] = 1.0 + 0.1 * static_cast<int>(*g.gradation);
+  const ClaimResult bulk_later = find(check_claims(groups), "C4");
+  CHECK_THAT(bulk_later.evidence[4], Catch::Contains("FAILS; not counted"));
+  CHECK(bulk_later.verdict == Verdict::agrees);
 }

@@ -276,6 +276,7 @@ TEST_CASE("timing from the frame history and from the run's events", "[report][m
     FrameSummary f;
     f.time = 0.01 * k;
     f.front_x = std::min(0.0, -2.0 + 2.0 * f.time);
+    f.half_mass_x = -2.4 + 2.0 * f.time;  // the bulk 0.4 m behind the front: past the outlet at t = 1.04
     f.kinetic_energy = f.time <= 1.0 ? 100.0 * f.time : 100.0 * std::exp(-(f.time - 1.0) / 0.2);
     f.valley_mass = std::max(0.0, f.time - 0.84);
     f.valley_width = 0.1 + f.time;
@@ -284,6 +285,8 @@ TEST_CASE("timing from the frame history and from the run's events", "[report][m
   }
   const RunMetrics m = compute_metrics(run);
   CHECK(m.value("time_enter_valley_s") == Approx(0.84).margin(1e-9));
+  CHECK(m.value("time_half_past_outlet_s") == Approx(1.04).margin(1e-9));
+  CHECK(resolution(m, "time_half_past_outlet_s") == Approx(0.01));
   // Linear interpolation of an exponential between frames 0.01 s apart: within 1 ms.
   CHECK(m.value("time_accumulation_complete_s") == Approx(1.0 + 0.2 * std::log(100.0)).margin(0.001));
   CHECK(resolution(m, "time_enter_valley_s") == Approx(0.01));  // from frames 10 ms apart
@@ -296,6 +299,7 @@ TEST_CASE("timing from the frame history and from the run's events", "[report][m
   run.events = {{"front_at_outlet", 0.8}, {"accumulation_complete", 2.0}};
   const RunMetrics e = compute_metrics(run);
   CHECK(e.value("time_enter_valley_s") == 0.8);
+  CHECK(e.value("time_half_past_outlet_s") == Approx(1.04).margin(1e-9));  // the frames still tell it
   CHECK(e.value("time_accumulation_complete_s") == 2.0);
   CHECK(resolution(e, "time_enter_valley_s") == 0.0);             // the front is watched every step
   CHECK(resolution(e, "time_accumulation_complete_s") == 0.005);  // the rest every 5 ms
@@ -314,6 +318,8 @@ TEST_CASE("frame summary: the front is where the leading 1% of the mass begins, 
   for (int k = 0; k < 198; ++k) add(-1.0 + 0.001 * k);  // the bulk, up to x = -0.803
   add(0.5);                                             // one sphere far ahead: 0.5% of the mass
   CHECK(summarize_frame(paper_geometry(), particles, state).front_x == Approx(-0.803));
+  // Half the mass of the 199 equal spheres lies beyond the 100th from the back, x = -0.901.
+  CHECK(summarize_frame(paper_geometry(), particles, state).half_mass_x == Approx(-0.901));
   add(0.4);  // two ahead: exactly 1% of the mass lies beyond the bulk, which is still the front
   CHECK(summarize_frame(paper_geometry(), particles, state).front_x == Approx(-0.803));
   add(0.3);  // three ahead, 1.5%: the front is the last of them

@@ -42,6 +42,7 @@ struct ParticleState {
 struct FrameSummary {
   double time = 0.0;
   double front_x = 0.0;            ///< m, the flow front: x beyond which front_mass_share of the mass lies
+  double half_mass_x = 0.0;        ///< m, the x beyond which half the mass lies (the bulk of the flow)
   double kinetic_energy = 0.0;     ///< J, translational, all particles
   double valley_mass = 0.0;        ///< kg, particles whose centre lies over the valley (moving or not)
   double valley_width = 0.0;       ///< m, span along Y between the 5% and 95% mass quantiles of those
