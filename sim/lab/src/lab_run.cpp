@@ -282,8 +282,8 @@ RunSummary resume_lab(const LabScene& lab, const Scene& scene, const runfile::Ch
 
 RunSummary run_lab(const LabScene& lab, const RunOptions& options) {
   Scene scene = detail::lab_scene(lab);
-  const std::string inputs =
-      detail::input_record(scene);  // the curve as the fill read it, not after settling
+  // The curve's contents as the fill read them, recorded before the settling, which takes minutes.
+  const std::string inputs = detail::input_record(scene);
   if (options.on_phase && lab.fill == BinFill::packed)
     options.on_phase({"packing", 0.0, detail::kGrowthStages * detail::kGrowthStageMaxTime, 0});
   const detail::Settling grown = detail::grow_packed_fill(scene, lab, options);
