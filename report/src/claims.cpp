@@ -299,61 +299,57 @@ std::string difference_of(const std::string& id) {
   static const std::map<std::string, std::string> known = {
       {"C1",
        "Sorting comes from kinetic sieving in the flow and from the coarse grains' inertia at the bank. "
-       "Spheres "
-       "with one rolling-resistance coefficient for every size lose energy at the same rate per unit mass "
-       "whatever their size (5/7 mur g), so the lab has no size-dependent friction that would hold the fines "
-       "back; a rolling resistance growing as grains get smaller, or shape, would."},
+       "Spheres with one rolling-resistance coefficient for every size lose energy at the same rate per "
+       "unit mass whatever their size (5/7 mur g), so the lab has no size-dependent friction that would "
+       "hold the fines back; a rolling resistance growing as grains get smaller, or shape, would."},
       {"C2",
        "The timeline is the calibration's target for group 2 at full scale (scenes/CALIBRATION.md); at a "
-       "reduced "
-       "scale the largest spheres are few and the times move by a few hundredths of a second."},
+       "reduced scale the largest spheres are few and the times move by a few hundredths of a second."},
       {"C3",
        "The early deposit is read when the valley holds 10% of its final mass; a first surge that lands off "
-       "the "
-       "chute's axis, or a deposit that is already as wide as the chute when first read, fails the test "
-       "although "
-       "the plan view shows a deposit round the axis."},
+       "the chute's axis, or a deposit that is already as wide as the chute when first read, fails the "
+       "test although the plan view shows a deposit round the axis."},
       {"C4",
        "In the lab's calibration ensemble (scenes/CALIBRATION.md: five seeds a group, the fine groups at "
-       "scale 2) completion falls with coarseness in every seed at both angles (60 deg: 2.46, 2.10, 1.96 s; "
-       "50 "
-       "deg: 2.53, 2.18, 2.01 s), and the entering time falls in the means at both angles (60 deg: 0.750, "
-       "0.747, 0.740 s; 50 deg: 0.795, 0.770, 0.768 s) but beyond the seeds' spread only from the fine to "
-       "the even material at 50 deg. The front is the first 1% of the mass past the outlet: in every "
-       "gradation it is the largest spheres, which sorting brings forward, so its time moves less than the "
-       "bulk's. What moved it is the rolling resistance, which brakes the grains on the chute in dashpot "
-       "mode 0 (they roll there rather than slide): graded by material as Table 3 grades friction, it "
-       "brought the coarse front 0.019 s earlier at 60 deg. At full scale (seed 2 of all six groups, seed 1 "
-       "of "
-       "group 1) the three gradations enter within 4 ms of each other at each angle (60 deg: 0.741, 0.737, "
-       "0.740 s; 50 deg: 0.770, 0.772, 0.771 s): the fines' later entry at scale 2 is the scale's, and "
-       "completion still falls with coarseness (60 deg: 2.40, 2.08, 1.94 s). The bulk does arrive in the "
-       "paper's order: with every group at scale 2 over five seeds, half the mass has passed the outlet at "
-       "1.311, 1.242, 1.153 s (60 deg) and 1.414, 1.326, 1.189 s (50 deg) from the fine to the coarse "
-       "material, every step beyond the spread and in every seed (shown above, not counted); a quarter of "
-       "it as well, the first 1%, 5% and 10% not. So the model orders the flows as the paper does, and what "
-       "it leaves undecided is the time of their first grains, the front edge the paper reads off its "
-       "photographs."},
+       "scale 2) completion falls with coarseness in every seed at both angles (60 deg: 2.46, 2.10, "
+       "1.96 s; 50 deg: 2.53, 2.18, 2.01 s), and the entering time falls in the means at both angles "
+       "(60 deg: 0.750, 0.747, 0.740 s; 50 deg: 0.795, 0.770, 0.768 s) but beyond the seeds' spread only "
+       "from the fine to the even material at 50 deg. The front is the first 1% of the mass past the "
+       "outlet: in every gradation it is the largest spheres, which sorting brings forward, so its time "
+       "moves less than the bulk's. What moved it is the rolling resistance, which brakes the grains on "
+       "the chute in dashpot mode 0 (they roll there rather than slide): graded by material as Table 3 "
+       "grades friction, it brought the coarse front 0.019 s earlier at 60 deg. At full scale (seed 2 of "
+       "all six groups, seed 1 of group 1) the three gradations enter within 4 ms of each other at each "
+       "angle (60 deg: 0.741, 0.737, 0.740 s; 50 deg: 0.770, 0.772, 0.771 s): the fines' later entry at "
+       "scale 2 is the scale's, and completion still falls with coarseness (60 deg: 2.40, 2.08, 1.94 s). "
+       "The bulk does arrive in the paper's order: with every group at scale 2 over five seeds, half the "
+       "mass has passed the outlet at 1.311, 1.242, 1.153 s (60 deg) and 1.414, 1.326, 1.189 s (50 deg) "
+       "from the fine to the coarse material, every step beyond the spread and in every seed (shown "
+       "above, not counted); a quarter of it as well, the first 1%, 5% and 10% not. So the model orders "
+       "the flows as the paper does, and what it leaves undecided is the time of their first grains, the "
+       "front edge the paper reads off its photographs."},
       {"C5",
        "The start-up angle changes the speed at the knee only over the 0.1 m between the gate and the knee "
        "(the bin sits at the top of the 0.6 m start-up zone); on the 2 m sliding zone the flows of both "
        "angles tend to the same speed, and the larger angle's gain is partly lost at its sharper knee (20 "
-       "against 10 deg of change of slope). in the lab's calibration ensemble (scenes/CALIBRATION.md: five "
+       "against 10 deg of change of slope). In the lab's calibration ensemble (scenes/CALIBRATION.md: five "
        "seeds a group, the fine groups at scale 2) the outlet distances of the two angles lie within 2-4 mm "
-       "of "
-       "each other at every gradation (fine 0.295 / 0.291, even 0.311 / 0.309, coarse 0.323 / 0.321 m at "
-       "50 / 60 deg), the 50 deg deposit the farther in the means. Neither 0.6 m of free start-up slope "
+       "of each other at every gradation (fine 0.295 / 0.291, even 0.311 / 0.309, coarse 0.323 / 0.321 m "
+       "at 50 / 60 deg), the 50 deg deposit the farther in the means. Neither 0.6 m of free start-up slope "
        "below the bin nor Coulomb friction alone on the chute (dashpot mode 3 there) separated them "
-       "(scenes/CALIBRATION.md): the model's start-up angle does not move the deposit."},
+       "(scenes/CALIBRATION.md): the model's start-up angle does not move the deposit. It does bring the "
+       "flow sooner: over every group at scale 2 and five seeds, half the mass passes the outlet 0.10, "
+       "0.08 and 0.04 s sooner at 60 deg than at 50 deg (fine, even, coarse; 1.311 against 1.414 s for "
+       "the fine material), as the paper's 'the larger the angle, the faster the initial velocity' (3.2) "
+       "has it; the deposits still land in the same place."},
       {"C6",
        "In the lab's calibration ensemble (scenes/CALIBRATION.md: five seeds a group, the fine groups at "
-       "scale 2) every comparison lies within the seeds' spread: the coarse share of the middle third (fine "
-       "0.373 "
-       "/ 0.386, even 0.707 / 0.703, coarse 0.908 / 0.911 at 50 / 60 deg) and the reach up the opposite "
-       "bank (0.23-0.26 m, within one 0.02 m cell of the grid at every gradation). Over three seeds the "
-       "even material's share was larger at 50 deg in every seed; two more seeds undid that. The start-up "
-       "angle acts only over the 0.1 m between the gate and the knee, so the flows reach the outlet at "
-       "nearly the same speed (C5)."},
+       "scale 2) every comparison lies within the seeds' spread: the coarse share of the middle third "
+       "(fine 0.373 / 0.386, even 0.707 / 0.703, coarse 0.908 / 0.911 at 50 / 60 deg) and the reach up "
+       "the opposite bank (0.23-0.26 m, within one 0.02 m cell of the grid at every gradation). Over three "
+       "seeds the even material's share was larger at 50 deg in every seed; two more seeds undid that. The "
+       "start-up angle acts only over the 0.1 m between the gate and the knee: the larger one brings the "
+       "flow sooner and the deposit no farther (C5)."},
       {"C7",
        "The centroid moves by centimetres between gradations; at a reduced scale a few large spheres at the "
        "opposite bank move it as much as the gradation does."},
