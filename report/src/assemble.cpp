@@ -7,11 +7,11 @@
 #include <map>
 #include <optional>
 #include <set>
-#include <sstream>
 #include <string>
 
 #include "debrislab/report/charts.hpp"
 #include "debrislab/report/report.hpp"
+#include "debrislab/sim/run_file.hpp"
 #include "debrislab/sim/run_parameters.hpp"
 
 namespace debrislab::report {
@@ -277,18 +277,13 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     list += (list.empty() ? "" : ", ") + name;
   };
   for (const RunReport& run : input.runs) {
-    if (!recorded) break;
-    const std::optional<std::string>& files = run.provenance.input_files;
-    if (!files) {
+    if (!recorded) break;  // run files of an earlier version only: no table
+    if (!run.provenance.input_files) {
       add_run(unrecorded, column_name(run));
       continue;
     }
-    std::istringstream lines(*files);
-    std::string line;
-    while (std::getline(lines, line)) {
-      const std::size_t split = line.find("  ");
-      if (split != std::string::npos)
-        add_run(readers[{line.substr(split + 2), line.substr(0, 16)}], column_name(run));
+    for (const runfile::InputFile& file : runfile::parse_input_file_lines(*run.provenance.input_files)) {
+      add_run(readers[{file.path, file.sha256.substr(0, 16)}], column_name(run));
     }
   }
   for (const auto& [file, runs] : readers) inputs.rows.push_back({file.first, file.second, runs});

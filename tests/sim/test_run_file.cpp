@@ -149,6 +149,16 @@ TEST_CASE("the record of a scene's input files: sha256sum's lines, compared by c
   CHECK(record == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad  " + a +
                       "\ne3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855  " + b + "\n");
   CHECK(rf::input_file_lines({}).empty());
+  // Read back line by line, digest and path, a path with spaces whole.
+  const std::vector<rf::InputFile> parsed =
+      rf::parse_input_file_lines(record + "0123  /a dir/with  spaces.stl\n");
+  REQUIRE(parsed.size() == 3);
+  CHECK(parsed[0].sha256 == "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  CHECK(parsed[0].path == a);
+  CHECK(parsed[1].path == b);
+  CHECK(parsed[2].sha256 == "0123");
+  CHECK(parsed[2].path == "/a dir/with  spaces.stl");
+  CHECK(rf::parse_input_file_lines("").empty());
   // The same contents elsewhere are the same inputs; other contents, another order or another count are not.
   std::filesystem::create_directories(dir / "moved");
   std::filesystem::copy_file(a, dir / "moved" / "a.csv");

@@ -5,7 +5,6 @@
 #include <filesystem>
 #include <limits>
 #include <optional>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -73,15 +72,13 @@ void check_resumed_scene(const std::string& path, const Scene& scene, const runf
       "A file it reads (a gradation curve, a particle file, a mesh) has changed or is not "
       "found from here";
   if (recorded_inputs) {
-    // The run recorded the files' contents, a line "<SHA-256>  <path>" each: name the one that changed.
-    std::istringstream then_lines(*recorded_inputs), now_lines(input_record(scene));
-    std::string then_line, now_line;
-    while (std::getline(then_lines, then_line) && std::getline(now_lines, now_line)) {
-      if (runfile::same_input_contents(then_line, now_line)) continue;
-      const std::size_t split = now_line.find("  ");
+    // The run recorded the files' contents: name the one that changed.
+    const std::vector<runfile::InputFile> then = runfile::parse_input_file_lines(*recorded_inputs);
+    const std::vector<runfile::InputFile> now = runfile::parse_input_file_lines(input_record(scene));
+    for (std::size_t k = 0; k < then.size() && k < now.size(); ++k) {
+      if (then[k].sha256 == now[k].sha256) continue;
       why = fmt::format("The file {} is not the one the run read (SHA-256 {} now, {} when the run started)",
-                        now_line.substr(split + 2), now_line.substr(0, split),
-                        then_line.substr(0, then_line.find(' ')));
+                        now[k].path, now[k].sha256, then[k].sha256);
       break;
     }
   }

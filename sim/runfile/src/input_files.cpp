@@ -15,22 +15,6 @@
 
 namespace debrislab::runfile {
 
-namespace {
-
-/// The first word of each line: the digests of a record, in order.
-std::vector<std::string_view> digests(std::string_view record) {
-  std::vector<std::string_view> out;
-  while (!record.empty()) {
-    const std::size_t end = std::min(record.find('\n'), record.size());
-    const std::string_view line = record.substr(0, end);
-    if (!line.empty()) out.push_back(line.substr(0, line.find(' ')));
-    record.remove_prefix(std::min(end + 1, record.size()));
-  }
-  return out;
-}
-
-}  // namespace
-
 std::string input_file_lines(const std::vector<std::string>& paths) {
   std::string lines;
   for (const std::string& path : paths) {
@@ -45,8 +29,26 @@ std::string input_file_lines(const std::vector<std::string>& paths) {
   return lines;
 }
 
+std::vector<InputFile> parse_input_file_lines(std::string_view record) {
+  std::vector<InputFile> files;
+  while (!record.empty()) {
+    const std::size_t end = std::min(record.find('\n'), record.size());
+    const std::string_view line = record.substr(0, end);
+    if (const std::size_t split = line.find("  "); split != std::string_view::npos) {
+      files.push_back({std::string(line.substr(0, split)), std::string(line.substr(split + 2))});
+    }
+    record.remove_prefix(std::min(end + 1, record.size()));
+  }
+  return files;
+}
+
 bool same_input_contents(std::string_view a, std::string_view b) {
-  return digests(a) == digests(b);
+  const std::vector<InputFile> first = parse_input_file_lines(a), second = parse_input_file_lines(b);
+  if (first.size() != second.size()) return false;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    if (first[k].sha256 != second[k].sha256) return false;
+  }
+  return true;
 }
 
 }  // namespace debrislab::runfile

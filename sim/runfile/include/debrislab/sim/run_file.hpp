@@ -87,6 +87,13 @@ std::string sha256_hex(std::string_view text);
 /// in order, as sha256sum writes them (so that `sha256sum -c` checks them). Throws InputError naming a file
 /// that cannot be read.
 std::string input_file_lines(const std::vector<std::string>& paths);
+/// One line of an input_file_lines() record.
+struct InputFile {
+  std::string sha256;  ///< hex digest of the file's bytes
+  std::string path;
+};
+/// The lines of an input_file_lines() record, in order (a line without the two-space separator is skipped).
+std::vector<InputFile> parse_input_file_lines(std::string_view record);
 /// Whether two records of input_file_lines() name the same contents in the same order; the paths may differ
 /// (a folder moved or mounted elsewhere).
 bool same_input_contents(std::string_view a, std::string_view b);
