@@ -281,6 +281,19 @@ std::string small_lab_seeds_5_to_7(const fs::path& out) {
   }
   return scenes;
 }
+
+// Runs `lab --jobs 2` of `scenes` (quoted paths, as small_lab_seeds_5_to_7 gives them) into `lab` for 0.3 s
+// of flow, and applies the sed expression `edit` to `file` once s5 and s6 run (the third scene waits for one
+// of them to end).
+Result lab_editing_a_file_meanwhile(const std::string& scenes, const std::string& lab,
+                                    const std::string& edit, const fs::path& file) {
+  return run_shell(
+      fmt::format("'{exe}' --threads 2 lab --jobs 2{scenes} -o '{lab}' --set lab.duration=0.3 & pid=$!; "
+                  "until [ -f '{lab}/runs/s5.log' ] && [ -f '{lab}/runs/s6.log' ]; do sleep 0.01; done; "
+                  "sed -i '{edit}' '{file}'; wait $pid",
+                  fmt::arg("exe", DEBRISLAB_EXECUTABLE), fmt::arg("scenes", scenes), fmt::arg("lab", lab),
+                  fmt::arg("edit", edit), fmt::arg("file", file.string())));
+}
 }  // namespace
 
 TEST_CASE("lab --jobs runs every scene with its own program when a build replaces the file meanwhile",
@@ -312,12 +325,7 @@ TEST_CASE("lab --jobs runs the scene text it read at its start, and refuses a sc
   const std::string scenes = small_lab_seeds_5_to_7(out);
   // Two scenes start at once, the third when one has ended: s7.toml's seed is edited once the first two run.
   const std::string lab = (out / "lab").string();
-  const Result result = run_shell(
-      fmt::format("'{exe}' --threads 2 lab --jobs 2{scenes} -o '{lab}' --set lab.duration=0.3 & pid=$!; "
-                  "until [ -f '{lab}/runs/s5.log' ] && [ -f '{lab}/runs/s6.log' ]; do sleep 0.01; done; "
-                  "sed -i 's/seed = 7/seed = 8/' '{s7}'; wait $pid",
-                  fmt::arg("exe", DEBRISLAB_EXECUTABLE), fmt::arg("scenes", scenes), fmt::arg("lab", lab),
-                  fmt::arg("s7", (out / "s7.toml").string())));
+  const Result result = lab_editing_a_file_meanwhile(scenes, lab, "s/seed = 7/seed = 8/", out / "s7.toml");
   INFO(result.output);
   CHECK(result.exit_code == 1);
   CHECK_THAT(file_text(lab + "/runs/s7.log"), Contains("s7.toml: the scene file, or a file it reads"));
@@ -376,13 +384,9 @@ TEST_CASE("lab --jobs refuses a scene whose gradation curve changed after the la
   const fs::path curve = out / "seven" / "gradations" / "coarse.csv";
   fs::copy_file(DEBRISLAB_SOURCE_DIR "/scenes/gradations/coarse.csv", curve);
   const std::string lab = (out / "lab").string();
-  const Result result = run_shell(fmt::format(
-      "'{exe}' --threads 2 lab --jobs 2 '{out}/s5.toml' '{out}/s6.toml' '{out}/seven/s7.toml' -o '{lab}' "
-      "--set lab.duration=0.3 & pid=$!; "
-      "until [ -f '{lab}/runs/s5.log' ] && [ -f '{lab}/runs/s6.log' ]; do sleep 0.01; done; "
-      "sed -i 's/^5,0.45$/5,0.55/' '{curve}'; wait $pid",
-      fmt::arg("exe", DEBRISLAB_EXECUTABLE), fmt::arg("out", out.string()), fmt::arg("lab", lab),
-      fmt::arg("curve", curve.string())));
+  const std::string moved = " '" + (out / "s5.toml").string() + "' '" + (out / "s6.toml").string() + "' '" +
+                            (out / "seven" / "s7.toml").string() + "'";
+  const Result result = lab_editing_a_file_meanwhile(moved, lab, "s/^5,0.45$/5,0.55/", curve);
   INFO(result.output);
   CHECK(result.exit_code == 1);
   CHECK_THAT(file_text(lab + "/runs/s7.log"),
