@@ -326,8 +326,9 @@ std::string difference_of(const std::string& id) {
        "mass has passed the outlet at 1.311, 1.242, 1.153 s (60 deg) and 1.414, 1.326, 1.189 s (50 deg) "
        "from the fine to the coarse material, every step beyond the spread and in every seed (shown "
        "above, not counted); a quarter of it as well, the first 1%, 5% and 10% not. With the even and "
-       "coarse groups at full scale (three seeds) the order holds in every seed, the 60 deg step from the "
-       "even to the coarse material (0.040 s) within the 0.05 s of the regular frames. So the model orders "
+       "coarse groups at full scale (five seeds) and the times read from the 179 Hz frames, the order "
+       "holds in every seed and every step beyond the spread (60 deg: 1.311, 1.246, 1.209 s; 50 deg: "
+       "1.413, 1.321, 1.262 s). So the model orders "
        "the flows as the paper does, and what it leaves undecided is the time of their first grains, the "
        "front edge the paper reads off its photographs."},
       {"C5",

@@ -68,22 +68,60 @@ double mean_diameter_mm(const ParticleConstants& particles, const std::vector<st
   return mass > 0.0 ? sum / mass : kNaN;
 }
 
-// Linear interpolation of the time at which `values` first rises through (rising) or falls through
+// Index of the first frame from `from` on whose `field` lies above `level` (rising) or below it (!rising);
+// history.size() if there is none.
+std::size_t first_crossed(const std::vector<FrameSummary>& history, std::size_t from, double level,
+                          double FrameSummary::*field, bool rising) {
+  for (std::size_t k = from; k < history.size(); ++k) {
+    const double v = history[k].*field;
+    if (rising ? v > level : v < level) return k;
+  }
+  return history.size();
+}
+
+// Linear interpolation of the time at which `field` first rises through (rising) or falls through
 // (!rising) `level`, searched from index `from`.
 double crossing_time(const std::vector<FrameSummary>& history, std::size_t from, double level,
                      double FrameSummary::*field, bool rising) {
-  for (std::size_t k = from; k < history.size(); ++k) {
-    const double v = history[k].*field;
-    const bool crossed = rising ? v > level : v < level;
-    if (!crossed) continue;
-    if (k == 0) return history[0].time;
-    const double before = history[k - 1].*field;
-    const double t0 = history[k - 1].time;
-    const double t1 = history[k].time;
-    if (v == before) return t1;
-    return t0 + (t1 - t0) * (level - before) / (v - before);
-  }
-  return kNaN;
+  const std::size_t k = first_crossed(history, from, level, field, rising);
+  if (k == history.size()) return kNaN;
+  if (k == 0) return history[0].time;
+  const double v = history[k].*field;
+  const double before = history[k - 1].*field;
+  const double t0 = history[k - 1].time;
+  const double t1 = history[k].time;
+  if (v == before) return t1;
+  return t0 + (t1 - t0) * (level - before) / (v - before);
+}
+
+// A crossing timed from frames, and the spacing of the two frames around it (its resolution).
+struct FrameCrossing {
+  double time = kNaN;
+  double spacing = 0.0;
+};
+
+// The first time `field` rises through `level` in `frames` (ascending time).
+FrameCrossing rising_crossing(const std::vector<FrameSummary>& frames, double level,
+                              double FrameSummary::*field) {
+  FrameCrossing crossing;
+  crossing.time = crossing_time(frames, 0, level, field, true);
+  const std::size_t k = std::max<std::size_t>(1, first_crossed(frames, 0, level, field, true));
+  if (k < frames.size()) crossing.spacing = frames[k].time - frames[k - 1].time;
+  return crossing;
+}
+
+// The regular frames with the high-speed ones among them, ascending; a time both streams hold is kept once
+// (the regular frame's).
+std::vector<FrameSummary> with_high_speed(const RunInput& run) {
+  std::vector<FrameSummary> frames = run.history;
+  frames.insert(frames.end(), run.high_speed.begin(), run.high_speed.end());
+  std::stable_sort(frames.begin(), frames.end(),
+                   [](const FrameSummary& a, const FrameSummary& b) { return a.time < b.time; });
+  const auto same_time = [](const FrameSummary& a, const FrameSummary& b) {
+    return std::abs(a.time - b.time) < 1e-9;
+  };
+  frames.erase(std::unique(frames.begin(), frames.end(), same_time), frames.end());
+  return frames;
 }
 
 }  // namespace
@@ -162,7 +200,8 @@ std::vector<Metric> metric_definitions() {
        kNaN},
       {"time_half_past_outlet_s", "Time half the mass has passed the outlet", "s",
        "time the x beyond which half the mass lies crosses the chute outlet (the bulk of the flow, not its "
-       "front), interpolated between the regular frames",
+       "front), interpolated between the frames around it: the high-speed ones where they cover it, else the "
+       "regular ones",
        kNaN},
       {"time_accumulation_complete_s", "Time of completing accumulation", "s",
        "run event accumulation_complete, else first time after the peak that kinetic energy < rest share x "
@@ -240,6 +279,17 @@ FrameSummary summarize_frame(const LabGeometry& geometry, const ParticleConstant
   summary.half_mass_x =
       all_x.empty() ? -std::numeric_limits<double>::infinity() : weighted_quantile(std::move(all_x), 0.5);
   return summary;
+}
+
+std::vector<TimeWindow> crossing_windows(const RunInput& run) {
+  std::vector<double FrameSummary::*> fields = {&FrameSummary::half_mass_x};
+  if (!run.events.contains("front_at_outlet")) fields.push_back(&FrameSummary::front_x);
+  std::vector<TimeWindow> windows;
+  for (const auto field : fields) {
+    const std::size_t k = first_crossed(run.history, 0, run.geometry.flume.outlet[0], field, true);
+    if (k > 0 && k < run.history.size()) windows.push_back({run.history[k - 1].time, run.history[k].time});
+  }
+  return windows;
 }
 
 std::vector<std::size_t> select_deposit(const LabGeometry& geometry, const ParticleConstants& particles,
@@ -543,15 +593,18 @@ RunMetrics compute_metrics(const RunInput& run) {
   for (std::size_t k = 1; k < history.size(); ++k) {
     frame_spacing = std::max(frame_spacing, history[k].time - history[k - 1].time);
   }
+  // A crossing timed from frames is read at the high-speed rate where those frames cover it.
+  const std::vector<FrameSummary> frames = with_high_speed(run);
   if (const auto e = run.events.find("front_at_outlet"); e != run.events.end()) {
     set("time_enter_valley_s", e->second);
   } else {
-    set("time_enter_valley_s", crossing_time(history, 0, g.flume.outlet[0], &FrameSummary::front_x, true));
-    set_resolution("time_enter_valley_s", frame_spacing);
+    const FrameCrossing front = rising_crossing(frames, g.flume.outlet[0], &FrameSummary::front_x);
+    set("time_enter_valley_s", front.time);
+    set_resolution("time_enter_valley_s", front.spacing);
   }
-  set("time_half_past_outlet_s",
-      crossing_time(history, 0, g.flume.outlet[0], &FrameSummary::half_mass_x, true));
-  set_resolution("time_half_past_outlet_s", frame_spacing);
+  const FrameCrossing bulk = rising_crossing(frames, g.flume.outlet[0], &FrameSummary::half_mass_x);
+  set("time_half_past_outlet_s", bulk.time);
+  set_resolution("time_half_past_outlet_s", bulk.spacing);
   if (const auto e = run.events.find("accumulation_complete"); e != run.events.end()) {
     set("time_accumulation_complete_s", e->second);
     set_resolution("time_accumulation_complete_s", g.rest_check_interval);

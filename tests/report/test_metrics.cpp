@@ -297,12 +297,51 @@ TEST_CASE("timing from the frame history and from the run's events", "[report][m
   CHECK(m.value("early_centre_offset_m") == Approx(0.05).margin(1e-9));
 
   run.events = {{"front_at_outlet", 0.8}, {"accumulation_complete", 2.0}};
+  CHECK(crossing_windows(run).size() == 1);  // the bulk only: the front is the run's event
   const RunMetrics e = compute_metrics(run);
   CHECK(e.value("time_enter_valley_s") == 0.8);
   CHECK(e.value("time_half_past_outlet_s") == Approx(1.04).margin(1e-9));  // the frames still tell it
   CHECK(e.value("time_accumulation_complete_s") == 2.0);
   CHECK(resolution(e, "time_enter_valley_s") == 0.0);             // the front is watched every step
   CHECK(resolution(e, "time_accumulation_complete_s") == 0.005);  // the rest every 5 ms
+}
+
+TEST_CASE("the high-speed frames time the crossings they cover at their own rate", "[report][metrics]") {
+  // The bulk accelerates: half_mass_x = -1.32 + t^2 passes the outlet (x = -0.32) at t = 1. Between the
+  // regular frames 0.1 s apart a straight line puts it at 0.99875 s; the high-speed frames, 0.005 s apart,
+  // within 0.1 ms.
+  RunInput run = empty_run();
+  add_particle(run, {0.0, 1.25, 0.01}, 0.01);
+  const auto frame_at = [](double t) {
+    FrameSummary f;
+    f.time = t;
+    f.front_x = -1.0 + t * t;  // the front crosses the outlet at t = sqrt(0.68)
+    f.half_mass_x = -1.32 + t * t;
+    return f;
+  };
+  for (int k = 0; k <= 20; ++k) run.history.push_back(frame_at(0.1 * k + 0.05));
+  const RunMetrics regular = compute_metrics(run);
+  CHECK(regular.value("time_half_past_outlet_s") == Approx(1.0).margin(0.003));
+  CHECK(regular.value("time_half_past_outlet_s") != Approx(1.0).margin(0.0005));
+  CHECK(resolution(regular, "time_half_past_outlet_s") == Approx(0.1));
+
+  // The windows are the regular intervals of the two crossings: the front's, as the run has no event.
+  const std::vector<TimeWindow> windows = crossing_windows(run);
+  REQUIRE(windows.size() == 2);
+  CHECK(windows[0].from == Approx(0.95));
+  CHECK(windows[0].to == Approx(1.05));
+  CHECK(windows[1].from == Approx(0.75));
+  CHECK(windows[1].to == Approx(0.85));
+  for (const TimeWindow& w : windows) {
+    for (double t = w.from; t <= w.to + 1e-12; t += 0.005) run.high_speed.push_back(frame_at(t));
+  }
+  std::sort(run.high_speed.begin(), run.high_speed.end(),
+            [](const FrameSummary& a, const FrameSummary& b) { return a.time < b.time; });
+  const RunMetrics fast = compute_metrics(run);
+  CHECK(fast.value("time_half_past_outlet_s") == Approx(1.0).margin(1e-4));
+  CHECK(resolution(fast, "time_half_past_outlet_s") == Approx(0.005));
+  CHECK(fast.value("time_enter_valley_s") == Approx(std::sqrt(0.68)).margin(1e-4));
+  CHECK(resolution(fast, "time_enter_valley_s") == Approx(0.005));
 }
 
 TEST_CASE("frame summary: the front is where the leading 1% of the mass begins, not a lone particle",

@@ -18,7 +18,8 @@ namespace runfile = debrislab::runfile;
 
 namespace {
 
-// A run file in memory: particles fall from the chute into the valley, one frame every 0.1 s.
+// A run file in memory: particles fall from the chute into the valley, a regular frame every 0.1 s and a
+// high-speed one every 0.02 s.
 class SyntheticReader {
  public:
   SyntheticReader(int group, const std::string& gradation, double start_angle, double shift) {
@@ -45,11 +46,15 @@ class SyntheticReader {
   }
   const runfile::Header& header() const { return header_; }
   const runfile::Particles& particles() const { return particles_; }
-  std::vector<double> frame_times(runfile::Stream) const { return {0.0, 0.1, 0.2, 0.3, 0.4, 0.5}; }
-  runfile::Frame frame(runfile::Stream, std::size_t index) const {
+  std::vector<double> frame_times(runfile::Stream stream) const {
+    std::vector<double> times;
+    for (std::size_t k = 0; k * spacing(stream) < 0.5 + 1e-9; ++k) times.push_back(k * spacing(stream));
+    return times;
+  }
+  runfile::Frame frame(runfile::Stream stream, std::size_t index) const {
     runfile::Frame f;
-    f.time = 0.1 * index;
-    const double travel = 1.0 - std::min(1.0, 0.25 * index);  // at rest from frame 4 on
+    f.time = spacing(stream) * index;
+    const double travel = 1.0 - std::min(1.0, 2.5 * f.time);  // at rest from t = 0.4 s on
     for (const auto& p : final_) {
       f.position.push_back({static_cast<float>(p[0] - 2.0 * travel), static_cast<float>(p[1]),
                             static_cast<float>(p[2] + 1.5 * travel)});
@@ -63,6 +68,8 @@ class SyntheticReader {
   void drop_front_mass_share() { header_.parameters.erase("front_mass_share"); }
 
  private:
+  static double spacing(runfile::Stream stream) { return stream == runfile::Stream::regular ? 0.1 : 0.02; }
+
   runfile::Header header_;
   runfile::Particles particles_;
   std::vector<Vec3> final_;
@@ -85,6 +92,14 @@ TEST_CASE("reading a run through a reader: history, events, identity, provenance
   CHECK(input.final.time == Approx(0.5));
   CHECK(input.initial.position[0][0] == Approx(-2.1).epsilon(1e-6));
   CHECK(input.history.front().valley_mass == 0.0);  // everything still on the chute at t = 0
+  // The high-speed frames read are those between the two regular frames around the bulk's crossing.
+  const std::vector<TimeWindow> windows = crossing_windows(input);
+  REQUIRE(windows.size() == 1);
+  CHECK(input.high_speed.size() == 6);
+  for (const FrameSummary& f : input.high_speed) {
+    CHECK(f.time >= windows[0].from - 1e-12);
+    CHECK(f.time <= windows[0].to + 1e-12);
+  }
   const RunReport report = read_run_report(reader, "/runs/group2.h5");
   CHECK(report.identity.group == 2);
   CHECK(report.identity.gradation == Gradation::even);

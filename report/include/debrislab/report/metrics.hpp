@@ -56,7 +56,11 @@ struct RunInput {
   ParticleConstants particles;
   ParticleState initial;  ///< at release (may be empty: the centre-of-mass Heim ratio is then NaN)
   ParticleState final;    ///< end of the run
-  std::vector<FrameSummary> history;     ///< regular frames, ascending time
+  std::vector<FrameSummary> history;  ///< regular frames, ascending time
+  /// High-speed frames inside the windows of `crossing_windows` (the crossings the metrics time from frames),
+  /// ascending time: they time those crossings at the high-speed rate (179 Hz in the lab) where they cover
+  /// them. May be empty.
+  std::vector<FrameSummary> high_speed;
   std::map<std::string, double> events;  ///< run-file events (front_at_outlet, accumulation_complete, ...)
   /// Particles the run deleted as they left the domain: left out of `particles` and every state above.
   std::size_t lost_count = 0;
@@ -137,6 +141,17 @@ double particle_mass(const ParticleConstants& particles, std::size_t i);
 /// Summary of one frame for the history (see FrameSummary).
 FrameSummary summarize_frame(const LabGeometry& geometry, const ParticleConstants& particles,
                              const ParticleState& state);
+
+/// A span of time [from, to] in seconds.
+struct TimeWindow {
+  double from = 0.0;
+  double to = 0.0;
+};
+
+/// The intervals between two regular frames (run.history) in which the crossings that the metrics time from
+/// frames happen: half the mass past the outlet, and the front when the run has no front_at_outlet event.
+/// The reader summarizes the high-speed frames inside them into run.high_speed.
+std::vector<TimeWindow> crossing_windows(const RunInput& run);
 
 /// Indices of the deposit particles (at rest over the valley), ascending.
 std::vector<std::size_t> select_deposit(const LabGeometry& geometry, const ParticleConstants& particles,

@@ -5,6 +5,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <numbers>
@@ -47,9 +48,10 @@ std::vector<runfile::LostRecord> lost_particles(const RunReader& reader) {
   }
 }
 
-/// Reads what the metrics need: constants, first and last regular frame, a summary of every regular frame,
-/// the events; the geometry from the header's parameters. Particles the run deleted as lost are left out of
-/// everything (and counted). Throws InputError if the run has no frames.
+/// Reads what the metrics need: constants, first and last regular frame, a summary of every regular frame and
+/// of the high-speed frames inside crossing_windows, the events; the geometry from the header's parameters.
+/// Particles the run deleted as lost are left out of everything (and counted). Throws InputError if the run
+/// has no frames.
 template <class RunReader>
 RunInput read_run_input(const RunReader& reader, const std::string& path) {
   RunInput run;
@@ -78,14 +80,17 @@ RunInput read_run_input(const RunReader& reader, const std::string& path) {
     throw InputError("run file '" + path +
                      "': /frames/regular holds no frame; expected a run that wrote frames");
   }
-  for (std::size_t k = 0; k < times.size(); ++k) {
-    const runfile::Frame frame = reader.frame(runfile::Stream::regular, k);
+  const auto read_state = [&](runfile::Stream stream, std::size_t k) {
+    const runfile::Frame frame = reader.frame(stream, k);
     if (frame.position.size() != radius.size()) {
-      throw InputError("run file '" + path + "': frame " + std::to_string(k) + " has " +
-                       std::to_string(frame.position.size()) + " positions; expected " +
-                       std::to_string(radius.size()) + " (one per particle)");
+      throw InputError(
+          fmt::format("run file '{}': {} frame {} has {} positions; expected {} (one per particle)", path,
+                      runfile::to_string(stream), k, frame.position.size(), radius.size()));
     }
-    ParticleState state = to_state(frame, kept);
+    return to_state(frame, kept);
+  };
+  for (std::size_t k = 0; k < times.size(); ++k) {
+    ParticleState state = read_state(runfile::Stream::regular, k);
     run.history.push_back(summarize_frame(run.geometry, run.particles, state));
     if (k == 0) run.initial = state;
     if (k + 1 == times.size()) run.final = std::move(state);
@@ -94,6 +99,17 @@ RunInput read_run_input(const RunReader& reader, const std::string& path) {
   // A run file that does not record front_mass_share followed a different front (its leading particle):
   // its front_at_outlet event is left out and the time is taken from the frames.
   if (!reader.header().parameters.contains("front_mass_share")) run.events.erase("front_at_outlet");
+  // The high-speed frames around the crossings the metrics time from frames, and only those.
+  const auto fast_times = reader.frame_times(runfile::Stream::highspeed);
+  for (const TimeWindow& window : crossing_windows(run)) {
+    for (std::size_t k = 0; k < fast_times.size(); ++k) {
+      if (fast_times[k] < window.from - 1e-9 || fast_times[k] > window.to + 1e-9) continue;
+      run.high_speed.push_back(
+          summarize_frame(run.geometry, run.particles, read_state(runfile::Stream::highspeed, k)));
+    }
+  }
+  std::sort(run.high_speed.begin(), run.high_speed.end(),
+            [](const FrameSummary& a, const FrameSummary& b) { return a.time < b.time; });
   return run;
 }
 
