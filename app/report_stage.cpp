@@ -46,6 +46,8 @@ void write_report_stage(const std::vector<std::string>& runs, const std::string&
       incomplete.push_back(fmt::format("{}: {}", path, run.provenance.incomplete));
       fmt::print(stderr, "debrislab: warning: {}: {}\n", path, run.provenance.incomplete);
     }
+    if (!run.provenance.not_at_rest.empty())
+      fmt::print(stderr, "debrislab: warning: {}: {}\n", path, run.provenance.not_at_rest);
     input.runs.push_back(std::move(run));
   }
   if (!incomplete.empty() && !settings.allow_incomplete) {

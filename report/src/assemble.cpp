@@ -253,7 +253,9 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     const RunProvenance& p = run.provenance;
     runs.rows.push_back({column_name(run), fs::path(p.run_path).filename().string(), p.scene_path,
                          std::to_string(p.seed),
-                         p.incomplete.empty() ? "complete" : "INCOMPLETE: " + p.incomplete});
+                         !p.incomplete.empty()    ? "INCOMPLETE: " + p.incomplete
+                         : !p.not_at_rest.empty() ? "complete, NOT AT REST: " + p.not_at_rest
+                                                  : "complete"});
     details.rows.push_back(
         {column_name(run), p.code_version, p.scene_hash.substr(0, 16), std::to_string(p.thread_count),
          fmt::format("{:.3g}", p.time_step), fmt::format("{:.3g}", p.simulated_time),
@@ -300,6 +302,10 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                                 "frame (t = {:.4g} s), not "
                                 "of a finished deposit.",
                                 run.provenance.incomplete, run.provenance.simulated_time)});
+    }
+    if (!run.provenance.not_at_rest.empty()) {
+      section.blocks.push_back(Paragraph{"This run is not at rest at its end: " + run.provenance.not_at_rest +
+                                         ". Its metrics are those of that frame."});
     }
     if (run.provenance.lost_count > 0) {
       section.blocks.push_back(Paragraph{fmt::format(
@@ -409,6 +415,16 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
       claims_section.blocks.push_back(Paragraph{"INCOMPLETE RUNS are among these verdicts (" + incomplete +
                                                 "): their last frames are not finished deposits, so the "
                                                 "verdicts that use them are not the lab's."});
+    }
+    std::string moving;
+    for (const RunReport& run : input.runs) {
+      if (!run.provenance.not_at_rest.empty()) moving += (moving.empty() ? "" : ", ") + column_name(run);
+    }
+    if (!moving.empty()) {
+      claims_section.blocks.push_back(Paragraph{
+          "RUNS NOT AT REST are among these verdicts (" + moving +
+          "): each reached its duration before its debris came to rest, so its last frame may not be its "
+          "final deposit."});
     }
     claims_section.blocks.push_back(Paragraph{fmt::format(
         "The verdicts rest on {} run{}: {} (the scale multiplies every diameter; 1 is the paper's). Runs of "

@@ -53,7 +53,8 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
                        {"thread_count", p.thread_count},
                        {"time_step", p.time_step},
                        {"simulated_time", p.simulated_time},
-                       {"wall_time", value_or_null(p.wall_time >= 0.0 ? p.wall_time : NAN)}};
+                       {"wall_time", value_or_null(p.wall_time >= 0.0 ? p.wall_time : NAN)},
+                       {"at_rest", p.not_at_rest.empty()}};
     json metrics = json::object();
     for (const Metric& m : run.metrics.metrics)
       metrics[m.id] = {{"value", value_or_null(m.value)}, {"unit", m.unit}, {"resolution", m.resolution}};

@@ -63,9 +63,15 @@ class SyntheticReader {
     return f;
   }
   // A finished run: its events end with "end".
-  std::map<std::string, double> events() const { return {{"front_at_outlet", 0.2}, {"end", 1.0}}; }
+  std::map<std::string, double> events() const {
+    std::map<std::string, double> events = {{"front_at_outlet", 0.2}, {"end", 1.0}};
+    if (at_rest_) events["accumulation_complete"] = 0.4;
+    return events;
+  }
   /// As a run file written before the front was defined by its mass share.
   void drop_front_mass_share() { header_.parameters.erase("front_mass_share"); }
+  /// As a run that reached its duration before its debris came to rest.
+  void end_in_motion() { at_rest_ = false; }
 
  private:
   static double spacing(runfile::Stream stream) { return stream == runfile::Stream::regular ? 0.1 : 0.02; }
@@ -73,6 +79,7 @@ class SyntheticReader {
   runfile::Header header_;
   runfile::Particles particles_;
   std::vector<Vec3> final_;
+  bool at_rest_ = true;
 };
 
 std::string slurp(const fs::path& path) {
@@ -149,6 +156,25 @@ TEST_CASE("particles a run deleted as lost are left out of the metrics and count
   CHECK(report.metrics.value("deposit_mass_share") == Approx(1.0));
 }
 
+TEST_CASE("a lab run that reached its duration before coming to rest is reported so", "[report][writers]") {
+  SyntheticReader reader(2, "even", 60.0, 0.0);
+  CHECK(read_run_report(reader, "/runs/group2.h5").provenance.not_at_rest.empty());
+  reader.end_in_motion();
+  ReportInput input;
+  input.title = "A run not at rest";
+  input.runs.push_back(read_run_report(reader, "/runs/group2.h5"));
+  CHECK(input.runs[0].provenance.not_at_rest.find("had not come to rest") != std::string::npos);
+  CHECK(input.runs[0].provenance.incomplete.empty());  // it finished: the report takes it, marked
+  const fs::path dir = fs::path(DEBRISLAB_BINARY_DIR) / "Testing" / "Temporary" / "report" / "not_at_rest";
+  fs::remove_all(dir);
+  const ReportFiles files = write_report(input, dir.string());
+  const auto json = nlohmann::json::parse(slurp(files.metrics_json));
+  CHECK(json["runs"][0]["provenance"]["at_rest"] == false);
+  const std::string html = slurp(files.html_index);
+  CHECK(html.find("NOT AT REST") != std::string::npos);
+  CHECK(html.find("RUNS NOT AT REST are among these verdicts") != std::string::npos);
+}
+
 TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agree", "[report][writers]") {
   ReportInput input;
   input.title = "Synthetic report";
@@ -182,6 +208,7 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
   CHECK(json["claims"][9]["id"] == "C10");
   CHECK(json["claims"][9]["paper_simulation"]["reproduced"] == true);
   CHECK(json["runs"][0]["metrics"]["heim_ratio_com"]["value"].is_number());
+  CHECK(json["runs"][0]["provenance"]["at_rest"] == true);
 
   const std::string csv = slurp(files.metrics_csv);
   CHECK(csv.rfind("run,run_file,seed,group,start_angle_deg,gradation,metric,unit,value\n", 0) == 0);

@@ -40,6 +40,9 @@ struct RunProvenance {
   /// Why the run is not complete, "" when it is: it failed (event "failed") or it stopped before its end
   /// (no event "end": killed, or still running). Its metrics are then those of its last frame.
   std::string incomplete;
+  /// Why a finished lab run's last frame may not be its final deposit, "" when it is: the run reached its
+  /// duration before the debris came to rest (no event "accumulation_complete").
+  std::string not_at_rest;
   /// Particles the run deleted as they left the domain (its series "lost"); the metrics leave them out.
   std::size_t lost_count = 0;
   double lost_mass = 0.0;   ///< kg

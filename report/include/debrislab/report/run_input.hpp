@@ -165,6 +165,13 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
         "--resume "
         "continues it)",
         input.final.time);
+  } else if (header.parameters.contains("start_angle_deg") &&
+             !input.events.contains("accumulation_complete")) {
+    p.not_at_rest = fmt::format(
+        "the debris had not come to rest when the run reached its end at t = {:.4g} s (no event "
+        "accumulation_complete: the kinetic energy never stayed below its rest share), so its last frame "
+        "may not be the final deposit; a longer [lab] duration lets it settle",
+        input.final.time);
   }
   return report;
 }
