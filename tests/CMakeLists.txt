@@ -17,8 +17,10 @@ function(debrislab_add_test)
     DEBRISLAB_SOURCE_DIR="${DEBRISLAB_SOURCE_DIR}" DEBRISLAB_BINARY_DIR="${CMAKE_BINARY_DIR}"
     DEBRISLAB_SHARED_DIR="${DEBRISLAB_SHARED_DIR}")
   # ctest runs two tests at once on two cores: OpenMP threads that spin while waiting would starve each
-  # other, so tests wait passively.
-  catch_discover_tests(${T_NAME} PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+  # other, so tests wait passively. A test whose name ctest cannot pass back whole (CMake splits a name at
+  # ';') would match no test case and pass without running: `--warn NoTests` fails it instead.
+  catch_discover_tests(${T_NAME} EXTRA_ARGS --warn NoTests
+    PROPERTIES LABELS ${T_LABEL} ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
 endfunction()
 
 # debrislab_golden_test(NAME <name> LABEL <label> COMMAND <driver> <its options...> [THRESHOLD <share>]):

@@ -336,7 +336,7 @@ TEST_CASE("lab --jobs runs the scene text it read at its start, and refuses a sc
   }
 }
 
-TEST_CASE("a run file records the files its scene read; a lab runs a scene again whose curve changed",
+TEST_CASE("a run file records the files its scene read, and a lab runs a scene again whose curve changed",
           "[cli][lab]") {
   const fs::path out = scratch_folder("curve");
   const std::string scene = (out / "scene.toml").string();
@@ -352,6 +352,11 @@ TEST_CASE("a run file records the files its scene read; a lab runs a scene again
   const Result first = run(lab);
   INFO(first.output);
   REQUIRE(first.exit_code == 0);
+  // 0.3 s is too short for the debris to come to rest: the run and the report say so.
+  CHECK_THAT(first.output, Contains("warning: " + run_path +
+                                    ": the debris had not come to rest when the run "
+                                    "reached its duration (t = 0.3 s)"));
+  CHECK_THAT(first.output, Contains("had not come to rest when the run reached its end at t = 0.3 s"));
   // As sha256sum writes it: `sha256sum -c` checks the run's inputs.
   CHECK(runfile::Reader(run_path).header().input_files ==
         runfile::sha256_hex(file_text(curve.string())) + "  " + curve_path + "\n");
@@ -361,7 +366,7 @@ TEST_CASE("a run file records the files its scene read; a lab runs a scene again
   std::string text = file_text(curve.string());
   const std::size_t row = text.find("\n5,0.45\n");
   REQUIRE(row != std::string::npos);
-  write_text(curve.string(), text.replace(row, 9, "\n5,0.55\n"));
+  write_text(curve.string(), text.replace(row, 8, "\n5,0.55\n"));
   const Result again = run(lab);
   INFO(again.output);
   CHECK(again.exit_code == 0);

@@ -84,7 +84,7 @@ bool is_png_of(const std::string& path, int width, int height) {
 
 }  // namespace
 
-TEST_CASE("the flume's geometry goes into a run file's parameters and back; a part of it is refused",
+TEST_CASE("the flume's geometry goes into a run file's parameters and back, and a part of it is refused",
           "[render][run]") {
   const render::FlumeGeometry lab = render::synthetic::paper_flume();
   const auto parameters = lab.parameters();

@@ -217,7 +217,7 @@ TEST_CASE("claims: values within their metric's resolution are too close to tell
   CHECK(find(claims, "C4").verdict == Verdict::undecided);
 }
 
-TEST_CASE("claims: seeds of one group are pooled; a difference within their spread is too close to tell",
+TEST_CASE("claims: seeds of one group are pooled, and a difference within their spread is too close to tell",
           "[report][claims]") {
   // Three seeds of each of the six groups, each seed the agreeing set shifted by a small noise.
   std::vector<GroupMetrics> runs;

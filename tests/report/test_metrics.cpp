@@ -419,7 +419,8 @@ TEST_CASE("plan outline of a deposit large enough to be thinned inside", "[repor
   CHECK(m.outline.loops.size() == 1);                            // no hole where the interior was thinned
 }
 
-TEST_CASE("trench and end-wall shares; a width clipped by an end wall is not given", "[report][metrics]") {
+TEST_CASE("trench and end-wall shares, and a width clipped by an end wall is not given",
+          "[report][metrics]") {
   RunInput run = empty_run();
   add_particle(run, {0.0, 1.2, 0.01}, 0.01);   // deposit, middle of the valley
   add_particle(run, {0.0, 0.05, 0.01}, 0.01);  // deposit, 5 cm from the end wall at y = 0

@@ -143,7 +143,8 @@ TEST_CASE("a checkpoint restored into a new engine continues bitwise identically
 }
 
 TEST_CASE(
-    "particles keep their scene index while the engine re-sorts them in space; sums over them do not care",
+    "particles keep their scene index while the engine re-sorts them in space, and sums over them do not "
+    "care",
     "[determinism]") {
   // The engine stores particles along a space-filling curve, re-sorted every 1000 steps; positions(),
   // radii() and the rest stay in the scene's order.

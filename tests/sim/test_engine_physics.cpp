@@ -89,7 +89,7 @@ TEST_CASE("normal impact with damping 0.4, no tension: Schwager and Poeschel's e
   }
 }
 
-TEST_CASE("normal impact without damping conserves energy; duration is pi / omega0", "[physics]") {
+TEST_CASE("normal impact without damping conserves energy and lasts pi / omega0", "[physics]") {
   const Impact impact = head_on_impact(0.0, DashpotMode::full);
   CHECK(impact.restitution == Approx(1.0).epsilon(1e-4));
   CHECK(impact.energy_ratio == Approx(1.0).epsilon(1e-4));
