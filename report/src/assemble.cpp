@@ -40,6 +40,15 @@ std::string column_name(const RunReport& run) {
   return run.identity.group > 0 ? fmt::format("G{}", run.identity.group) : run.identity.label;
 }
 
+// The column names of the runs whose provenance field `note` is not empty, joined by ", ".
+std::string runs_noted(const std::vector<RunReport>& runs, std::string RunProvenance::*note) {
+  std::string names;
+  for (const RunReport& run : runs) {
+    if (!(run.provenance.*note).empty()) names += (names.empty() ? "" : ", ") + column_name(run);
+  }
+  return names;
+}
+
 // "03-top-view.png" -> "top view".
 std::string caption_from_file(const fs::path& path) {
   std::string stem = path.stem().string();
@@ -406,21 +415,13 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                            seeds_of[name].size() == 1 ? "" : "s", list,
                            scales.empty() ? "" : fmt::format(", scale {}", scales));
     }
-    std::string incomplete;
-    for (const RunReport& run : input.runs) {
-      if (!run.provenance.incomplete.empty())
-        incomplete += (incomplete.empty() ? "" : ", ") + column_name(run);
-    }
-    if (!incomplete.empty()) {
+    if (const std::string incomplete = runs_noted(input.runs, &RunProvenance::incomplete);
+        !incomplete.empty()) {
       claims_section.blocks.push_back(Paragraph{"INCOMPLETE RUNS are among these verdicts (" + incomplete +
                                                 "): their last frames are not finished deposits, so the "
                                                 "verdicts that use them are not the lab's."});
     }
-    std::string moving;
-    for (const RunReport& run : input.runs) {
-      if (!run.provenance.not_at_rest.empty()) moving += (moving.empty() ? "" : ", ") + column_name(run);
-    }
-    if (!moving.empty()) {
+    if (const std::string moving = runs_noted(input.runs, &RunProvenance::not_at_rest); !moving.empty()) {
       claims_section.blocks.push_back(Paragraph{
           "RUNS NOT AT REST are among these verdicts (" + moving +
           "): each reached its duration before its debris came to rest, so its last frame may not be its "
