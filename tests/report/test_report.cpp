@@ -64,7 +64,7 @@ class SyntheticReader {
   }
   // A finished run: its events end with "end".
   std::map<std::string, double> events() const {
-    std::map<std::string, double> events = {{"front_at_outlet", 0.2}, {"end", 1.0}};
+    std::map<std::string, double> events = {{"release", 0.0}, {"front_at_outlet", 0.2}, {"end", 1.0}};
     if (at_rest_) events["accumulation_complete"] = 0.4;
     return events;
   }

@@ -99,17 +99,19 @@ RunInput read_run_input(const RunReader& reader, const std::string& path) {
   // A run file that does not record front_mass_share followed a different front (its leading particle):
   // its front_at_outlet event is left out and the time is taken from the frames.
   if (!reader.header().parameters.contains("front_mass_share")) run.events.erase("front_at_outlet");
-  // The high-speed frames around the crossings the metrics time from frames, and only those.
+  // The high-speed frames around the crossings the metrics time from frames, and only those, each read once
+  // (two windows may overlap) and in ascending time.
+  const std::vector<TimeWindow> windows = crossing_windows(run);
   const auto fast_times = reader.frame_times(runfile::Stream::highspeed);
-  for (const TimeWindow& window : crossing_windows(run)) {
-    for (std::size_t k = 0; k < fast_times.size(); ++k) {
-      if (fast_times[k] < window.from - 1e-9 || fast_times[k] > window.to + 1e-9) continue;
+  for (std::size_t k = 0; k < fast_times.size(); ++k) {
+    const bool inside = std::any_of(windows.begin(), windows.end(), [&](const TimeWindow& w) {
+      return fast_times[k] >= w.from - 1e-9 && fast_times[k] <= w.to + 1e-9;
+    });
+    if (inside) {
       run.high_speed.push_back(
           summarize_frame(run.geometry, run.particles, read_state(runfile::Stream::highspeed, k)));
     }
   }
-  std::sort(run.high_speed.begin(), run.high_speed.end(),
-            [](const FrameSummary& a, const FrameSummary& b) { return a.time < b.time; });
   return run;
 }
 
@@ -165,8 +167,8 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
         "--resume "
         "continues it)",
         input.final.time);
-  } else if (header.parameters.contains("start_angle_deg") &&
-             !input.events.contains("accumulation_complete")) {
+  } else if (input.events.contains("release") && !input.events.contains("accumulation_complete")) {
+    // A lab run (its flow starts with the event "release", as simulate's warning reads it) that never rested.
     p.not_at_rest = fmt::format(
         "the debris had not come to rest when the run reached its end at t = {:.4g} s (no event "
         "accumulation_complete: the kinetic energy never stayed below its rest share), so its last frame "
