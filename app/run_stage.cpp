@@ -258,6 +258,16 @@ sim::RunSummary simulate_scene_file(const ScenePlan& plan, const std::string& ou
 
 sim::RunSummary resume_run_file(const std::string& path, int threads, const RunOutput& say) {
   const runfile::WriteLock lock(path);
+  {
+    const std::string last = runfile::last_writer_version(runfile::Reader(path).header());
+    if (last != runfile::build_code_version()) {
+      fmt::print(stderr,
+                 "debrislab: warning: {}: written so far by debrislab {}, resumed by {}: the rest of the run "
+                 "comes from another version, so the run is not what either version makes from its start "
+                 "(the run file's label {} records the change)\n",
+                 path, last, runfile::build_code_version(), runfile::resumed_by_label);
+    }
+  }
   sim::RunOptions options;
   options.output_path = path;
   catch_stop_signals();

@@ -266,8 +266,10 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                          : !p.not_at_rest.empty() ? "complete, NOT AT REST: " + p.not_at_rest
                                                   : "complete"});
     details.rows.push_back(
-        {column_name(run), p.code_version, p.scene_hash.substr(0, 16), std::to_string(p.thread_count),
-         fmt::format("{:.3g}", p.time_step), fmt::format("{:.3g}", p.simulated_time),
+        {column_name(run),
+         p.resumed_by.empty() ? p.code_version : p.code_version + ", resumed by " + p.resumed_by,
+         p.scene_hash.substr(0, 16), std::to_string(p.thread_count), fmt::format("{:.3g}", p.time_step),
+         fmt::format("{:.3g}", p.simulated_time),
          p.wall_time >= 0.0 ? fmt::format("{:.1f}", p.wall_time) : "n/a",
          p.lost_count == 0 ? std::string("none")
                            : fmt::format("{} ({:.3g} kg, {:.2g}% of the mass)", p.lost_count, p.lost_mass,

@@ -47,6 +47,7 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
     const RunProvenance& p = run.provenance;
     r["provenance"] = {{"run_path", p.run_path},
                        {"code_version", p.code_version},
+                       {"resumed_by", p.resumed_by},
                        {"scene_path", p.scene_path},
                        {"scene_hash", p.scene_hash},
                        {"seed", p.seed},

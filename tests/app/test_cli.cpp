@@ -447,6 +447,37 @@ TEST_CASE("SIGTERM and SIGINT end a run with a checkpoint and a sidecar, and it 
   }
 }
 
+TEST_CASE("a run resumed by another version than the one that wrote it says so and records it",
+          "[app][signals]") {
+  const fs::path folder = scratch_folder("resumed_by");
+  std::string scene = valid_scene;
+  scene.replace(scene.find("duration = 0.1"), 14, "duration = 20\noutput_interval = 0.5");
+  const std::string scene_path = write_scene(folder, "long.toml", scene);
+  const std::string run_path = (folder / "run.h5").string();
+  const Result stopped = run_shell(fmt::format(
+      "'{}' --threads 1 simulate '{}' -o '{}' > '{}.log' 2>&1 & pid=$!; "
+      "for i in $(seq 1 400); do [ -f '{}' ] && break; sleep 0.05; done; sleep 0.5; kill -TERM $pid; "
+      "wait $pid; echo \"exit $?\"",
+      DEBRISLAB_EXECUTABLE, scene_path, run_path, run_path, run_path));
+  INFO(stopped.output);
+  REQUIRE_THAT(stopped.output, Contains("exit 143"));
+  // As if an earlier version had started it.
+  REQUIRE(debrislab::test::set_root_text_attribute(run_path, "code_version", "0123older"));
+  const double resumed_at = debrislab::runfile::Reader(run_path).checkpoint().time;
+  const Result resumed = run("--threads 1 simulate --resume '" + run_path + "'");
+  INFO(resumed.output);
+  CHECK(resumed.exit_code == 0);
+  const std::string build = debrislab::runfile::build_code_version();
+  CHECK_THAT(resumed.output, Contains("warning: " + run_path +
+                                      ": written so far by debrislab 0123older, "
+                                      "resumed by " +
+                                      build) &&
+                                 Contains("label resumed_by"));
+  const debrislab::runfile::Header header = debrislab::runfile::Reader(run_path).header();
+  CHECK(header.code_version == "0123older");
+  CHECK(header.labels.at("resumed_by") == fmt::format("{} at t = {:.6g} s", build, resumed_at));
+}
+
 TEST_CASE("a second simulate on a run file being written is refused, with or without --force",
           "[app][output]") {
   const fs::path folder = scratch_folder("two_writers");

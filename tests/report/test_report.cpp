@@ -72,6 +72,8 @@ class SyntheticReader {
   void drop_front_mass_share() { header_.parameters.erase("front_mass_share"); }
   /// As a run that reached its duration before its debris came to rest.
   void end_in_motion() { at_rest_ = false; }
+  /// As if another version had continued the run (runfile::Writer::reopen).
+  void resume_by(const std::string& entry) { header_.labels[runfile::resumed_by_label] = entry; }
 
  private:
   static double spacing(runfile::Stream stream) { return stream == runfile::Stream::regular ? 0.1 : 0.02; }
@@ -156,10 +158,14 @@ TEST_CASE("particles a run deleted as lost are left out of the metrics and count
   CHECK(report.metrics.value("deposit_mass_share") == Approx(1.0));
 }
 
-TEST_CASE("a lab run that reached its duration before coming to rest is reported so", "[report][writers]") {
+TEST_CASE(
+    "a lab run that reached its duration before coming to rest, continued by another version, is reported so",
+    "[report][writers]") {
   SyntheticReader reader(2, "even", 60.0, 0.0);
   CHECK(read_run_report(reader, "/runs/group2.h5").provenance.not_at_rest.empty());
+  CHECK(read_run_report(reader, "/runs/group2.h5").provenance.resumed_by.empty());
   reader.end_in_motion();
+  reader.resume_by("0123abcd at t = 0.3 s");
   ReportInput input;
   input.title = "A run not at rest";
   input.runs.push_back(read_run_report(reader, "/runs/group2.h5"));
@@ -170,7 +176,9 @@ TEST_CASE("a lab run that reached its duration before coming to rest is reported
   const ReportFiles files = write_report(input, dir.string());
   const auto json = nlohmann::json::parse(slurp(files.metrics_json));
   CHECK(json["runs"][0]["provenance"]["at_rest"] == false);
+  CHECK(json["runs"][0]["provenance"]["resumed_by"] == "0123abcd at t = 0.3 s");
   const std::string html = slurp(files.html_index);
+  CHECK(html.find("test, resumed by 0123abcd at t = 0.3 s") != std::string::npos);
   CHECK(html.find("NOT AT REST") != std::string::npos);
   CHECK(html.find("RUNS NOT AT REST are among these verdicts") != std::string::npos);
 }

@@ -385,6 +385,41 @@ TEST_CASE("a wall's prescribed motion is stored, read back and gives its displac
                          Catch::Contains("wall_motion_end 1") && Catch::Contains("each of the 2 walls"));
 }
 
+TEST_CASE("a run continued by another version records it in its label resumed_by, once a change",
+          "[run_file]") {
+  const auto dir = scratch_dir("resumed_by");
+  const std::string path = (dir / "run.h5").string();
+  SyntheticRun run = synthetic_run(3, 2);
+  REQUIRE(run.header.code_version != rf::build_code_version());
+  rf::Writer(path, run.header, run.particles, run.facets).close();
+  const auto label = [&] {
+    const auto labels = rf::Reader(path).header().labels;
+    const auto found = labels.find(rf::resumed_by_label);
+    return found == labels.end() ? std::string("(none)") : found->second;
+  };
+  CHECK(label() == "(none)");
+  CHECK(rf::last_writer_version(rf::Reader(path).header()) == "test-1.2.3");
+  // This build continues the run of "test-1.2.3" at 0.5 s, then again at 0.75 s: one entry, the change.
+  rf::Writer::reopen(path, 0.5).close();
+  const std::string entry = rf::build_code_version() + " at t = 0.5 s";
+  CHECK(label() == entry);
+  rf::Writer::reopen(path, 0.75).close();
+  CHECK(label() == entry);
+  CHECK(rf::last_writer_version(rf::Reader(path).header()) == rf::build_code_version());
+  CHECK(rf::Reader(path).header().labels.at("gradation") == "even");
+  // A later change of version adds an entry; the version that wrote last is the last entry's.
+  rf::Header header = rf::Reader(path).header();
+  header.labels[rf::resumed_by_label] = entry + "; 0123abcd at t = 1 s";
+  CHECK(rf::last_writer_version(header) == "0123abcd");
+
+  // A run started by this build and continued by it records nothing.
+  const std::string same = (dir / "same.h5").string();
+  run.header.code_version.clear();
+  rf::Writer(same, run.header, run.particles, run.facets).close();
+  rf::Writer::reopen(same, 0.5).close();
+  CHECK(rf::Reader(same).header().labels.count(rf::resumed_by_label) == 0);
+}
+
 TEST_CASE("Writer::reopen drops the frames, series rows and events after the resume time", "[run_file]") {
   const auto dir = scratch_dir("reopen");
   const std::string path = (dir / "run.h5").string();

@@ -998,15 +998,39 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
   impl_->published = false;
 }
 
+std::string build_code_version() {
+  return DEBRISLAB_GIT_REVISION;
+}
+
+std::string last_writer_version(const Header& header) {
+  const auto found = header.labels.find(resumed_by_label);
+  if (found == header.labels.end() || found->second.empty()) return header.code_version;
+  const std::string& entries = found->second;
+  const std::size_t separator = entries.rfind("; ");
+  const std::string last = separator == std::string::npos ? entries : entries.substr(separator + 2);
+  return last.substr(0, last.find(" at t = "));
+}
+
 Writer Writer::reopen(const std::string& path, double time) {
   Writer writer;
   Impl& impl = *writer.impl_;
   impl.ctx.path = path;
-  impl.facets = Reader(path).facets();
+  const Header header = [&] {
+    const Reader reader(path);
+    impl.facets = reader.facets();
+    return reader.header();
+  }();
   impl.file = open_run_file(impl.ctx, H5F_ACC_RDWR);
   const Context& ctx = impl.ctx;
   const hid_t file = impl.file.get();
   impl.particle_count = stored_particle_count(ctx, file);
+  if (last_writer_version(header) != build_code_version()) {
+    const auto found = header.labels.find(resumed_by_label);
+    const std::string before = found == header.labels.end() ? std::string() : found->second + "; ";
+    const Handle labels = open_group(ctx, file, "labels");
+    write_text_attribute(ctx, labels.get(), resumed_by_label,
+                         fmt::format("{}{} at t = {:.6g} s", before, build_code_version(), time));
+  }
 
   for (const Stream stream : {Stream::regular, Stream::highspeed}) {
     StreamDatasets& datasets = impl.stream(stream);

@@ -27,6 +27,9 @@ namespace debrislab::report {
 struct RunProvenance {
   std::string run_path;
   std::string code_version;
+  /// The other versions that continued the run, "<version> at t = <time> s" each, joined by "; " (the
+  /// run file's label resumed_by); "" when the version that started it wrote all of it.
+  std::string resumed_by;
   std::string scene_path;
   std::string scene_hash;
   /// The files its scene read besides its text, a line "<SHA-256>  <path>" each (runfile::Header::

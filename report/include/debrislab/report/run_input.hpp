@@ -145,6 +145,9 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
   RunProvenance& p = report.provenance;
   p.run_path = path;
   p.code_version = header.code_version;
+  if (const auto resumed = header.labels.find(runfile::resumed_by_label); resumed != header.labels.end()) {
+    p.resumed_by = resumed->second;
+  }
   p.scene_path = header.scene_path;
   p.scene_hash = header.scene_hash;
   p.input_files = header.input_files;

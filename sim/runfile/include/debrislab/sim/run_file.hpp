@@ -122,6 +122,14 @@ struct Header {
   std::map<std::string, std::string> labels;
 };
 
+/// The code version this build writes into a run file's code_version: its git revision (`git describe`).
+std::string build_code_version();
+/// The label of a run file that names each other version that continued it: "<version> at t = <time> s",
+/// one entry a change of version, joined by "; " (Writer::reopen adds them).
+inline constexpr const char* resumed_by_label = "resumed_by";
+/// The version that wrote to a run file last: the last one its label resumed_by names, else code_version.
+std::string last_writer_version(const Header& header);
+
 /// Per-particle constants (index = particle id, the same in every frame).
 struct Particles {
   std::vector<double> radius;
@@ -186,7 +194,8 @@ class Writer {
   /// Creates (truncates) `path` and writes the header, particle constants and facets.
   Writer(const std::string& path, const Header& header, const Particles& particles, const Facets& facets);
   /// Opens an existing run file to continue it (debrislab simulate --resume): frames, series rows and events
-  /// after `time` are dropped; header, constants and checkpoint stay.
+  /// after `time` are dropped; header, constants and checkpoint stay. When this build is another version
+  /// than the one that wrote last, the label resumed_by gets "<this version> at t = <time> s".
   static Writer reopen(const std::string& path, double time);
   ~Writer();
   Writer(Writer&&) noexcept;
