@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <map>
 #include <optional>
 #include <set>
@@ -24,27 +25,73 @@ std::string number(double value) {
   return std::isnan(value) ? "n/a" : fmt::format("{:.4g}", value);
 }
 
+// A lab run's scale, 1 when it does not say.
+double scale_of(const RunReport& run) {
+  const auto scale = run.parameters.find("scale");
+  return scale == run.parameters.end() ? 1.0 : scale->second;
+}
+
+// A run section's heading: the run's title (or its group, start-up angle and gradation), then for a lab run
+// its seed and any reduced scale, so that the seeds of an ensemble have headings of their own.
 std::string run_title(const RunReport& run) {
   const GroupMetrics& g = run.identity;
+  const auto label = run.labels.find("title");
   std::string title = g.group > 0 ? fmt::format("Group {}", g.group) : g.label;
-  if (const auto label = run.labels.find("title"); g.group > 0 && label != run.labels.end()) {
-    title += " \u2014 " + label->second;
+  if (g.group > 0 && label != run.labels.end()) {
+    // A lab scene's title names its group already: "Group 2: even gradation, 60 deg start-up zone".
+    title = label->second.rfind(title, 0) == 0 ? label->second : title + ": " + label->second;
+  } else {
+    if (g.start_angle_deg > 0.0) title += fmt::format(" ({:g} deg start-up", g.start_angle_deg);
+    if (g.gradation) title += ", " + gradation_text(g.gradation);
+    if (g.start_angle_deg > 0.0) title += ")";
   }
-  if (g.start_angle_deg > 0.0) title += fmt::format(" ({:g} deg start-up", g.start_angle_deg);
-  if (g.gradation) title += ", " + gradation_text(g.gradation);
-  if (g.start_angle_deg > 0.0) title += ")";
+  if (g.group > 0) {
+    title += fmt::format(", seed {}", run.provenance.seed);
+    if (scale_of(run) != 1.0) title += fmt::format(", scale {:g}", scale_of(run));
+  }
   return title;
 }
 
+// A group's short name: "G2" (a generic run: its label).
 std::string column_name(const RunReport& run) {
   return run.identity.group > 0 ? fmt::format("G{}", run.identity.group) : run.identity.label;
 }
 
-// The column names of the runs whose provenance field `note` is not empty, joined by ", ".
-std::string runs_noted(const std::vector<RunReport>& runs, std::string RunProvenance::*note) {
+// Each run's short name in the tables: its group's ("G2") when the report has one run of the group, with
+// its seed when it has several ("G2 s3"), and its scale too when seeds repeat at several scales ("G1 s1
+// x2"); a name still shared gets the run's place in the report ("#7").
+class RunNames {
+ public:
+  explicit RunNames(const std::vector<RunReport>& runs) : runs_(runs) {
+    const auto add = [&](const std::function<std::string(const RunReport&)>& suffix) {
+      std::map<std::string, int> count;
+      for (const std::string& name : names_) ++count[name];
+      for (std::size_t k = 0; k < runs.size(); ++k) {
+        if (count[names_[k]] > 1) names_[k] += suffix(runs[k]);
+      }
+    };
+    for (const RunReport& run : runs) names_.push_back(column_name(run));
+    add([](const RunReport& run) { return fmt::format(" s{}", run.provenance.seed); });
+    add([](const RunReport& run) { return fmt::format(" x{:g}", scale_of(run)); });
+    std::size_t place = 0;
+    add([&place](const RunReport&) { return fmt::format(" #{}", ++place); });
+  }
+  /// The name of `run`, an element of the runs the names were made for.
+  const std::string& operator()(const RunReport& run) const {
+    return names_.at(static_cast<std::size_t>(&run - runs_.data()));
+  }
+
+ private:
+  const std::vector<RunReport>& runs_;
+  std::vector<std::string> names_;
+};
+
+// The names of the runs whose provenance field `note` is not empty, joined by ", ".
+std::string runs_noted(const std::vector<RunReport>& runs, const RunNames& name_of,
+                       std::string RunProvenance::*note) {
   std::string names;
   for (const RunReport& run : runs) {
-    if (!(run.provenance.*note).empty()) names += (names.empty() ? "" : ", ") + column_name(run);
+    if (!(run.provenance.*note).empty()) names += (names.empty() ? "" : ", ") + name_of(run);
   }
   return names;
 }
@@ -241,6 +288,7 @@ std::vector<Figure> collect_comparison_figures(const std::string& figures_direct
 }
 
 Document build_document(const ReportInput& input, const std::vector<ClaimResult>& claims) {
+  const RunNames name_of(input.runs);
   Document doc;
   doc.title = input.title;
   doc.subtitle =
@@ -260,13 +308,13 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                 {}};
   for (const RunReport& run : input.runs) {
     const RunProvenance& p = run.provenance;
-    runs.rows.push_back({column_name(run), fs::path(p.run_path).filename().string(), p.scene_path,
+    runs.rows.push_back({name_of(run), fs::path(p.run_path).filename().string(), p.scene_path,
                          std::to_string(p.seed),
                          !p.incomplete.empty()    ? "INCOMPLETE: " + p.incomplete
                          : !p.not_at_rest.empty() ? "complete, NOT AT REST: " + p.not_at_rest
                                                   : "complete"});
     details.rows.push_back(
-        {column_name(run),
+        {name_of(run),
          p.resumed_by.empty() ? p.code_version : p.code_version + ", resumed by " + p.resumed_by,
          p.scene_hash.substr(0, 16), std::to_string(p.thread_count), fmt::format("{:.3g}", p.time_step),
          fmt::format("{:.3g}", p.simulated_time),
@@ -292,11 +340,11 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   for (const RunReport& run : input.runs) {
     if (!recorded) break;  // run files of an earlier version only: no table
     if (!run.provenance.input_files) {
-      add_run(unrecorded, column_name(run));
+      add_run(unrecorded, name_of(run));
       continue;
     }
     for (const runfile::InputFile& file : runfile::parse_input_file_lines(*run.provenance.input_files)) {
-      add_run(readers[{file.path, file.sha256.substr(0, 16)}], column_name(run));
+      add_run(readers[{file.path, file.sha256.substr(0, 16)}], name_of(run));
     }
   }
   for (const auto& [file, runs] : readers) inputs.rows.push_back({file.first, file.second, runs});
@@ -368,7 +416,7 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
   Section across{"Across groups", 1, {}};
   for (const Figure& f : input.comparison_figures) across.blocks.push_back(f);
   Table every{"Every metric", {"metric", "unit"}, {}};
-  for (const RunReport& run : input.runs) every.header.push_back(column_name(run));
+  for (const RunReport& run : input.runs) every.header.push_back(name_of(run));
   for (const Metric& definition : metric_definitions()) {
     std::vector<std::string> row = {definition.name, definition.unit};
     for (const RunReport& run : input.runs) row.push_back(number(run.metrics.value(definition.id)));
@@ -417,13 +465,14 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
                            seeds_of[name].size() == 1 ? "" : "s", list,
                            scales.empty() ? "" : fmt::format(", scale {}", scales));
     }
-    if (const std::string incomplete = runs_noted(input.runs, &RunProvenance::incomplete);
+    if (const std::string incomplete = runs_noted(input.runs, name_of, &RunProvenance::incomplete);
         !incomplete.empty()) {
       claims_section.blocks.push_back(Paragraph{"INCOMPLETE RUNS are among these verdicts (" + incomplete +
                                                 "): their last frames are not finished deposits, so the "
                                                 "verdicts that use them are not the lab's."});
     }
-    if (const std::string moving = runs_noted(input.runs, &RunProvenance::not_at_rest); !moving.empty()) {
+    if (const std::string moving = runs_noted(input.runs, name_of, &RunProvenance::not_at_rest);
+        !moving.empty()) {
       claims_section.blocks.push_back(Paragraph{
           "RUNS NOT AT REST are among these verdicts (" + moving +
           "): each reached its duration before its debris came to rest, so its last frame may not be its "

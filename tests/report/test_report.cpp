@@ -74,6 +74,8 @@ class SyntheticReader {
   void end_in_motion() { at_rest_ = false; }
   /// As if another version had continued the run (runfile::Writer::reopen).
   void resume_by(const std::string& entry) { header_.labels[runfile::resumed_by_label] = entry; }
+  void set_seed(std::uint64_t seed) { header_.seed = seed; }
+  void set_title(const std::string& title) { header_.labels["title"] = title; }
 
  private:
   static double spacing(runfile::Stream stream) { return stream == runfile::Stream::regular ? 0.1 : 0.02; }
@@ -183,6 +185,27 @@ TEST_CASE(
   CHECK(html.find("RUNS NOT AT REST are among these verdicts") != std::string::npos);
 }
 
+TEST_CASE("the seeds of a group have headings and table names of their own", "[report][writers]") {
+  ReportInput input;
+  input.title = "Two seeds";
+  for (const std::uint64_t seed : {7, 8}) {
+    SyntheticReader reader(2, "even", 60.0, 0.0);
+    reader.set_seed(seed);
+    reader.set_title("Group 2: even gradation, 60 deg start-up zone");
+    input.runs.push_back(read_run_report(reader, fmt::format("/runs/group2_seed-{}.h5", seed)));
+  }
+  const fs::path dir = fs::path(DEBRISLAB_BINARY_DIR) / "Testing" / "Temporary" / "report" / "seeds";
+  fs::remove_all(dir);
+  const std::string html = slurp(write_report(input, dir.string()).html_index);
+  // The title names the group once; the seed follows.
+  CHECK(html.find("Group 2: even gradation, 60 deg start-up zone, seed 7</h2>") != std::string::npos);
+  CHECK(html.find("Group 2: even gradation, 60 deg start-up zone, seed 8</h2>") != std::string::npos);
+  CHECK(html.find("<td>G2 s7</td>") != std::string::npos);
+  CHECK(html.find("<td>G2 s8</td>") != std::string::npos);
+  CHECK(html.find("<th>G2 s7</th>") != std::string::npos);  // the columns of every metric
+  CHECK(html.find("The verdicts rest on 2 runs: G2: 2 seeds (7, 8), scale 1") != std::string::npos);
+}
+
 TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agree", "[report][writers]") {
   ReportInput input;
   input.title = "Synthetic report";
@@ -284,8 +307,8 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
   CHECK(html.find("<h2 id=\"s1\">The paper's claims, checked</h2>") != std::string::npos);
   const auto at = [&](const std::string& text) { return html.find(text); };
   CHECK(at("When and where") < at("The paper's claims, checked</h2>"));
-  CHECK(at("Where the lab and the paper differ</h2>") < at("Group 2 (60 deg start-up, even)</h2>"));
-  CHECK(at("Group 2 (60 deg start-up, even)</h2>") < at("Provenance</h2>"));
+  CHECK(at("Where the lab and the paper differ</h2>") < at("Group 2 (60 deg start-up, even), seed 42</h2>"));
+  CHECK(at("Group 2 (60 deg start-up, even), seed 42</h2>") < at("Provenance</h2>"));
   CHECK(at("Provenance</h2>") < at("Appendix: the flume's derived points</h2>"));
   CHECK(at("outlet_x [m]") > at("Appendix: the flume's derived points</h2>"));
   CHECK(html.find("valley_depth [m]") != std::string::npos);
