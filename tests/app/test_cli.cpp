@@ -407,20 +407,34 @@ TEST_CASE("a misspelt subcommand, --times nan and --resume with a scene are refu
              Catch::Contains("continues that run file as it is: expected no scene file, no -o and no --set"));
 }
 
+namespace {
+
+/// The valid scene run for 100 s of simulated time (about 5 s of wall time), written into `folder`.
+std::string write_long_scene(const fs::path& folder) {
+  std::string scene = valid_scene;
+  scene.replace(scene.find("duration = 0.1"), 14, "duration = 100\noutput_interval = 0.5");
+  return write_scene(folder, "long.toml", scene);
+}
+
+/// Runs `scene_path` into `run_path` in the background and sends it `signal` ("TERM", "INT") once its run
+/// file exists and it has run half a second more: "exit <code>" and the run's output.
+Result run_and_signal(const std::string& scene_path, const std::string& run_path, const std::string& signal) {
+  return run_shell(fmt::format(
+      "'{}' --threads 1 simulate '{}' -o '{}' > '{}.log' 2>&1 & pid=$!; "
+      "for i in $(seq 1 400); do [ -f '{}' ] && break; sleep 0.05; done; sleep 0.5; kill -{} $pid; "
+      "wait $pid; echo \"exit $?\"; cat '{}.log'",
+      DEBRISLAB_EXECUTABLE, scene_path, run_path, run_path, run_path, signal, run_path));
+}
+
+}  // namespace
+
 TEST_CASE("SIGTERM and SIGINT end a run with a checkpoint and a sidecar, and it resumes to its end",
           "[app][signals]") {
   const fs::path folder = scratch_folder("signals");
-  std::string scene = valid_scene;
-  scene.replace(scene.find("duration = 0.1"), 14, "duration = 100\noutput_interval = 0.5");  // about 5 s
-  const std::string scene_path = write_scene(folder, "long.toml", scene);
+  const std::string scene_path = write_long_scene(folder);
   for (const auto& [name, number] : {std::pair{"TERM", 15}, std::pair{"INT", 2}}) {
     const std::string run_path = (folder / (std::string(name) + ".h5")).string();
-    // Started in the background, signalled once its run file exists and has run a while.
-    const Result stopped = run_shell(fmt::format(
-        "'{}' --threads 1 simulate '{}' -o '{}' > '{}.log' 2>&1 & pid=$!; "
-        "for i in $(seq 1 400); do [ -f '{}' ] && break; sleep 0.05; done; sleep 0.5; kill -{} $pid; "
-        "wait $pid; echo \"exit $?\"; cat '{}.log'",
-        DEBRISLAB_EXECUTABLE, scene_path, run_path, run_path, run_path, name, run_path));
+    const Result stopped = run_and_signal(scene_path, run_path, name);
     INFO(stopped.output);
     CHECK_THAT(stopped.output, Contains(fmt::format("exit {}", 128 + number)));
     CHECK_THAT(stopped.output, Contains(fmt::format("stopped by signal {} at t = ", number)) &&
@@ -450,15 +464,8 @@ TEST_CASE("SIGTERM and SIGINT end a run with a checkpoint and a sidecar, and it 
 TEST_CASE("a run resumed by another version than the one that wrote it says so and records it",
           "[app][signals]") {
   const fs::path folder = scratch_folder("resumed_by");
-  std::string scene = valid_scene;
-  scene.replace(scene.find("duration = 0.1"), 14, "duration = 20\noutput_interval = 0.5");
-  const std::string scene_path = write_scene(folder, "long.toml", scene);
   const std::string run_path = (folder / "run.h5").string();
-  const Result stopped = run_shell(fmt::format(
-      "'{}' --threads 1 simulate '{}' -o '{}' > '{}.log' 2>&1 & pid=$!; "
-      "for i in $(seq 1 400); do [ -f '{}' ] && break; sleep 0.05; done; sleep 0.5; kill -TERM $pid; "
-      "wait $pid; echo \"exit $?\"",
-      DEBRISLAB_EXECUTABLE, scene_path, run_path, run_path, run_path));
+  const Result stopped = run_and_signal(write_long_scene(folder), run_path, "TERM");
   INFO(stopped.output);
   REQUIRE_THAT(stopped.output, Contains("exit 143"));
   // As if an earlier version had started it.
@@ -481,9 +488,7 @@ TEST_CASE("a run resumed by another version than the one that wrote it says so a
 TEST_CASE("a second simulate on a run file being written is refused, with or without --force",
           "[app][output]") {
   const fs::path folder = scratch_folder("two_writers");
-  std::string scene = valid_scene;
-  scene.replace(scene.find("duration = 0.1"), 14, "duration = 100\noutput_interval = 0.5");
-  const std::string scene_path = write_scene(folder, "long.toml", scene);
+  const std::string scene_path = write_long_scene(folder);
   const std::string run_path = (folder / "run.h5").string();
   // The first run in the background; the second while it writes; then the first is stopped.
   const Result both = run_shell(fmt::format(
