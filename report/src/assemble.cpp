@@ -415,11 +415,31 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
 
   Section across{"Across groups", 1, {}};
   for (const Figure& f : input.comparison_figures) across.blocks.push_back(f);
-  Table every{"Every metric", {"metric", "unit"}, {}};
-  for (const RunReport& run : input.runs) every.header.push_back(name_of(run));
+  // One column a run; one a group when a group pools several seeds (each run's values are in its section,
+  // metrics.csv and metrics.json).
+  const std::vector<GroupMetrics> groups = group_metrics(input);
+  const bool pooled =
+      std::any_of(groups.begin(), groups.end(), [](const GroupMetrics& g) { return g.replicates > 1; });
+  Table every{
+      pooled ? "Every metric, over each group's seeds (mean +/- sample standard deviation)" : "Every metric",
+      {"metric", "unit"},
+      {}};
+  if (pooled) {
+    for (const GroupMetrics& g : groups) {
+      every.header.push_back(fmt::format("{} ({} seed{})",
+                                         g.group > 0 ? fmt::format("G{}", g.group) : g.label, g.replicates,
+                                         g.replicates == 1 ? "" : "s"));
+    }
+  } else {
+    for (const RunReport& run : input.runs) every.header.push_back(name_of(run));
+  }
   for (const Metric& definition : metric_definitions()) {
     std::vector<std::string> row = {definition.name, definition.unit};
-    for (const RunReport& run : input.runs) row.push_back(number(run.metrics.value(definition.id)));
+    if (pooled) {
+      for (const GroupMetrics& g : groups) row.push_back(pooled_figure(g, definition.id));
+    } else {
+      for (const RunReport& run : input.runs) row.push_back(number(run.metrics.value(definition.id)));
+    }
     every.rows.push_back(row);
   }
   across.blocks.push_back(every);

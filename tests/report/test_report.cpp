@@ -202,7 +202,11 @@ TEST_CASE("the seeds of a group have headings and table names of their own", "[r
   CHECK(html.find("Group 2: even gradation, 60 deg start-up zone, seed 8</h2>") != std::string::npos);
   CHECK(html.find("<td>G2 s7</td>") != std::string::npos);
   CHECK(html.find("<td>G2 s8</td>") != std::string::npos);
-  CHECK(html.find("<th>G2 s7</th>") != std::string::npos);  // the columns of every metric
+  // Every metric over the group's two seeds, in one column.
+  CHECK(html.find("Every metric, over each group's seeds (mean +/- sample standard deviation)") !=
+        std::string::npos);
+  CHECK(html.find("<th>G2 (2 seeds)</th>") != std::string::npos);
+  CHECK(html.find("<th>G2 s7</th>") == std::string::npos);
   CHECK(html.find("The verdicts rest on 2 runs: G2: 2 seeds (7, 8), scale 1") != std::string::npos);
 }
 
