@@ -896,9 +896,8 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
 
   write_text_attribute(ctx, file, "format", std::string(format_name));
   write_number_attribute<std::int64_t>(ctx, file, "format_version", format_version);
-  write_text_attribute(
-      ctx, file, "code_version",
-      header.code_version.empty() ? std::string(DEBRISLAB_GIT_REVISION) : header.code_version);
+  write_text_attribute(ctx, file, "code_version",
+                       header.code_version.empty() ? build_code_version() : header.code_version);
   write_text_attribute(ctx, file, "scene_path", header.scene_path);
   write_text_attribute(ctx, file, "scene_text", header.scene_text);
   write_text_attribute(ctx, file, "scene_hash",
@@ -1026,7 +1025,8 @@ Writer Writer::reopen(const std::string& path, double time) {
   impl.particle_count = stored_particle_count(ctx, file);
   if (last_writer_version(header) != build_code_version()) {
     const auto found = header.labels.find(resumed_by_label);
-    const std::string before = found == header.labels.end() ? std::string() : found->second + "; ";
+    const std::string before =
+        found == header.labels.end() || found->second.empty() ? std::string() : found->second + "; ";
     const Handle labels = open_group(ctx, file, "labels");
     write_text_attribute(ctx, labels.get(), resumed_by_label,
                          fmt::format("{}{} at t = {:.6g} s", before, build_code_version(), time));
