@@ -370,7 +370,11 @@ std::string difference_of(const std::string& id) {
        "than their spread. The paper says 'flat and narrow' of the plan contour (section 3.3, Fig. 7a), "
        "which a thickness does not measure; without the paper's figures the reading is kept and marked "
        "here. 'Narrow' is said of Fig. 7a's 60 deg tests alone (conclusion 3 has 'more flat and uneven'), "
-       "so the width counts at 60 deg."},
+       "so the width counts at 60 deg. The scale-2 fine groups double their profile roughness (spheres "
+       "twice the size stand twice as high out of the profile): with the fine groups at full scale (seed "
+       "1) beside the others' five seeds the roughness rises with coarseness at both angles (60 deg: "
+       "0.0083, 0.0114, 0.0142 m; 50 deg: 0.0095, 0.0140, 0.0150 m), as the paper has it, and the outline "
+       "irregularity falls at 60 deg (0.350, 0.321, 0.301)."},
       {"C9",
        "The fine-zone area counts grid cells more than half fine by mass; at a reduced scale the fine class "
        "(d <= 10 mm x scale) is a small share of the coarse gradation's mass, so its zone is a few cells."},
