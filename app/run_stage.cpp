@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <numbers>
 
@@ -215,14 +216,13 @@ void say_summary(const sim::RunSummary& summary, const std::string& path, int th
         "using them, so the run took about {:.1f} times as long as on idle cores\n",
         threads, threads == 1 ? "" : "s", 100.0 * share, threads, threads == 1 ? "" : "s", 1.0 / share);
   }
-  // A lab run (its flow starts with the event "release") that ended without coming to rest.
-  const nlohmann::json& events = j["events_s"];
-  if (events.contains("release") && events.contains("end") && !events.contains("accumulation_complete")) {
+  if (const auto events = j["events_s"].get<std::map<std::string, double>>();
+      runfile::ended_in_motion(events)) {
     fmt::print(stderr,
                "debrislab: warning: {}: the debris had not come to rest when the run reached its duration "
                "(t = {:.4g} s): its last frame may not be the final deposit; a longer [lab] duration lets it "
                "settle\n",
-               path, events["end"].get<double>());
+               path, events.at("end"));
   }
   if (say.json) {
     fmt::print("{}\n", j.dump());

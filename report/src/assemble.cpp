@@ -53,8 +53,8 @@ std::string run_title(const RunReport& run) {
 }
 
 // A group's short name: "G2" (a generic run: its label).
-std::string column_name(const RunReport& run) {
-  return run.identity.group > 0 ? fmt::format("G{}", run.identity.group) : run.identity.label;
+std::string column_name(const GroupMetrics& g) {
+  return g.group > 0 ? fmt::format("G{}", g.group) : g.label;
 }
 
 // Each run's short name in the tables: its group's ("G2") when the report has one run of the group, with
@@ -70,7 +70,7 @@ class RunNames {
         if (count[names_[k]] > 1) names_[k] += suffix(runs[k]);
       }
     };
-    for (const RunReport& run : runs) names_.push_back(column_name(run));
+    for (const RunReport& run : runs) names_.push_back(column_name(run.identity));
     add([](const RunReport& run) { return fmt::format(" s{}", run.provenance.seed); });
     add([](const RunReport& run) { return fmt::format(" x{:g}", scale_of(run)); });
     std::size_t place = 0;
@@ -426,9 +426,8 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
       {}};
   if (pooled) {
     for (const GroupMetrics& g : groups) {
-      every.header.push_back(fmt::format("{} ({} seed{})",
-                                         g.group > 0 ? fmt::format("G{}", g.group) : g.label, g.replicates,
-                                         g.replicates == 1 ? "" : "s"));
+      every.header.push_back(
+          fmt::format("{} ({} seed{})", column_name(g), g.replicates, g.replicates == 1 ? "" : "s"));
     }
   } else {
     for (const RunReport& run : input.runs) every.header.push_back(name_of(run));
@@ -468,7 +467,7 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     std::map<std::string, std::set<std::string>> scales_of;
     std::vector<std::string> group_order;
     for (const RunReport& run : input.runs) {
-      const std::string name = column_name(run);
+      const std::string name = column_name(run.identity);
       if (!seeds_of.count(name)) group_order.push_back(name);
       seeds_of[name].push_back(std::to_string(run.provenance.seed));
       if (const auto scale = run.parameters.find("scale"); scale != run.parameters.end()) {

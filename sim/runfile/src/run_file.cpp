@@ -1010,6 +1010,10 @@ std::string last_writer_version(const Header& header) {
   return last.substr(0, last.find(" at t = "));
 }
 
+bool ended_in_motion(const std::map<std::string, double>& events) {
+  return events.contains("release") && events.contains("end") && !events.contains("accumulation_complete");
+}
+
 Writer Writer::reopen(const std::string& path, double time) {
   Writer writer;
   Impl& impl = *writer.impl_;

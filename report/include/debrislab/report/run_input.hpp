@@ -170,8 +170,7 @@ RunReport read_run_report(const RunReader& reader, const std::string& path) {
         "--resume "
         "continues it)",
         input.final.time);
-  } else if (input.events.contains("release") && !input.events.contains("accumulation_complete")) {
-    // A lab run (its flow starts with the event "release", as simulate's warning reads it) that never rested.
+  } else if (runfile::ended_in_motion(input.events)) {
     p.not_at_rest = fmt::format(
         "the debris had not come to rest when the run reached its end at t = {:.4g} s (no event "
         "accumulation_complete: the kinetic energy never stayed below its rest share), so its last frame "

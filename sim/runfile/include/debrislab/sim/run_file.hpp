@@ -129,6 +129,9 @@ std::string build_code_version();
 inline constexpr const char* resumed_by_label = "resumed_by";
 /// The version that wrote to a run file last: the last one its label resumed_by names, else code_version.
 std::string last_writer_version(const Header& header);
+/// Whether a run's events (Reader::events) are those of a lab run that reached its end before its debris came
+/// to rest: its flow began with "release", it has its "end" and no "accumulation_complete".
+bool ended_in_motion(const std::map<std::string, double>& events);
 
 /// Per-particle constants (index = particle id, the same in every frame).
 struct Particles {
