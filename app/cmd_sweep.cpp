@@ -485,8 +485,8 @@ int draw_sweep_charts(const Study& study, const Results& results, const fs::path
   return drawn;
 }
 
-/// A complete run's wall time: its flow (and resumes) and, for a lab run, the settling before its file
-/// began; negative when the file does not say.
+/// A complete run's wall time: its flow (and resumes) and, for a lab run, the settling before its release;
+/// negative when the file does not say.
 double run_wall_seconds(const std::string& run_path) {
   const runfile::Reader reader(run_path);
   const auto events = reader.events();

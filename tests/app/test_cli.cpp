@@ -345,11 +345,12 @@ radius = 0.01
   CHECK(lab_of_generic.exit_code == 2);
   CHECK_THAT(lab_of_generic.output, Catch::Contains("a generic scene, not a lab scene"));
 
-  // A lab run stopped by SIGTERM in its flow: incomplete.
+  // A lab run stopped by SIGTERM in its flow (its progress says when the flow has begun): incomplete.
   const std::string out = (folder / "stopped.h5").string();
   const auto stopped = debrislab::test::run_shell(fmt::format(
       "'{exe}' --threads 1 simulate '{scene}' -o '{run}' > '{run}.log' 2>&1 & pid=$!; "
-      "for i in $(seq 1 600); do [ -f '{run}' ] && break; sleep 0.05; done; sleep 0.5; kill -TERM $pid; "
+      "for i in $(seq 1 600); do grep -q 'flow from the release' '{run}.log' && break; sleep 0.05; done; "
+      "sleep 0.5; kill -TERM $pid; "
       "wait $pid; echo \"exit $?\"",
       fmt::arg("exe", DEBRISLAB_EXECUTABLE),
       fmt::arg("scene", DEBRISLAB_SOURCE_DIR "/tests/data/small_lab.toml"), fmt::arg("run", out)));
@@ -483,6 +484,41 @@ TEST_CASE("a run resumed by another version than the one that wrote it says so a
   const debrislab::runfile::Header header = debrislab::runfile::Reader(run_path).header();
   CHECK(header.code_version == "0123older");
   CHECK(header.labels.at("resumed_by") == fmt::format("{} at t = {:.6g} s", build, resumed_at));
+}
+
+TEST_CASE("a lab run stopped by SIGTERM while its fill settles resumes from there to the whole run's end",
+          "[app][signals]") {
+  const fs::path folder = scratch_folder("settling_signal");
+  const std::string scene = DEBRISLAB_SOURCE_DIR "/tests/data/small_lab.toml";
+  const std::string whole = (folder / "whole.h5").string(), stopped_path = (folder / "stopped.h5").string();
+  REQUIRE(run("--threads 1 --quiet simulate '" + scene + "' -o '" + whole + "'").exit_code == 0);
+  // Its file appears with the settling's first checkpoint; the settling takes about 2 s of wall time.
+  const Result stopped = run_and_signal(scene, stopped_path, "TERM");
+  INFO(stopped.output);
+  CHECK_THAT(stopped.output, Contains("exit 143"));
+  CHECK_THAT(stopped.output, Contains("stopped by signal 15 while the bin's fill settled") &&
+                                 Contains("debrislab simulate --resume " + stopped_path));
+  {
+    const debrislab::runfile::Reader reader(stopped_path);
+    CHECK(reader.has_checkpoint());
+    CHECK(reader.frame_times(debrislab::runfile::Stream::regular).empty());
+    CHECK(reader.events().empty());
+  }
+  // Nothing to draw or report yet: the message says how to go on.
+  const Result report = run("report '" + stopped_path + "' -o '" + (folder / "report").string() + "'");
+  CHECK(report.exit_code == 2);
+  CHECK_THAT(report.output,
+             Contains("stopped before its first frame") && Contains("--resume " + stopped_path));
+  const Result resumed = run("--threads 1 simulate --resume '" + stopped_path + "'");
+  INFO(resumed.output);
+  CHECK(resumed.exit_code == 0);
+  CHECK_THAT(resumed.output, Contains("settling the bin's fill") && Contains("flow from the release"));
+  const debrislab::runfile::Reader a(whole), b(stopped_path);
+  const auto times = a.frame_times(debrislab::runfile::Stream::regular);
+  REQUIRE(times == b.frame_times(debrislab::runfile::Stream::regular));
+  CHECK(a.frame(debrislab::runfile::Stream::regular, times.size() - 1).position ==
+        b.frame(debrislab::runfile::Stream::regular, times.size() - 1).position);
+  CHECK(a.header().parameters.at("settle_time_s") == b.header().parameters.at("settle_time_s"));
 }
 
 TEST_CASE("a second simulate on a run file being written is refused, with or without --force",

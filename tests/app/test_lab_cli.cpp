@@ -12,6 +12,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <map>
 #include <regex>
 #include <sstream>
@@ -160,21 +162,26 @@ TEST_CASE("a lab run killed with SIGKILL is readable up to its last frame and re
   const fs::path out = scratch_folder("kill");
   const std::string whole = (out / "whole.h5").string();
   const std::string killed = (out / "killed.h5").string();
+  const std::string log = (out / "killed.log").string();
   REQUIRE(run("--threads 1 simulate '" + small_lab + "' -o '" + whole + "'").exit_code == 0);
 
   const pid_t child = fork();
   REQUIRE(child >= 0);
   if (child == 0) {
     std::freopen("/dev/null", "w", stdout);
-    std::freopen("/dev/null", "w", stderr);
+    std::freopen(log.c_str(), "w", stderr);
     execl(DEBRISLAB_EXECUTABLE, DEBRISLAB_EXECUTABLE, "--threads", "1", "simulate", small_lab.c_str(), "-o",
           killed.c_str(), static_cast<char*>(nullptr));
     _exit(127);
   }
-  // The run file appears once the fill has settled (with its first frame and checkpoint at t = 0); let the
-  // flow go on for a while, then kill it mid-write.
+  // Once the fill has settled (its progress says so), let the flow go on for a while, then kill it mid-write.
+  const auto flowing = [&log] {
+    std::ifstream in(log);
+    return std::string(std::istreambuf_iterator<char>(in), {}).find("flow from the release") !=
+           std::string::npos;
+  };
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
-  while (!fs::exists(killed) && std::chrono::steady_clock::now() < deadline) {
+  while (!flowing() && std::chrono::steady_clock::now() < deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(1500));

@@ -1,9 +1,11 @@
 // A lab run at reduced scale: settling, release, the events, no leaks through the walls, resume.
 #include <catch2/catch.hpp>
 
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 
@@ -295,6 +297,95 @@ TEST_CASE("an interrupted lab run resumes to the same final state, bit for bit",
   CHECK(a.frame(runfile::Stream::regular, times.size() - 1).position ==
         b.frame(runfile::Stream::regular, times.size() - 1).position);
   CHECK(a.header().parameters.at("settle_time_s") == b.header().parameters.at("settle_time_s"));
+}
+
+TEST_CASE(
+    "a lab run stopped while its fill grows or settles resumes there and ends bit for bit as the "
+    "whole run",
+    "[lab]") {
+  // The scene text itself is packed and short: a resume rebuilds the scene from the run file's copy of it.
+  std::string text = small_lab_text();
+  text.replace(text.find("duration = 2.5"), 14, "duration = 0.2");
+  text.replace(text.find("[lab.bin]"), 9, "[lab.bin]\nfill = \"packed\"\npacked_fraction = 0.5");
+  const LabScene lab = parse_lab_scene(text, scratch("prerelease.toml").string());
+  REQUIRE(lab.fill == BinFill::packed);
+  RunOptions whole;
+  whole.output_path = scratch("prerelease_whole.h5").string();
+  const RunSummary reference = run_lab(lab, whole);
+
+  // A stop signal in the given phase after `calls` progress calls of it.
+  const std::string path = scratch("prerelease_stopped.h5").string();
+  std::atomic<int> signal{0};
+  const auto stopping = [&](const std::string& phase, int calls) {
+    RunOptions options;
+    options.output_path = path;
+    options.progress_interval_steps = 50;
+    options.stop_signal = &signal;
+    auto current = std::make_shared<std::string>();
+    auto seen = std::make_shared<int>(0);
+    options.on_phase = [current](const RunPhase& p) { *current = p.name; };
+    options.on_progress = [=, &signal](const Engine&) {
+      if (*current == phase && ++*seen == calls) signal = 15;
+    };
+    return options;
+  };
+  const auto state_before_release = [&] {
+    const runfile::Reader reader(path);
+    REQUIRE(reader.has_checkpoint());
+    CHECK(reader.frame_times(runfile::Stream::regular).empty());
+    CHECK(reader.events().empty());
+    CHECK(!reader.header().parameters.contains("settle_time_s"));
+    return reader.checkpoint().reals.at("lab_pre_release");
+  };
+
+  CHECK_THROWS_WITH(
+      run_lab(lab, stopping("packing", 30)),
+      Catch::Contains("while the bin's fill grew (stage") && Catch::Contains("--resume " + path));
+  const std::vector<double> growing = state_before_release();
+  CHECK(growing.at(0) >= 1.0);  // a growth stage, past its first steps
+  signal = 0;
+  CHECK_THROWS_WITH(resume_run(path, stopping("settling", 20)),
+                    Catch::Contains("while the bin's fill settled"));
+  const std::vector<double> settling = state_before_release();
+  CHECK(settling.at(0) == 0.0);
+  CHECK(settling.at(1) > 0.0);  // the growth's simulated time, all stages done
+
+  signal = 0;
+  std::vector<std::string> phases;
+  RunOptions again;
+  again.on_phase = [&](const RunPhase& p) { phases.emplace_back(p.name); };
+  const RunSummary resumed = resume_run(path, again);
+  CHECK(phases == std::vector<std::string>{"settling", "flow"});
+  CHECK(resumed.state_hash == reference.state_hash);
+  CHECK(resumed.end_time == reference.end_time);
+  CHECK(resumed.settle_time == reference.settle_time);
+
+  const runfile::Reader a(whole.output_path), b(path);
+  auto events = a.events(), resumed_events = b.events();
+  events.erase("wall_time_s");
+  resumed_events.erase("wall_time_s");
+  CHECK(events == resumed_events);
+  CHECK(events.contains("release"));
+  const auto times = a.frame_times(runfile::Stream::regular);
+  REQUIRE(times == b.frame_times(runfile::Stream::regular));
+  CHECK(a.frame(runfile::Stream::regular, 0).position == b.frame(runfile::Stream::regular, 0).position);
+  for (const char* name : {"settle_time_s", "packing_time_s", "settle_rms_speed", "settle_largest_overlap",
+                           "release_top_x", "release_top_z"}) {
+    INFO(name);
+    CHECK(a.header().parameters.at(name) == b.header().parameters.at(name));
+  }
+  CHECK(!b.header().labels.contains(runfile::resumed_by_label));  // one version wrote all of it
+}
+
+TEST_CASE("a lab run whose fill cannot settle records its failure in the run file", "[lab]") {
+  const LabScene lab = parse_lab_scene(small_lab_text() + "\n[lab.settle]\nmax_time = 0.05\n",
+                                       scratch("unsettled_recorded.toml").string());
+  RunOptions options;
+  options.output_path = scratch("unsettled_recorded.h5").string();
+  CHECK_THROWS_AS(run_lab(lab, options), RunError);
+  const auto events = runfile::Reader(options.output_path).events();
+  CHECK(events.contains("failed"));
+  CHECK(!events.contains("release"));
 }
 
 TEST_CASE("lab scene settling and rest keys are read and checked", "[lab]") {

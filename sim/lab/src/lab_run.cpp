@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -128,21 +129,91 @@ class LabWatch final : public RunWatch {
   bool finished_ = false;  // complete and past the high-speed window: the run ends
 };
 
+/// What the phases before the release measured: simulated time, the fill's last rms speed, wall time.
 struct Settling {
   double time = 0.0;  ///< [s] simulated
   double rms_speed = 0.0;
   double wall_seconds = 0.0;
 };
 
-void stop_if_signalled(const RunOptions& options, double time) {
-  if (options.stop_signal != nullptr && options.stop_signal->load() != 0) {
-    throw Interrupted(options.stop_signal->load(),
-                      fmt::format("stopped by signal {} while the bin's fill was settling (t = {:.4g} s of "
-                                  "settling): the run file is written from the release on, so there is "
-                                  "nothing to resume; run the scene again",
-                                  options.stop_signal->load(), time));
+/// The checkpoint entry of a lab run written before its release; a checkpoint without it is the flow's.
+constexpr const char* kPreReleaseKey = "lab_pre_release";
+
+/// Where a lab run stands before its release: the packed fill's growth stage or the settling, and what the
+/// finished stages measured. It travels in the checkpoints of these phases, so that a run interrupted while
+/// its fill grows or settles resumes there and goes on bitwise as the uninterrupted run.
+struct PreRelease {
+  int stage = 0;              ///< growth stage under way (1 ... kGrowthStages), or 0: the settling
+  Settling packing;           ///< the growth: its finished stages' time, its wall time so far
+  double settle_wall = 0.0;   ///< [s] wall time of the settling so far
+  double below_since = kNaN;  ///< [s] since when the settling fill has stayed below its rest speed
+
+  void save(runfile::Checkpoint& checkpoint) const {
+    checkpoint.reals[kPreReleaseKey] = {static_cast<double>(stage), packing.time, packing.rms_speed,
+                                        packing.wall_seconds,       settle_wall,  below_since};
   }
+
+  static PreRelease load(const runfile::Checkpoint& checkpoint) {
+    const std::vector<double>& v = checkpoint.reals.at(kPreReleaseKey);
+    if (v.size() != 6 || !(v[0] >= 0.0 && v[0] <= kGrowthStages) || v[0] != std::floor(v[0])) {
+      throw InputError(
+          fmt::format("checkpoint: array '{}' is not the state of a lab run before its release "
+                      "(expected 6 entries, the first a growth stage 0 ... {})",
+                      kPreReleaseKey, kGrowthStages));
+    }
+    PreRelease state;
+    state.stage = static_cast<int>(v[0]);
+    state.packing = {v[1], v[2], v[3]};
+    state.settle_wall = v[4];
+    state.below_since = v[5];
+    return state;
+  }
+};
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
+
+/// The checkpoints of the phases before the release, into the run file: at the fill's first check (the run
+/// file appears then, as a flow's with its first frame), then once checkpoint_interval_seconds of wall time
+/// have passed since the last one, and when a stop signal arrives (then it throws Interrupted, saying how to
+/// resume).
+class PreReleaseCheckpoints {
+ public:
+  PreReleaseCheckpoints(runfile::Writer& writer, const RunOptions& options)
+      : writer_(writer), options_(options) {}
+
+  void at_check(const Engine& engine, const PreRelease& state) {
+    if (seconds_since(last_) >= options_.checkpoint_interval_seconds) write(engine, state);
+  }
+
+  void stop_if_signalled(const Engine& engine, const PreRelease& state) {
+    if (options_.stop_signal == nullptr || options_.stop_signal->load() == 0) return;
+    write(engine, state);
+    writer_.close();
+    const std::string where =
+        state.stage > 0
+            ? fmt::format("while the bin's fill grew (stage {} of {}, t = {:.4g} s of it)", state.stage,
+                          kGrowthStages, engine.time())
+            : fmt::format("while the bin's fill settled (t = {:.4g} s of settling)", engine.time());
+    throw Interrupted(options_.stop_signal->load(),
+                      fmt::format("stopped by signal {} {}; {} keeps a checkpoint there: `debrislab simulate "
+                                  "--resume {}` continues the run",
+                                  options_.stop_signal->load(), where, writer_.path(), writer_.path()));
+  }
+
+ private:
+  void write(const Engine& engine, const PreRelease& state) {
+    runfile::Checkpoint checkpoint = engine.checkpoint();
+    state.save(checkpoint);
+    writer_.write_checkpoint(checkpoint);
+    last_ = std::chrono::steady_clock::now();
+  }
+
+  runfile::Writer& writer_;
+  const RunOptions& options_;
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now() - std::chrono::hours(1);
+};
 
 void close_bin(Engine& engine, const Scene& scene, const LabSettling& rule) {
   for (const std::size_t wall : closing_walls(scene)) {
@@ -152,13 +223,19 @@ void close_bin(Engine& engine, const Scene& scene, const LabSettling& rule) {
   engine.set_local_damping(rule.local_damping);
 }
 
-Settling grow_packed_fill(Scene& scene, const LabScene& lab, const RunOptions& options) {
+/// Grows a packed fill from its placement radii to its own (the stages from `state.stage` on; `resumed`: the
+/// checkpoint written in that stage, or null), moving `scene`'s particles to the grown positions.
+void grow_packed_fill(Scene& scene, const LabScene& lab, const RunOptions& options, PreRelease& state,
+                      PreReleaseCheckpoints& checkpoints, const runfile::Checkpoint* resumed) {
   const auto start = std::chrono::steady_clock::now();
+  const double earlier_wall = state.packing.wall_seconds;
+  const auto current = [&]() -> const PreRelease& {
+    state.packing.wall_seconds = earlier_wall + seconds_since(start);
+    return state;
+  };
   const double factor = packed_start_factor(lab);
-  Settling grown;
-  if (factor >= 1.0) return grown;
-  const LabSettling& rule = lab.settle;
-  for (int stage = 1; stage <= kGrowthStages; ++stage) {
+  for (int stage = state.stage; stage >= 1 && stage <= kGrowthStages; ++stage) {
+    state.stage = stage;
     const double grow = factor + (1.0 - factor) * stage / kGrowthStages;
     Scene staged = scene;
     for (ParticleSpec& p : staged.particles) p.radius *= grow;
@@ -168,42 +245,53 @@ Settling grow_packed_fill(Scene& scene, const LabScene& lab, const RunOptions& o
       rule_k.params.rolling_friction = 0.0;
     }
     Engine engine(staged);
-    close_bin(engine, staged, rule);
+    close_bin(engine, staged, lab.settle);
+    if (resumed != nullptr) engine.restore(*std::exchange(resumed, nullptr));
     const double mass = total_mass(engine);  // of the spheres at this stage's radii
     const std::int64_t every = steps_per_check(engine);
     // Each stage relaxes the overlaps its growth made: at least kGrowthStageTime, then until the fill moves
     // no faster than kGrowthRelaxedSpeed (rms), at most kGrowthStageMaxTime.
     while (true) {
-      stop_if_signalled(options, grown.time + engine.time());
+      checkpoints.stop_if_signalled(engine, current());
       engine.step();
+      if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0)
+        options.on_progress(engine);
       if (engine.step_count() % every != 0) continue;
-      grown.rms_speed = std::sqrt(2.0 * engine.kinetic_energy() / mass);
+      state.packing.rms_speed = std::sqrt(2.0 * engine.kinetic_energy() / mass);
       if (engine.time() >= kGrowthStageMaxTime ||
-          (engine.time() >= kGrowthStageTime && grown.rms_speed < kGrowthRelaxedSpeed))
+          (engine.time() >= kGrowthStageTime && state.packing.rms_speed < kGrowthRelaxedSpeed))
         break;
+      checkpoints.at_check(engine, current());
     }
-    grown.time += engine.time();
+    state.packing.time += engine.time();
     const auto positions = engine.positions();
     for (std::size_t i = 0; i < scene.particles.size(); ++i) scene.particles[i].position = positions[i];
   }
-  grown.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return grown;
+  current();
+  state.stage = 0;
 }
 
-/// Settles the fill with the gate (and a packed fill's lid) closed and local damping on, then starts the flow
-/// phase: gate and lid removed at t = 0, local damping off, clock and energy bookkeeping restarted.
-Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const RunOptions& options) {
+/// Settles the fill with the gate (and a packed fill's lid) closed and local damping on (from `resumed`, a
+/// checkpoint of the settling, when not null), then starts the flow phase: gate and lid removed at t = 0,
+/// local damping off, clock and energy bookkeeping restarted. Returns the settling's own measures.
+Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const RunOptions& options,
+                PreRelease& state, PreReleaseCheckpoints& checkpoints, const runfile::Checkpoint* resumed) {
   const auto start = std::chrono::steady_clock::now();
+  const double earlier_wall = state.settle_wall;
+  const auto current = [&]() -> const PreRelease& {
+    state.settle_wall = earlier_wall + seconds_since(start);
+    return state;
+  };
   const LabSettling& rule = lab.settle;
   close_bin(engine, scene, rule);
+  if (resumed != nullptr) engine.restore(*resumed);
   if (options.on_phase) options.on_phase({"settling", engine.time(), rule.max_time, engine.step_count()});
 
   const double mass = total_mass(engine);
   const std::int64_t every = steps_per_check(engine);
-  double below_since = kNaN;
   double rms = kNaN;
   while (true) {
-    stop_if_signalled(options, engine.time());
+    checkpoints.stop_if_signalled(engine, current());
     engine.step();
     if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0)
       options.on_progress(engine);
@@ -211,10 +299,10 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
     rms = std::sqrt(2.0 * engine.kinetic_energy() / mass);
     const double t = engine.time();
     if (rms < rule.rms_speed) {
-      if (std::isnan(below_since)) below_since = t;
-      if (t - below_since >= rule.hold_time - 0.5 * engine.time_step()) break;
+      if (std::isnan(state.below_since)) state.below_since = t;
+      if (t - state.below_since >= rule.hold_time - 0.5 * engine.time_step()) break;
     } else {
-      below_since = kNaN;
+      state.below_since = kNaN;
     }
     if (t >= rule.max_time) {
       throw RunError(
@@ -223,9 +311,9 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
                       "rms_speed = {} m/s for {} s): raise [lab.settle] max_time or rms_speed",
                       lab.source_path, rule.max_time, rms, rule.rms_speed, rule.hold_time));
     }
+    checkpoints.at_check(engine, current());
   }
-  Settling result{engine.time(), rms,
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
+  const Settling result{engine.time(), rms, current().settle_wall};
   engine.set_local_damping(scene.local_damping);
   engine.restart_clock();
   // The release at t = 0: the gate removed now, or lifted from now on (LabScene::gate_lift_speed).
@@ -257,6 +345,73 @@ std::map<std::string, double> lab_parameters(const LabScene& lab, const RunOptio
   return p;
 }
 
+/// Runs `phase`, one before the release: a RunError it throws is recorded in the run file as the event
+/// "failed" (at t = 0, the release it did not reach), as drive records a failed flow, and thrown on.
+template <class Phase>
+decltype(auto) recording_failure(runfile::Writer& writer, Phase&& phase) {
+  try {
+    return phase();
+  } catch (const RunError&) {
+    try {
+      writer.set_event("failed", 0.0);
+      writer.close();
+    } catch (const RunError&) {  // the file itself failed: the first error is the one to tell
+    }
+    throw;
+  }
+}
+
+/// A lab run from its start (`resumed` null) or from `resumed`, a checkpoint written before its release: the
+/// packed fill's growth, the settling, the release with what they measured added to the run file's
+/// parameters, and the flow, into `writer`. `scene` is lab_scene(lab).
+RunSummary settle_and_flow(const LabScene& lab, Scene scene, runfile::Writer& writer,
+                           const RunOptions& options, const runfile::Checkpoint* resumed) {
+  PreRelease state;
+  if (resumed != nullptr) {
+    state = PreRelease::load(*resumed);
+  } else if (packed_start_factor(lab) < 1.0) {
+    state.stage = 1;
+  }
+  PreReleaseCheckpoints checkpoints(writer, options);
+  if (state.stage > 0) {
+    if (options.on_phase) options.on_phase({"packing", 0.0, kGrowthStages * kGrowthStageMaxTime, 0});
+    recording_failure(writer, [&] { grow_packed_fill(scene, lab, options, state, checkpoints, resumed); });
+    resumed = nullptr;
+  }
+  Engine engine(scene);
+  const Settling settled = recording_failure(
+      writer, [&] { return settle(engine, scene, lab, options, state, checkpoints, resumed); });
+
+  const double settle_time = state.packing.time + settled.time;
+  const double settle_wall = state.packing.wall_seconds + settled.wall_seconds;
+  writer.set_parameter("settle_time_s", settle_time);
+  writer.set_parameter("settle_rms_speed", settled.rms_speed);
+  writer.set_parameter("settle_wall_s", settle_wall);
+  writer.set_parameter("settle_largest_overlap", engine.largest_relative_overlap());
+  if (lab.fill == BinFill::packed) {
+    writer.set_parameter("packing_time_s", state.packing.time);
+    writer.set_parameter("packing_wall_s", state.packing.wall_seconds);
+  }
+  // The top of the release is the settled fill's highest point, not the bin's rim.
+  const auto positions = engine.positions();
+  const auto radii = engine.radii();
+  std::size_t top = 0;
+  for (std::size_t i = 1; i < positions.size(); ++i) {
+    if (positions[i].z() + radii[i] > positions[top].z() + radii[top]) top = i;
+  }
+  if (!positions.empty()) {
+    writer.set_parameter("release_top_x", positions[top].x());
+    writer.set_parameter("release_top_z", positions[top].z() + radii[top]);
+  }
+
+  LabWatch watch(lab, flume_parameters(lab).at("outlet_x"), total_mass(engine));
+  if (options.on_phase) options.on_phase({"flow", engine.time(), scene.duration, engine.step_count()});
+  RunSummary summary = drive(scene, engine, writer, options, nullptr, &watch);
+  summary.settle_time = settle_time;
+  summary.settle_wall_seconds = settle_wall;
+  return summary;
+}
+
 }  // namespace
 
 Scene lab_scene(const LabScene& lab) {
@@ -270,6 +425,12 @@ Scene lab_scene(const LabScene& lab) {
 
 RunSummary resume_lab(const LabScene& lab, const Scene& scene, const runfile::Checkpoint& checkpoint,
                       const RunOptions& options) {
+  if (checkpoint.reals.contains(kPreReleaseKey)) {
+    // Nothing of the flow is kept: the run goes on from its growth or settling as if it had not stopped.
+    runfile::Writer writer =
+        runfile::Writer::reopen(options.output_path, -std::numeric_limits<double>::infinity());
+    return settle_and_flow(lab, scene, writer, options, &checkpoint);
+  }
   Engine engine(scene);
   engine.restore(checkpoint);
   LabWatch watch(lab, flume_parameters(lab).at("outlet_x"), total_mass(engine));
@@ -281,50 +442,19 @@ RunSummary resume_lab(const LabScene& lab, const Scene& scene, const runfile::Ch
 }  // namespace detail
 
 RunSummary run_lab(const LabScene& lab, const RunOptions& options) {
-  Scene scene = detail::lab_scene(lab);
-  // The curve's contents as the fill read them, recorded before the settling, which takes minutes.
-  const std::string inputs = detail::input_record(scene);
-  if (options.on_phase && lab.fill == BinFill::packed)
-    options.on_phase({"packing", 0.0, detail::kGrowthStages * detail::kGrowthStageMaxTime, 0});
-  const detail::Settling grown = detail::grow_packed_fill(scene, lab, options);
-  Engine engine(scene);
-  detail::Settling settled = detail::settle(engine, scene, lab, options);
-  settled.time += grown.time;
-  settled.wall_seconds += grown.wall_seconds;
-
-  RunOptions flow = options;
-  flow.parameters = detail::lab_parameters(lab, options);
-  flow.parameters["settle_time_s"] = settled.time;
-  flow.parameters["settle_rms_speed"] = settled.rms_speed;
-  flow.parameters["settle_wall_s"] = settled.wall_seconds;
-  flow.parameters["settle_largest_overlap"] = engine.largest_relative_overlap();
-  if (lab.fill == BinFill::packed) {
-    flow.parameters["packing_time_s"] = grown.time;
-    flow.parameters["packing_wall_s"] = grown.wall_seconds;
-  }
-  // The top of the release is the settled fill's highest point, not the bin's rim.
-  const auto positions = engine.positions();
-  const auto radii = engine.radii();
-  std::size_t top = 0;
-  for (std::size_t i = 1; i < positions.size(); ++i) {
-    if (positions[i].z() + radii[i] > positions[top].z() + radii[top]) top = i;
-  }
-  if (!positions.empty()) {
-    flow.parameters["release_top_x"] = positions[top].x();
-    flow.parameters["release_top_z"] = positions[top].z() + radii[top];
-  }
-  flow.labels["gradation"] = std::string(gradation_name(lab.gradation));
-  if (!lab.title.empty()) flow.labels["title"] = lab.title;
-  for (const auto& [key, value] : options.labels) flow.labels[key] = value;
-
-  detail::LabWatch watch(lab, flow.parameters.at("outlet_x"), detail::total_mass(engine));
-  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, flow, inputs),
-                         detail::particle_constants(scene), detail::facet_geometry(scene));
-  if (options.on_phase) options.on_phase({"flow", engine.time(), scene.duration, engine.step_count()});
-  RunSummary summary = detail::drive(scene, engine, writer, flow, nullptr, &watch);
-  summary.settle_time = settled.time;
-  summary.settle_wall_seconds = settled.wall_seconds;
-  return summary;
+  const Scene scene = detail::lab_scene(lab);
+  RunOptions run = options;
+  run.parameters = detail::lab_parameters(lab, options);
+  run.labels["gradation"] = std::string(gradation_name(lab.gradation));
+  if (!lab.title.empty()) run.labels["title"] = lab.title;
+  for (const auto& [key, value] : options.labels) run.labels[key] = value;
+  // The run file begins before the fill settles, so that an interrupted settling resumes from its checkpoint;
+  // it records the gradation curve's contents as the fill read them.
+  runfile::Writer writer(
+      options.output_path,
+      detail::run_header(scene, checked_time_step(scene), run, detail::input_record(scene)),
+      detail::particle_constants(scene), detail::facet_geometry(scene));
+  return detail::settle_and_flow(lab, scene, writer, run, nullptr);
 }
 
 }  // namespace debrislab::sim

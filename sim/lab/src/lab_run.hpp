@@ -11,7 +11,8 @@ namespace debrislab::sim::detail {
 /// The lab as a scene: the flume's walls and the bin's fill as placed, before settling.
 Scene lab_scene(const LabScene& lab);
 
-/// Continues a lab run from `checkpoint` (written during its flow phase) to its end; `scene` is
+/// Continues a lab run from `checkpoint` to its end: one written in its flow, or one written before its
+/// release (the packed fill growing, or settling), from which the growth or the settling goes on; `scene` is
 /// lab_scene(lab).
 RunSummary resume_lab(const LabScene& lab, const Scene& scene, const runfile::Checkpoint& checkpoint,
                       const RunOptions& options);

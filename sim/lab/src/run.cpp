@@ -168,7 +168,7 @@ std::string input_record(const Scene& scene) {
   return runfile::input_file_lines(paths);
 }
 
-runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options,
+runfile::Header run_header(const Scene& scene, double time_step, const RunOptions& options,
                            const std::string& inputs) {
   runfile::Header header;
   // Absolute, so that a resume from another folder finds the files the scene reads.
@@ -178,7 +178,7 @@ runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOp
   header.scene_text = scene.source_text;
   header.input_files = inputs;
   header.seed = scene.seed;
-  header.time_step = engine.time_step();
+  header.time_step = time_step;
   header.thread_count = options.thread_count;
   header.parameters = options.parameters;
   header.labels = options.labels;
@@ -363,7 +363,7 @@ const std::vector<std::string>& lost_units() {
 RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   const std::string inputs = detail::input_record(scene);
   Engine engine(scene);
-  runfile::Writer writer(options.output_path, detail::run_header(scene, engine, options, inputs),
+  runfile::Writer writer(options.output_path, detail::run_header(scene, engine.time_step(), options, inputs),
                          detail::particle_constants(scene), detail::facet_geometry(scene));
   return detail::drive(scene, engine, writer, options, nullptr, nullptr);
 }

@@ -30,7 +30,7 @@ class RunWatch {
 std::string input_record(const Scene& scene);
 
 /// What the run file stores of a scene; `inputs` from input_record() when the scene was built.
-runfile::Header run_header(const Scene& scene, const Engine& engine, const RunOptions& options,
+runfile::Header run_header(const Scene& scene, double time_step, const RunOptions& options,
                            const std::string& inputs);
 runfile::Particles particle_constants(const Scene& scene);
 runfile::Facets facet_geometry(const Scene& scene);

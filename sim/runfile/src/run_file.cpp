@@ -409,6 +409,18 @@ void write_scalar(const Context& ctx, hid_t location, const std::string& name, d
                    fmt::format("cannot write dataset {}", name));
 }
 
+/// The meaning of a parameter a writer stores; RunError naming the file when it has none.
+ParameterMeaning known_parameter(const std::string& path, const std::string& name, double value) {
+  const std::optional<ParameterMeaning> meaning = parameter_meaning(name);
+  if (!meaning) {
+    throw RunError(
+        fmt::format("{}: parameter '{}' = {} has no unit and description (expected one of the names "
+                    "of debrislab/sim/run_parameters.hpp)",
+                    path, name, value));
+  }
+  return *meaning;
+}
+
 std::vector<hsize_t> dataset_dims(const Context& ctx, hid_t dataset) {
   const Handle space{ctx.check_id(H5Dget_space(dataset), "cannot read a dataspace"), H5Sclose};
   const int rank = H5Sget_simple_extent_ndims(space.get());
@@ -854,14 +866,7 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
         "{}: facet arrays differ in length (vertices {}, group {}, wall {}, removal_time {}; expected equal)",
         path, f, facets.group.size(), facets.wall.size(), facets.removal_time.size()));
   }
-  for (const auto& [name, value] : header.parameters) {
-    if (!parameter_meaning(name)) {
-      throw RunError(
-          fmt::format("{}: parameter '{}' = {} has no unit and description (expected one of the names "
-                      "of debrislab/sim/run_parameters.hpp)",
-                      path, name, value));
-    }
-  }
+  for (const auto& [name, value] : header.parameters) known_parameter(path, name, value);
   const std::size_t classes = particles.size_class_lower_diameter.size();
   if (particles.size_class_upper_diameter.size() != classes) {
     throw RunError(fmt::format("{}: {} lower and {} upper size-class diameters (expected as many)", path,
@@ -907,9 +912,10 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
   write_number_attribute<double>(ctx, file, "time_step", header.time_step);
   write_number_attribute<std::int64_t>(ctx, file, "thread_count", header.thread_count);
   {
-    // One scalar dataset a parameter, with its unit and meaning (run_parameters.hpp).
+    // One scalar dataset a parameter, with its unit and meaning (run_parameters.hpp); room for those a lab
+    // run's settling adds (set_parameter).
     const Handle parameters =
-        create_group(ctx, file, "parameters", static_cast<unsigned>(header.parameters.size()) + 4);
+        create_group(ctx, file, "parameters", static_cast<unsigned>(header.parameters.size()) + 12);
     for (const auto& [name, value] : header.parameters) {
       const std::optional<ParameterMeaning> meaning = parameter_meaning(name);
       write_scalar(ctx, parameters.get(), name, value, Meaning{meaning->unit, meaning->description});
@@ -1007,7 +1013,7 @@ std::string last_writer_version(const Header& header) {
   const std::string& entries = found->second;
   const std::size_t separator = entries.rfind("; ");
   const std::string last = separator == std::string::npos ? entries : entries.substr(separator + 2);
-  return last.substr(0, last.find(" at t = "));
+  return last.substr(0, last.find(' '));  // "<version> at t = ..." or "<version> before the release"
 }
 
 bool ended_in_motion(const std::map<std::string, double>& events) {
@@ -1032,8 +1038,10 @@ Writer Writer::reopen(const std::string& path, double time) {
     const std::string before =
         found == header.labels.end() || found->second.empty() ? std::string() : found->second + "; ";
     const Handle labels = open_group(ctx, file, "labels");
+    const std::string where = std::isinf(time) && time < 0.0 ? std::string("before the release")
+                                                             : fmt::format("at t = {:.6g} s", time);
     write_text_attribute(ctx, labels.get(), resumed_by_label,
-                         fmt::format("{}{} at t = {:.6g} s", before, build_code_version(), time));
+                         fmt::format("{}{} {}", before, build_code_version(), where));
   }
 
   for (const Stream stream : {Stream::regular, Stream::highspeed}) {
@@ -1177,6 +1185,32 @@ void Writer::set_event(const std::string& name, double time) {
   check_object_name(impl.ctx, "event", name);
   const Handle events = open_group(impl.ctx, impl.file.get(), "events");
   write_number_attribute(impl.ctx, events.get(), name, time);
+  impl.flush();
+}
+
+void Writer::set_parameter(const std::string& name, double value) {
+  Impl& impl = *impl_;
+  const Context& ctx = impl.ctx;
+  if (!impl.file.valid()) throw RunError(fmt::format("{}: set_parameter after close", ctx.path));
+  const ParameterMeaning meaning = known_parameter(ctx.path, name, value);
+  const Handle parameters = open_group(ctx, impl.file.get(), "parameters");
+  // Written as an anonymous dataset and linked once it is on disk (see write_checkpoint): the file holds the
+  // old value or the new one, never a link to a dataset not yet written.
+  const Handle space{ctx.check_id(H5Screate(H5S_SCALAR), "cannot create a dataspace"), H5Sclose};
+  const Handle dataset{
+      ctx.check_id(H5Dcreate_anon(parameters.get(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                   fmt::format("cannot create dataset {}", name)),
+      H5Dclose};
+  describe(ctx, dataset.get(), Meaning{meaning.unit, meaning.description});
+  ctx.check_status(H5Dwrite(dataset.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value),
+                   fmt::format("cannot write dataset {}", name));
+  impl.flush();
+  if (link_exists(parameters.get(), name)) {
+    ctx.check_status(H5Ldelete(parameters.get(), name.c_str(), H5P_DEFAULT),
+                     fmt::format("cannot replace parameter {}", name));
+  }
+  ctx.check_status(H5Olink(dataset.get(), parameters.get(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+                   fmt::format("cannot link parameter {}", name));
   impl.flush();
 }
 
@@ -1424,8 +1458,8 @@ FrameIndex Reader::frame_index_at(double time) const {
   const std::vector<double>& regular = impl_->stream_times(Stream::regular);
   const std::vector<double>& highspeed = impl_->stream_times(Stream::highspeed);
   if (regular.empty() && highspeed.empty())
-    throw InputError(
-        fmt::format("{}: the run file has no frames (asked for t = {:g} s)", impl_->ctx.path, time));
+    throw InputError(fmt::format("{}: the run file has no frames (asked for t = {:g} s): {}", impl_->ctx.path,
+                                 time, why_no_frames()));
   throw InputError(fmt::format(
       "{}: no frame at t = {:g} s (nearest: {}; {} regular and {} high-speed frames, the last at {:g} s)",
       impl_->ctx.path, time, nearest, regular.size(), highspeed.size(),
@@ -1520,6 +1554,18 @@ std::vector<std::vector<double>> Reader::series(const std::string& name) const {
 
 bool Reader::has_checkpoint() const {
   return link_exists(impl_->file.get(), "checkpoint");
+}
+
+std::string Reader::why_no_frames() const {
+  const auto ran = events();
+  if (ran.contains("failed")) return "the run failed before its first frame (a lab run: before its release)";
+  if (!ran.contains("end") && has_checkpoint()) {
+    return fmt::format(
+        "the run stopped before its first frame (a lab run: while its fill settled); `debrislab simulate "
+        "--resume {}` continues it",
+        impl_->ctx.path);
+  }
+  return "expected a run that wrote frames";
 }
 
 Checkpoint Reader::checkpoint() const {

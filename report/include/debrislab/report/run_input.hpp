@@ -77,8 +77,9 @@ RunInput read_run_input(const RunReader& reader, const std::string& path) {
   }
   const auto times = reader.frame_times(runfile::Stream::regular);
   if (times.empty()) {
-    throw InputError("run file '" + path +
-                     "': /frames/regular holds no frame; expected a run that wrote frames");
+    std::string why = "expected a run that wrote frames";
+    if constexpr (requires { reader.why_no_frames(); }) why = reader.why_no_frames();
+    throw InputError("run file '" + path + "': /frames/regular holds no frame: " + why);
   }
   const auto read_state = [&](runfile::Stream stream, std::size_t k) {
     const runfile::Frame frame = reader.frame(stream, k);

@@ -20,7 +20,10 @@ namespace debrislab::sim {
 
 /// A phase of a run, as RunOptions::on_phase reports it when it starts.
 struct RunPhase {
-  std::string_view name;        ///< "settling" (a lab run's fill, before release), "flow", or "resumed"
+  /// "packing" (a lab run's packed fill growing, before release: stages with clocks of their own), "settling"
+  /// (the fill, before release), "flow", or "resumed" (a flow resumed from its checkpoint; a lab run resumed
+  /// before its release reports "packing" or "settling" again, from where it stopped)
+  std::string_view name;
   double start_time = 0.0;      ///< [s] simulated time at its start (a resumed run's checkpoint)
   double end_time = 0.0;        ///< [s] simulated time at which it ends at the latest
   std::int64_t first_step = 0;  ///< the engine's step count at its start
@@ -29,7 +32,8 @@ struct RunPhase {
 struct RunOptions {
   std::string output_path;  ///< the run file (.h5); its XDMF sidecar is written beside it
   int thread_count = 1;     ///< recorded in the run file (the result does not depend on it)
-  /// Called every `progress_interval_steps` steps with the engine, for a progress display.
+  /// Called every `progress_interval_steps` steps with the engine (a packing stage's, the settling's or the
+  /// flow's), for a progress display.
   std::function<void(const Engine&)> on_progress;
   std::int64_t progress_interval_steps = 200;
   /// Called when a phase starts (RunPhase).
@@ -73,11 +77,15 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options);
 /// local damping on (LabSettling; a phase of its own, before t = 0), released at t = 0 with the flow
 /// parameters, and run until accumulation is complete (LabRest) or the duration is reached. Events:
 /// release, front_at_outlet, accumulation_complete, end; the header carries flume_parameters() and the
-/// settling (settle_time_s, settle_rms_speed, settle_wall_s), the labels gradation and title.
+/// settling (settle_time_s, settle_rms_speed, settle_wall_s, added at the release), the labels gradation and
+/// title. The run file begins with the settling and holds its checkpoints (with the same wall-time spacing as
+/// the flow's), so that a run stopped while its fill settles resumes there (resume_run) and ends bitwise as
+/// the uninterrupted run.
 RunSummary run_lab(const LabScene& lab, const RunOptions& options);
 
 /// Continues the run file `path` (of a generic or a lab scene) from its last checkpoint to its end.
-/// Frames written after the checkpoint are dropped and written again.
+/// Frames written after the checkpoint are dropped and written again (all of them when a lab run's checkpoint
+/// was written before its release).
 RunSummary resume_run(const std::string& path, const RunOptions& options);
 
 /// The columns of the run file's "energy" series, in order.

@@ -124,8 +124,9 @@ struct Header {
 
 /// The code version this build writes into a run file's code_version: its git revision (`git describe`).
 std::string build_code_version();
-/// The label of a run file that names each other version that continued it: "<version> at t = <time> s",
-/// one entry a change of version, joined by "; " (Writer::reopen adds them).
+/// The label of a run file that names each other version that continued it: "<version> at t = <time> s" (or
+/// "<version> before the release", for a lab run resumed while its fill settled), one entry a change of
+/// version, joined by "; " (Writer::reopen adds them).
 inline constexpr const char* resumed_by_label = "resumed_by";
 /// The version that wrote to a run file last: the last one its label resumed_by names, else code_version.
 std::string last_writer_version(const Header& header);
@@ -197,8 +198,9 @@ class Writer {
   /// Creates (truncates) `path` and writes the header, particle constants and facets.
   Writer(const std::string& path, const Header& header, const Particles& particles, const Facets& facets);
   /// Opens an existing run file to continue it (debrislab simulate --resume): frames, series rows and events
-  /// after `time` are dropped; header, constants and checkpoint stay. When this build is another version
-  /// than the one that wrote last, the label resumed_by gets "<this version> at t = <time> s".
+  /// after `time` are dropped (all of them for `time` = -inf, a lab run resumed before its release); header,
+  /// parameters, constants and checkpoint stay. When this build is another version than the one that wrote
+  /// last, the label resumed_by gets "<this version> at t = <time> s" (or "... before the release").
   static Writer reopen(const std::string& path, double time);
   ~Writer();
   Writer(Writer&&) noexcept;
@@ -212,6 +214,9 @@ class Writer {
                      const std::vector<std::string>& units, const std::vector<double>& row);
   /// Records (or overwrites) the time of a named event.
   void set_event(const std::string& name, double time);
+  /// Records (or overwrites) a parameter of the header that is known only once the run is under way (what a
+  /// lab run's settling measured); like Header::parameters, one of run_parameters.hpp.
+  void set_parameter(const std::string& name, double value);
   /// Replaces the stored checkpoint (written atomically: the old one stays valid until the new one is
   /// complete).
   void write_checkpoint(const Checkpoint& checkpoint);
@@ -281,6 +286,9 @@ class Reader {
   /// The stored checkpoint (InputError if there is none).
   Checkpoint checkpoint() const;
   const std::string& path() const;
+  /// For a message about a run file that holds no frame: why (a lab run stopped or failed before its release)
+  /// and what to do, or what was expected.
+  std::string why_no_frames() const;
 
  private:
   struct Impl;
