@@ -34,6 +34,9 @@ constexpr double kPaperGradationAngle = 60.0;
 // A metric as the comparisons read it: its id, the mean and spread of its values over a group's replicates.
 struct Measure {
   std::string id;
+  /// The seed-to-seed spread pooled over the groups of the report with two or more seeds of this metric
+  /// (pooled_measure), stood in for that of a group with one: 0 when no group has seeds to pool.
+  double pooled_spread = 0.0;
 
   /// Each replicate's value (NaN where the run had none).
   std::vector<double> samples(const GroupMetrics& g) const { return g.sample_values(id); }
@@ -64,6 +67,17 @@ struct Measure {
     }
     return n > 1 && !equal ? std::sqrt(squares / (n - 1)) : 0.0;
   }
+  /// How many replicates have a value.
+  int valued(const GroupMetrics& g) const {
+    const std::vector<double> v = samples(g);
+    return static_cast<int>(std::count_if(v.begin(), v.end(), [](double x) { return !std::isnan(x); }));
+  }
+  /// Whether the group's spread is the pooled one: it has one value where other groups have seeds.
+  bool borrows_spread(const GroupMetrics& g) const { return pooled_spread > 0.0 && valued(g) < 2; }
+  /// The spread a comparison of means allows for: the group's own, or the pooled one for a single value.
+  double comparison_spread(const GroupMetrics& g) const {
+    return borrows_spread(g) ? pooled_spread : spread(g);
+  }
   double resolution(const GroupMetrics& g) const { return g.resolution(id); }
 };
 
@@ -71,20 +85,42 @@ Measure metric(const std::string& id) {
   return {id};
 }
 
+/// `id` with the spread pooled over the groups with two or more values of it,
+/// sqrt(sum (n_k - 1) s_k^2 / sum (n_k - 1)): the seed-to-seed scatter the report measured, for the groups of
+/// one seed beside them, whose own spread is unknown rather than zero.
+Measure pooled_measure(const std::vector<GroupMetrics>& groups, const std::string& id) {
+  Measure measure{id};
+  double squares = 0.0;
+  int degrees = 0;
+  for (const GroupMetrics& g : groups) {
+    const int n = measure.valued(g);
+    if (n < 2) continue;
+    squares += (n - 1) * measure.spread(g) * measure.spread(g);
+    degrees += n - 1;
+  }
+  measure.pooled_spread = degrees > 0 ? std::sqrt(squares / degrees) : 0.0;
+  return measure;
+}
+
 std::string figure(double value) {
   return std::isnan(value) ? "n/a" : fmt::format("{:.4g}", value);
 }
 
 /// The mean, with its spread when the group pools several seeds: "0.345" or "0.345 +/- 0.012", and how many
-/// seeds had a value when some had none ("1.81 +/- 0 (1 of 3 seeds)").
+/// seeds had a value when some had none ("1.81 +/- 0 (1 of 3 seeds)"). A single value beside groups with
+/// seeds shows the pooled spread its comparisons allow for: "0.297 (1 seed; +/- 0.0021 pooled)".
 std::string figure(const GroupMetrics& g, const Measure& measure) {
   const double v = measure.value(g);
-  if (g.replicates < 2 || std::isnan(v)) return figure(v);
-  const std::vector<double> samples = measure.samples(g);
-  const auto valued = std::count_if(samples.begin(), samples.end(), [](double x) { return !std::isnan(x); });
-  std::string text = fmt::format("{} +/- {:.2g}", figure(v), measure.spread(g));
-  if (static_cast<std::size_t>(valued) < samples.size()) {
-    text += fmt::format(" ({} of {} seeds)", valued, samples.size());
+  if (std::isnan(v)) return figure(v);
+  const std::size_t seeds = measure.samples(g).size();
+  const int valued = measure.valued(g);
+  std::string text = figure(v);
+  if (g.replicates >= 2 && !measure.borrows_spread(g)) text += fmt::format(" +/- {:.2g}", measure.spread(g));
+  if (measure.borrows_spread(g)) {
+    text += g.replicates >= 2 ? fmt::format(" ({} of {} seeds; ", valued, seeds) : std::string(" (1 seed; ");
+    text += fmt::format("+/- {:.2g} pooled)", measure.pooled_spread);
+  } else if (g.replicates >= 2 && static_cast<std::size_t>(valued) < seeds) {
+    text += fmt::format(" ({} of {} seeds)", valued, seeds);
   }
   return text;
 }
@@ -129,11 +165,12 @@ std::string mark(Verdict verdict) {
 }
 
 // The step from `first` to `second` of a metric that should rise (or fall): holds, fails, or is too close to
-// tell when the means differ by no more than the spread of a difference of single runs or the resolution.
+// tell when the means differ by no more than the spread of a difference of single runs or the resolution. A
+// group of one seed beside groups with seeds brings their pooled spread: one run cannot show its own.
 Verdict step(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure, bool rising) {
   const double before = measure.value(first), after = measure.value(second);
   const double resolution = std::max(measure.resolution(first), measure.resolution(second));
-  const double spread = std::hypot(measure.spread(first), measure.spread(second));
+  const double spread = std::hypot(measure.comparison_spread(first), measure.comparison_spread(second));
   // Values on a grid of steps differ by whole steps up to rounding: one step counts as within the resolution.
   if (std::abs(after - before) <= std::max(resolution * (1.0 + 1.0e-9), spread)) return Verdict::undecided;
   return (rising ? after > before : after < before) ? Verdict::agrees : Verdict::disagrees;
@@ -584,6 +621,8 @@ double GroupMetrics::resolution(const std::string& id) const {
 }
 
 std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
+  // Every comparison reads its metric with the spread pooled over this report's groups.
+  const auto metric = [&groups](const std::string& id) { return pooled_measure(groups, id); };
   const auto greater_than_one = [](const std::vector<double>& v) {
     return std::all_of(v.begin(), v.end(), [](double x) { return x > 1.0; });
   };

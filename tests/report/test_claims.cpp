@@ -248,6 +248,42 @@ TEST_CASE("claims: seeds of one group are pooled, and a difference within their 
   CHECK_FALSE(find(claims, "C7").difference.empty());
 }
 
+TEST_CASE(
+    "claims: groups of one seed beside groups with seeds are compared with the spread pooled over "
+    "those",
+    "[report][claims]") {
+  // The fine groups (1 and 4) one seed each, the others three seeds whose outlet distances scatter by 0.01 m.
+  std::vector<GroupMetrics> runs;
+  std::vector<std::uint64_t> seeds;
+  const double noise[] = {-1.0, 0.0, 1.0};
+  for (int seed = 0; seed < 3; ++seed) {
+    for (GroupMetrics g : agreeing_groups()) {
+      if (g.gradation == Gradation::fine && seed > 0) continue;
+      g.values["outlet_distance_m"] += 0.01 * noise[seed];
+      if (g.group == 1) g.values["outlet_distance_m"] = 0.305;  // 5 mm beyond group 4's 0.300 m
+      if (g.group == 4) g.values["outlet_distance_m"] = 0.300;
+      runs.push_back(g);
+      seeds.push_back(static_cast<std::uint64_t>(seed + 1));
+    }
+  }
+  const std::vector<GroupMetrics> pooled = pool_replicates(runs, seeds);
+  REQUIRE(pooled.size() == 6);
+  // The 5 mm the fine groups differ by lie within the others' scatter: too close to tell.
+  const std::vector<ClaimResult> claims = check_claims(pooled);
+  const ClaimResult& c5 = find(claims, "C5");
+  CHECK(c5.verdict == Verdict::undecided);
+  const std::string fine_line = c5.evidence.front();
+  INFO(fine_line);
+  CHECK_THAT(fine_line,
+             Catch::Contains("0.305 (1 seed; +/- 0.01 pooled)") && Catch::Contains("too close to tell"));
+  // Single runs alone have no spread to pool: the same 5 mm decide.
+  std::vector<GroupMetrics> single;
+  for (const GroupMetrics& g : pooled) {
+    if (g.gradation == Gradation::fine) single.push_back(g);
+  }
+  CHECK(find(check_claims(single), "C5").verdict == Verdict::agrees);
+}
+
 TEST_CASE("claims: seeds with one value have no spread, whatever their mean rounds to", "[report][claims]") {
   // Five seeds on one 0.02 m grid step: the mean of 0.23 five times is 0.22999999999999998.
   std::vector<GroupMetrics> runs;
