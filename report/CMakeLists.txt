@@ -2,6 +2,8 @@
 # It reads plain data only (the command line converts run files with debrislab::runfile::Reader); of the
 # simulator it uses the run file's types and the lab geometry it stores (debrislab_runfile) and the errors.
 find_package(CGAL REQUIRED)
+# Boost.Math (header-only): Student's t quantiles for the claims' test of means over seeds.
+find_package(Boost REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PANGOCAIRO REQUIRED IMPORTED_TARGET GLOBAL pangocairo cairo)
 
@@ -22,4 +24,4 @@ find_path(DEBRISLAB_THREE_JS_DIR three.min.js PATHS /usr/share/javascript/three 
 target_compile_definitions(debrislab_report PRIVATE DEBRISLAB_THREE_JS_DIR="${DEBRISLAB_THREE_JS_DIR}")
 target_link_libraries(debrislab_report
   PUBLIC debrislab_options debrislab_runfile
-  PRIVATE Eigen3::Eigen CGAL::CGAL PkgConfig::PANGOCAIRO nlohmann_json::nlohmann_json fmt::fmt)
+  PRIVATE Eigen3::Eigen CGAL::CGAL Boost::headers PkgConfig::PANGOCAIRO nlohmann_json::nlohmann_json fmt::fmt)

@@ -13,8 +13,8 @@ packages=(
   libcgal-dev zlib1g-dev
   # scene files, command line, formatting, data out
   libtomlplusplus-dev libcli11-dev libfmt-dev nlohmann-json3-dev
-  # report
-  libcairo2-dev libpango1.0-dev poppler-utils fonts-dejavu-core libjs-three
+  # report (libboost-dev: Boost.Math's t distribution for the claims)
+  libboost-dev libcairo2-dev libpango1.0-dev poppler-utils fonts-dejavu-core libjs-three
   # tests
   catch2 chromium libxdmf-dev
   # sweep over MPI ranks (mpirun, srun)

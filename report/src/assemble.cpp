@@ -500,8 +500,9 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     claims_section.blocks.push_back(Paragraph{fmt::format(
         "The verdicts rest on {} run{}: {} (the scale multiplies every diameter; 1 is the paper's). Runs of "
         "one group that differ only by seed are pooled: a comparison reads their means, shown as mean +/- "
-        "sample standard deviation, is too close to tell when the means differ by no more than the spread "
-        "of a difference of single runs, and says in how many seeds it holds.",
+        "sample standard deviation, is too close to tell when Welch's two-sided t-test at 5% cannot tell "
+        "the means apart (a group of one seed beside groups with seeds takes their pooled spread), and "
+        "says in how many seeds it holds.",
         input.runs.size(), input.runs.size() == 1 ? "" : "s", basis)});
   }
   doc.sections.push_back(claims_section);

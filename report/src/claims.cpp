@@ -1,6 +1,7 @@
 #include "debrislab/report/claims.hpp"
 
 #include <fmt/format.h>
+#include <boost/math/distributions/students_t.hpp>
 
 #include <algorithm>
 #include <cctype>
@@ -30,6 +31,8 @@ constexpr double kSpreadRatio = 1.2;
 // The start-up angle of the paper's comparisons of the gradations (Fig. 7 and 8, section 3.3) and of its own
 // simulation (section 4.2): the claims it states of those tests alone, and in no conclusion, count there.
 constexpr double kPaperGradationAngle = 60.0;
+// Two means of seeds differ when Welch's t-test tells them apart at this two-sided level.
+constexpr double kSignificance = 0.05;
 
 // A metric as the comparisons read it: its id, the mean and spread of its values over a group's replicates.
 struct Measure {
@@ -37,6 +40,7 @@ struct Measure {
   /// The seed-to-seed spread pooled over the groups of the report with two or more seeds of this metric
   /// (pooled_measure), stood in for that of a group with one: 0 when no group has seeds to pool.
   double pooled_spread = 0.0;
+  int pooled_degrees = 0;  ///< its degrees of freedom, sum (n - 1)
 
   /// Each replicate's value (NaN where the run had none).
   std::vector<double> samples(const GroupMetrics& g) const { return g.sample_values(id); }
@@ -74,9 +78,15 @@ struct Measure {
   }
   /// Whether the group's spread is the pooled one: it has one value where other groups have seeds.
   bool borrows_spread(const GroupMetrics& g) const { return pooled_spread > 0.0 && valued(g) < 2; }
-  /// The spread a comparison of means allows for: the group's own, or the pooled one for a single value.
-  double comparison_spread(const GroupMetrics& g) const {
-    return borrows_spread(g) ? pooled_spread : spread(g);
+  /// The variance of the group's mean and its degrees of freedom, for Welch's test: sd^2 / n and n - 1 over
+  /// the seeds with a value, the pooled spread's for a group of one beside groups with seeds, 0 for a single
+  /// run.
+  std::pair<double, int> mean_variance(const GroupMetrics& g) const {
+    if (borrows_spread(g)) return {pooled_spread * pooled_spread, pooled_degrees};
+    const int n = valued(g);
+    if (n < 2) return {0.0, 0};
+    const double s = spread(g);
+    return {s * s / n, n - 1};
   }
   double resolution(const GroupMetrics& g) const { return g.resolution(id); }
 };
@@ -99,6 +109,7 @@ Measure pooled_measure(const std::vector<GroupMetrics>& groups, const std::strin
     degrees += n - 1;
   }
   measure.pooled_spread = degrees > 0 ? std::sqrt(squares / degrees) : 0.0;
+  measure.pooled_degrees = degrees;
   return measure;
 }
 
@@ -164,13 +175,29 @@ std::string mark(Verdict verdict) {
   return "not tested";
 }
 
+// The largest difference of two means that Welch's two-sided t-test at kSignificance cannot tell from the
+// seeds' scatter: t(1 - kSignificance / 2, df) times the difference's standard error sqrt(v1 + v2) (v: a
+// mean's variance, sd^2 / n), df by Welch-Satterthwaite. It shrinks as seeds are added, as the means'
+// uncertainty does. A group of one seed beside groups with seeds brings the pooled spread and its degrees of
+// freedom (one run cannot show its own); single runs alone have none: 0.
+double indistinct_difference(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure) {
+  const auto [v1, df1] = measure.mean_variance(first);
+  const auto [v2, df2] = measure.mean_variance(second);
+  const double variance = v1 + v2;
+  if (!(variance > 0.0)) return 0.0;
+  double denominator = 0.0;
+  if (v1 > 0.0) denominator += v1 * v1 / df1;
+  if (v2 > 0.0) denominator += v2 * v2 / df2;
+  const boost::math::students_t t(variance * variance / denominator);
+  return boost::math::quantile(boost::math::complement(t, kSignificance / 2.0)) * std::sqrt(variance);
+}
+
 // The step from `first` to `second` of a metric that should rise (or fall): holds, fails, or is too close to
-// tell when the means differ by no more than the spread of a difference of single runs or the resolution. A
-// group of one seed beside groups with seeds brings their pooled spread: one run cannot show its own.
+// tell when the means differ by no more than the resolution or than indistinct_difference.
 Verdict step(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure, bool rising) {
   const double before = measure.value(first), after = measure.value(second);
   const double resolution = std::max(measure.resolution(first), measure.resolution(second));
-  const double spread = std::hypot(measure.comparison_spread(first), measure.comparison_spread(second));
+  const double spread = indistinct_difference(first, second, measure);
   // Values on a grid of steps differ by whole steps up to rounding: one step counts as within the resolution.
   if (std::abs(after - before) <= std::max(resolution * (1.0 + 1.0e-9), spread)) return Verdict::undecided;
   return (rising ? after > before : after < before) ? Verdict::agrees : Verdict::disagrees;

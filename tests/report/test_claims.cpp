@@ -249,6 +249,43 @@ TEST_CASE("claims: seeds of one group are pooled, and a difference within their 
 }
 
 TEST_CASE(
+    "claims: two means of seeds differ when Welch's t-test at 5% tells them apart, which more seeds "
+    "sharpen",
+    "[report][claims]") {
+  // `seed_count` seeds of each group whose outlet distances scatter with a sample sd of 0.01 m; the even
+  // material's 60 deg mean lies `step` beyond its 50 deg one (group 5 at 0.30 m).
+  const auto even_line = [](int seed_count, double step) {
+    std::vector<GroupMetrics> runs;
+    std::vector<std::uint64_t> seeds;
+    for (int seed = 0; seed < seed_count; ++seed) {
+      // Three seeds: -1, 0, +1 times 0.01; an even count: +-a alternating, a set for a sample sd of 0.01.
+      const double noise =
+          seed_count == 3 ? 0.01 * (seed - 1)
+                          : (seed % 2 == 0 ? 1.0 : -1.0) * 0.01 * std::sqrt((seed_count - 1.0) / seed_count);
+      for (GroupMetrics g : agreeing_groups()) {
+        double& d = g.values["outlet_distance_m"];
+        if (g.group == 5) d = 0.30;
+        if (g.group == 2) d = 0.30 + step;
+        d += noise;
+        runs.push_back(g);
+        seeds.push_back(static_cast<std::uint64_t>(seed + 1));
+      }
+    }
+    const std::vector<ClaimResult> claims = check_claims(pool_replicates(runs, seeds));
+    for (const std::string& line : find(claims, "C5").evidence) {
+      if (line.rfind("even", 0) == 0) return line;
+    }
+    return std::string("no line for the even material");
+  };
+  // Three seeds a group: t(0.975, 4) sqrt(2 / 3) 0.01 m = 0.02267 m.
+  CHECK_THAT(even_line(3, 0.0220), Catch::Contains("too close to tell"));
+  CHECK_THAT(even_line(3, 0.0235), Catch::Contains("(holds"));
+  // Twelve seeds of the same scatter: t(0.975, 22) sqrt(2 / 12) 0.01 m = 0.00847 m.
+  CHECK_THAT(even_line(12, 0.0080), Catch::Contains("too close to tell"));
+  CHECK_THAT(even_line(12, 0.0090), Catch::Contains("(holds"));
+}
+
+TEST_CASE(
     "claims: groups of one seed beside groups with seeds are compared with the spread pooled over "
     "those",
     "[report][claims]") {

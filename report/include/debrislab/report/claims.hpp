@@ -9,10 +9,11 @@
 // section 3.3 and its own simulation, section 4.2) and in no conclusion counts at 60 deg (C8's width, C10);
 // its 50 deg comparison is shown and marked as not counted.
 // Groups may pool several runs (seeds, pool_replicates): a comparison then reads the means, and two means
-// that differ by no more than the spread of a difference of single runs (sqrt(sd1^2 + sd2^2), the sample
-// standard deviations over the seeds) or than the metric's resolution (Metric::resolution: a grid cell, an
-// event's check interval) are too close to tell apart. Each comparison also says in how many seeds it holds
-// (replicates paired in seed order). A comparison with missing groups or NaN values is not
+// that Welch's two-sided t-test at 5% cannot tell apart (t(0.975, df) sqrt(sd1^2 / n1 + sd2^2 / n2), sd the
+// sample standard deviations over the seeds; a group of one seed beside groups with seeds takes the spread
+// pooled over those), or that differ by no more than the metric's resolution (Metric::resolution: a grid
+// cell, an event's check interval), are too close to tell apart. Each comparison also says in how many
+// seeds it holds (replicates paired in seed order). A comparison with missing groups or NaN values is not
 // tested. A claim disagrees when any tested comparison fails, is undecided when none fails but one is too
 // close to tell, agrees when every tested comparison holds (its figures are shown either way), and is not
 // tested when none could run.
