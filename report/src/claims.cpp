@@ -1,6 +1,7 @@
 #include "debrislab/report/claims.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <boost/math/distributions/students_t.hpp>
 
 #include <algorithm>
@@ -175,32 +176,64 @@ std::string mark(Verdict verdict) {
   return "not tested";
 }
 
-// The largest difference of two means that Welch's two-sided t-test at kSignificance cannot tell from the
-// seeds' scatter: t(1 - kSignificance / 2, df) times the difference's standard error sqrt(v1 + v2) (v: a
-// mean's variance, sd^2 / n), df by Welch-Satterthwaite. It shrinks as seeds are added, as the means'
-// uncertainty does. A group of one seed beside groups with seeds brings the pooled spread and its degrees of
-// freedom (one run cannot show its own); single runs alone have none: 0.
-double indistinct_difference(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure) {
-  const auto [v1, df1] = measure.mean_variance(first);
-  const auto [v2, df2] = measure.mean_variance(second);
-  const double variance = v1 + v2;
-  if (!(variance > 0.0)) return 0.0;
-  double denominator = 0.0;
-  if (v1 > 0.0) denominator += v1 * v1 / df1;
-  if (v2 > 0.0) denominator += v2 * v2 / df2;
-  const boost::math::students_t t(variance * variance / denominator);
-  return boost::math::quantile(boost::math::complement(t, kSignificance / 2.0)) * std::sqrt(variance);
-}
+// Welch's comparison of two groups' means: the standard error of their difference, sqrt(v1 + v2) (v: a mean's
+// variance, sd^2 / n), and its degrees of freedom by Welch-Satterthwaite. A group of one seed beside groups
+// with seeds brings the pooled spread and its degrees of freedom (one run cannot show its own); single runs
+// alone have none: a standard error of 0.
+struct Welch {
+  double standard_error = 0.0;
+  double degrees = 0.0;
+
+  Welch(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure) {
+    const auto [v1, df1] = measure.mean_variance(first);
+    const auto [v2, df2] = measure.mean_variance(second);
+    const double variance = v1 + v2;
+    if (!(variance > 0.0)) return;
+    double denominator = 0.0;
+    if (v1 > 0.0) denominator += v1 * v1 / df1;
+    if (v2 > 0.0) denominator += v2 * v2 / df2;
+    standard_error = std::sqrt(variance);
+    degrees = variance * variance / denominator;
+  }
+
+  /// The largest difference of the means that the two-sided test at kSignificance cannot tell from the seeds'
+  /// scatter: t(1 - kSignificance / 2, df) times the standard error. It shrinks as seeds are added, as the
+  /// means' uncertainty does.
+  double indistinct_difference() const {
+    if (standard_error == 0.0) return 0.0;
+    const boost::math::students_t t(degrees);
+    return boost::math::quantile(boost::math::complement(t, kSignificance / 2.0)) * standard_error;
+  }
+  /// The two-sided p value of a difference of the means; NaN without a standard error.
+  double p_value(double difference) const {
+    if (standard_error == 0.0) return kNaN;
+    const boost::math::students_t t(degrees);
+    return 2.0 * boost::math::cdf(boost::math::complement(t, std::abs(difference) / standard_error));
+  }
+};
 
 // The step from `first` to `second` of a metric that should rise (or fall): holds, fails, or is too close to
-// tell when the means differ by no more than the resolution or than indistinct_difference.
+// tell when the means differ by no more than the resolution or than Welch's indistinct difference.
 Verdict step(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure, bool rising) {
   const double before = measure.value(first), after = measure.value(second);
   const double resolution = std::max(measure.resolution(first), measure.resolution(second));
-  const double spread = indistinct_difference(first, second, measure);
+  const double spread = Welch(first, second, measure).indistinct_difference();
   // Values on a grid of steps differ by whole steps up to rounding: one step counts as within the resolution.
   if (std::abs(after - before) <= std::max(resolution * (1.0 + 1.0e-9), spread)) return Verdict::undecided;
   return (rising ? after > before : after < before) ? Verdict::agrees : Verdict::disagrees;
+}
+
+// The two-sided p value of Welch's test for each step of `members`: "; p = 0.21, 0.003", or "" when a step
+// has no spread to test with (single runs).
+std::string p_note(const std::vector<const GroupMetrics*>& members, const Measure& measure) {
+  std::vector<std::string> values;
+  for (std::size_t k = 1; k < members.size(); ++k) {
+    const double difference = measure.value(*members[k]) - measure.value(*members[k - 1]);
+    const double p = Welch(*members[k - 1], *members[k], measure).p_value(difference);
+    if (std::isnan(p)) return "";
+    values.push_back(p < 0.001 ? std::string("< 0.001") : fmt::format("{:.2g}", p));
+  }
+  return values.empty() ? "" : fmt::format("; p = {}", fmt::join(values, ", "));
 }
 
 // In how many seeds every step of `members` holds, replicates paired in seed order: "; holds in 2 of 3
@@ -306,7 +339,7 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
     o.counted = !counted_angle || std::lround(*counted_angle * 1000.0) == angle;
     const std::string not_counted =
         o.counted ? "" : fmt::format("; not counted: the paper compares it at {:g} deg only", *counted_angle);
-    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) +
+    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + p_note(members, measure) +
               seeds_note(members, measure, rising) + not_counted + ")";
     outcomes.push_back(o);
   }
@@ -341,8 +374,8 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
       steps.push_back(step(*members[k - 1], *members[k], measure, true));
     }
     o.verdict = complete ? worst(steps) : Verdict::not_tested;
-    o.line +=
-        resolution_note(members, measure) + " (" + mark(o.verdict) + seeds_note(members, measure, true) + ")";
+    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + p_note(members, measure) +
+              seeds_note(members, measure, true) + ")";
     outcomes.push_back(o);
   }
   return outcomes;

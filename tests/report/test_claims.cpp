@@ -278,8 +278,8 @@ TEST_CASE(
     return std::string("no line for the even material");
   };
   // Three seeds a group: t(0.975, 4) sqrt(2 / 3) 0.01 m = 0.02267 m.
-  CHECK_THAT(even_line(3, 0.0220), Catch::Contains("too close to tell"));
-  CHECK_THAT(even_line(3, 0.0235), Catch::Contains("(holds"));
+  CHECK_THAT(even_line(3, 0.0220), Catch::Contains("too close to tell; p = 0.054"));
+  CHECK_THAT(even_line(3, 0.0235), Catch::Contains("(holds; p = 0.045"));
   // Twelve seeds of the same scatter: t(0.975, 22) sqrt(2 / 12) 0.01 m = 0.00847 m.
   CHECK_THAT(even_line(12, 0.0080), Catch::Contains("too close to tell"));
   CHECK_THAT(even_line(12, 0.0090), Catch::Contains("(holds"));
