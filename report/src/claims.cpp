@@ -231,7 +231,7 @@ std::string p_note(const std::vector<const GroupMetrics*>& members, const Measur
     const double difference = measure.value(*members[k]) - measure.value(*members[k - 1]);
     const double p = Welch(*members[k - 1], *members[k], measure).p_value(difference);
     if (std::isnan(p)) return "";
-    values.push_back(p < 0.001 ? std::string("< 0.001") : fmt::format("{:.2g}", p));
+    values.push_back(fmt::format("{:.2g}", p));
   }
   return values.empty() ? "" : fmt::format("; p = {}", fmt::join(values, ", "));
 }
