@@ -420,6 +420,38 @@ TEST_CASE("a run continued by another version records it in its label resumed_by
   CHECK(rf::Reader(same).header().labels.count(rf::resumed_by_label) == 0);
 }
 
+TEST_CASE("a parameter set after the header is written is read with it, and set again replaces it",
+          "[run_file]") {
+  const auto dir = scratch_dir("set_parameter");
+  const std::string path = (dir / "run.h5").string();
+  const SyntheticRun run = synthetic_run(3, 2);
+  {
+    rf::Writer writer(path, run.header, run.particles, run.facets);
+    writer.set_parameter("settle_time_s", 0.25);
+    writer.set_parameter("settle_time_s", 0.5);  // a resumed settling measures it again
+    const std::string unknown =
+        error_message<debrislab::RunError>([&] { writer.set_parameter("settle_colour", 1.0); });
+    CHECK_THAT(unknown, Catch::Contains("'settle_colour' = 1") && Catch::Contains("run_parameters.hpp"));
+    writer.close();
+  }
+  const rf::Reader reader(path);
+  CHECK(reader.header().parameters.at("settle_time_s") == 0.5);
+  for (const auto& [name, value] : run.header.parameters) CHECK(reader.header().parameters.at(name) == value);
+  CHECK(reader.unknown_parameters().empty());
+}
+
+TEST_CASE("a lab run resumed before its release by another version says so in its label resumed_by",
+          "[run_file]") {
+  const auto dir = scratch_dir("resumed_before_release");
+  const std::string path = (dir / "run.h5").string();
+  const SyntheticRun run = synthetic_run(3, 2);
+  rf::Writer(path, run.header, run.particles, run.facets).close();
+  rf::Writer::reopen(path, -std::numeric_limits<double>::infinity()).close();
+  const rf::Header header = rf::Reader(path).header();
+  CHECK(header.labels.at(rf::resumed_by_label) == rf::build_code_version() + " before the release");
+  CHECK(rf::last_writer_version(header) == rf::build_code_version());
+}
+
 TEST_CASE("Writer::reopen drops the frames, series rows and events after the resume time", "[run_file]") {
   const auto dir = scratch_dir("reopen");
   const std::string path = (dir / "run.h5").string();
