@@ -1,6 +1,7 @@
 // The claims table on synthetic group metric sets whose verdicts are known.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <functional>
 
 #include "debrislab/report/claims.hpp"
 
@@ -53,6 +54,21 @@ const ClaimResult& find(const std::vector<ClaimResult>& claims, const std::strin
   }
   FAIL("claim " << id << " missing");
   throw;
+}
+
+/// The agreeing groups with `seed_count` seeds each, pooled: every run is changed by `vary(run, seed)` (seed
+/// 0, 1, ...), which leaves it out by returning false.
+std::vector<GroupMetrics> seeded_groups(int seed_count, const std::function<bool(GroupMetrics&, int)>& vary) {
+  std::vector<GroupMetrics> runs;
+  std::vector<std::uint64_t> seeds;
+  for (int seed = 0; seed < seed_count; ++seed) {
+    for (GroupMetrics g : agreeing_groups()) {
+      if (!vary(g, seed)) continue;
+      runs.push_back(g);
+      seeds.push_back(static_cast<std::uint64_t>(seed + 1));
+    }
+  }
+  return pool_replicates(runs, seeds);
 }
 
 }  // namespace
@@ -220,17 +236,11 @@ TEST_CASE("claims: values within their metric's resolution are too close to tell
 TEST_CASE("claims: seeds of one group are pooled, and a difference within their spread is too close to tell",
           "[report][claims]") {
   // Three seeds of each of the six groups, each seed the agreeing set shifted by a small noise.
-  std::vector<GroupMetrics> runs;
-  std::vector<std::uint64_t> seeds;
   const double noise[] = {-1.0, 0.0, 1.0};
-  for (int seed = 0; seed < 3; ++seed) {
-    for (GroupMetrics g : agreeing_groups()) {
-      for (auto& [id, value] : g.values) value += 1e-4 * noise[seed];
-      runs.push_back(g);
-      seeds.push_back(static_cast<std::uint64_t>(seed + 1));
-    }
-  }
-  const std::vector<GroupMetrics> pooled = pool_replicates(runs, seeds);
+  const std::vector<GroupMetrics> pooled = seeded_groups(3, [&](GroupMetrics& g, int seed) {
+    for (auto& [id, value] : g.values) value += 1e-4 * noise[seed];
+    return true;
+  });
   REQUIRE(pooled.size() == 6);
   CHECK(pooled[0].replicates == 3);
   CHECK(pooled[0].sample_values("centroid_x_m").size() == 3);
@@ -241,8 +251,11 @@ TEST_CASE("claims: seeds of one group are pooled, and a difference within their 
              Catch::Contains("+/-") && Catch::Contains("holds in 3 of 3 seeds"));
 
   // Seeds that scatter by more than the steps of C7 make it too close to tell.
-  for (std::size_t k = 0; k < runs.size(); ++k) runs[k].values["centroid_x_m"] += 0.1 * noise[k / 6];
-  claims = check_claims(pool_replicates(runs, seeds));
+  claims = check_claims(seeded_groups(3, [&](GroupMetrics& g, int seed) {
+    for (auto& [id, value] : g.values) value += 1e-4 * noise[seed];
+    g.values["centroid_x_m"] += 0.1 * noise[seed];
+    return true;
+  }));
   CHECK(find(claims, "C7").verdict == Verdict::undecided);
   // A claim that does not agree says what is known of why.
   CHECK_FALSE(find(claims, "C7").difference.empty());
@@ -255,23 +268,18 @@ TEST_CASE(
   // `seed_count` seeds of each group whose outlet distances scatter with a sample sd of 0.01 m; the even
   // material's 60 deg mean lies `step` beyond its 50 deg one (group 5 at 0.30 m).
   const auto even_line = [](int seed_count, double step) {
-    std::vector<GroupMetrics> runs;
-    std::vector<std::uint64_t> seeds;
-    for (int seed = 0; seed < seed_count; ++seed) {
+    const auto vary = [&](GroupMetrics& g, int seed) {
       // Three seeds: -1, 0, +1 times 0.01; an even count: +-a alternating, a set for a sample sd of 0.01.
       const double noise =
           seed_count == 3 ? 0.01 * (seed - 1)
                           : (seed % 2 == 0 ? 1.0 : -1.0) * 0.01 * std::sqrt((seed_count - 1.0) / seed_count);
-      for (GroupMetrics g : agreeing_groups()) {
-        double& d = g.values["outlet_distance_m"];
-        if (g.group == 5) d = 0.30;
-        if (g.group == 2) d = 0.30 + step;
-        d += noise;
-        runs.push_back(g);
-        seeds.push_back(static_cast<std::uint64_t>(seed + 1));
-      }
-    }
-    const std::vector<ClaimResult> claims = check_claims(pool_replicates(runs, seeds));
+      double& d = g.values["outlet_distance_m"];
+      if (g.group == 5) d = 0.30;
+      if (g.group == 2) d = 0.30 + step;
+      d += noise;
+      return true;
+    };
+    const std::vector<ClaimResult> claims = check_claims(seeded_groups(seed_count, vary));
     for (const std::string& line : find(claims, "C5").evidence) {
       if (line.rfind("even", 0) == 0) return line;
     }
@@ -290,20 +298,14 @@ TEST_CASE(
     "those",
     "[report][claims]") {
   // The fine groups (1 and 4) one seed each, the others three seeds whose outlet distances scatter by 0.01 m.
-  std::vector<GroupMetrics> runs;
-  std::vector<std::uint64_t> seeds;
   const double noise[] = {-1.0, 0.0, 1.0};
-  for (int seed = 0; seed < 3; ++seed) {
-    for (GroupMetrics g : agreeing_groups()) {
-      if (g.gradation == Gradation::fine && seed > 0) continue;
-      g.values["outlet_distance_m"] += 0.01 * noise[seed];
-      if (g.group == 1) g.values["outlet_distance_m"] = 0.305;  // 5 mm beyond group 4's 0.300 m
-      if (g.group == 4) g.values["outlet_distance_m"] = 0.300;
-      runs.push_back(g);
-      seeds.push_back(static_cast<std::uint64_t>(seed + 1));
-    }
-  }
-  const std::vector<GroupMetrics> pooled = pool_replicates(runs, seeds);
+  const std::vector<GroupMetrics> pooled = seeded_groups(3, [&](GroupMetrics& g, int seed) {
+    if (g.gradation == Gradation::fine && seed > 0) return false;
+    g.values["outlet_distance_m"] += 0.01 * noise[seed];
+    if (g.group == 1) g.values["outlet_distance_m"] = 0.305;  // 5 mm beyond group 4's 0.300 m
+    if (g.group == 4) g.values["outlet_distance_m"] = 0.300;
+    return true;
+  });
   REQUIRE(pooled.size() == 6);
   // The 5 mm the fine groups differ by lie within the others' scatter: too close to tell.
   const std::vector<ClaimResult> claims = check_claims(pooled);
