@@ -180,9 +180,9 @@ Section summary_section(const ReportInput& input, const std::vector<ClaimResult>
   int tally[4] = {0, 0, 0, 0};
   for (const ClaimResult& c : claims) ++tally[static_cast<int>(c.verdict)];
   summary.blocks.push_back(Paragraph{fmt::format(
-      "{} run{} of {} group{}. Of the paper's {} claims, {} agree{}, {} disagree{}, {} {} undecided (the "
-      "seeds' "
-      "spread covers the difference) and {} could not be tested with these groups; the claims table and "
+      "{} run{} of {} group{}. Of the paper's {} claims, {} agree{}, {} disagree{}, {} {} undecided (too "
+      "close to tell: within the seeds' scatter or the metrics' resolution) and {} could not be tested with "
+      "these groups; the claims table and "
       "\"Where the lab and the paper differ\" follow.",
       input.runs.size(), input.runs.size() == 1 ? "" : "s", groups.size(), groups.size() == 1 ? "" : "s",
       claims.size(), tally[0], tally[0] == 1 ? "s" : "", tally[1], tally[1] == 1 ? "s" : "", tally[2],
