@@ -455,7 +455,7 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
       "Claims", {"id", "claim", "section", "comparison", "measured", "paper's simulation", "verdict"}, {}};
   for (const ClaimResult& c : claims) {
     std::string evidence;
-    for (const auto& line : c.evidence) evidence += (evidence.empty() ? "" : "\n") + line;
+    for (const auto& line : c.evidence()) evidence += (evidence.empty() ? "" : "\n") + line;
     // The table has the paper_model's verdict ("Reproduced", "Not compared"), the section below its words.
     table.rows.push_back({c.id, c.claim, c.section, c.test, evidence,
                           c.paper_model.substr(0, c.paper_model.find(':')), verdict_name(c.verdict)});
@@ -523,7 +523,7 @@ Document build_document(const ReportInput& input, const std::vector<ClaimResult>
     if (c.verdict == Verdict::agrees) continue;
     Section part{fmt::format("{}: {} ({})", c.id, c.claim, verdict_name(c.verdict)), 2, {}};
     std::string evidence;
-    for (const auto& line : c.evidence) evidence += (evidence.empty() ? "" : "\n") + line;
+    for (const auto& line : c.evidence()) evidence += (evidence.empty() ? "" : "\n") + line;
     part.blocks.push_back(Paragraph{"Measured: " + evidence});
     if (const auto charts = input.claim_figures.find(c.id); charts != input.claim_figures.end()) {
       for (const Figure& f : charts->second) part.blocks.push_back(f);

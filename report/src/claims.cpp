@@ -144,15 +144,6 @@ std::string group_name(const GroupMetrics& g) {
   return text + ")";
 }
 
-// Outcome of one comparison: holds, fails, too close to tell or could not run, with the line of figures
-// that shows it.
-struct Outcome {
-  Verdict verdict = Verdict::not_tested;
-  std::string line;
-  bool counted = true;  ///< false: shown beside the claim's comparisons, not part of its verdict
-  std::vector<std::string> metric_ids;  ///< what it compares
-};
-
 // The verdict of several comparisons: disagrees when any fails, else undecided when any is too close to
 // tell, else agrees when any holds; comparisons that could not run count only when none could.
 Verdict worst(const std::vector<Verdict>& verdicts) {
@@ -223,15 +214,26 @@ Verdict step(const GroupMetrics& first, const GroupMetrics& second, const Measur
   return (rising ? after > before : after < before) ? Verdict::agrees : Verdict::disagrees;
 }
 
-// The two-sided p value of Welch's test for each step of `members`: "; p = 0.21, 0.003", or "" when a step
-// has no spread to test with (single runs).
-std::string p_note(const std::vector<const GroupMetrics*>& members, const Measure& measure) {
+// The step from `first` to `second` with its means, its verdict (step) and Welch's p.
+ComparisonStep compared(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure,
+                        bool rising) {
+  ComparisonStep s;
+  s.from_group = first.group;
+  s.to_group = second.group;
+  s.from_mean = measure.value(first);
+  s.to_mean = measure.value(second);
+  s.p_value = Welch(first, second, measure).p_value(s.to_mean - s.from_mean);
+  s.verdict = step(first, second, measure, rising);
+  return s;
+}
+
+// The two-sided p value of Welch's test for each of `steps`: "; p = 0.21, 0.003", or "" when a step has no
+// spread to test with (single runs).
+std::string p_note(const std::vector<ComparisonStep>& steps) {
   std::vector<std::string> values;
-  for (std::size_t k = 1; k < members.size(); ++k) {
-    const double difference = measure.value(*members[k]) - measure.value(*members[k - 1]);
-    const double p = Welch(*members[k - 1], *members[k], measure).p_value(difference);
-    if (std::isnan(p)) return "";
-    values.push_back(fmt::format("{:.2g}", p));
+  for (const ComparisonStep& s : steps) {
+    if (std::isnan(s.p_value)) return "";
+    values.push_back(fmt::format("{:.2g}", s.p_value));
   }
   return values.empty() ? "" : fmt::format("; p = {}", fmt::join(values, ", "));
 }
@@ -269,11 +271,11 @@ std::string resolution_note(const std::vector<const GroupMetrics*>& members, con
 
 // Every group must satisfy `condition` on the means of `values`; with several seeds the line also says in
 // how many seeds the condition holds.
-std::vector<Outcome> per_group(const std::vector<GroupMetrics>& groups, const std::string& what,
-                               const std::vector<std::pair<std::string, Measure>>& values,
-                               const std::function<bool(const std::vector<double>&)>& condition,
-                               const std::function<bool(const GroupMetrics&)>& applies = nullptr) {
-  std::vector<Outcome> outcomes;
+std::vector<Comparison> per_group(const std::vector<GroupMetrics>& groups, const std::string& what,
+                                  const std::vector<std::pair<std::string, Measure>>& values,
+                                  const std::function<bool(const std::vector<double>&)>& condition,
+                                  const std::function<bool(const GroupMetrics&)>& applies = nullptr) {
+  std::vector<Comparison> outcomes;
   for (const GroupMetrics& g : groups) {
     if (applies && !applies(g)) continue;
     std::vector<double> v;
@@ -286,7 +288,7 @@ std::vector<Outcome> per_group(const std::vector<GroupMetrics>& groups, const st
       seeds = std::min(seeds, values[k].second.samples(g).size());
       line += fmt::format("{}{} = {}", k == 0 ? "" : ", ", values[k].first, figure(g, values[k].second));
     }
-    Outcome o;
+    Comparison o;
     o.verdict = !complete ? Verdict::not_tested : condition(v) ? Verdict::agrees : Verdict::disagrees;
     for (const auto& [name, measure] : values) o.metric_ids.push_back(measure.id);
     std::string note;
@@ -308,20 +310,20 @@ std::vector<Outcome> per_group(const std::vector<GroupMetrics>& groups, const st
 // For each start-up angle, the groups ordered by coarseness must show `name` rising (or falling) at every
 // step. With `counted_angle`, the other angles' comparisons are shown and not counted: the paper makes the
 // claim at that angle only.
-std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, const std::string& name,
-                                      const Measure& measure, bool rising,
-                                      std::optional<double> counted_angle = std::nullopt) {
+std::vector<Comparison> along_coarseness(const std::vector<GroupMetrics>& groups, const std::string& name,
+                                         const Measure& measure, bool rising,
+                                         std::optional<double> counted_angle = std::nullopt) {
   std::map<long, std::vector<const GroupMetrics*>> by_angle;
   for (const GroupMetrics& g : groups) {
     if (!g.gradation) continue;
     by_angle[std::lround(g.start_angle_deg * 1000.0)].push_back(&g);
   }
-  std::vector<Outcome> outcomes;
+  std::vector<Comparison> outcomes;
   for (auto& [angle, members] : by_angle) {
     std::stable_sort(members.begin(), members.end(), [](const GroupMetrics* a, const GroupMetrics* b) {
       return a->gradation < b->gradation;  // both set: runs without one were left out
     });
-    Outcome o;
+    Comparison o;
     o.metric_ids = {measure.id};
     o.line =
         fmt::format("{:g} deg, {} {} with coarseness:", angle / 1000.0, name, rising ? "rising" : "falling");
@@ -333,13 +335,14 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
       if (std::isnan(v)) complete = false;
       if (k == 0) continue;
       if (members[k]->gradation == members[k - 1]->gradation) complete = false;  // two runs of one gradation
-      steps.push_back(step(*members[k - 1], *members[k], measure, rising));
+      o.steps.push_back(compared(*members[k - 1], *members[k], measure, rising));
+      steps.push_back(o.steps.back().verdict);
     }
     o.verdict = complete ? worst(steps) : Verdict::not_tested;
     o.counted = !counted_angle || std::lround(*counted_angle * 1000.0) == angle;
     const std::string not_counted =
         o.counted ? "" : fmt::format("; not counted: the paper compares it at {:g} deg only", *counted_angle);
-    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + p_note(members, measure) +
+    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + p_note(o.steps) +
               seeds_note(members, measure, rising) + not_counted + ")";
     outcomes.push_back(o);
   }
@@ -347,19 +350,19 @@ std::vector<Outcome> along_coarseness(const std::vector<GroupMetrics>& groups, c
 }
 
 // For each gradation, the group with the larger start-up angle must have the larger `name`.
-std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const std::string& name,
-                                 const Measure& measure) {
+std::vector<Comparison> along_angle(const std::vector<GroupMetrics>& groups, const std::string& name,
+                                    const Measure& measure) {
   std::map<int, std::vector<const GroupMetrics*>> by_gradation;
   for (const GroupMetrics& g : groups) {
     if (g.gradation) by_gradation[static_cast<int>(*g.gradation)].push_back(&g);
   }
-  std::vector<Outcome> outcomes;
+  std::vector<Comparison> outcomes;
   for (auto& [gradation, members] : by_gradation) {
     if (members.size() < 2) continue;
     std::stable_sort(members.begin(), members.end(), [](const GroupMetrics* a, const GroupMetrics* b) {
       return a->start_angle_deg < b->start_angle_deg;
     });
-    Outcome o;
+    Comparison o;
     o.metric_ids = {measure.id};
     o.line = fmt::format(
         "{}, {} rising with the start-up angle:", gradation_text(static_cast<Gradation>(gradation)), name);
@@ -371,10 +374,11 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
       if (std::isnan(v)) complete = false;
       if (k == 0) continue;
       if (members[k]->start_angle_deg == members[k - 1]->start_angle_deg) complete = false;
-      steps.push_back(step(*members[k - 1], *members[k], measure, true));
+      o.steps.push_back(compared(*members[k - 1], *members[k], measure, true));
+      steps.push_back(o.steps.back().verdict);
     }
     o.verdict = complete ? worst(steps) : Verdict::not_tested;
-    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + p_note(members, measure) +
+    o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + p_note(o.steps) +
               seeds_note(members, measure, true) + ")";
     outcomes.push_back(o);
   }
@@ -382,8 +386,8 @@ std::vector<Outcome> along_angle(const std::vector<GroupMetrics>& groups, const 
 }
 
 // `outcomes` shown beside a claim's comparisons and not counted in its verdict, saying why.
-std::vector<Outcome> shown_beside(std::vector<Outcome> outcomes, const std::string& why) {
-  for (Outcome& o : outcomes) {
+std::vector<Comparison> shown_beside(std::vector<Comparison> outcomes, const std::string& why) {
+  for (Comparison& o : outcomes) {
     o.counted = false;
     if (!o.line.empty() && o.line.back() == ')') o.line.insert(o.line.size() - 1, "; not counted: " + why);
   }
@@ -539,7 +543,7 @@ std::pair<bool, std::string> paper_model_of(const std::string& id) {
 }
 
 ClaimResult make(const std::string& id, const std::string& claim, const std::string& section,
-                 const std::string& test, const std::vector<std::vector<Outcome>>& parts) {
+                 const std::string& test, const std::vector<std::vector<Comparison>>& parts) {
   ClaimResult result;
   result.id = id;
   result.claim = claim;
@@ -547,23 +551,28 @@ ClaimResult make(const std::string& id, const std::string& claim, const std::str
   result.test = test;
   result.difference = difference_of(id);
   std::tie(result.paper_model_reproduced, result.paper_model) = paper_model_of(id);
-  std::vector<Outcome> all;
-  for (const auto& part : parts) all.insert(all.end(), part.begin(), part.end());
+  for (const auto& part : parts)
+    result.comparisons.insert(result.comparisons.end(), part.begin(), part.end());
   std::vector<Verdict> verdicts;
-  for (const Outcome& o : all) {
-    result.evidence.push_back(o.line);
+  for (const Comparison& o : result.comparisons) {
     if (o.counted) verdicts.push_back(o.verdict);
     for (const std::string& metric_id : o.metric_ids) {
       if (std::find(result.metric_ids.begin(), result.metric_ids.end(), metric_id) == result.metric_ids.end())
         result.metric_ids.push_back(metric_id);
     }
   }
-  if (all.empty()) result.evidence.push_back("no group present can test it");
   result.verdict = worst(verdicts);
   return result;
 }
 
 }  // namespace
+
+std::vector<std::string> ClaimResult::evidence() const {
+  std::vector<std::string> lines;
+  for (const Comparison& c : comparisons) lines.push_back(c.line);
+  if (lines.empty()) lines.push_back("no group present can test it");
+  return lines;
+}
 
 std::string gradation_text(std::optional<Gradation> gradation) {
   return gradation ? std::string(sim::gradation_title(*gradation)) : "unknown gradation";

@@ -77,12 +77,30 @@ void write_metrics_json(const ReportInput& input, const std::vector<ClaimResult>
   root["runs"] = runs;
   json claim_rows = json::array();
   for (const ClaimResult& c : claims) {
+    json comparisons = json::array();
+    for (const Comparison& k : c.comparisons) {
+      json steps = json::array();
+      for (const ComparisonStep& s : k.steps) {
+        steps.push_back({{"from_group", s.from_group},
+                         {"to_group", s.to_group},
+                         {"from_mean", value_or_null(s.from_mean)},
+                         {"to_mean", value_or_null(s.to_mean)},
+                         {"p_value", value_or_null(s.p_value)},
+                         {"verdict", verdict_name(s.verdict)}});
+      }
+      comparisons.push_back({{"line", k.line},
+                             {"metrics", k.metric_ids},
+                             {"counted", k.counted},
+                             {"verdict", verdict_name(k.verdict)},
+                             {"steps", steps}});
+    }
     claim_rows.push_back(
         {{"id", c.id},
          {"claim", c.claim},
          {"section", c.section},
          {"comparison", c.test},
-         {"evidence", c.evidence},
+         {"evidence", c.evidence()},
+         {"comparisons", comparisons},
          {"metrics", c.metric_ids},
          {"paper_simulation", {{"reproduced", c.paper_model_reproduced}, {"text", c.paper_model}}},
          {"verdict", verdict_name(c.verdict)}});

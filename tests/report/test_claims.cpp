@@ -77,16 +77,16 @@ TEST_CASE("claims: every claim agrees on a consistent set of six groups", "[repo
   const auto claims = check_claims(agreeing_groups());
   REQUIRE(claims.size() == 11);
   for (const auto& c : claims) {
-    INFO(c.id << ": " << c.evidence.front());
+    INFO(c.id << ": " << c.evidence().front());
     CHECK(c.verdict == Verdict::agrees);
     CHECK_FALSE(c.test.empty());
   }
   // C7's evidence carries the figures of both angle series.
   const auto& c7 = find(claims, "C7");
-  REQUIRE(c7.evidence.size() == 2);
-  CHECK(c7.evidence[0].find("50 deg") == 0);
-  CHECK(c7.evidence[0].find("mainly fine -0.02") != std::string::npos);   // 50 deg: -0.02 + 0.02 c
-  CHECK(c7.evidence[1].find("mainly coarse 0.05") != std::string::npos);  // 60 deg: -0.02 + 0.04 + 0.03
+  REQUIRE(c7.evidence().size() == 2);
+  CHECK(c7.evidence()[0].find("50 deg") == 0);
+  CHECK(c7.evidence()[0].find("mainly fine -0.02") != std::string::npos);   // 50 deg: -0.02 + 0.02 c
+  CHECK(c7.evidence()[1].find("mainly coarse 0.05") != std::string::npos);  // 60 deg: -0.02 + 0.04 + 0.03
 }
 
 TEST_CASE("claims: a contradicting run is shown as disagreeing with its figures", "[report][claims]") {
@@ -97,9 +97,9 @@ TEST_CASE("claims: a contradicting run is shown as disagreeing with its figures"
   const auto claims = check_claims(groups);
   const auto& c7 = find(claims, "C7");
   CHECK(c7.verdict == Verdict::disagrees);
-  CHECK(c7.evidence[0].find("FAILS") != std::string::npos);  // the 50 deg series
-  CHECK(c7.evidence[0].find("-0.05") != std::string::npos);
-  CHECK(c7.evidence[1].find("holds") != std::string::npos);
+  CHECK(c7.evidence()[0].find("FAILS") != std::string::npos);  // the 50 deg series
+  CHECK(c7.evidence()[0].find("-0.05") != std::string::npos);
+  CHECK(c7.evidence()[1].find("holds") != std::string::npos);
   CHECK(find(claims, "C2").verdict == Verdict::disagrees);
   CHECK(find(claims, "C4").verdict == Verdict::disagrees);
   CHECK(find(claims, "C1").verdict == Verdict::disagrees);
@@ -131,10 +131,10 @@ TEST_CASE(
   auto claims = check_claims(groups);
   const auto& c10 = find(claims, "C10");
   CHECK(c10.verdict == Verdict::agrees);
-  REQUIRE(c10.evidence.size() == 4);  // inner and outer height at each angle, every series shown
-  CHECK_THAT(c10.evidence[2], Catch::StartsWith("50 deg, outer-bank height") && Catch::Contains("FAILS") &&
-                                  Catch::Contains("not counted: the paper compares it at 60 deg only"));
-  CHECK_THAT(c10.evidence[3], Catch::StartsWith("60 deg") && !Catch::Contains("not counted"));
+  REQUIRE(c10.evidence().size() == 4);  // inner and outer height at each angle, every series shown
+  CHECK_THAT(c10.evidence()[2], Catch::StartsWith("50 deg, outer-bank height") && Catch::Contains("FAILS") &&
+                                    Catch::Contains("not counted: the paper compares it at 60 deg only"));
+  CHECK_THAT(c10.evidence()[3], Catch::StartsWith("60 deg") && !Catch::Contains("not counted"));
   CHECK(find(claims, "C8").verdict == Verdict::agrees);  // the width counts at 60 deg; thickness at both
   // The same failure at 60 deg counts.
   for (std::size_t k = 0; k < 3; ++k)
@@ -205,9 +205,9 @@ TEST_CASE("claims: values within their metric's resolution are too close to tell
   auto claims = check_claims(groups);
   const auto& c6 = find(claims, "C6");
   CHECK(c6.verdict == Verdict::undecided);
-  REQUIRE(c6.evidence.size() == 6);
-  CHECK(c6.evidence[3].find("resolution 0.02 (too close to tell)") != std::string::npos);
-  CHECK(c6.evidence[0].find("(holds)") != std::string::npos);  // the coarse share has no resolution
+  REQUIRE(c6.evidence().size() == 6);
+  CHECK(c6.evidence()[3].find("resolution 0.02 (too close to tell)") != std::string::npos);
+  CHECK(c6.evidence()[0].find("(holds)") != std::string::npos);  // the coarse share has no resolution
   CHECK(verdict_name(c6.verdict) == "undecided");
   // A failure beyond the resolution still disagrees, whatever else is too close.
   groups[0].values["opposite_bank_reach_m"] = 0.10;  // group 1 (60 deg) 0.05 m below group 4
@@ -247,7 +247,7 @@ TEST_CASE("claims: seeds of one group are pooled, and a difference within their 
   CHECK(pooled[0].value("centroid_x_m") == Approx(0.01).margin(1e-12));  // group 1: -0.02 + 0.03 at 60 deg
   auto claims = check_claims(pooled);
   for (const auto& c : claims) CHECK(c.verdict == Verdict::agrees);
-  CHECK_THAT(find(claims, "C7").evidence.front(),
+  CHECK_THAT(find(claims, "C7").evidence().front(),
              Catch::Contains("+/-") && Catch::Contains("holds in 3 of 3 seeds"));
 
   // Seeds that scatter by more than the steps of C7 make it too close to tell.
@@ -267,7 +267,7 @@ TEST_CASE(
     "[report][claims]") {
   // `seed_count` seeds of each group whose outlet distances scatter with a sample sd of 0.01 m; the even
   // material's 60 deg mean lies `step` beyond its 50 deg one (group 5 at 0.30 m).
-  const auto even_line = [](int seed_count, double step) {
+  const auto even = [](int seed_count, double step) {
     const auto vary = [&](GroupMetrics& g, int seed) {
       // Three seeds: -1, 0, +1 times 0.01; an even count: +-a alternating, a set for a sample sd of 0.01.
       const double noise =
@@ -280,17 +280,28 @@ TEST_CASE(
       return true;
     };
     const std::vector<ClaimResult> claims = check_claims(seeded_groups(seed_count, vary));
-    for (const std::string& line : find(claims, "C5").evidence) {
-      if (line.rfind("even", 0) == 0) return line;
+    for (const Comparison& c : find(claims, "C5").comparisons) {
+      if (c.line.rfind("even", 0) == 0) return c;
     }
-    return std::string("no line for the even material");
+    FAIL("no comparison of the even material");
+    throw;
   };
+  const auto even_line = [&](int seed_count, double step) { return even(seed_count, step).line; };
   // Three seeds a group: t(0.975, 4) sqrt(2 / 3) 0.01 m = 0.02267 m.
   CHECK_THAT(even_line(3, 0.0220), Catch::Contains("too close to tell; p = 0.054"));
   CHECK_THAT(even_line(3, 0.0235), Catch::Contains("(holds; p = 0.045"));
   // Twelve seeds of the same scatter: t(0.975, 22) sqrt(2 / 12) 0.01 m = 0.00847 m.
   CHECK_THAT(even_line(12, 0.0080), Catch::Contains("too close to tell"));
   CHECK_THAT(even_line(12, 0.0090), Catch::Contains("(holds"));
+  // The comparison's step as numbers, for metrics.json: from group 5 (50 deg) to group 2 (60 deg).
+  const Comparison c = even(3, 0.0220);
+  REQUIRE(c.steps.size() == 1);
+  CHECK(c.steps[0].from_group == 5);
+  CHECK(c.steps[0].to_group == 2);
+  CHECK(c.steps[0].to_mean - c.steps[0].from_mean == Approx(0.0220));
+  CHECK(c.steps[0].p_value == Approx(0.054).margin(0.0005));
+  CHECK(c.steps[0].verdict == Verdict::undecided);
+  CHECK(c.counted);
 }
 
 TEST_CASE(
@@ -311,7 +322,7 @@ TEST_CASE(
   const std::vector<ClaimResult> claims = check_claims(pooled);
   const ClaimResult& c5 = find(claims, "C5");
   CHECK(c5.verdict == Verdict::undecided);
-  const std::string fine_line = c5.evidence.front();
+  const std::string fine_line = c5.evidence().front();
   INFO(fine_line);
   CHECK_THAT(fine_line,
              Catch::Contains("0.305 (1 seed; +/- 0.01 pooled)") && Catch::Contains("too close to tell"));
@@ -346,14 +357,14 @@ TEST_CASE("claims: C4 shows when half the mass has passed the outlet and does no
           "[report][claims]") {
   std::vector<GroupMetrics> groups = agreeing_groups();
   const ClaimResult agreeing = find(check_claims(groups), "C4");
-  REQUIRE(agreeing.evidence.size() == 6);  // entering, completion, half the mass; at each angle
-  CHECK_THAT(agreeing.evidence[4],
+  REQUIRE(agreeing.evidence().size() == 6);  // entering, completion, half the mass; at each angle
+  CHECK_THAT(agreeing.evidence()[4],
              Catch::Contains("half the mass past the outlet") &&
                  Catch::Contains("(holds; not counted: the paper times the front edge"));
   // The bulk arriving later with coarseness is shown as failing, and C4 still agrees on the front's times.
   for (GroupMetrics& g : groups)
     g.values["time_half_past_outlet_s"] = 1.0 + 0.1 * static_cast<int>(*g.gradation);
   const ClaimResult bulk_later = find(check_claims(groups), "C4");
-  CHECK_THAT(bulk_later.evidence[4], Catch::Contains("FAILS; not counted"));
+  CHECK_THAT(bulk_later.evidence()[4], Catch::Contains("FAILS; not counted"));
   CHECK(bulk_later.verdict == Verdict::agrees);
 }

@@ -237,6 +237,16 @@ TEST_CASE("the report of three runs: HTML, PDF, metrics.json and metrics.csv agr
   // The deposits move towards the opposite bank with coarseness (shift 0, 0.02, 0.04): C7 agrees.
   CHECK(json["claims"][6]["id"] == "C7");
   CHECK(json["claims"][6]["verdict"] == "agrees");
+  // Its comparison in numbers: the steps from group 1 to 2 to 3, single runs (no p).
+  const auto& c7 = json["claims"][6]["comparisons"][0];
+  CHECK(c7["verdict"] == "agrees");
+  CHECK(c7["counted"] == true);
+  REQUIRE(c7["steps"].size() == 2);
+  CHECK(c7["steps"][0]["from_group"] == 1);
+  CHECK(c7["steps"][1]["to_group"] == 3);
+  CHECK(c7["steps"][1]["to_mean"].get<double>() == centroid_3);
+  CHECK(c7["steps"][0]["p_value"].is_null());
+  CHECK(c7["line"] == json["claims"][6]["evidence"][0]);
   CHECK(json["claims"][4]["verdict"] == "not tested");  // C5 needs the 50 deg groups
   // Whether the paper's own simulation reproduced a claim: C5 (50 deg never simulated) no, C10 yes.
   CHECK(json["claims"][4]["paper_simulation"]["reproduced"] == false);

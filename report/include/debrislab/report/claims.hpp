@@ -20,6 +20,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <optional>
 #include <string>
@@ -60,7 +61,7 @@ struct GroupMetrics {
 };
 
 /// The sample standard deviation of metric `metric_id` over the group's replicates with a value (0 for fewer
-/// than two): the spread the claims compare differences with.
+/// than two): the seeds' scatter the claims' test of means starts from.
 double sample_spread(const GroupMetrics& g, const std::string& metric_id);
 
 /// A metric of a group as the claims show it: the mean, with the sample standard deviation when the group
@@ -70,13 +71,34 @@ std::string pooled_figure(const GroupMetrics& g, const std::string& metric_id);
 enum class Verdict { agrees, disagrees, undecided, not_tested };
 std::string verdict_name(Verdict verdict);  ///< "agrees", "disagrees", "undecided", "not tested"
 
+/// One step of a comparison along coarseness or the start-up angle: from one group's mean to the next's.
+struct ComparisonStep {
+  int from_group = 0;  ///< the groups' test-group numbers (GroupMetrics::group)
+  int to_group = 0;
+  double from_mean = 0.0;
+  double to_mean = 0.0;
+  /// Welch's two-sided p of the difference; NaN when neither group has a spread (single runs).
+  double p_value = std::numeric_limits<double>::quiet_NaN();
+  Verdict verdict = Verdict::not_tested;
+};
+
+/// One comparison of a claim: its line of figures with the outcome, and for a comparison across groups the
+/// steps it is made of (none for a condition each group must meet, C1-C3).
+struct Comparison {
+  Verdict verdict = Verdict::not_tested;
+  std::string line;
+  bool counted = true;  ///< false: shown beside the claim's comparisons, not part of its verdict
+  std::vector<std::string> metric_ids;  ///< what it compares
+  std::vector<ComparisonStep> steps;
+};
+
 /// One row of the claims table.
 struct ClaimResult {
   std::string id;                       ///< C1 ... C11
   std::string claim;                    ///< the paper's statement
   std::string section;                  ///< where the paper makes it
   std::string test;                     ///< the stated comparison
-  std::vector<std::string> evidence;    ///< the measured figures, one line per comparison, with its outcome
+  std::vector<Comparison> comparisons;  ///< the measured figures, one comparison a line, with its outcome
   std::vector<std::string> metric_ids;  ///< the metrics its comparisons read, in order, each once
   /// What is known of why the lab can differ from the paper here, and which parameter or metric moves it
   /// (shown in the report's "Where the lab and the paper differ" when the claim does not agree).
@@ -86,6 +108,9 @@ struct ClaimResult {
   bool paper_model_reproduced = false;
   std::string paper_model;
   Verdict verdict = Verdict::not_tested;
+
+  /// The comparisons' lines, in order ("no group present can test it" when there is none).
+  std::vector<std::string> evidence() const;
 };
 
 /// Pools runs of one group (the same group number, start-up angle and gradation: replicates that differ by
