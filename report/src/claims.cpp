@@ -195,9 +195,10 @@ struct Welch {
     const boost::math::students_t t(degrees);
     return boost::math::quantile(boost::math::complement(t, kSignificance / 2.0)) * standard_error;
   }
-  /// The two-sided p value of a difference of the means; NaN without a standard error.
+  /// The two-sided p value of a difference of the means; NaN without a standard error or a difference (a
+  /// group without a value).
   double p_value(double difference) const {
-    if (standard_error == 0.0) return kNaN;
+    if (standard_error == 0.0 || !std::isfinite(difference)) return kNaN;
     const boost::math::students_t t(degrees);
     return 2.0 * boost::math::cdf(boost::math::complement(t, std::abs(difference) / standard_error));
   }
@@ -223,7 +224,8 @@ ComparisonStep compared(const GroupMetrics& first, const GroupMetrics& second, c
   s.from_mean = measure.value(first);
   s.to_mean = measure.value(second);
   s.p_value = Welch(first, second, measure).p_value(s.to_mean - s.from_mean);
-  s.verdict = step(first, second, measure, rising);
+  s.verdict = std::isnan(s.from_mean) || std::isnan(s.to_mean) ? Verdict::not_tested
+                                                               : step(first, second, measure, rising);
   return s;
 }
 

@@ -326,6 +326,19 @@ TEST_CASE(
   INFO(fine_line);
   CHECK_THAT(fine_line,
              Catch::Contains("0.305 (1 seed; +/- 0.01 pooled)") && Catch::Contains("too close to tell"));
+  // A group of one seed without a value beside them: its comparison is not tested, and has no p.
+  const std::vector<GroupMetrics> missing = seeded_groups(3, [&](GroupMetrics& g, int seed) {
+    if (g.gradation == Gradation::fine && seed > 0) return false;
+    g.values["outlet_distance_m"] += 0.01 * noise[seed];
+    if (g.group == 1) g.values["outlet_distance_m"] = std::nan("");
+    return true;
+  });
+  const std::vector<ClaimResult> without = check_claims(missing);
+  const Comparison& fine_comparison = find(without, "C5").comparisons.front();
+  CHECK(fine_comparison.verdict == Verdict::not_tested);
+  REQUIRE(fine_comparison.steps.size() == 1);
+  CHECK(fine_comparison.steps[0].verdict == Verdict::not_tested);
+  CHECK(std::isnan(fine_comparison.steps[0].p_value));
   // Single runs alone have no spread to pool: the same 5 mm decide.
   std::vector<GroupMetrics> single;
   for (const GroupMetrics& g : pooled) {
