@@ -204,18 +204,9 @@ struct Welch {
   }
 };
 
-// The step from `first` to `second` of a metric that should rise (or fall): holds, fails, or is too close to
-// tell when the means differ by no more than the resolution or than Welch's indistinct difference.
-Verdict step(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure, bool rising) {
-  const double before = measure.value(first), after = measure.value(second);
-  const double resolution = std::max(measure.resolution(first), measure.resolution(second));
-  const double spread = Welch(first, second, measure).indistinct_difference();
-  // Values on a grid of steps differ by whole steps up to rounding: one step counts as within the resolution.
-  if (std::abs(after - before) <= std::max(resolution * (1.0 + 1.0e-9), spread)) return Verdict::undecided;
-  return (rising ? after > before : after < before) ? Verdict::agrees : Verdict::disagrees;
-}
-
-// The step from `first` to `second` with its means, its verdict (step) and Welch's p.
+// The step from `first` to `second` of a metric that should rise (or fall), with its means and Welch's p: it
+// holds, fails, or is too close to tell when the means differ by no more than the resolution or than Welch's
+// indistinct difference; not tested when a group has no value.
 ComparisonStep compared(const GroupMetrics& first, const GroupMetrics& second, const Measure& measure,
                         bool rising) {
   ComparisonStep s;
@@ -223,9 +214,19 @@ ComparisonStep compared(const GroupMetrics& first, const GroupMetrics& second, c
   s.to_group = second.group;
   s.from_mean = measure.value(first);
   s.to_mean = measure.value(second);
-  s.p_value = Welch(first, second, measure).p_value(s.to_mean - s.from_mean);
-  s.verdict = std::isnan(s.from_mean) || std::isnan(s.to_mean) ? Verdict::not_tested
-                                                               : step(first, second, measure, rising);
+  const Welch welch(first, second, measure);
+  const double difference = s.to_mean - s.from_mean;
+  s.p_value = welch.p_value(difference);
+  const double resolution = std::max(measure.resolution(first), measure.resolution(second));
+  if (std::isnan(difference)) {
+    s.verdict = Verdict::not_tested;
+  } else if (std::abs(difference) <= std::max(resolution * (1.0 + 1.0e-9), welch.indistinct_difference())) {
+    // Values on a grid of steps differ by whole steps up to rounding: one step counts as within the
+    // resolution.
+    s.verdict = Verdict::undecided;
+  } else {
+    s.verdict = (rising ? difference > 0.0 : difference < 0.0) ? Verdict::agrees : Verdict::disagrees;
+  }
   return s;
 }
 
