@@ -187,8 +187,12 @@ class PreReleaseCheckpoints {
     if (seconds_since(last_) >= options_.checkpoint_interval_seconds) write(engine, state);
   }
 
-  void stop_if_signalled(const Engine& engine, const PreRelease& state) {
+  /// `state_now()` gives the state with its wall time brought up to date; it is asked only once a signal has
+  /// come, since this runs before every step.
+  template <class StateNow>
+  void stop_if_signalled(const Engine& engine, StateNow&& state_now) {
     if (options_.stop_signal == nullptr || options_.stop_signal->load() == 0) return;
+    const PreRelease& state = state_now();
     write(engine, state);
     writer_.close();
     const std::string where =
@@ -252,7 +256,7 @@ void grow_packed_fill(Scene& scene, const LabScene& lab, const RunOptions& optio
     // Each stage relaxes the overlaps its growth made: at least kGrowthStageTime, then until the fill moves
     // no faster than kGrowthRelaxedSpeed (rms), at most kGrowthStageMaxTime.
     while (true) {
-      checkpoints.stop_if_signalled(engine, current());
+      checkpoints.stop_if_signalled(engine, current);
       engine.step();
       if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0)
         options.on_progress(engine);
@@ -291,7 +295,7 @@ Settling settle(Engine& engine, const Scene& scene, const LabScene& lab, const R
   const std::int64_t every = steps_per_check(engine);
   double rms = kNaN;
   while (true) {
-    checkpoints.stop_if_signalled(engine, current());
+    checkpoints.stop_if_signalled(engine, current);
     engine.step();
     if (options.on_progress && engine.step_count() % options.progress_interval_steps == 0)
       options.on_progress(engine);
