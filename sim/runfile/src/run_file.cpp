@@ -917,8 +917,8 @@ Writer::Writer(const std::string& path, const Header& header, const Particles& p
     const Handle parameters =
         create_group(ctx, file, "parameters", static_cast<unsigned>(header.parameters.size()) + 12);
     for (const auto& [name, value] : header.parameters) {
-      const std::optional<ParameterMeaning> meaning = parameter_meaning(name);
-      write_scalar(ctx, parameters.get(), name, value, Meaning{meaning->unit, meaning->description});
+      const ParameterMeaning meaning = known_parameter(path, name, value);
+      write_scalar(ctx, parameters.get(), name, value, Meaning{meaning.unit, meaning.description});
     }
     const Handle labels = create_group(ctx, file, "labels");
     for (const auto& [name, value] : header.labels) write_text_attribute(ctx, labels.get(), name, value);
