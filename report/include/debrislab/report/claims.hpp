@@ -77,7 +77,8 @@ struct ComparisonStep {
   int to_group = 0;
   double from_mean = 0.0;
   double to_mean = 0.0;
-  /// Welch's two-sided p of the difference; NaN when neither group has a spread (single runs).
+  /// Welch's two-sided p of the difference; NaN without a spread to test with (single runs) or without a
+  /// value of either group.
   double p_value = std::numeric_limits<double>::quiet_NaN();
   Verdict verdict = Verdict::not_tested;
 };
