@@ -58,6 +58,8 @@ TEST_CASE("a reading shows simulated time, steps per second and an extrapolated 
   resumed.steps = 2000000;
   CHECK_THAT(format_progress(resumed), Contains("ETA 0:01:30"));
   CHECK_THAT(format_progress(resumed), Contains("200.0k steps/s"));
+  // ... and its share is still the whole run's: 0.75 of 3 s, not 0.25 of the 2.5 s left at the resumption.
+  CHECK_THAT(format_progress(resumed), Contains("(25.0%)"));
 }
 
 TEST_CASE("not on a terminal: one plain line per interval, then the final line", "[progress]") {
