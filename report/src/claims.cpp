@@ -458,10 +458,13 @@ std::string difference_of(const std::string& id) {
       {"C8",
        "The comparison reads 'flatter' as a lower maximum thickness: in the lab's full-scale ensemble "
        "(scenes/CALIBRATION.md: five seeds of the even and coarse groups, three of the fine ones) it "
-       "orders nothing (60 deg: 0.315, 0.308, 0.318 m; 50 deg: 0.312, 0.322, 0.311 m). The outline "
-       "irregularity (1 - plan area / area of its convex hull), where the paper's contour becomes 'no "
-       "longer smooth', falls with coarseness (60 deg: 0.345, 0.321, 0.301, its first step with p = "
-       "0.045; 50 deg: 0.325, 0.313, 0.289): the coarse outline is drawn round fewer, larger discs. The "
+       "orders nothing (60 deg: 0.315, 0.308, 0.318 m; 50 deg: 0.312, 0.322, 0.311 m). The paper's 'no "
+       "longer smooth' contour is read as the outline's roughness (1 - hull perimeter / perimeter): it "
+       "rises from the even to the coarse material at 60 deg (0.047 to 0.060, p = 0.003), as the paper "
+       "has it, but the fine outline is rougher than the even one (0.054, p = 0.014), and at 50 deg the "
+       "steps are too close to tell (0.046, 0.049, 0.061). The outline irregularity (1 - plan area / "
+       "hull area, how concave the outline is; shown, not counted) falls with coarseness at both angles "
+       "(60 deg: 0.345, 0.321, 0.301): the coarse outline is drawn round fewer, larger discs. The "
        "profile roughness rises with coarseness at both angles (60 deg: 0.0090, 0.0114, 0.0142 m; 50 deg: "
        "0.0089, 0.0140, 0.0150 m; from the fine to the even material at 50 deg with p = 0.006), as the "
        "paper has it; at scale 2 the fine groups doubled it (spheres twice the size stand twice as high "
@@ -756,13 +759,15 @@ std::vector<ClaimResult> check_claims(const std::vector<GroupMetrics>& groups) {
       "C8",
       "The more coarse particles, the flatter, narrower and more uneven the deposit's outline and surface",
       "3.3, concl. 3",
-      "per start-up angle, with coarseness: maximum thickness falls, outline irregularity and profile "
+      "per start-up angle, with coarseness: maximum thickness falls, outline roughness and profile "
       "roughness rise; the width falls at 60 deg ('narrow' is said of Fig. 7a's 60 deg tests alone; 50 deg "
-      "shown, not counted)",
+      "shown, not counted); the outline irregularity shown, not counted",
       {along_coarseness(groups, "maximum thickness", metric("max_thickness_m"), false),
        along_coarseness(groups, "width", metric("deposit_width_m"), false, kPaperGradationAngle),
-       along_coarseness(groups, "outline irregularity", metric("outline_irregularity"), true),
-       along_coarseness(groups, "profile roughness", metric("profile_roughness_m"), true)}));
+       along_coarseness(groups, "outline roughness", metric("outline_roughness"), true),
+       along_coarseness(groups, "profile roughness", metric("profile_roughness_m"), true),
+       shown_beside(along_coarseness(groups, "outline irregularity", metric("outline_irregularity"), true),
+                    "it measures how concave the outline is, not how smooth its edge is")}));
   claims.push_back(
       make("C9",
            "The more coarse particles, the smaller the fine-particle zone, shrinking to the middle of the "

@@ -162,6 +162,10 @@ std::vector<Metric> metric_definitions() {
       {"plan_area_m2", "Plan area", "m2",
        "area inside the plan outline (alpha shape of the particles' plan discs), all components", kNaN},
       {"outline_irregularity", "Outline irregularity", "1", "1 - plan area / area of its convex hull", kNaN},
+      {"outline_roughness", "Outline roughness", "1",
+       "1 - perimeter of the convex hull of the plan outline's outer boundary / that boundary's perimeter "
+       "(largest component; 0 for a convex outline, rising as its edge grows jagged)",
+       kNaN},
       {"max_thickness_m", "Maximum thickness", "m",
        "largest vertical thickness (top of debris above the valley surface) on the thickness grid", kNaN},
       {"centroid_x_m", "Centroid x", "m", "mass-weighted mean x of the deposit", kNaN},
@@ -522,6 +526,9 @@ RunMetrics compute_metrics(const RunInput& run) {
   set("outline_irregularity", has_deposit && result.outline.convex_hull_area > 0.0
                                   ? 1.0 - result.outline.area / result.outline.convex_hull_area
                                   : kNaN);
+  set("outline_roughness", has_deposit && result.outline.outer_perimeter > 0.0
+                               ? 1.0 - result.outline.outer_hull_perimeter / result.outline.outer_perimeter
+                               : kNaN);
 
   double max_thickness = kNaN;
   double reach = kNaN;

@@ -40,6 +40,18 @@ double y_of(const Point2& p) {
   return p[1];
 }
 
+/// The length of a closed polygon's boundary.
+template <class Point>
+double polygon_perimeter(const std::vector<Point>& polygon) {
+  double length = 0.0;
+  for (std::size_t k = 0; k < polygon.size(); ++k) {
+    const Point& a = polygon[k];
+    const Point& b = polygon[(k + 1) % polygon.size()];
+    length += std::hypot(x_of(b) - x_of(a), y_of(b) - y_of(a));
+  }
+  return length;
+}
+
 /// The area a closed polygon encloses (either orientation).
 template <class Point>
 double polygon_area(const std::vector<Point>& polygon) {
@@ -236,6 +248,13 @@ PlanOutline plan_outline(const ParticleConstants& particles, const ParticleState
       current = next;
     }
     if (loop.size() >= 3) outline.loops.push_back(std::move(loop));
+  }
+  if (const std::vector<Point2>* outer = outline.outer_loop()) {
+    std::vector<CgalPoint> boundary, boundary_hull;
+    for (const Point2& p : *outer) boundary.emplace_back(p[0], p[1]);
+    CGAL::convex_hull_2(boundary.begin(), boundary.end(), std::back_inserter(boundary_hull));
+    outline.outer_perimeter = polygon_perimeter(*outer);
+    outline.outer_hull_perimeter = polygon_perimeter(boundary_hull);
   }
   return outline;
 }

@@ -37,6 +37,7 @@ std::vector<GroupMetrics> agreeing_groups() {
         {"max_thickness_m", 0.2 - 0.01 * c},
         {"deposit_width_m", 0.9 - 0.05 * c},
         {"outline_irregularity", 0.05 + 0.02 * c},
+        {"outline_roughness", 0.03 + 0.01 * c},
         {"profile_roughness_m", 0.005 + 0.002 * c},
         {"fine_zone_area_m2", 0.2 - 0.05 * c},
         {"inner_bank_height_m", 0.2 - 0.02 * c},
@@ -143,6 +144,28 @@ TEST_CASE(
   // A claim stated in the paper's conclusions counts at both angles: C8's thickness at 50 deg.
   groups = agreeing_groups();
   groups[5].values["max_thickness_m"] = 0.5;
+  CHECK(find(check_claims(groups), "C8").verdict == Verdict::disagrees);
+}
+
+TEST_CASE("claims: C8's 'no longer smooth' is the outline's roughness, its irregularity shown beside it",
+          "[report][claims]") {
+  // The irregularity (how concave) falls with coarseness at both angles: shown, and the claim still agrees.
+  auto groups = agreeing_groups();
+  for (std::size_t k = 0; k < groups.size(); ++k)
+    groups[k].values["outline_irregularity"] = 0.3 - 0.02 * static_cast<double>(k % 3);
+  const ClaimResult c8 = find(check_claims(groups), "C8");
+  CHECK(c8.verdict == Verdict::agrees);
+  int irregularity_lines = 0;
+  for (const Comparison& c : c8.comparisons) {
+    if (c.line.find("outline irregularity") == std::string::npos) continue;
+    ++irregularity_lines;
+    CHECK_FALSE(c.counted);
+    CHECK(c.verdict == Verdict::disagrees);
+    CHECK_THAT(c.line, Catch::Contains("not counted: it measures how concave the outline is"));
+  }
+  CHECK(irregularity_lines == 2);
+  // The roughness falling from the even to the coarse material at 60 deg counts.
+  groups[2].values["outline_roughness"] = 0.02;
   CHECK(find(check_claims(groups), "C8").verdict == Verdict::disagrees);
 }
 

@@ -112,6 +112,7 @@ TEST_CASE("plan outline: a rectangle and an L of touching discs", "[report][metr
   CHECK(m.value("deposit_width_m") == Approx(0.5 - 2 * r * (1 - std::sqrt(3.0) / 2)).epsilon(1e-9));
   CHECK(m.value("plan_area_m2") == Approx(0.1).epsilon(0.01));  // 1%: the rim polygon cuts the corners
   CHECK(m.value("outline_irregularity") == Approx(0.0).margin(0.01));
+  CHECK(m.value("outline_roughness") == Approx(0.0).margin(0.01));
   REQUIRE(m.outline.loops.size() == 1);
   CHECK(m.outline.loops.front().size() > 100);
 
@@ -124,6 +125,30 @@ TEST_CASE("plan outline: a rectangle and an L of touching discs", "[report][metr
   // Convex hull: the rectangle minus a triangle 0.1 x 0.25 / 2 -> irregularity 1 - 0.075 / 0.0875 = 0.143.
   // 0.015: the rim hexagons move the corners of the hull and of the outline by up to r.
   CHECK(l.value("outline_irregularity") == Approx(1.0 - 0.075 / 0.0875).margin(0.015));
+  // The L's boundary is the rectangle's, 1.4 m, its hull's cuts the notch's two edges, 0.1 + 0.25 m, by
+  // their hypotenuse: roughness 1 - (1.4 - 0.35 + 0.269) / 1.4 = 0.058 for a sharp inner corner. The alpha
+  // shape rounds that corner (no empty disc of radius alpha fits into it), which shortens the boundary.
+  const double l_sharp = 1.0 - (1.4 - 0.35 + std::hypot(0.1, 0.25)) / 1.4;
+  CHECK(l.value("outline_roughness") <= l_sharp + 0.002);
+  CHECK(l.value("outline_roughness") >= 0.6 * l_sharp);
+
+  // A comb: two notches 0.12 m wide (wider than the alpha disc) and 0.04 m deep in the rectangle's side,
+  // x > 0.05 in y bands [1.08, 1.2) and [1.3, 1.42). Its hull is the rectangle's and its boundary 4 x 0.04
+  // m longer (roughness 1 - 1.4 / 1.56 = 0.10 with sharp corners), its area 2 x 0.0048 m2 smaller
+  // (irregularity 0.096): rougher than the L and less concave. The irregularity orders the two the other
+  // way round.
+  RunInput comb = empty_run();
+  fill_lattice(comb, {-0.1, 1.0, 0.2}, {0.1, 1.5, 0.21}, 0.01, [&](const Vec3& c) {
+    const bool notch = c[0] > 0.05 && ((c[1] > 1.075 && c[1] < 1.195) || (c[1] > 1.295 && c[1] < 1.415));
+    return notch ? 0.0 : r;
+  });
+  const RunMetrics k = compute_metrics(comb);
+  const double comb_sharp = 1.0 - 1.4 / 1.56;
+  CHECK(k.value("outline_roughness") <= comb_sharp + 0.002);
+  CHECK(k.value("outline_roughness") >= 0.6 * comb_sharp);
+  CHECK(k.value("outline_irregularity") == Approx(0.096).margin(0.015));
+  CHECK(k.value("outline_roughness") > l.value("outline_roughness") + 0.02);
+  CHECK(k.value("outline_irregularity") < l.value("outline_irregularity") - 0.02);
 
   // Two separate patches: length and width come from the larger one; the area counts both.
   RunInput two = rect;

@@ -111,6 +111,8 @@ struct PlanOutline {
   std::vector<std::vector<Point2>> loops;  ///< boundary polylines, each closed (last point joins the first)
   double area = 0.0;                       ///< m2, all components
   double convex_hull_area = 0.0;           ///< m2
+  double outer_perimeter = 0.0;            ///< m, of outer_loop()
+  double outer_hull_perimeter = 0.0;       ///< m, of the convex hull of outer_loop()
   double main_min_x = 0.0, main_max_x = 0.0, main_min_y = 0.0, main_max_y = 0.0;  ///< largest component
 
   /// The loop that encloses the largest area (the outer boundary of the largest component, whose extents
