@@ -29,8 +29,9 @@ std::string format_duration(double seconds) {
 std::string format_progress(const ProgressReading& reading) {
   // The share is of the whole run, from t = 0; the rate and the ETA are of this run (or resumption) alone.
   const double done = reading.simulated_time - reading.start_time;
-  const double percent =
-      reading.end_time > 0.0 ? 100.0 * std::clamp(reading.simulated_time / reading.end_time, 0.0, 1.0) : 100.0;
+  const double percent = reading.end_time > 0.0
+                             ? 100.0 * std::clamp(reading.simulated_time / reading.end_time, 0.0, 1.0)
+                             : 100.0;
   std::string text =
       fmt::format("t = {:.3f} / {:.3f} s ({:.1f}%)", reading.simulated_time, reading.end_time, percent);
   if (reading.elapsed_seconds > 0.0) {

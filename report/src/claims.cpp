@@ -414,7 +414,8 @@ std::string difference_of(const std::string& id) {
        "the chute's axis, or a deposit that is already as wide as the chute when first read, fails the "
        "test although the plan view shows a deposit round the axis."},
       {"C4",
-       "In the lab's full-scale ensemble (scenes/CALIBRATION.md: five seeds of every group) completion falls with coarseness in every seed at both angles "
+       "In the lab's full-scale ensemble (scenes/CALIBRATION.md: five seeds of every group) completion "
+       "falls with coarseness in every seed at both angles "
        "(60 deg: 2.392, 2.096, 1.956 s; 50 deg: 2.427, 2.179, 2.010 s; every step with p < 1e-5), and "
        "the entering time does not: the three gradations' fronts enter within 7 ms of each other at each "
        "angle (60 deg: 0.742, 0.747, 0.740 s; 50 deg: 0.770, 0.770, 0.768 s; p = 0.2-1). The front is "
