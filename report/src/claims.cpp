@@ -153,6 +153,13 @@ Verdict worst(const std::vector<Verdict>& verdicts) {
   return Verdict::not_tested;
 }
 
+// The verdict of a comparison's steps, as of several comparisons.
+Verdict worst(const std::vector<ComparisonStep>& steps) {
+  std::vector<Verdict> verdicts;
+  for (const ComparisonStep& s : steps) verdicts.push_back(s.verdict);
+  return worst(verdicts);
+}
+
 std::string mark(Verdict verdict) {
   switch (verdict) {
     case Verdict::agrees:
@@ -331,7 +338,6 @@ std::vector<Comparison> along_coarseness(const std::vector<GroupMetrics>& groups
     o.line =
         fmt::format("{:g} deg, {} {} with coarseness:", angle / 1000.0, name, rising ? "rising" : "falling");
     bool complete = members.size() >= 2;
-    std::vector<Verdict> steps;
     for (std::size_t k = 0; k < members.size(); ++k) {
       const double v = measure.value(*members[k]);
       o.line += fmt::format(" {} {}", gradation_text(members[k]->gradation), figure(*members[k], measure));
@@ -339,9 +345,8 @@ std::vector<Comparison> along_coarseness(const std::vector<GroupMetrics>& groups
       if (k == 0) continue;
       if (members[k]->gradation == members[k - 1]->gradation) complete = false;  // two runs of one gradation
       o.steps.push_back(compared(*members[k - 1], *members[k], measure, rising));
-      steps.push_back(o.steps.back().verdict);
     }
-    o.verdict = complete ? worst(steps) : Verdict::not_tested;
+    o.verdict = complete ? worst(o.steps) : Verdict::not_tested;
     o.counted = !counted_angle || std::lround(*counted_angle * 1000.0) == angle;
     const std::string not_counted =
         o.counted ? "" : fmt::format("; not counted: the paper compares it at {:g} deg only", *counted_angle);
@@ -370,7 +375,6 @@ std::vector<Comparison> along_angle(const std::vector<GroupMetrics>& groups, con
     o.line = fmt::format(
         "{}, {} rising with the start-up angle:", gradation_text(static_cast<Gradation>(gradation)), name);
     bool complete = true;
-    std::vector<Verdict> steps;
     for (std::size_t k = 0; k < members.size(); ++k) {
       const double v = measure.value(*members[k]);
       o.line += fmt::format(" {:g} deg {}", members[k]->start_angle_deg, figure(*members[k], measure));
@@ -378,9 +382,8 @@ std::vector<Comparison> along_angle(const std::vector<GroupMetrics>& groups, con
       if (k == 0) continue;
       if (members[k]->start_angle_deg == members[k - 1]->start_angle_deg) complete = false;
       o.steps.push_back(compared(*members[k - 1], *members[k], measure, true));
-      steps.push_back(o.steps.back().verdict);
     }
-    o.verdict = complete ? worst(steps) : Verdict::not_tested;
+    o.verdict = complete ? worst(o.steps) : Verdict::not_tested;
     o.line += resolution_note(members, measure) + " (" + mark(o.verdict) + p_note(o.steps) +
               seeds_note(members, measure, true) + ")";
     outcomes.push_back(o);
