@@ -143,6 +143,7 @@ nlohmann::json summary_json(const sim::RunSummary& summary, const std::string& p
                    {"integration", t.integration},
                    {"output", summary.output_seconds}};
   j["neighbour_builds"] = t.neighbor_builds;
+  j["near_selections"] = t.near_selections;
   j["threads"] = threads;
   j["core_share"] = cores.share(threads);
   j["peak_memory_mib"] = static_cast<double>(usage.ru_maxrss) / 1024.0;
@@ -178,10 +179,12 @@ void print_summary(const nlohmann::json& j) {
              j["particles"].get<std::size_t>(), j["wall_s"].get<double>(),
              j["particle_steps_per_s"].get<double>());
   fmt::print(
-      "stages          neighbours {:.1f} s in {} builds, ball contacts {:.1f} s, wall contacts {:.1f} s, "
+      "stages          neighbours {:.1f} s in {} builds ({} near selections), ball contacts {:.1f} s, wall "
+      "contacts {:.1f} s, "
       "integration {:.1f} s{}\n",
       t["neighbours"].get<double>(), j["neighbour_builds"].get<std::int64_t>(),
-      t["ball_contacts"].get<double>(), t["wall_contacts"].get<double>(), t["integration"].get<double>(),
+      j["near_selections"].get<std::int64_t>(), t["ball_contacts"].get<double>(),
+      t["wall_contacts"].get<double>(), t["integration"].get<double>(),
       settled ? " (settling and flow)" : "");
   fmt::print("output          {:.1f} s writing frames and checkpoints; peak memory {:.0f} MiB\n",
              t["output"].get<double>(), j["peak_memory_mib"].get<double>());

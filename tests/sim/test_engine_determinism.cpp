@@ -76,7 +76,8 @@ TEST_CASE(
     "a checked engine finds every neighbour list and part plan of the falling pile right, with the same bits",
     "[determinism][validation]") {
   // Engine::set_validation (on in a -DDEBRISLAB_VALIDATE=ON build): every build's pair and facet lists
-  // against a search of all pairs and facets, every part plan's boundary lists against the parts.
+  // against a search of all pairs and facets, every part plan's boundary lists against the parts, every
+  // step's near pairs against the pairs that touch.
   const auto scene = falling_pile(1280, 0.4);
   for (const int threads : {1, 3}) {
     INFO(threads << " threads");
@@ -87,6 +88,8 @@ TEST_CASE(
     omp_set_num_threads(omp_get_num_procs());
     CHECK(engine.state_hash() == kPinnedPileHash);
     CHECK(engine.stage_times().neighbor_builds > 10);  // it checked more than the first build
+    // The near pairs a step scans were selected again between builds, and checked at every step.
+    CHECK(engine.stage_times().near_selections > engine.stage_times().neighbor_builds);
   }
 }
 

@@ -41,8 +41,8 @@ double sphere_mass(double radius, double density) {
   return 4.0 / 3.0 * std::numbers::pi * radius * radius * radius * density;
 }
 
-// A build configured with DEBRISLAB_VALIDATE (CMake option) checks every neighbour build and part plan of
-// every engine (Engine::set_validation).
+// A build configured with DEBRISLAB_VALIDATE (CMake option) checks every neighbour build, part plan and
+// step's near pairs of every engine (Engine::set_validation).
 #ifdef DEBRISLAB_VALIDATE
 constexpr bool kValidateByDefault = true;
 #else
@@ -62,6 +62,12 @@ constexpr std::size_t kParallelThreshold = 1024;
 // cannot guess, and the loop otherwise waits on those loads (16% of a step on the peers' b1_100k, one thread;
 // 4 and 16 ahead were no better, prefetching force, torque, radius and mass as well neither).
 constexpr std::size_t kPrefetchAhead = 8;
+// A step scans, of the listed pairs, only those closer than ri + rj + a near skin (see select_near_pairs),
+// chosen again each time so that the selection lasts about kNearSelectionSteps steps at the last step's
+// largest move, within these shares of the skin.
+constexpr double kNearSelectionSteps = 10.0;
+constexpr double kNearSkinLeast = 1.0 / 16.0;
+constexpr double kNearSkinMost = 0.5;
 // Parts a thread's share of a step is cut into: the last ones of a thread that runs late are taken by
 // the other threads (see PartQueue). More parts balance finer and make more boundary pairs.
 constexpr std::size_t kPartsPerThread = 8;
@@ -187,6 +193,13 @@ enum class BoundaryState : std::uint8_t {
 struct IncomingPair {
   std::int32_t partner = 0;
   std::int32_t slot = 0;
+};
+
+/// A pair a step scans (see select_near_pairs), with its spheres: the scan reads them in its order.
+struct NearPair {
+  std::int32_t pair = 0;
+  std::int32_t owner = 0;
+  std::int32_t partner = 0;
 };
 
 /// What a part's pair walk found in a stretch of pairs, in the pairs' order: each pair whose spheres
@@ -394,10 +407,19 @@ struct Engine::Impl {
   std::vector<BoundaryState> boundary_state;     // per slot: which of the three
   std::vector<IncomingPair> incoming;            // boundary pairs by partner, then by owner, ascending
   std::vector<std::size_t> part_incoming_begin;  // part p's partners: incoming [begin[p], begin[p + 1])
-  PartQueue boundary_queue, part_queue;          // who takes which part in the step's two phases
-  std::vector<ThreadScratch> thread_scratch;     // one a thread
-  bool lists_outdated = false;                   // a particle moved beyond half the skin since the last build
-  bool validate = kValidateByDefault;            // check every build and part plan (Engine::set_validation)
+  // The pairs a step scans (see select_near_pairs): part p's are near_pair [pairs.offset[part_bound[p]],
+  // near_end[p]), ascending pair indices. They hold until a sphere has moved half of near_skin since they
+  // were selected; near_drift bounds how far any sphere has moved since then.
+  std::vector<NearPair> near_pair;
+  std::vector<std::size_t> near_end;
+  double near_skin = 0.0;
+  double near_drift = 0.0;
+  double last_move = 0.0;  // [m] the farthest any sphere moved in the last step
+  bool near_current = false;
+  PartQueue boundary_queue, part_queue;       // who takes which part in the step's two phases
+  std::vector<ThreadScratch> thread_scratch;  // one a thread
+  bool lists_outdated = false;                // a particle moved beyond half the skin since the last build
+  bool validate = kValidateByDefault;         // check every build and part plan (Engine::set_validation)
 
   // Walls.
   std::vector<Facet> facets;
@@ -668,6 +690,9 @@ struct Engine::Impl {
     }
     boundary_contact.resize(boundary_pair.size());
     boundary_state.resize(boundary_pair.size());
+    near_pair.resize(pairs.size());
+    near_end.assign(part_bound.size() - 1, 0);
+    near_current = false;
     if (validate) validate_parts();
   }
 
@@ -733,10 +758,18 @@ struct Engine::Impl {
     if (thread_scratch.size() < static_cast<std::size_t>(team)) {
       thread_scratch.resize(static_cast<std::size_t>(team));
     }
+    if (!near_current) {
+      // The parts select their near pairs at the start of their walk, all with this near skin.
+      const double skin = grid.skin();
+      near_skin =
+          std::clamp(2.0 * kNearSelectionSteps * last_move, kNearSkinLeast * skin, kNearSkinMost * skin);
+      ++stage_times.near_selections;
+    }
     const auto start = Clock::now();
     double wall_seconds = 0.0, integration_seconds = 0.0;  // as the first thread spent them
     unsigned status = 0;
-#pragma omp parallel num_threads(team) reduction(| : status)
+    double largest_move2 = 0.0;  // the square of the farthest any sphere moved in this step
+#pragma omp parallel num_threads(team) reduction(| : status) reduction(max : largest_move2)
     {
       const auto thread = static_cast<std::size_t>(omp_get_thread_num());
       ThreadScratch& scratch = thread_scratch[thread];
@@ -749,7 +782,7 @@ struct Engine::Impl {
         const auto walls_end = Clock::now();
         part_pair_forces(p, scratch);
         const auto integration_start = Clock::now();
-        status |= integrate(part_bound[p], part_bound[p + 1]);
+        status |= integrate(part_bound[p], part_bound[p + 1], largest_move2);
         if (thread == 0) {
           wall_seconds += std::chrono::duration<double>(walls_end - walls_start).count();
           integration_seconds += seconds_since(integration_start);
@@ -759,6 +792,13 @@ struct Engine::Impl {
     stage_times.wall_contacts += wall_seconds;
     stage_times.integration += integration_seconds;
     stage_times.ball_contacts += seconds_since(start) - wall_seconds - integration_seconds;
+    // The near pairs were selected at this step's start if they were not current: they hold for the next
+    // step while no sphere can have moved half of near_skin since (the margin covers the rounding of the
+    // positions and of the sum).
+    last_move = std::sqrt(largest_move2);
+    if (!near_current) near_drift = 0.0;
+    near_drift += last_move;
+    near_current = near_drift < 0.5 * near_skin * (1.0 - 1.0e-6);
     lists_outdated = (status & kMovedBeyondSkin) != 0;
     if (status & kEscaped) handle_escapes();
   }
@@ -864,15 +904,71 @@ struct Engine::Impl {
     }
   }
 
+  /// Selects, of part p's listed pairs, those a step must scan until some sphere has moved half of near_skin
+  /// from here: its boundary pairs (booked in the walk), the pairs that touched at the last step (a contact
+  /// that ends is booked as well) and those closer than ri + rj + near_skin. Every other listed pair keeps
+  /// its spheres apart until then, and adds nothing to any sum, so the scan of the selection books exactly
+  /// what the scan of the whole list would, in the same order: the results keep their bits. On the
+  /// full-scale runs (4 mm skin) a selection held 43% of the listed pairs and lasted 9 steps in the fine
+  /// flow at its fastest, 57% and 15 steps in the coarse fill as it settled (bench/README.md, "Neighbour
+  /// search").
+  void select_near_pairs(std::size_t p) {
+    const std::size_t first = part_bound[p];
+    const std::size_t last = part_bound[p + 1];
+    const Vec3* const positions = position.data();
+    const double* const radii = radius.data();
+    const std::int32_t* const partners = pairs.partner.data();
+    const std::int32_t* const owners = pairs.owner.data();
+    const std::uint8_t* const touching = pair_touching.data();
+    NearPair* const near = near_pair.data();
+    const auto pairs_end = static_cast<std::size_t>(pairs.offset[last]);
+    auto kept = static_cast<std::size_t>(pairs.offset[first]);
+    // Written whether kept or not, the end moved by the outcome: no branch on a coin toss.
+    for (auto k = static_cast<std::size_t>(pairs.offset[first]); k < pairs_end; ++k) {
+      const auto i = static_cast<std::size_t>(owners[k]);
+      const auto j = static_cast<std::size_t>(partners[k]);
+      const double reach = radii[i] + radii[j] + near_skin;
+      const bool keep =
+          j >= last || touching[k] != 0 || (positions[j] - positions[i]).squaredNorm() < reach * reach;
+      near[kept] = {static_cast<std::int32_t>(k), static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)};
+      kept += static_cast<std::size_t>(keep);
+    }
+    near_end[p] = kept;
+  }
+
+  /// Checks part p's near pairs the slow way (Engine::set_validation): ascending, in the part's range of the
+  /// list, and holding every boundary pair, every pair that touched at the last step and every pair whose
+  /// spheres overlap now.
+  void validate_near_pairs(std::size_t p) const {
+    const std::size_t first = part_bound[p];
+    const std::size_t last = part_bound[p + 1];
+    auto n = static_cast<std::size_t>(pairs.offset[first]);
+    for (auto k = static_cast<std::size_t>(pairs.offset[first]);
+         k < static_cast<std::size_t>(pairs.offset[last]); ++k) {
+      const bool listed = n < near_end[p] && static_cast<std::size_t>(near_pair[n].pair) == k;
+      if (listed) ++n;
+      const auto i = static_cast<std::size_t>(pairs.owner[k]);
+      const auto j = static_cast<std::size_t>(pairs.partner[k]);
+      const double reach = radius[i] + radius[j];
+      const bool needed =
+          j >= last || pair_touching[k] != 0 || (position[j] - position[i]).squaredNorm() < reach * reach;
+      if (needed && !listed)
+        invalid(fmt::format("part {}: pair {} of particles {} and {} is not among the near pairs", p, k,
+                            id[i], id[j]));
+    }
+    if (n != near_end[p]) invalid(fmt::format("part {}: the near pairs are not ascending", p));
+  }
+
   /// The ball-ball forces on part p's spheres, after gravity and walls. A sphere's sum runs in the order a
   /// serial loop over owners that adds each contact to both spheres gives: the pairs it is partner of
   /// (ascending owner: first the boundary pairs of earlier parts, whose owners are the lowest), then the
   /// pairs it owns (ascending partner), so the parts decide nothing.
   ///
-  /// The part's pairs are taken a stretch at a time: a scan lists, in the pairs' order and without a branch
-  /// on the overlap test, the pairs that matter (touching, just ended, boundary) until a batch of touching
-  /// contacts is full; the batch is evaluated together; then the listed pairs are booked in their order,
-  /// so the batch changes no sum's order, and the pairs that stay apart cost nothing after the scan.
+  /// The part's near pairs (select_near_pairs) are taken a stretch at a time: a scan lists, in the pairs'
+  /// order and without a branch on the overlap test, the pairs that matter (touching, just ended, boundary)
+  /// until a batch of touching contacts is full; the batch is evaluated together; then the listed pairs are
+  /// booked in their order, so the batch changes no sum's order, and the pairs that stay apart cost nothing
+  /// after the scan.
   void part_pair_forces(std::size_t p, ThreadScratch& scratch) {
     const std::size_t first = part_bound[p];
     const std::size_t last = part_bound[p + 1];
@@ -885,11 +981,9 @@ struct Engine::Impl {
     Vec3* const torques = torque.data();
     const std::int32_t* const offsets = pairs.offset.data();
     const std::int32_t* const partners = pairs.partner.data();
-    const std::int32_t* const owners = pairs.owner.data();
     const std::uint8_t* const touching = pair_touching.data();
     const contact::History* const histories = pair_history.data();
     const PairContact* const kept = boundary_contact.data();
-    const std::size_t pair_count = pairs.size();
     for (std::size_t e = part_incoming_begin[p]; e < part_incoming_begin[p + 1]; ++e) {
       const auto j = static_cast<std::size_t>(incoming[e].partner);
       const auto slot = static_cast<std::size_t>(incoming[e].slot);
@@ -901,34 +995,38 @@ struct Engine::Impl {
 
     contact::BallContactBatch& batch = scratch.batch;
     if (first == last) return;
+    if (!near_current) select_near_pairs(p);
+    if (validate) validate_near_pairs(p);
     PairEvents& events = scratch.events;
-    // Scanning: the next pair. Booking: the row, its sums so far, the next boundary slot.
+    // Scanning: the next of the part's near pairs. Booking: the row, its sums so far, the next boundary slot.
+    const NearPair* const near = near_pair.data();
     auto scanned = static_cast<std::size_t>(offsets[first]);
-    const auto pairs_end = static_cast<std::size_t>(offsets[last]);
+    const std::size_t near_last = near_end[p];
     std::size_t row = first;
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     std::size_t slot = part_boundary_begin[p];
-    while (scanned < pairs_end) {
+    while (scanned < near_last) {
       // Every pair up to a full batch (or a full event list) becomes an event or nothing, without a branch
       // on whether its spheres overlap: a touching contact, a contact that ended, or a boundary pair
       // (whose contact is kept). Which one a pair is, is a coin toss the processor cannot predict.
       std::size_t count = 0, contacts = 0;
-      for (; scanned < pairs_end && contacts < contact::BallContactBatch::kCapacity &&
+      for (; scanned < near_last && contacts < contact::BallContactBatch::kCapacity &&
              count < PairEvents::kCapacity;
            ++scanned) {
-        const std::size_t k = scanned;
-        // The owner from its own array, not by walking the rows: a row ends after a few pairs, and each end
-        // was a branch the processor missed.
-        const auto i = static_cast<std::size_t>(owners[k]);
-        const auto j = static_cast<std::size_t>(partners[k]);
-        if (k + kPrefetchAhead < pair_count) {
-          const auto ahead = static_cast<std::size_t>(partners[k + kPrefetchAhead]);
-          __builtin_prefetch(&positions[ahead]);
+        const NearPair& pair = near[scanned];
+        const auto k = static_cast<std::size_t>(pair.pair);
+        const auto i = static_cast<std::size_t>(pair.owner);
+        const auto j = static_cast<std::size_t>(pair.partner);
+        if (scanned + kPrefetchAhead < near_last) {
+          const NearPair& ahead = near[scanned + kPrefetchAhead];
+          const auto j_ahead = static_cast<std::size_t>(ahead.partner);
+          const auto k_ahead = static_cast<std::size_t>(ahead.pair);
+          __builtin_prefetch(&positions[j_ahead]);
           // Only a pair that touched at the last step is likely to need velocities, spins and history.
-          if (touching[k + kPrefetchAhead]) {
-            __builtin_prefetch(&velocities[ahead]);
-            __builtin_prefetch(&spins[ahead]);
-            __builtin_prefetch(&histories[k + kPrefetchAhead]);
+          if (touching[k_ahead]) {
+            __builtin_prefetch(&velocities[j_ahead]);
+            __builtin_prefetch(&spins[j_ahead]);
+            __builtin_prefetch(&histories[k_ahead]);
           }
         }
         const Vec3 d = positions[j] - positions[i];
@@ -1139,8 +1237,9 @@ struct Engine::Impl {
 
   /// Central differences (PFC): velocities at half steps from this step's forces, then positions, for
   /// particles [first, last). Returns kEscaped when one became non-finite or left the domain, and
-  /// kMovedBeyondSkin when one moved far enough since the last neighbour build to need the next.
-  unsigned integrate(std::size_t first, std::size_t last) {
+  /// kMovedBeyondSkin when one moved far enough since the last neighbour build to need the next; raises
+  /// `largest_move2` to the square of the farthest one of them moved.
+  unsigned integrate(std::size_t first, std::size_t last, double& largest_move2) {
     const double alpha = local_damping;
     // The arrays' addresses in locals: a store through them cannot move an array, so the addresses stay in
     // registers (through the members they were loaded again after every store), and each particle's state
@@ -1175,7 +1274,9 @@ struct Engine::Impl {
       }
       v += f * (inverse_masses[i] * dt);
       w += t * (inverse_inertias[i] * dt);
-      const Vec3 x = positions[i] + v * dt;
+      const Vec3 move = v * dt;
+      const Vec3 x = positions[i] + move;
+      largest_move2 = std::max(largest_move2, move.squaredNorm());
       velocities[i] = v;
       spins[i] = w;
       positions[i] = x;

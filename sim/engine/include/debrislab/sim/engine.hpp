@@ -58,6 +58,7 @@ struct EnergyBudget {
 struct StageTimes {
   double neighbor_build = 0.0;
   std::int64_t neighbor_builds = 0;  ///< lists built: a sphere moved beyond half the skin, or a re-sort
+  std::int64_t near_selections = 0;  ///< the near pairs a step scans selected again (more often than builds)
   double ball_contacts = 0.0;
   double wall_contacts = 0.0;
   double integration = 0.0;
@@ -133,8 +134,9 @@ class Engine {
   /// The particles deleted so far, in the order they left (Domain::lost = delete).
   std::span<const LostParticle> lost_particles() const;
 
-  /// Checks, from now on, every neighbour build and part plan against their definitions the slow way (every
-  /// pair and every facet within reach listed, the parts and their boundary lists consistent) and throws
+  /// Checks, from now on, every neighbour build, part plan and step's near pairs against their definitions
+  /// the slow way (every pair and every facet within reach listed, the parts and their boundary lists
+  /// consistent, every pair that touches among the pairs a step scans) and throws
   /// RunError naming what is wrong; O(N^2) a build, for tests and debugging. On by default in a build
   /// configured with -DDEBRISLAB_VALIDATE=ON. The results do not change.
   void set_validation(bool on);
