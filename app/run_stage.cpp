@@ -179,9 +179,8 @@ void print_summary(const nlohmann::json& j) {
              j["particles"].get<std::size_t>(), j["wall_s"].get<double>(),
              j["particle_steps_per_s"].get<double>());
   fmt::print(
-      "stages          neighbours {:.1f} s in {} builds ({} near selections), ball contacts {:.1f} s, wall "
-      "contacts {:.1f} s, "
-      "integration {:.1f} s{}\n",
+      "stages          neighbours {:.1f} s in {} builds ({} near selections), ball contacts {:.1f} s, "
+      "wall contacts {:.1f} s, integration {:.1f} s{}\n",
       t["neighbours"].get<double>(), j["neighbour_builds"].get<std::int64_t>(),
       j["near_selections"].get<std::int64_t>(), t["ball_contacts"].get<double>(),
       t["wall_contacts"].get<double>(), t["integration"].get<double>(),

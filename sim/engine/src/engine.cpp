@@ -419,7 +419,7 @@ struct Engine::Impl {
   PartQueue boundary_queue, part_queue;       // who takes which part in the step's two phases
   std::vector<ThreadScratch> thread_scratch;  // one a thread
   bool lists_outdated = false;                // a particle moved beyond half the skin since the last build
-  bool validate = kValidateByDefault;         // check every build and part plan (Engine::set_validation)
+  bool validate = kValidateByDefault;  // check every build, part plan and step's near pairs (set_validation)
 
   // Walls.
   std::vector<Facet> facets;

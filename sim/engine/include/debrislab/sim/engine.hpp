@@ -136,9 +136,9 @@ class Engine {
 
   /// Checks, from now on, every neighbour build, part plan and step's near pairs against their definitions
   /// the slow way (every pair and every facet within reach listed, the parts and their boundary lists
-  /// consistent, every pair that touches among the pairs a step scans) and throws
-  /// RunError naming what is wrong; O(N^2) a build, for tests and debugging. On by default in a build
-  /// configured with -DDEBRISLAB_VALIDATE=ON. The results do not change.
+  /// consistent, every pair that touches among the pairs a step scans) and throws RunError naming what is
+  /// wrong; O(N^2) a build, for tests and debugging. On by default in a build configured with
+  /// -DDEBRISLAB_VALIDATE=ON. The results do not change.
   void set_validation(bool on);
 
   /// PFC local damping coefficient (0 switches it off), e.g. for settling before release.
